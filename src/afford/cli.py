@@ -1,0 +1,82 @@
+"""The ``afford`` command line: thin wrappers that parse, call one library function and print.
+
+Exit status: 0 on success, 2 on bad input (one line naming the field and the value), 1 on an
+internal error.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+
+from afford.errors import InputError
+
+app = typer.Typer(
+    name="afford",
+    help="Learn and perceive traversability affordances in 3D range images (Ugur & Sahin 2010).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+console = Console(stderr=True)
+
+JsonFlag = Annotated[bool, typer.Option("--json", help="Print the result as JSON on stdout.")]
+
+
+def emit(result: Any, as_json: bool, render) -> None:
+    """Print ``result`` as JSON or through ``render`` (a function printing it for people)."""
+    if as_json:
+        sys.stdout.write(json.dumps(result, indent=2) + "\n")
+    else:
+        render(result)
+
+
+@app.callback()
+def _root() -> None:
+    """Learn and perceive traversability affordances in 3D range images (Ugur & Sahin 2010)."""
+
+
+@app.command()
+def version(as_json: JsonFlag = False) -> None:
+    """Print the versions of afford and of the packages that change results."""
+    from afford import versions
+
+    emit(versions(), as_json, lambda v: [print(f"{k} {x}") for k, x in v.items()])
+
+
+# -- commands are registered below by each part of the system ---------------------------------
+# (each one parses its options, calls one library function and prints; no logic here)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point: run the app, mapping bad input to exit 2 and internal errors to exit 1."""
+    try:
+        app(args=argv, standalone_mode=False)
+    except InputError as error:
+        console.print(f"[red]error:[/red] {error}", highlight=False, soft_wrap=True)
+        return 2
+    except (typer.Exit, SystemExit) as done:
+        code = getattr(done, "exit_code", getattr(done, "code", 0))
+        return int(code or 0)
+    except Exception as error:  # noqa: BLE001 - the CLI's last line of defence
+        import click
+
+        if isinstance(error, click.exceptions.ClickException):
+            # Usage errors (unknown option, bad type) are bad input: one line, exit 2.
+            console.print(f"[red]error:[/red] {error.format_message()}", highlight=False)
+            return 2
+        if isinstance(error, click.exceptions.Abort):
+            console.print("aborted")
+            return 130
+        console.print(f"[red]internal error:[/red] {type(error).__name__}: {error}",
+                      highlight=False, soft_wrap=True)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
