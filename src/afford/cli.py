@@ -52,6 +52,11 @@ def version(as_json: JsonFlag = False) -> None:
 # (each one parses its options, calls one library function and prints; no logic here)
 
 
+def _is_click(error: BaseException, name: str) -> bool:
+    """Whether ``error`` is click's ``name`` exception (typer may vendor its own click)."""
+    return any(cls.__name__ == name for cls in type(error).__mro__)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point: run the app, mapping bad input to exit 2 and internal errors to exit 1."""
     try:
@@ -63,13 +68,11 @@ def main(argv: list[str] | None = None) -> int:
         code = getattr(done, "exit_code", getattr(done, "code", 0))
         return int(code or 0)
     except Exception as error:  # noqa: BLE001 - the CLI's last line of defence
-        import click
-
-        if isinstance(error, click.exceptions.ClickException):
+        if _is_click(error, "ClickException"):
             # Usage errors (unknown option, bad type) are bad input: one line, exit 2.
             console.print(f"[red]error:[/red] {error.format_message()}", highlight=False)
             return 2
-        if isinstance(error, click.exceptions.Abort):
+        if _is_click(error, "Abort"):
             console.print("aborted")
             return 130
         console.print(f"[red]internal error:[/red] {type(error).__name__}: {error}",
