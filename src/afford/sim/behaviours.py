@@ -1,0 +1,239 @@
+"""The seven move behaviours (paper 4.2) under physics, and their outcomes.
+
+Behaviour ``i`` (0..6) first rotates the robot in place by ``(i - 3) * 20`` deg (positive =
+left, counter-clockwise) and then drives 0.70 m forward, as measured by its wheel encoders.
+The rotation loop is closed on the measured yaw (a gyro): skid steering turns at only about a
+third of the ideal rate. The drive holds the new heading.
+
+Its outcome is decided only by what the robot actually achieved: the achieved pose change of
+the body is compared with the intended motion (and the encoder estimate is recorded beside it).
+A behaviour fails when the robot did not get there within the tolerances of
+:class:`~afford.sim.world.SimConfig` and its time budgets, or tipped over, or fell. No rule on
+objects is involved. A phase stops early once its outcome is certain: when the body has not
+moved for ``stuck_window_s`` while commanded to, or has tipped or fallen.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+
+from afford.sim.world import World
+
+#: Number of behaviours and their rotation angles (deg, positive = left).
+N_BEHAVIOURS = 7
+BEHAVIOUR_ANGLES_DEG = tuple(float((i - 3) * 20) for i in range(N_BEHAVIOURS))
+
+#: The effect of a behaviour, in the start frame of the robot (x forward, y left), in order.
+EFFECT_NAMES = (
+    "forward_m",            # displacement along the intended heading
+    "lateral_m",            # displacement across it (positive = left)
+    "rise_m",               # change of the chassis height (climbing a ramp, falling)
+    "rotation_deg",         # achieved yaw change
+    "final_x_m",            # final body position, start frame
+    "final_y_m",
+    "final_yaw_deg",        # final heading relative to the start heading
+    "max_tilt_deg",         # largest roll/pitch tilt during the behaviour
+    "max_drop_m",           # largest sinking of the chassis below its start height
+    "encoder_distance_m",   # forward distance estimated from the wheel encoders
+    "encoder_rotation_deg", # yaw change estimated from the wheel encoders (ideal skid model)
+    "duration_s",           # simulated time the behaviour took
+)
+
+#: Why a behaviour ended as it did.
+REASONS = ("success", "blocked_rotation", "blocked_drive", "short", "off_line",
+           "heading", "tipped", "fell")
+
+
+def _wrap_deg(angle: float) -> float:
+    return (angle + 180.0) % 360.0 - 180.0
+
+
+@dataclasses.dataclass(frozen=True)
+class BehaviourResult:
+    """Outcome and effect of one behaviour.
+
+    Attributes
+    ----------
+    index : int
+        Behaviour index 0..6.
+    success : bool
+        Whether the robot achieved the intended motion.
+    reason : str
+        One of :data:`REASONS`.
+    effect : ndarray, shape (len(EFFECT_NAMES),), float64
+        See :data:`EFFECT_NAMES`.
+    trajectory : ndarray, shape (T, 3)
+        Body x, y (m) and yaw (deg) in the world frame at each control tick.
+    """
+
+    index: int
+    success: bool
+    reason: str
+    effect: np.ndarray
+    trajectory: np.ndarray
+
+    def as_dict(self) -> dict:
+        """Plain-data view (for JSON)."""
+        out = {"behaviour": self.index, "rotate_deg": BEHAVIOUR_ANGLES_DEG[self.index],
+               "success": bool(self.success), "reason": self.reason}
+        out.update({name: float(v) for name, v in zip(EFFECT_NAMES, self.effect)})
+        return out
+
+
+class _Monitor:
+    """Tracks motion, tilt, drop and the encoders over a behaviour."""
+
+    def __init__(self, world: World) -> None:
+        self.world = world
+        start = world.pose()
+        self.start = start
+        self.start_z = start.z
+        self.max_tilt = 0.0
+        self.max_drop = 0.0
+        self.trajectory = [(start.x, start.y, start.yaw_deg)]
+        self.window = max(1, int(round(world.sim.stuck_window_s / world.sim.control_period_s)))
+        self.encoder_start = world.wheel_angles()
+        self.unwrapped_yaw = start.yaw_deg
+        self._last_yaw = start.yaw_deg
+
+    def tick(self) -> None:
+        pose = self.world.pose()
+        self.unwrapped_yaw += _wrap_deg(pose.yaw_deg - self._last_yaw)
+        self._last_yaw = pose.yaw_deg
+        self.max_tilt = max(self.max_tilt, self.world.tilt_deg())
+        self.max_drop = max(self.max_drop, self.start_z - pose.z)
+        self.trajectory.append((pose.x, pose.y, pose.yaw_deg))
+
+    def yaw_change(self) -> float:
+        return self.unwrapped_yaw - self.start.yaw_deg
+
+    def stuck(self, since: int) -> bool:
+        """No motion over the last window, counting only ticks since index ``since``."""
+        if len(self.trajectory) - since <= self.window:
+            return False
+        now, then = self.trajectory[-1], self.trajectory[-1 - self.window]
+        moved = math.hypot(now[0] - then[0], now[1] - then[1])
+        turned = abs(_wrap_deg(now[2] - then[2]))
+        sim = self.world.sim
+        return moved < sim.stuck_distance_m and turned < sim.stuck_angle_deg
+
+    def fallen(self) -> str | None:
+        sim = self.world.sim
+        if self.max_tilt > sim.max_tilt_deg:
+            return "tipped"
+        if self.max_drop > sim.max_drop_m:
+            return "fell"
+        return None
+
+    def encoder_motion(self) -> tuple[float, float]:
+        """Forward distance (m) and yaw change (deg) from the wheel encoders (ideal model)."""
+        robot = self.world.robot
+        delta = (self.world.wheel_angles() - self.encoder_start) * robot.wheel_radius_m
+        left, right = delta[:3].mean(), delta[3:].mean()
+        return (left + right) / 2, math.degrees((right - left) / robot.track_m)
+
+
+def run_behaviour(world: World, index: int) -> BehaviourResult:
+    """Run behaviour ``index`` from the world's start state and judge its outcome.
+
+    The world is first restored to its start state, so every behaviour starts from the same
+    state of robot and objects.
+    """
+    if not 0 <= index < N_BEHAVIOURS:
+        raise ValueError(f"behaviour index must be in 0..{N_BEHAVIOURS - 1}, got {index}")
+    sim, robot = world.sim, world.robot
+    world.restore_state(world.start_state)
+    model, data = world.model, world.data
+    steps = sim.steps_per_control
+    monitor = _Monitor(world)
+    target_rotation = BEHAVIOUR_ANGLES_DEG[index]
+    reason = None
+
+    def step() -> None:
+        mujoco.mj_step(model, data, nstep=steps)
+        monitor.tick()
+
+    # Phase 1: rotate in place, closed on the measured yaw.
+    ticks = int(round(sim.rotate_budget_s / sim.control_period_s))
+    phase_start = len(monitor.trajectory)
+    rotated = abs(target_rotation) < sim.rotate_tolerance_deg
+    for _ in range(ticks if not rotated else 0):
+        error = target_rotation - monitor.yaw_change()
+        if abs(error) < sim.rotate_tolerance_deg:
+            rotated = True
+            break
+        # Slow down near the target so the turn does not overshoot.
+        speed = sim.turn_speed_m_s * max(0.25, min(1.0, abs(error) / 15.0))
+        speed = math.copysign(speed, error)
+        world.set_wheel_speeds(-speed, speed)
+        step()
+        reason = monitor.fallen()
+        if reason or monitor.stuck(phase_start):
+            break
+    if not rotated and reason is None:
+        reason = "blocked_rotation"
+
+    # Phase 2: drive forward by the encoders, holding the heading.
+    if reason is None:
+        world.set_wheel_speeds(0.0, 0.0)
+        ticks = int(round(sim.drive_budget_s / sim.control_period_s))
+        phase_start = len(monitor.trajectory)
+        encoder_start = monitor.encoder_motion()[0]
+        driven = False
+        for _ in range(ticks):
+            distance = monitor.encoder_motion()[0] - encoder_start
+            if distance >= sim.drive_distance_m:
+                driven = True
+                break
+            heading_error = target_rotation - monitor.yaw_change()
+            correction = max(-0.15, min(0.15, 0.02 * heading_error))
+            remaining = sim.drive_distance_m - distance
+            speed = sim.drive_speed_m_s * max(0.3, min(1.0, remaining / 0.1))
+            world.set_wheel_speeds(speed - correction, speed + correction)
+            step()
+            reason = monitor.fallen()
+            if reason or monitor.stuck(phase_start):
+                break
+        if not driven and reason is None:
+            reason = "blocked_drive"
+
+    # Motors off; let the body come to rest before the final pose is read.
+    world.set_wheel_speeds(0.0, 0.0)
+    for _ in range(int(round(sim.final_settle_s / sim.control_period_s))):
+        step()
+    reason = reason or monitor.fallen()
+
+    # The achieved motion, in the start frame.
+    start, end = monitor.start, world.pose()
+    heading0 = math.radians(start.yaw_deg)
+    dx, dy = end.x - start.x, end.y - start.y
+    local_x = math.cos(heading0) * dx + math.sin(heading0) * dy
+    local_y = -math.sin(heading0) * dx + math.cos(heading0) * dy
+    intended = math.radians(target_rotation)
+    # The rotation is in place, so the intended end point lies on the line at that heading.
+    forward = math.cos(intended) * local_x + math.sin(intended) * local_y
+    lateral = -math.sin(intended) * local_x + math.cos(intended) * local_y
+    rise = end.z - start.z
+    # Progress is measured along the path actually driven: up a ramp it includes the climb.
+    progress = math.copysign(math.hypot(forward, rise), forward)
+    rotation = monitor.yaw_change()
+    if reason is None:
+        if progress < sim.min_progress_fraction * sim.drive_distance_m:
+            reason = "short"
+        elif abs(lateral) > sim.max_lateral_m:
+            reason = "off_line"
+        elif abs(rotation - target_rotation) > sim.max_heading_error_deg:
+            reason = "heading"
+        else:
+            reason = "success"
+    encoder_distance, encoder_rotation = monitor.encoder_motion()
+    effect = np.array([
+        forward, lateral, rise, rotation, local_x, local_y, _wrap_deg(end.yaw_deg - start.yaw_deg),
+        monitor.max_tilt, monitor.max_drop, encoder_distance, encoder_rotation, data.time,
+    ])
+    return BehaviourResult(index=index, success=reason == "success", reason=reason,
+                           effect=effect, trajectory=np.array(monitor.trajectory))

@@ -1,0 +1,95 @@
+"""One episode of Algorithm 1: build the world, scan, then try each of the seven behaviours.
+
+Every behaviour starts from the same settled state of robot and objects; the scan is taken from
+that state. All randomness (here: the range noise) comes from the episode's seed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from afford.geometry import ScannerSpec, downscale
+from afford.sim.behaviours import EFFECT_NAMES, N_BEHAVIOURS, BehaviourResult, run_behaviour
+from afford.sim.robot import RobotSpec
+from afford.sim.scanner import add_noise, cast_rays
+from afford.sim.world import SimConfig, World
+
+__all__ = ["EpisodeResult", "run_episode", "EFFECT_NAMES", "SimConfig"]
+
+
+@dataclasses.dataclass(frozen=True)
+class EpisodeResult:
+    """What one episode recorded.
+
+    Attributes
+    ----------
+    range_image : ndarray, shape scanner.image_shape (360, 360), float32
+        The scan taken before acting (metres; ``max_range_m`` = no return).
+    success : ndarray, shape (7,), bool
+        Outcome of each behaviour.
+    effects : ndarray, shape (7, len(EFFECT_NAMES)), float32
+        Effect of each behaviour (see :data:`afford.sim.behaviours.EFFECT_NAMES`).
+    behaviours : tuple of BehaviourResult
+        The full results, with reasons and trajectories.
+    raw_scan : ndarray or None
+        The raw 720 x 720 scan, if asked for.
+    """
+
+    range_image: np.ndarray
+    success: np.ndarray
+    effects: np.ndarray
+    behaviours: tuple[BehaviourResult, ...]
+    raw_scan: np.ndarray | None = None
+
+    @property
+    def reasons(self) -> tuple[str, ...]:
+        """Why each behaviour ended as it did."""
+        return tuple(b.reason for b in self.behaviours)
+
+
+def run_episode(
+    scene: Any,
+    *,
+    seed: int,
+    robot: RobotSpec | None = None,
+    scanner: ScannerSpec | None = None,
+    sim: SimConfig | None = None,
+    behaviours: tuple[int, ...] | None = None,
+    keep_raw: bool = False,
+) -> EpisodeResult:
+    """Run one episode in ``scene``.
+
+    Parameters
+    ----------
+    scene : afford.sim.scene.Scene
+    seed : int
+        Seeds the range noise (the physics is deterministic).
+    robot, scanner, sim : optional
+        Specs; the paper's defaults when omitted.
+    behaviours : tuple of int, optional
+        Which behaviours to run (all seven by default); the others are recorded as failures
+        with NaN effects.
+    keep_raw : bool
+        Also return the raw 720 x 720 scan.
+    """
+    scanner = scanner or ScannerSpec()
+    world = World(scene, robot=robot, sim=sim)
+    world.settle()
+    rng = np.random.default_rng(np.random.SeedSequence(int(seed)))
+    raw = add_noise(cast_rays(world, scanner), scanner, rng)
+    image = downscale(raw, scanner)
+    which = tuple(range(N_BEHAVIOURS)) if behaviours is None else tuple(behaviours)
+    success = np.zeros(N_BEHAVIOURS, dtype=bool)
+    effects = np.full((N_BEHAVIOURS, len(EFFECT_NAMES)), np.nan, dtype=np.float32)
+    results = []
+    for index in which:
+        result = run_behaviour(world, index)
+        success[index] = result.success
+        effects[index] = result.effect
+        results.append(result)
+    return EpisodeResult(range_image=image, success=success, effects=effects,
+                         behaviours=tuple(results),
+                         raw_scan=raw.astype(np.float32) if keep_raw else None)
