@@ -1,5 +1,6 @@
 """afford.sim."""
 
+from afford.sim.samplers import SAMPLERS, sample_scene
 from afford.sim.scene import (  # scene data, no MuJoCo
     Box,
     Chair,
@@ -28,4 +29,6 @@ __all__ = [
     "Table",
     "load_scene",
     "save_scene",
+    "sample_scene",
+    "SAMPLERS",
 ]
