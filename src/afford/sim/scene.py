@@ -44,6 +44,8 @@ __all__ = [
     "bounding_radius",
     "object_to_dict",
     "object_from_dict",
+    "draw_top_view",
+    "save_top_view",
 ]
 
 SCENE_FORMAT = "afford.scene"
@@ -845,3 +847,311 @@ def save_scene(scene: Scene, path: str | os.PathLike, *, overwrite: bool = False
     data = scene.to_dict()
     data["versions"] = versions()
     return atomic_write_json(path, data)
+
+
+# -- top view ---------------------------------------------------------------------------------
+
+BEHAVIOUR_ANGLES_DEG = tuple((i - 3) * 20.0 for i in range(7))
+BEHAVIOUR_DISTANCE_M = 0.70
+
+_FILL = {
+    "box": "#8c6d4f",
+    "sphere": "#4f7cac",
+    "cylinder": "#7a5c99",
+    "ramp": "#b8a040",
+    "gap": "#303030",
+    "hanging_box": "#c06060",
+    "table": "#9c7a54",
+    "chair": "#6a8f5a",
+}
+
+
+def _plot_bounds(
+    scene: Scene, robot_footprint: tuple[float, float], trajectories: Any
+) -> tuple[float, float, float, float]:
+    xs = [-robot_footprint[0] / 2, robot_footprint[0] / 2]
+    ys = [-robot_footprint[1] / 2, robot_footprint[1] / 2]
+    for a in BEHAVIOUR_ANGLES_DEG:
+        xs.append(BEHAVIOUR_DISTANCE_M * math.cos(math.radians(a)))
+        ys.append(BEHAVIOUR_DISTANCE_M * math.sin(math.radians(a)))
+    for obj in scene.objects:
+        if isinstance(obj, Gap):
+            xs.append(obj.center[0])
+            ys.append(obj.center[1])
+            continue
+        for x, y in footprint_corners(obj):
+            xs.append(x)
+            ys.append(y)
+    for path in trajectories or ():
+        for x, y in path:
+            xs.append(float(x))
+            ys.append(float(y))
+    margin = 0.15
+    return min(xs) - margin, max(xs) + margin, min(ys) - margin, max(ys) + margin
+
+
+def draw_top_view(
+    ax: Any,
+    scene: Scene,
+    *,
+    robot_footprint: tuple[float, float] = (0.43, 0.38),
+    trajectories: Any = None,
+    outcomes: Any = None,
+) -> Any:
+    """Draw a scene from above on a matplotlib ``Axes`` (x up the page is not used: x right).
+
+    Every object's footprint is drawn (hanging boxes hatched, gaps as shaded bands across the
+    plotted area, ramps with an arrow uphill, tables and chairs by their parts), the robot at
+    the origin facing +x, the seven behaviour directions (rotate ``(i - 3) * 20`` deg, then
+    0.7 m forward; positive = left), and optional trajectories.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    scene : Scene
+        What to draw.
+    robot_footprint : tuple of 2 float
+        The robot's (length, width) in metres, centred on the origin.
+    trajectories : sequence of (T, 2) arrays, optional
+        Body-centre paths (x, y) in metres, e.g. one per behaviour.
+    outcomes : sequence of bool, optional
+        One per trajectory: green for success, red for failure (grey when absent).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        ``ax``.
+    """
+    import numpy as np
+    from matplotlib import patches
+
+    x0, x1, y0, y1 = _plot_bounds(scene, robot_footprint, trajectories)
+    span = 2.0 * (abs(x0) + abs(x1) + abs(y0) + abs(y1)) + 10.0
+
+    def rect(cx: float, cy: float, sx: float, sy: float, yaw: float, **style: Any) -> Any:
+        # Rectangle anchored at its lower-left corner, rotated about its centre.
+        dx, dy = _rotate(-sx / 2, -sy / 2, yaw)
+        return patches.Rectangle((cx + dx, cy + dy), sx, sy, angle=yaw, **style)
+
+    for obj in scene.objects:
+        colour = _FILL[obj.kind]
+        cx, cy = obj.center[0], obj.center[1]
+        if isinstance(obj, Gap):
+            # A band across the whole plot: a very long rectangle along the trench line.
+            ax.add_patch(
+                rect(
+                    cx,
+                    cy,
+                    obj.width,
+                    span,
+                    obj.yaw_deg,
+                    facecolor=colour,
+                    alpha=0.35,
+                    edgecolor=colour,
+                    lw=0.8,
+                    zorder=1,
+                )
+            )
+        elif isinstance(obj, Box):
+            ax.add_patch(
+                rect(
+                    cx,
+                    cy,
+                    obj.size[0],
+                    obj.size[1],
+                    obj.yaw_deg,
+                    facecolor=colour,
+                    edgecolor="black",
+                    lw=0.6,
+                    alpha=0.85,
+                    zorder=2,
+                )
+            )
+        elif isinstance(obj, HangingBox):
+            ax.add_patch(
+                rect(
+                    cx,
+                    cy,
+                    obj.size[0],
+                    obj.size[1],
+                    obj.yaw_deg,
+                    facecolor="none",
+                    edgecolor=colour,
+                    hatch="////",
+                    lw=0.8,
+                    zorder=3,
+                )
+            )
+            ax.annotate(
+                f"z={obj.center[2]:.2f}",
+                (cx, cy),
+                fontsize=5,
+                ha="center",
+                va="center",
+                color=colour,
+                zorder=6,
+            )
+        elif isinstance(obj, Sphere):
+            ax.add_patch(
+                patches.Circle(
+                    (cx, cy),
+                    obj.radius,
+                    facecolor=colour,
+                    edgecolor="black",
+                    lw=0.6,
+                    alpha=0.85,
+                    zorder=2,
+                )
+            )
+        elif isinstance(obj, Cylinder):
+            if obj.lying:
+                ax.add_patch(
+                    rect(
+                        cx,
+                        cy,
+                        obj.length,
+                        2 * obj.radius,
+                        obj.axis_yaw_deg,
+                        facecolor=colour,
+                        edgecolor="black",
+                        lw=0.6,
+                        alpha=0.6,
+                        zorder=2,
+                    )
+                )
+            else:
+                ax.add_patch(
+                    patches.Circle(
+                        (cx, cy),
+                        obj.radius,
+                        facecolor=colour,
+                        edgecolor="black",
+                        lw=1.2,
+                        alpha=0.85,
+                        zorder=2,
+                    )
+                )
+        elif isinstance(obj, Ramp):
+            ax.add_patch(
+                rect(
+                    cx,
+                    cy,
+                    obj.length,
+                    obj.width,
+                    obj.yaw_deg,
+                    facecolor=colour,
+                    edgecolor="black",
+                    lw=0.6,
+                    alpha=0.5,
+                    zorder=2,
+                )
+            )
+            ux, uy = _rotate(obj.length * 0.35, 0.0, obj.yaw_deg)
+            ax.annotate(
+                "",
+                xy=(cx + ux, cy + uy),
+                xytext=(cx - ux, cy - uy),
+                zorder=3,
+                arrowprops={"arrowstyle": "->", "color": "black", "lw": 1.0},
+            )
+            ax.annotate(
+                f"{obj.slope_deg:.0f}°", (cx, cy), fontsize=6, ha="center", va="bottom", zorder=6
+            )
+        else:  # Table, Chair: their parts, tops faint so legs show through
+            for part in obj.parts():
+                top = part.name in ("top", "seat")
+                ax.add_patch(
+                    rect(
+                        part.center[0],
+                        part.center[1],
+                        part.size[0],
+                        part.size[1],
+                        part.yaw_deg,
+                        facecolor=colour,
+                        edgecolor="black",
+                        lw=0.4,
+                        alpha=0.25 if top else 0.9,
+                        zorder=2 if top else 3,
+                    )
+                )
+
+    length, width = robot_footprint
+    ax.add_patch(
+        patches.Rectangle(
+            (-length / 2, -width / 2),
+            length,
+            width,
+            facecolor="#dddddd",
+            edgecolor="black",
+            lw=1.0,
+            zorder=4,
+        )
+    )
+    ax.annotate(
+        "",
+        xy=(length / 2, 0.0),
+        xytext=(0.0, 0.0),
+        zorder=5,
+        arrowprops={"arrowstyle": "->", "color": "black", "lw": 1.2},
+    )
+    for i, angle in enumerate(BEHAVIOUR_ANGLES_DEG):
+        ex, ey = _rotate(BEHAVIOUR_DISTANCE_M, 0.0, angle)
+        ax.plot([0.0, ex], [0.0, ey], ls=":", color="0.45", lw=0.8, zorder=4)
+        ax.annotate(
+            str(i),
+            (ex * 1.06, ey * 1.06),
+            fontsize=6,
+            ha="center",
+            va="center",
+            color="0.3",
+            zorder=6,
+        )
+
+    for k, path in enumerate(trajectories or ()):
+        xy = np.asarray(path, dtype=float).reshape(-1, 2)
+        if outcomes is None or k >= len(outcomes):
+            colour = "0.5"
+        else:
+            colour = "#2e9e44" if bool(outcomes[k]) else "#d62728"
+        ax.plot(xy[:, 0], xy[:, 1], color=colour, lw=1.4, zorder=5)
+
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m, forward)")
+    ax.set_ylabel("y (m, left)")
+    ax.set_title(scene.name or (scene.sampler or "scene"), fontsize=8)
+    ax.grid(True, lw=0.3, alpha=0.5)
+    return ax
+
+
+def save_top_view(
+    scene: Scene, path: str | os.PathLike, *, overwrite: bool = False, dpi: int = 150, **kw: Any
+) -> Path:
+    """Write :func:`draw_top_view` of ``scene`` to a PNG atomically (no pyplot state).
+
+    Parameters
+    ----------
+    overwrite : bool
+        Replace an existing file.
+    dpi : int
+        Resolution.
+    **kw
+        Passed to :func:`draw_top_view` (``trajectories``, ``outcomes``, ``robot_footprint``).
+
+    Raises
+    ------
+    InputError
+        If ``path`` exists and ``overwrite`` is false, or its folder does not exist.
+    """
+    from matplotlib.figure import Figure
+
+    from afford._files import atomic_savefig
+
+    path = check_writable(path, overwrite=overwrite, field="--png")
+    figure = Figure(figsize=(6, 5))
+    ax = figure.add_subplot()
+    draw_top_view(ax, scene, **kw)
+    figure.tight_layout()
+    return atomic_savefig(path, figure, dpi=dpi)
