@@ -52,6 +52,27 @@ def version(as_json: JsonFlag = False) -> None:
 # (each one parses its options, calls one library function and prints; no logic here)
 
 
+@app.command()
+def scene(
+    sampler: Annotated[str, typer.Option(help="clutter, hanging, ramp, gap or furniture.")],
+    out: Annotated[str, typer.Option(help="Scene JSON to write.")],
+    seed: Annotated[int, typer.Option(help="Random seed (the only source of randomness).")] = 0,
+    png: Annotated[str | None, typer.Option(help="Also draw the scene from above.")] = None,
+    param: Annotated[
+        list[str] | None, typer.Option(help="Override a sampler parameter: key=value.")
+    ] = None,
+    overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,
+    as_json: JsonFlag = False,
+) -> None:
+    """Sample a random scene and write it as JSON (docs/scenes.md)."""
+    from afford.sim.samplers import scene_command
+
+    result = scene_command(
+        sampler=sampler, seed=seed, out=out, png=png, param=param or (), overwrite=overwrite
+    )
+    emit(result, as_json, lambda r: print(f"{out}: {r['sampler']}, {len(r['objects'])} objects"))
+
+
 def _is_click(error: BaseException, name: str) -> bool:
     """Whether ``error`` is click's ``name`` exception (typer may vendor its own click)."""
     return any(cls.__name__ == name for cls in type(error).__mro__)
