@@ -177,14 +177,18 @@ def robot_mjcf(spec: RobotSpec) -> str:
 
 
 def robot_defaults_mjcf(spec: RobotSpec) -> str:
-    """The ``<default>`` classes for wheels and chassis."""
+    """The ``<default>`` classes for wheels and chassis.
+
+    The robot's geoms are in geom group 1 (the world's in group 0), so that the scanner can cast
+    rays at the world alone: it precomputes where its rays meet the robot's own rigid body.
+    """
     return f"""
 <default class="wheel">
-  <geom condim="3" friction="{spec.wheel_friction:.6g} 0.005 0.0001" priority="1"
+  <geom group="1" condim="3" friction="{spec.wheel_friction:.6g} 0.005 0.0001" priority="1"
         rgba="0.1 0.1 0.1 1"/>
 </default>
 <default class="chassis">
-  <geom condim="3" friction="{spec.chassis_friction:.6g} 0.005 0.0001" priority="2"
+  <geom group="1" condim="3" friction="{spec.chassis_friction:.6g} 0.005 0.0001" priority="2"
         rgba="0.85 0.45 0.1 1"/>
 </default>
 """

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 
 import mujoco
@@ -10,17 +11,84 @@ import numpy as np
 from afford.geometry import ScannerSpec, downscale, unit_directions
 
 
+_WORLD_GROUPS = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)  # world geoms: group 0
+_ROBOT_GROUPS = np.array([0, 1, 0, 0, 0, 0], dtype=np.uint8)  # robot geoms: group 1
+
+
 @functools.lru_cache(maxsize=4)
 def _raw_directions(spec: ScannerSpec) -> np.ndarray:
     """Unit directions of every raw ray in the scanner frame, (n_rays, 3) float64, cached."""
     return np.ascontiguousarray(unit_directions(spec, raw=True).reshape(-1, 3))
 
 
+@dataclasses.dataclass(frozen=True)
+class _SelfView:
+    """Where the scanner's rays meet the robot's own body, in the scanner frame.
+
+    The chassis and the wheels are rigid relative to the scanner (wheels are symmetric about
+    their axles), so these distances do not depend on the robot's pose and are computed once
+    per robot and scanner. Each scan then casts only the other rays at the world, and the
+    robot's geoms (near the scanner, so seen under large angles) drop out of every ray test.
+    """
+
+    body_rays: np.ndarray  # indices of rays that hit the robot
+    body_dist: np.ndarray  # their distances (m)
+    world_rays: np.ndarray  # indices of the others
+    world_dirs: np.ndarray  # (n, 3) scanner-frame directions of the others
+    body_dirs: np.ndarray  # (m, 3) scanner-frame directions of the body rays
+
+
+_SELF_VIEWS: dict = {}
+
+
+def _self_view(world, spec: ScannerSpec) -> _SelfView:
+    key = (world.robot, spec)
+    view = _SELF_VIEWS.get(key)
+    if view is not None:
+        return view
+    # A model of the robot alone, standing at the origin.
+    from afford.sim.world import World
+
+    alone = World(_EmptyScene(), robot=world.robot, sim=world.sim)
+    origin, rotation = alone.scan_frame()
+    directions = _raw_directions(spec)
+    dist, _ = _multi_ray(alone, origin, directions @ rotation.T, _ROBOT_GROUPS, spec.max_range_m)
+    hit = dist >= 0
+    body_rays = np.flatnonzero(hit)
+    world_rays = np.flatnonzero(~hit)
+    view = _SelfView(body_rays=body_rays, body_dist=dist[hit],
+                     world_rays=world_rays,
+                     world_dirs=np.ascontiguousarray(directions[world_rays]),
+                     body_dirs=np.ascontiguousarray(directions[body_rays]))
+    _SELF_VIEWS[key] = view
+    return view
+
+
+class _EmptyScene:
+    objects = ()
+
+
+def _multi_ray(world, origin: np.ndarray, directions: np.ndarray, groups: np.ndarray,
+               cutoff: float) -> tuple[np.ndarray, np.ndarray]:
+    """``mj_multiRay`` from ``origin``, excluding the scanner's own body, over geom ``groups``."""
+    directions = np.ascontiguousarray(directions, dtype=np.float64)
+    n_rays = directions.shape[0]
+    dist = np.empty(n_rays)
+    geom_ids = np.empty(n_rays, dtype=np.int32)
+    if n_rays:
+        mujoco.mj_multiRay(world.model, world.data, origin, directions.reshape(-1), groups, True,
+                           world.scanner_body, geom_ids, dist, None, n_rays, cutoff)
+    dist[geom_ids < 0] = -1.0
+    return dist, geom_ids
+
+
 def cast_rays(world, spec: ScannerSpec) -> np.ndarray:
     """Noise-free raw ranges of one full scan from the robot's current pose.
 
     Every ray is cast with ``mj_multiRay`` from the scan origin, excluding only the scanner's
-    own body: the robot's chassis stays visible in the bottom rows, as in the paper.
+    own body: the robot's chassis and wheels stay visible in the bottom rows, as in the paper
+    (their distances come from a one-off cast at the robot alone, see ``_SelfView``; rays that
+    meet the body are still cast at the world up to the body, so anything in between shows).
 
     Returns
     -------
@@ -28,16 +96,19 @@ def cast_rays(world, spec: ScannerSpec) -> np.ndarray:
         Distance to the first hit (m); exactly ``spec.max_range_m`` where nothing is hit
         within the maximum range.
     """
+    view = _self_view(world, spec)
     origin, rotation = world.scan_frame()
-    directions = _raw_directions(spec) @ rotation.T
-    n_rays = directions.shape[0]
-    dist = np.empty(n_rays)
-    geom_ids = np.empty(n_rays, dtype=np.int32)
-    mujoco.mj_multiRay(world.model, world.data, origin, directions.reshape(-1), None, True,
-                       world.scanner_body, geom_ids, dist, None, n_rays, spec.max_range_m)
-    no_return = (geom_ids < 0) | (dist < 0) | (dist >= spec.max_range_m)
-    dist[no_return] = spec.max_range_m
-    return dist.reshape(spec.raw_shape)
+    ranges = np.full(spec.raw_shape[0] * spec.raw_shape[1], spec.max_range_m)
+    dist, _ = _multi_ray(world, origin, view.world_dirs @ rotation.T, _WORLD_GROUPS,
+                         spec.max_range_m)
+    hit = (dist >= 0) & (dist < spec.max_range_m)
+    ranges[view.world_rays[hit]] = dist[hit]
+    # Rays that meet the body: only something nearer than the body could change them.
+    near = float(view.body_dist.max()) if view.body_dist.size else 0.0
+    dist, _ = _multi_ray(world, origin, view.body_dirs @ rotation.T, _WORLD_GROUPS, near)
+    closer = (dist >= 0) & (dist < view.body_dist)
+    ranges[view.body_rays] = np.where(closer, dist, view.body_dist)
+    return ranges.reshape(spec.raw_shape)
 
 
 def add_noise(raw_m: np.ndarray, spec: ScannerSpec, rng: np.random.Generator) -> np.ndarray:
