@@ -1,0 +1,281 @@
+"""Running blocks of episodes: in this process, on a local process pool, or as Ray tasks.
+
+Every backend computes a block with :func:`compute_block` and writes it with
+:func:`afford.data.store.write_block`, so the bytes written are the same whichever runs them.
+The local pool's workers write their own blocks (one chunk per array per block, so no two
+writers touch one file); Ray tasks return their packed block to the driver, which writes it,
+so a Ray cluster needs no file system shared with the driver.
+
+This module imports nothing heavy at the top: spawned workers import it first, and must be
+able to limit their threads before NumPy's and Numba's thread pools start.
+"""
+
+from __future__ import annotations
+
+import os
+import queue as queue_module
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from pathlib import Path
+from typing import Any
+
+from afford.data.episode import EpisodeRecord, RunConfig
+
+#: An episode function: ``(index, run) -> EpisodeRecord``; module-level, so that it pickles.
+EpisodeFn = Callable[[int, RunConfig], EpisodeRecord]
+#: Called with the number of episodes just finished (progress only).
+OnEpisodes = Callable[[int], None]
+#: Called with ``(block, outcomes)`` when a block has been written (its done marks included).
+OnBlock = Callable[[int, Any], None]
+
+_THREAD_VARIABLES = (
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "NUMBA_NUM_THREADS",
+)
+
+
+class EpisodeFailed(RuntimeError):
+    """An episode raised: the message names the episode, its seed and the error."""
+
+
+def limit_threads() -> None:
+    """One compute thread per worker process: the parallelism is the processes'."""
+    for name in _THREAD_VARIABLES:
+        os.environ.setdefault(name, "1")
+
+
+def compute_block(
+    run: RunConfig, block: int, episode_fn: EpisodeFn, on_episode: Callable[[], None] | None = None
+) -> dict[str, Any]:
+    """Run the episodes of ``block`` and pack them (:func:`afford.data.store.pack_block`)."""
+    from afford.data.episode import episode_seed
+    from afford.data.store import pack_block
+
+    records = []
+    for index in run.block_range(block):
+        try:
+            records.append(episode_fn(index, run))
+        except Exception as error:
+            raise EpisodeFailed(
+                f"episode {index} (episode_seed {episode_seed(run.seed, index)}) "
+                f"failed: {type(error).__name__}: {error}"
+            ) from error
+        if on_episode is not None:
+            on_episode()
+    return pack_block(run, block, records)
+
+
+_GROUPS: dict[str, Any] = {}
+
+
+def _group(path: str) -> Any:
+    """The dataset's zarr group, opened once per process."""
+    import zarr
+
+    if path not in _GROUPS:
+        _GROUPS[path] = zarr.open_group(path, mode="r+", zarr_format=3)
+    return _GROUPS[path]
+
+
+def write_packed(path: str, run: RunConfig, packed: dict[str, Any]) -> None:
+    """Write a packed block into the dataset at ``path``, its done marks last."""
+    from afford.data.store import write_block
+
+    write_block(_group(path), run, packed)
+
+
+# -- in this process --------------------------------------------------------------------------
+
+
+def run_serial(
+    path: Path,
+    run: RunConfig,
+    blocks: Sequence[int],
+    episode_fn: EpisodeFn,
+    on_episodes: OnEpisodes,
+    on_block: OnBlock,
+    first: dict[int, EpisodeRecord] | None = None,
+) -> None:
+    """Run ``blocks`` one after the other in this process.
+
+    ``first`` may hold already computed records (the probe episode) to reuse.
+    """
+    cached = dict(first or {})
+
+    def episode(index: int, run_: RunConfig) -> EpisodeRecord:
+        if index in cached:
+            return cached.pop(index)
+        return episode_fn(index, run_)
+
+    for block in blocks:
+        packed = compute_block(run, block, episode, lambda: on_episodes(1))
+        write_packed(str(path), run, packed)
+        on_block(block, packed["outcomes"])
+
+
+# -- a local process pool ---------------------------------------------------------------------
+
+_PROGRESS: Any = None
+
+
+def _init_worker(progress_queue: Any) -> None:
+    global _PROGRESS
+    limit_threads()
+    _PROGRESS = progress_queue
+
+
+def _report_episode() -> None:
+    if _PROGRESS is not None:
+        _PROGRESS.put(1)
+
+
+def _pool_block(path: str, run: RunConfig, block: int, episode_fn: EpisodeFn) -> Any:
+    packed = compute_block(run, block, episode_fn, _report_episode)
+    write_packed(path, run, packed)
+    return packed["outcomes"]
+
+
+def _drain(progress_queue: Any, on_episodes: OnEpisodes) -> None:
+    count = 0
+    while True:
+        try:
+            count += progress_queue.get_nowait()
+        except queue_module.Empty:
+            break
+    if count:
+        on_episodes(count)
+
+
+def run_pool(
+    path: Path,
+    run: RunConfig,
+    blocks: Sequence[int],
+    episode_fn: EpisodeFn,
+    on_episodes: OnEpisodes,
+    on_block: OnBlock,
+    *,
+    workers: int,
+) -> None:
+    """Run ``blocks`` on ``workers`` spawned processes; each worker writes its own blocks.
+
+    Processes are spawned, not forked: zarr keeps an event-loop thread, and forking a process
+    with threads can deadlock.
+    """
+    import multiprocessing
+
+    context = multiprocessing.get_context("spawn")
+    progress_queue = context.Queue()
+    pool = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=context,
+        initializer=_init_worker,
+        initargs=(progress_queue,),
+    )
+    try:
+        pending: dict[Future, int] = {
+            pool.submit(_pool_block, str(path), run, block, episode_fn): block for block in blocks
+        }
+        while pending:
+            finished, _ = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
+            _drain(progress_queue, on_episodes)
+            for future in finished:
+                block = pending.pop(future)
+                on_block(block, future.result())
+    finally:
+        # On an error or Ctrl-C: drop the blocks not started; those running finish or die,
+        # and either way their done marks tell the truth.
+        pool.shutdown(wait=True, cancel_futures=True)
+        progress_queue.close()
+
+
+# -- Ray --------------------------------------------------------------------------------------
+
+
+def _ray_block(run: RunConfig, block: int, episode_fn: EpisodeFn) -> dict[str, Any]:
+    limit_threads()
+    return compute_block(run, block, episode_fn)
+
+
+def run_ray(
+    path: Path,
+    run: RunConfig,
+    blocks: Sequence[int],
+    episode_fn: EpisodeFn,
+    on_episodes: OnEpisodes,
+    on_block: OnBlock,
+    *,
+    workers: int,
+    address: str | None,
+) -> None:
+    """Run ``blocks`` as Ray tasks; the driver writes each block as it comes back.
+
+    With ``address`` (``"auto"`` or ``"ray://host:port"`` or ``"host:port"``) the tasks go to that
+    cluster, whose nodes need afford installed; without, a local Ray instance with ``workers``
+    CPUs is started and stopped again.
+    """
+    from afford.errors import InputError
+
+    try:
+        import ray
+    except ImportError:
+        raise InputError("--backend", "ray", "needs Ray: pip install 'afford[ray]'") from None
+
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    started_here = not ray.is_initialized()
+    if started_here:
+        env = {name: "1" for name in _THREAD_VARIABLES}
+        options: dict[str, Any] = {
+            "runtime_env": {"env_vars": env},
+            "log_to_driver": False,
+            "include_dashboard": False,
+        }
+        if address:
+            try:
+                ray.init(address=address, **options)
+            except (ConnectionError, ValueError, RuntimeError) as error:
+                raise InputError(
+                    "--ray-address", address, f"no Ray cluster there ({error})"
+                ) from None
+        else:
+            ray.init(num_cpus=workers, **options)
+    in_flight: dict[Any, int] = {}
+    try:
+        cpus = int(ray.cluster_resources().get("CPU", workers)) or 1
+        remote = ray.remote(num_cpus=1, max_retries=0)(_ray_block)
+        # A bounded window of tasks in flight keeps the driver's memory flat on long runs.
+        window = 2 * cpus
+        todo = iter(blocks)
+
+        def submit(count: int) -> None:
+            for block in _take(todo, count):
+                in_flight[remote.remote(run, block, episode_fn)] = block
+
+        submit(window)
+        while in_flight:
+            ready, _ = ray.wait(list(in_flight), num_returns=1)
+            block = in_flight.pop(ready[0])
+            try:
+                packed = ray.get(ready[0])
+            except ray.exceptions.RayTaskError as error:
+                cause = error.as_instanceof_cause()
+                raise (cause if isinstance(cause, EpisodeFailed) else error) from None
+            write_packed(str(path), run, packed)
+            on_episodes(len(run.block_range(block)))
+            on_block(block, packed["outcomes"])
+            submit(1)
+    finally:
+        for ref in in_flight:
+            ray.cancel(ref, force=True)
+        if started_here:
+            ray.shutdown()
+
+
+def _take(iterator: Iterable[int], count: int) -> list[int]:
+    out = []
+    for item in iterator:
+        out.append(item)
+        if len(out) == count:
+            break
+    return out

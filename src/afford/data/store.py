@@ -1,0 +1,403 @@
+"""The on-disk layout of an exploration dataset: a zarr v3 group in one directory.
+
+See ``docs/dataset.md``. Every array is chunked along episodes by the run's block size, so one
+block of episodes is one chunk of each array and is written by exactly one writer. A block's
+``done`` marks are written after all its other chunks; zarr's local store writes each chunk
+to a temporary file and renames it into place, so a crash or a kill leaves either a block
+whose ``done`` chunk was never written (it is redone on resume) or a whole block.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import datetime
+import errno
+import fcntl
+import hashlib
+import json
+import os
+import shutil
+import uuid
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from afford.data.episode import EPISODE_SEED_RULE, EpisodeRecord, RunConfig
+from afford.errors import InputError
+
+#: Marks a zarr group as an afford exploration dataset (attribute ``afford_format``).
+FORMAT = "afford.exploration"
+#: Version of this layout; bumped on any incompatible change.
+SCHEMA_VERSION = 1
+#: Storage dtype of the range images (see docs/dataset.md: float16 rounds 4-8 m to < 2 mm,
+#: well under the scanner's 1 cm noise, and halves the store).
+RANGE_IMAGE_DTYPE = np.dtype("float16")
+
+#: Arrays of one episode each, their dimension names (xarray reads these) and fill values.
+EPISODE_ARRAYS: dict[str, tuple[tuple[str, ...], Any]] = {
+    "range_images": (("episode", "row", "col"), float("nan")),
+    "features": (("episode", "feature"), float("nan")),
+    "outcomes": (("episode", "behaviour"), -1),
+    "effects": (("episode", "behaviour", "effect"), float("nan")),
+    "episode_seed": (("episode",), 0),
+    "scenes": (("episode",), ""),
+    "done": (("episode",), False),
+}
+#: Coordinate arrays: the names along the behaviour and effect axes.
+COORD_ARRAYS = ("behaviour", "effect")
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class Layout:
+    """Shapes and axis names of a dataset's arrays, besides the number of episodes."""
+
+    image_shape: tuple[int, int]
+    n_features: int
+    behaviour_names: tuple[str, ...]
+    effect_names: tuple[str, ...]
+
+    @classmethod
+    def from_record(
+        cls,
+        record: EpisodeRecord,
+        *,
+        behaviour_names: Sequence[str] | None = None,
+        effect_names: Sequence[str] | None = None,
+    ) -> Layout:
+        """The layout of a dataset holding episodes like ``record``."""
+        n_behaviours, n_effects = np.shape(record.effects)
+        if np.shape(record.outcomes) != (n_behaviours,):
+            raise ValueError(
+                f"outcomes shape {np.shape(record.outcomes)} does not match effects "
+                f"shape {np.shape(record.effects)}"
+            )
+        behaviours = tuple(behaviour_names or (f"b{i}" for i in range(n_behaviours)))
+        effects = tuple(effect_names or (f"effect_{i}" for i in range(n_effects)))
+        if len(behaviours) != n_behaviours or len(effects) != n_effects:
+            raise ValueError("behaviour or effect names do not match the episode's arrays")
+        return cls(
+            image_shape=tuple(np.shape(record.range_image)),
+            n_features=int(np.size(record.features)),
+            behaviour_names=behaviours,
+            effect_names=effects,
+        )
+
+
+def dataset_id(run: RunConfig) -> str:
+    """A short hash of what the data depend on: configs, seed and number of episodes."""
+    identity = {"format": FORMAT, "schema_version": SCHEMA_VERSION, **run.identity()}
+    text = json.dumps(identity, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+
+def _shapes(n: int, layout: Layout) -> dict[str, tuple[tuple[int, ...], Any]]:
+    n_b, n_e = len(layout.behaviour_names), len(layout.effect_names)
+    return {
+        "range_images": ((n, *layout.image_shape), RANGE_IMAGE_DTYPE),
+        "features": ((n, layout.n_features), np.dtype("float32")),
+        "outcomes": ((n, n_b), np.dtype("int8")),
+        "effects": ((n, n_b, n_e), np.dtype("float32")),
+        "episode_seed": ((n,), np.dtype("uint64")),
+        "scenes": ((n,), str),
+        "done": ((n,), np.dtype("bool")),
+    }
+
+
+def _compressors(name: str) -> Any:
+    import zarr
+
+    if name in ("range_images", "features", "effects"):
+        # Byte shuffle puts the exponent bytes of neighbouring floats together: a far better
+        # ratio than plain zstd on noisy ranges, at a small cost (see docs/benchmarks.md).
+        return zarr.codecs.BloscCodec(cname="zstd", clevel=3, shuffle="shuffle")
+    return "auto"
+
+
+def make_attrs(run: RunConfig, layout: Layout, *, versions: dict[str, str]) -> dict[str, Any]:
+    """The root attributes of a new dataset."""
+    return {
+        "afford_format": FORMAT,
+        "schema_version": SCHEMA_VERSION,
+        "dataset_id": dataset_id(run),
+        "sampler": run.sampler,
+        "params": run.params,
+        "seed": run.seed,
+        "n_episodes": run.n_episodes,
+        "block_size": run.block_size,
+        "episode_seed_rule": EPISODE_SEED_RULE,
+        "robot": run.robot,
+        "scanner": run.scanner,
+        "sim": run.sim,
+        "feature_config": run.features,
+        "behaviour_names": list(layout.behaviour_names),
+        "effect_names": list(layout.effect_names),
+        "range_image_dtype": RANGE_IMAGE_DTYPE.name,
+        "outcome_codes": {"1": "success", "0": "fail", "-1": "not done"},
+        "versions": versions,
+        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+    }
+
+
+def create_store(path: Path, run: RunConfig, layout: Layout, attrs: dict[str, Any]) -> None:
+    """Create an empty dataset at ``path`` (which must not exist), all at once.
+
+    The skeleton (attributes and every array's metadata) is built in a hidden folder beside
+    ``path`` and renamed into place, so ``path`` is either absent or a complete dataset.
+    """
+    import zarr
+
+    tmp = path.parent / f".{path.name}.creating-{uuid.uuid4().hex[:8]}"
+    try:
+        group = zarr.create_group(store=str(tmp), attributes=attrs, zarr_format=3)
+        block = run.block_size
+        for name, (shape, dtype) in _shapes(run.n_episodes, layout).items():
+            dims, fill = EPISODE_ARRAYS[name]
+            chunks = (block, *shape[1:])
+            group.create_array(
+                name,
+                shape=shape,
+                chunks=chunks,
+                dtype=dtype,
+                fill_value=fill,
+                compressors=_compressors(name),
+                dimension_names=dims,
+            )
+        for name, values in (
+            ("behaviour", layout.behaviour_names),
+            ("effect", layout.effect_names),
+        ):
+            coord = group.create_array(
+                name, shape=(len(values),), dtype=str, dimension_names=(name,)
+            )
+            coord[:] = np.array(values, dtype=object).astype(str)
+        os.rename(tmp, path)
+    except OSError as error:
+        if error.errno in (errno.EEXIST, errno.ENOTEMPTY):
+            raise InputError(
+                "--out", str(path), "appeared while the dataset was being created"
+            ) from None
+        raise
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _root_metadata(path: Path) -> dict[str, Any]:
+    """The parsed ``zarr.json`` of ``path``, or an :class:`InputError` saying what it is."""
+    where = "dataset"
+    if not path.exists():
+        raise InputError(where, str(path), "does not exist")
+    if not path.is_dir():
+        raise InputError(where, str(path), "is a file, not an afford dataset directory")
+    meta_path = path / "zarr.json"
+    if not meta_path.is_file():
+        hint = "is empty" if not any(path.iterdir()) else "has no zarr.json"
+        raise InputError(where, str(path), f"is not an afford dataset: the directory {hint}")
+    try:
+        meta = json.loads(meta_path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise InputError(
+            where, str(path), f"is corrupt: zarr.json is not valid JSON ({error})"
+        ) from None
+    if not isinstance(meta, dict):
+        raise InputError(where, str(path), "is corrupt: zarr.json is not a JSON object")
+    return meta
+
+
+def is_afford_dataset(path: Path) -> bool:
+    """Whether ``path`` carries the afford dataset marker (even if its arrays are damaged)."""
+    try:
+        meta = _root_metadata(path)
+    except InputError:
+        return False
+    attrs = meta.get("attributes")
+    return isinstance(attrs, dict) and attrs.get("afford_format") == FORMAT
+
+
+def check_store(path: str | os.PathLike, *, mode: str = "r") -> Any:
+    """Open and validate a dataset, returning its ``zarr.Group``.
+
+    Raises
+    ------
+    InputError
+        If ``path`` is missing, a file, a foreign directory or zarr group, of a newer schema,
+        or corrupt (an array missing or of the wrong shape or type).
+    """
+    import zarr
+
+    path = Path(path)
+    where = "dataset"
+    meta = _root_metadata(path)
+    if meta.get("zarr_format") != 3 or meta.get("node_type") != "group":
+        raise InputError(
+            where, str(path), "is not an afford dataset: zarr.json is not a zarr v3 group"
+        )
+    attrs = meta.get("attributes")
+    if not isinstance(attrs, dict) or attrs.get("afford_format") != FORMAT:
+        raise InputError(
+            where,
+            str(path),
+            f"is a zarr group but not an afford dataset (no afford_format = {FORMAT!r} attribute)",
+        )
+    version = attrs.get("schema_version")
+    if not isinstance(version, int) or isinstance(version, bool):
+        raise InputError(where, str(path), f"is corrupt: schema_version is {version!r}")
+    if version > SCHEMA_VERSION:
+        raise InputError(
+            where,
+            str(path),
+            f"has schema version {version}; this afford reads "
+            f"up to {SCHEMA_VERSION}: upgrade afford",
+        )
+    if version < SCHEMA_VERSION:
+        raise InputError(
+            where,
+            str(path),
+            f"has the old schema version {version}; this afford "
+            f"reads {SCHEMA_VERSION}: re-run the exploration",
+        )
+    try:
+        group = zarr.open_group(str(path), mode=mode, zarr_format=3)
+    except Exception as error:  # noqa: BLE001 - any zarr failure here means a damaged store
+        raise InputError(where, str(path), f"is corrupt: {type(error).__name__}: {error}") from None
+    n = attrs.get("n_episodes")
+    if not isinstance(n, int) or n < 1:
+        raise InputError(where, str(path), f"is corrupt: n_episodes is {n!r}")
+    block = attrs.get("block_size")
+    for name in (*EPISODE_ARRAYS, *COORD_ARRAYS):
+        try:
+            array = group[name]
+        except Exception as error:  # noqa: BLE001 - KeyError or a damaged zarr.json
+            reason = "missing" if isinstance(error, KeyError) else f"unreadable ({error})"
+            raise InputError(where, str(path), f"is corrupt: array {name!r} is {reason}") from None
+        if not isinstance(array, zarr.Array):
+            raise InputError(where, str(path), f"is corrupt: {name!r} is not an array")
+        if name in EPISODE_ARRAYS:
+            if array.shape[:1] != (n,) or array.chunks[:1] != (block,):
+                raise InputError(
+                    where,
+                    str(path),
+                    f"is corrupt: array {name!r} has shape "
+                    f"{array.shape} and chunks {array.chunks}, expected {n} "
+                    f"episodes in chunks of {block}",
+                )
+    expected = {
+        "outcomes": "int8",
+        "done": "bool",
+        "episode_seed": "uint64",
+        "features": "float32",
+        "effects": "float32",
+    }
+    for name, dtype in expected.items():
+        if group[name].dtype != np.dtype(dtype):
+            raise InputError(
+                where,
+                str(path),
+                f"is corrupt: array {name!r} has dtype {group[name].dtype}, expected {dtype}",
+            )
+    return group
+
+
+def run_config_from_attrs(attrs: dict[str, Any]) -> RunConfig:
+    """The :class:`RunConfig` a dataset was written with."""
+    return RunConfig(
+        sampler=attrs["sampler"],
+        params=attrs["params"],
+        seed=attrs["seed"],
+        n_episodes=attrs["n_episodes"],
+        block_size=attrs["block_size"],
+        robot=attrs["robot"],
+        scanner=attrs["scanner"],
+        sim=attrs["sim"],
+        features=attrs["feature_config"],
+    )
+
+
+def block_done(group: Any, run: RunConfig) -> np.ndarray:
+    """Per block, whether all its episodes are done; shape (n_blocks,), bool."""
+    done = np.asarray(group["done"][:], dtype=bool)
+    return np.array(
+        [
+            done[run.block_range(b).start : run.block_range(b).stop].all()
+            for b in range(run.n_blocks)
+        ],
+        dtype=bool,
+    )
+
+
+def pack_block(run: RunConfig, block: int, records: Sequence[EpisodeRecord]) -> dict[str, Any]:
+    """Stack one block's records into its chunks, in storage dtypes."""
+    indices = list(run.block_range(block))
+    if [r.index for r in records] != indices:
+        raise ValueError(
+            f"block {block} needs episodes {indices}, got {[r.index for r in records]}"
+        )
+    return {
+        "block": block,
+        "range_images": np.stack([r.range_image for r in records]).astype(RANGE_IMAGE_DTYPE),
+        "features": np.stack([r.features for r in records]).astype(np.float32),
+        "outcomes": np.stack([r.outcomes for r in records]).astype(np.int8),
+        "effects": np.stack([r.effects for r in records]).astype(np.float32),
+        "episode_seed": np.array([r.episode_seed for r in records], dtype=np.uint64),
+        "scenes": np.array([r.scene_json for r in records], dtype=object).astype(str),
+    }
+
+
+#: The order in which a block's chunks are written; ``done`` always comes last.
+WRITE_ORDER = ("range_images", "features", "outcomes", "effects", "episode_seed", "scenes")
+
+
+def write_block(group: Any, run: RunConfig, packed: dict[str, Any]) -> None:
+    """Write one packed block into ``group``, then its ``done`` marks."""
+    episodes = run.block_range(packed["block"])
+    where = slice(episodes.start, episodes.stop)
+    for name in WRITE_ORDER:
+        target = group[name]
+        data = packed[name]
+        if data.shape[1:] != target.shape[1:]:
+            raise ValueError(
+                f"block {packed['block']}: {name} shape {data.shape} does not fit "
+                f"the dataset's {target.shape}"
+            )
+        target[where] = data
+    group["done"][where] = np.ones(len(episodes), dtype=bool)
+
+
+@contextlib.contextmanager
+def writer_lock(path: Path) -> Iterator[None]:
+    """Hold an exclusive lock on the dataset so two runs never write it at once.
+
+    The lock is an advisory ``flock`` on the root ``zarr.json`` (never rewritten after
+    creation), so no extra file is left in the store.
+    """
+    handle = open(path / "zarr.json", "rb")  # noqa: SIM115 - held for the with-block
+    try:
+        try:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise InputError(
+                "--out", str(path), "is being written by another afford process"
+            ) from None
+        yield
+    finally:
+        handle.close()
+
+
+def remove_dataset(path: Path) -> None:
+    """Delete a dataset directory that is verifiably an afford dataset.
+
+    It is first renamed to a hidden name beside itself (atomic), so a kill during the deletion
+    never leaves a half-deleted directory at ``path``.
+    """
+    if not is_afford_dataset(path):
+        raise InputError(
+            "--out",
+            str(path),
+            "exists and is not an afford dataset; refusing to delete it (remove it yourself)",
+        )
+    trash = path.parent / f".{path.name}.deleting-{uuid.uuid4().hex[:8]}"
+    os.rename(path, trash)
+    shutil.rmtree(trash)

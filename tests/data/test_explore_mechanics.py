@@ -1,0 +1,411 @@
+"""The store's mechanics (blocks, crash, resume, refusals, overwrite) on a fake episode function.
+
+The episode function is a deterministic stand-in (``_explore_fakes``) so that these run in
+seconds; ``test_explore_real.py`` runs the same rules on the real pipeline.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import zarr
+from _explore_fakes import IMAGE_SHAPE, N_FEATURES, fake_episode
+
+from afford.data import explore, open_dataset
+from afford.data import store as store_module
+from afford.data.backends import EpisodeFailed
+from afford.data.episode import episode_seed
+from afford.errors import InputError
+
+CONFIGS = {
+    "robot": {"mass": 1},
+    "scanner": {"max_range_m": 8.0},
+    "sim": {"dt": 0.005},
+    "features": {"grid": 5},
+}
+ARRAYS = ("range_images", "features", "outcomes", "effects", "episode_seed", "scenes", "done")
+
+
+def run_fake(out: Path, **kwargs):
+    options = dict(
+        sampler="fake",
+        episodes=10,
+        seed=3,
+        block_size=3,
+        workers=1,
+        episode_fn=fake_episode,
+        **CONFIGS,
+    )
+    options.update(kwargs)
+    return explore(out=out, **options)
+
+
+def arrays(path: Path) -> dict[str, np.ndarray]:
+    group = zarr.open_group(str(path), mode="r")
+    return {name: np.asarray(group[name][:]) for name in ARRAYS}
+
+
+def assert_same_data(a: Path, b: Path) -> None:
+    left, right = arrays(a), arrays(b)
+    for name in ARRAYS:
+        np.testing.assert_array_equal(left[name], right[name], err_msg=name)
+    attrs_a, attrs_b = dict(open_dataset(a).attrs), dict(open_dataset(b).attrs)
+    attrs_a.pop("created")
+    attrs_b.pop("created")
+    assert attrs_a == attrs_b
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory) -> Path:
+    """An uninterrupted serial run of 10 fake episodes in blocks of 3."""
+    out = tmp_path_factory.mktemp("ref") / "ref.zarr"
+    summary = run_fake(out)
+    assert summary["done"] == 10 and summary["episodes_run"] == 10
+    return out
+
+
+def test_reference_holds_every_episode(reference):
+    ds = open_dataset(reference)
+    assert ds.n_episodes == 10 and ds.done.all()
+    assert ds.range_images.shape == (10, *IMAGE_SHAPE)
+    assert ds.range_images.dtype == np.float16
+    assert ds.features.shape == (10, N_FEATURES) and ds.features.dtype == np.float32
+    assert ds.outcomes.dtype == np.int8 and set(np.unique(ds.outcomes)) <= {0, 1}
+    assert ds.effects.shape == (10, 7, 3)
+    assert ds.episode_seed.dtype == np.uint64
+    assert [int(s) for s in ds.episode_seed] == [episode_seed(3, k) for k in range(10)]
+    # Each stored episode equals a direct call of the episode function for its index.
+    for k in (0, 4, 9):
+        record = fake_episode(k, store_module.run_config_from_attrs(ds.attrs))
+        np.testing.assert_array_equal(ds.features[k], record.features)
+        np.testing.assert_array_equal(ds.outcomes[k], record.outcomes)
+        np.testing.assert_array_equal(ds.range_images[k], record.range_image.astype(np.float16))
+        assert ds.scene_json(k) == record.scene_json
+    assert ds.effect_names == ["dx_m", "dy_m", "dyaw_deg"]
+    assert ds.behaviour_names == [f"b{i}" for i in range(7)]
+    for key in (
+        "schema_version",
+        "dataset_id",
+        "sampler",
+        "params",
+        "seed",
+        "robot",
+        "scanner",
+        "sim",
+        "feature_config",
+        "versions",
+        "created",
+        "effect_names",
+    ):
+        assert key in ds.attrs
+    assert ds.attrs["versions"]["mujoco"]
+
+
+def test_chunks_are_blocks(reference):
+    group = zarr.open_group(str(reference), mode="r")
+    for name in ARRAYS:
+        assert group[name].chunks[0] == 3, name
+
+
+def test_two_workers_equal_one(reference, tmp_path):
+    out = tmp_path / "pool.zarr"
+    summary = run_fake(out, workers=2)
+    assert summary["workers"] == 2 and summary["done"] == 10
+    assert_same_data(reference, out)
+
+
+def test_block_size_does_not_change_the_data(reference, tmp_path):
+    out = tmp_path / "b4.zarr"
+    run_fake(out, block_size=4)
+    left, right = arrays(reference), arrays(out)
+    for name in ARRAYS:
+        np.testing.assert_array_equal(left[name], right[name], err_msg=name)
+    assert open_dataset(out).attrs["dataset_id"] == open_dataset(reference).attrs["dataset_id"]
+
+
+def test_injected_failure_then_resume_equals_uninterrupted(reference, tmp_path, monkeypatch):
+    out = tmp_path / "crash.zarr"
+    monkeypatch.setenv("AFFORD_FAKE_FAIL_AT", "7")
+    with pytest.raises(EpisodeFailed, match="episode 7"):
+        run_fake(out)
+    done = open_dataset(out).done
+    # Blocks 0 and 1 (episodes 0-5) were written; block 2 failed midway and counts nothing.
+    assert done.tolist() == [True] * 6 + [False] * 4
+    outcomes = open_dataset(out).outcomes
+    assert (outcomes[6:] == -1).all()
+    monkeypatch.delenv("AFFORD_FAKE_FAIL_AT")
+    summary = run_fake(out, resume=True)
+    assert summary["resumed"] and summary["episodes_run"] == 4
+    assert_same_data(reference, out)
+
+
+def test_injected_failure_in_pool_then_resume(reference, tmp_path, monkeypatch):
+    out = tmp_path / "crash2.zarr"
+    monkeypatch.setenv("AFFORD_FAKE_FAIL_AT", "4")
+    with pytest.raises(EpisodeFailed, match="episode 4"):
+        run_fake(out, workers=2)
+    assert not open_dataset(out).done[3:6].any()
+    monkeypatch.delenv("AFFORD_FAKE_FAIL_AT")
+    run_fake(out, resume=True, workers=2)
+    assert_same_data(reference, out)
+
+
+def test_sigkill_midway_then_resume_equals_uninterrupted(reference, tmp_path):
+    out = tmp_path / "killed.zarr"
+    here = Path(__file__).parent
+    script = (
+        "import sys; sys.path.insert(0, sys.argv[1])\n"
+        "from _explore_fakes import slow_episode\n"
+        "from afford.data import explore\n"
+        f"explore(out=sys.argv[2], sampler='fake', episodes=10, seed=3, block_size=3, "
+        f"workers=1, episode_fn=slow_episode, **{CONFIGS!r})\n"
+    )
+    child = subprocess.Popen([sys.executable, "-c", script, str(here), str(out)])
+    try:
+        deadline = time.monotonic() + 60
+        done = 0
+        while time.monotonic() < deadline and child.poll() is None:
+            if (out / "done" / "zarr.json").exists():
+                done = int(np.asarray(zarr.open_group(str(out), mode="r")["done"][:]).sum())
+                if done >= 3:
+                    break
+            time.sleep(0.02)
+        assert child.poll() is None, "the run finished before it could be killed"
+        os.kill(child.pid, signal.SIGKILL)
+    finally:
+        child.wait(timeout=30)
+    assert child.returncode == -signal.SIGKILL
+    done = open_dataset(out).done
+    assert 3 <= done.sum() < 10 and done.sum() % 3 == 0
+    summary = run_fake(out, resume=True)
+    assert summary["episodes_run"] == 10 - int(done.sum())
+    assert_same_data(reference, out)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"seed": 4}, "seed"),
+        ({"episodes": 11}, "number of episodes"),
+        ({"sampler": "other"}, "sampler"),
+        ({"params": {"scale": 2.0}}, "sampler parameters"),
+        ({"sim": {"dt": 0.002}}, "sim"),
+        ({"features": {"grid": 6}}, "feature_config"),
+        ({"block_size": 5}, "blocks of 3"),
+    ],
+)
+def test_resume_with_changed_config_is_refused(reference, tmp_path, change, message):
+    out = tmp_path / "copy.zarr"
+    import shutil
+
+    shutil.copytree(reference, out)
+    before = arrays(out)
+    with pytest.raises(InputError, match=message):
+        run_fake(out, resume=True, **change)
+    after = arrays(out)
+    for name in ARRAYS:
+        np.testing.assert_array_equal(before[name], after[name])
+
+
+def test_resume_of_a_complete_run_does_nothing(reference, tmp_path):
+    import shutil
+
+    out = tmp_path / "copy.zarr"
+    shutil.copytree(reference, out)
+    summary = run_fake(out, resume=True)
+    assert summary["episodes_run"] == 0 and summary["done"] == 10
+
+
+def test_resume_without_a_dataset_starts_one(tmp_path):
+    summary = run_fake(tmp_path / "new.zarr", resume=True, episodes=4)
+    assert summary["done"] == 4 and not summary["resumed"]
+
+
+def test_existing_path_needs_a_flag(reference, tmp_path):
+    out = tmp_path / "x.zarr"
+    run_fake(out, episodes=3)
+    with pytest.raises(InputError, match="exists; pass --resume"):
+        run_fake(out, episodes=3)
+
+
+def test_overwrite_replaces_an_afford_dataset(reference, tmp_path):
+    out = tmp_path / "x.zarr"
+    run_fake(out, episodes=4, seed=9)
+    run_fake(out, overwrite=True)
+    assert_same_data(reference, out)
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+@pytest.mark.parametrize("kind", ["foreign_dir", "file", "foreign_zarr", "empty_dir"])
+def test_overwrite_never_deletes_what_is_not_a_dataset(tmp_path, kind):
+    out = tmp_path / "thing"
+    if kind == "foreign_dir":
+        out.mkdir()
+        (out / "notes.txt").write_text("precious")
+    elif kind == "file":
+        out.write_text("precious")
+    elif kind == "foreign_zarr":
+        group = zarr.create_group(str(out), zarr_format=3, attributes={"owner": "someone"})
+        group.create_array("x", shape=(3,), dtype="f4")
+    else:
+        out.mkdir()
+    with pytest.raises(InputError, match="not an afford dataset"):
+        run_fake(out, overwrite=True)
+    assert out.exists()
+    if kind == "foreign_dir":
+        assert (out / "notes.txt").read_text() == "precious"
+    if kind == "file":
+        assert out.read_text() == "precious"
+
+
+def test_resume_and_overwrite_together_refused(tmp_path):
+    with pytest.raises(InputError, match="--overwrite"):
+        run_fake(tmp_path / "x.zarr", resume=True, overwrite=True)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"episodes": 0}, "--episodes"),
+        ({"seed": -1}, "--seed"),
+        ({"workers": 0}, "--workers"),
+        ({"backend": "dask"}, "--backend"),
+        ({"block_size": 0}, "--block-size"),
+        ({"ray_address": "auto"}, "--ray-address"),
+    ],
+)
+def test_bad_arguments(tmp_path, kwargs, field):
+    with pytest.raises(InputError) as error:
+        run_fake(tmp_path / "x.zarr", **kwargs)
+    assert error.value.field == field
+    assert not (tmp_path / "x.zarr").exists()
+
+
+def test_missing_parent_folder(tmp_path):
+    with pytest.raises(InputError, match="folder does not exist"):
+        run_fake(tmp_path / "nope" / "x.zarr")
+
+
+def test_a_second_writer_is_refused(reference, tmp_path):
+    import shutil
+
+    out = tmp_path / "copy.zarr"
+    shutil.copytree(reference, out)
+    with store_module.writer_lock(out):
+        with pytest.raises(InputError, match="another afford process"):
+            run_fake(out, resume=True)
+
+
+def _corrupt(path: Path, how: str) -> None:
+    meta = path / "zarr.json"
+    if how == "garbled_root":
+        meta.write_text("{not json")
+    elif how == "missing_array":
+        import shutil
+
+        shutil.rmtree(path / "features")
+    elif how == "newer_schema":
+        data = json.loads(meta.read_text())
+        data["attributes"]["schema_version"] = store_module.SCHEMA_VERSION + 1
+        meta.write_text(json.dumps(data))
+    elif how == "wrong_shape":
+        data = json.loads((path / "outcomes" / "zarr.json").read_text())
+        data["shape"][0] = 99
+        (path / "outcomes" / "zarr.json").write_text(json.dumps(data))
+    elif how == "garbled_array":
+        (path / "done" / "zarr.json").write_text("][")
+
+
+@pytest.mark.parametrize(
+    ("how", "message"),
+    [
+        ("garbled_root", "not valid JSON"),
+        ("missing_array", "array 'features' is missing"),
+        ("newer_schema", "upgrade afford"),
+        ("wrong_shape", "array 'outcomes' has shape"),
+        ("garbled_array", "corrupt"),
+    ],
+)
+def test_corrupt_datasets_give_clear_errors(reference, tmp_path, how, message):
+    import shutil
+
+    out = tmp_path / "bad.zarr"
+    shutil.copytree(reference, out)
+    _corrupt(out, how)
+    with pytest.raises(InputError, match=message):
+        open_dataset(out)
+    with pytest.raises(InputError, match=message):
+        run_fake(out, resume=True)
+
+
+def test_damaged_chunk_is_reported_on_read(reference, tmp_path):
+    import shutil
+
+    out = tmp_path / "bad.zarr"
+    shutil.copytree(reference, out)
+    chunk = next(p for p in (out / "features").rglob("*") if p.is_file() and p.name != "zarr.json")
+    chunk.write_bytes(b"garbage")
+    with pytest.raises(InputError, match="array 'features' cannot be read"):
+        _ = open_dataset(out).features
+
+
+@pytest.mark.parametrize("kind", ["missing", "file", "foreign_dir", "foreign_zarr", "empty_dir"])
+def test_foreign_paths_give_clear_errors(tmp_path, kind):
+    out = tmp_path / "thing"
+    expected = {
+        "missing": "does not exist",
+        "file": "is a file",
+        "foreign_dir": "has no zarr.json",
+        "foreign_zarr": "not an afford dataset",
+        "empty_dir": "is empty",
+    }[kind]
+    if kind == "file":
+        out.write_text("x")
+    elif kind == "foreign_dir":
+        out.mkdir()
+        (out / "a.txt").write_text("x")
+    elif kind == "foreign_zarr":
+        zarr.create_group(str(out), zarr_format=3)
+    elif kind == "empty_dir":
+        out.mkdir()
+    with pytest.raises(InputError, match=expected):
+        open_dataset(out)
+
+
+def test_opens_with_plain_zarr_and_xarray(reference):
+    group = zarr.open_group(str(reference), mode="r")
+    assert group.attrs["afford_format"] == "afford.exploration"
+    json.loads(str(group["scenes"][2]))
+    xarray = pytest.importorskip("xarray")
+    ds = xarray.open_zarr(str(reference), consolidated=False)
+    assert ds["features"].dims == ("episode", "feature")
+    assert ds["range_images"].dims == ("episode", "row", "col")
+    assert list(ds["behaviour"].values) == [f"b{i}" for i in range(7)]
+    np.testing.assert_array_equal(ds["outcomes"].values, open_dataset(reference).outcomes)
+    via_method = open_dataset(reference).to_xarray()
+    assert via_method.attrs["dataset_id"] == ds.attrs["dataset_id"]
+
+
+def test_info_summary_and_picture(reference, tmp_path):
+    from afford.data import info
+
+    png = tmp_path / "info.png"
+    summary = info(reference, png=png)
+    assert summary["episodes"] == 10 and summary["done"] == 10 and summary["complete"]
+    outcomes = open_dataset(reference).outcomes
+    for i, name in enumerate(open_dataset(reference).behaviour_names):
+        balance = summary["class_balance"][name]
+        assert balance["success"] == int(outcomes[:, i].sum())
+        assert balance["success"] + balance["fail"] == 10
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(InputError, match="exists"):
+        info(reference, png=png)
+    json.dumps(summary)
