@@ -91,7 +91,8 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as error:  # noqa: BLE001 - the CLI's last line of defence
         if _is_click(error, "ClickException"):
             # Usage errors (unknown option, bad type) are bad input: one line, exit 2.
-            console.print(f"[red]error:[/red] {error.format_message()}", highlight=False)
+            console.print(f"[red]error:[/red] {error.format_message()}", highlight=False,
+                          soft_wrap=True)
             return 2
         if _is_click(error, "Abort"):
             console.print("aborted")
