@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import random
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +20,7 @@ from afford.sim.samplers import (
     resolve_params,
 )
 from afford.sim.scene import (
+    OBJECT_KINDS,
     Box,
     Chair,
     Cylinder,
@@ -597,3 +600,22 @@ def test_cli_scene_bad_input_exits_2_with_one_line(tmp_path, capsys, extra):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("error:")
     assert not out.exists()
+
+
+# -- the documentation ------------------------------------------------------------------------
+
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "scenes.md"
+
+
+def test_docs_example_is_a_valid_scene_and_every_parameter_is_documented():
+    text = DOCS.read_text()
+    example = text.split("```json\n", 1)[1].split("```", 1)[0]
+    scene = Scene.from_json(example)
+    assert {o.kind for o in scene.objects} == set(OBJECT_KINDS)
+    for name, sampler in SAMPLERS.items():
+        section = text.split(f"### `{name}`", 1)[1].split("\n### ", 1)[0]
+        for f in dataclasses.fields(sampler.params):
+            default = f.default
+            shown = ", ".join(map(str, default)) if isinstance(default, tuple) else str(default)
+            shown = shown.lower() if isinstance(default, bool) else shown
+            assert f"| `{f.name}` | {shown} |" in section, (name, f.name)
