@@ -73,6 +73,54 @@ def scene(
     emit(result, as_json, lambda r: print(f"{out}: {r['sampler']}, {len(r['objects'])} objects"))
 
 
+@app.command()
+def explore(
+    sampler: Annotated[str, typer.Option(help="Scene sampler: clutter, hanging, ramp, gap, ...")],
+    episodes: Annotated[int, typer.Option(help="Number of episodes (the paper: 5000).")],
+    out: Annotated[str, typer.Option(help="Dataset directory to write (a zarr v3 store).")],
+    seed: Annotated[int, typer.Option(help="Global seed; episode k depends on (seed, k).")] = 0,
+    workers: Annotated[int | None, typer.Option(help="Parallel workers (default: cores).")] = None,
+    backend: Annotated[str, typer.Option(help="local (process pool) or ray.")] = "local",
+    ray_address: Annotated[
+        str | None, typer.Option(help="Ray cluster: auto or an address (default: a local Ray).")
+    ] = None,
+    param: Annotated[
+        list[str] | None, typer.Option(help="Override a sampler parameter: key=value.")
+    ] = None,
+    block_size: Annotated[
+        int | None, typer.Option(help="Episodes per block and chunk (default: 16).")
+    ] = None,
+    resume: Annotated[bool, typer.Option(help="Continue an interrupted run.")] = False,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing dataset.")] = False,
+    as_json: JsonFlag = False,
+) -> None:
+    """Explore (Algorithm 1): run episodes, store the interaction repository (docs/dataset.md)."""
+    from afford.data import explore as run_explore
+    from afford.data.info import render_explore
+
+    result = run_explore(
+        sampler=sampler, episodes=episodes, seed=seed, out=out, workers=workers,
+        backend=backend, ray_address=ray_address, params=param or [], block_size=block_size,
+        resume=resume, overwrite=overwrite, progress=True,
+    )
+    emit(result, as_json, lambda r: print(render_explore(r)))
+
+
+@app.command()
+def info(
+    path: Annotated[str, typer.Argument(help="An exploration dataset directory.")],
+    png: Annotated[str | None, typer.Option(help="Save a few range images with outcomes.")] = None,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing --png.")] = False,
+    as_json: JsonFlag = False,
+) -> None:
+    """Summarise an exploration dataset: episodes, class balance, a picture."""
+    from afford.data.info import info as dataset_info
+    from afford.data.info import render_info
+
+    result = dataset_info(path, png=png, overwrite=overwrite)
+    emit(result, as_json, lambda r: print(render_info(r)))
+
+
 def _is_click(error: BaseException, name: str) -> bool:
     """Whether ``error`` is click's ``name`` exception (typer may vendor its own click)."""
     return any(cls.__name__ == name for cls in type(error).__mro__)

@@ -198,7 +198,7 @@ def test_sigkill_midway_then_resume_equals_uninterrupted(reference, tmp_path):
         ({"sampler": "other"}, "sampler"),
         ({"params": {"scale": 2.0}}, "sampler parameters"),
         ({"sim": {"dt": 0.002}}, "sim"),
-        ({"features": {"grid": 6}}, "feature_config"),
+        ({"features": {"grid": 6}}, "feature config"),
         ({"block_size": 5}, "blocks of 3"),
     ],
 )

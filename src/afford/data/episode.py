@@ -56,7 +56,7 @@ class RunConfig:
     Parameters
     ----------
     sampler : str
-        Scene sampler name (``afford.sim.scene.SAMPLERS``).
+        Scene sampler name (``afford.sim.samplers.SAMPLERS``).
     params : dict
         Sampler parameters.
     seed : int
@@ -197,7 +197,7 @@ def explore_episode(index: int, run: RunConfig) -> EpisodeRecord:
     """
     from afford.perception import extract_features
     from afford.sim.episode import run_episode
-    from afford.sim.scene import sample_scene
+    from afford.sim.samplers import sample_scene
 
     if not 0 <= index < run.n_episodes:
         raise IndexError(f"episode {index} out of range 0..{run.n_episodes - 1}")

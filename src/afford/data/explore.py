@@ -30,16 +30,14 @@ DEFAULT_BLOCK_SIZE = 16
 def parse_param_strings(items: Sequence[str], sampler: str | None = None) -> dict[str, Any]:
     """``["key=value", ...]`` from the command line as a dict.
 
-    Uses the scene module's own parser (which knows each sampler's parameters and types) when
-    it is available; otherwise a value is read as JSON when it parses (numbers, true/false)
-    and kept as a string otherwise.
+    With a known ``sampler``, the scene samplers' own parser converts each value by the
+    parameter's type (``afford.sim.samplers.parse_params``); otherwise (a custom episode
+    function) a value is read as JSON when it parses and kept as a string when not.
     """
-    try:
-        from afford.sim.scene import parse_params
-    except ImportError:
-        parse_params = None
-    if parse_params is not None and sampler is not None:
-        return dict(parse_params(sampler, list(items)))
+    if sampler is not None:
+        from afford.sim.samplers import parse_params
+
+        return dict(parse_params(list(items), sampler))
     out: dict[str, Any] = {}
     for item in items:
         key, sep, text = item.partition("=")
@@ -96,16 +94,15 @@ def _feature_cls() -> type:
 def _names(episode_fn: EpisodeFn) -> tuple[Any, Any]:
     """Behaviour and effect names for the dataset's axes."""
     if episode_fn is explore_episode:
-        from afford.sim import episode as sim_episode
+        from afford.sim.behaviours import BEHAVIOUR_ANGLES_DEG, EFFECT_NAMES
 
-        behaviours = None
-        for attr in ("BEHAVIOUR_NAMES", "BEHAVIOURS"):
-            candidate = getattr(sim_episode, attr, None)
-            if candidate is not None:
-                behaviours = [str(getattr(b, "name", b)) for b in candidate]
-                break
-        return behaviours, list(sim_episode.EFFECT_NAMES)
+        return [behaviour_name(a) for a in BEHAVIOUR_ANGLES_DEG], list(EFFECT_NAMES)
     return getattr(episode_fn, "behaviour_names", None), getattr(episode_fn, "effect_names", None)
+
+
+def behaviour_name(angle_deg: float) -> str:
+    """The name of the behaviour that first turns ``angle_deg`` in place: ``"turn-60"``."""
+    return f"turn{angle_deg:+.0f}"
 
 
 def _check_resumable(path: Path, run: RunConfig, attrs: dict[str, Any]) -> None:
@@ -113,10 +110,14 @@ def _check_resumable(path: Path, run: RunConfig, attrs: dict[str, Any]) -> None:
     stored = store.run_config_from_attrs(attrs)
     mine, theirs = run.identity(), stored.identity()
     names = {
-        "n_episodes": "the number of episodes (--episodes)",
-        "seed": "the seed (--seed)",
-        "sampler": "the sampler (--sampler)",
-        "params": "the sampler parameters (--param)",
+        "n_episodes": "number of episodes (--episodes)",
+        "seed": "seed (--seed)",
+        "sampler": "sampler (--sampler)",
+        "params": "sampler parameters (--param)",
+        "robot": "robot spec",
+        "scanner": "scanner spec",
+        "sim": "sim config",
+        "feature_config": "feature config",
     }
     for key in mine:
         if mine[key] != theirs[key]:
@@ -216,7 +217,7 @@ def explore(
     Parameters
     ----------
     sampler : str
-        Scene sampler (``afford.sim.scene.SAMPLERS``), e.g. ``"clutter"``.
+        Scene sampler (``afford.sim.samplers.SAMPLERS``), e.g. ``"clutter"``.
     episodes : int
         Number of episodes ``m`` (the paper: 5000).
     seed : int
@@ -271,14 +272,21 @@ def explore(
     real = episode_fn is None
     episode_fn = explore_episode if episode_fn is None else episode_fn
     if real:
-        from afford.sim.scene import SAMPLERS
+        from afford.sim.samplers import SAMPLERS
 
         if sampler not in SAMPLERS:
-            raise InputError("--sampler", sampler, f"must be one of {', '.join(sorted(SAMPLERS))}")
+            raise InputError("--sampler", sampler, f"must be one of {', '.join(SAMPLERS)}")
     if params is None:
         params = {}
     elif not isinstance(params, Mapping):
         params = parse_param_strings(list(params), sampler if real else None)
+    if real:
+        from afford.config import to_dict
+        from afford.sim.samplers import resolve_params
+
+        # All of the sampler's parameters, defaults filled in: the same scenes give the same
+        # dataset id whether a default was spelled out or not.
+        params = to_dict(resolve_params(sampler, params))
     path = Path(out)
     existing = path.exists() or path.is_symlink()
     if existing and resume:

@@ -77,6 +77,8 @@ def figure(ds: Dataset, *, n_images: int = 6) -> Any:
         strip = fig.add_subplot(grid[1, column])
         outcome = ds.outcomes[int(k)]
         strip.imshow(colours[np.clip(outcome, 0, 1)][None, :, :], aspect="auto")
+        for edge in range(1, len(names)):
+            strip.axvline(edge - 0.5, color="white", linewidth=1.5)
         strip.set_xticks(range(len(names)), names, fontsize=6, rotation=90)
         strip.set_yticks([])
     if image_artist is None:
@@ -120,3 +122,43 @@ def info(
         atomic_savefig(target, figure(ds), dpi=110)
         summary["png"] = str(target)
     return summary
+
+
+def _balance_lines(rates: dict[str, Any]) -> list[str]:
+    lines = []
+    for name, value in rates.items():
+        if isinstance(value, dict):
+            rate = value["success_rate"]
+            counts = f"  ({value['success']} success / {value['fail']} fail)"
+        else:
+            rate, counts = value, ""
+        shown = "   n/a" if rate is None else f"{100 * rate:5.1f}%"
+        lines.append(f"  {name:>8}: {shown} success{counts}")
+    return lines
+
+
+def render_explore(summary: dict[str, Any]) -> str:
+    """The summary of :func:`afford.data.explore` as text for people."""
+    head = (
+        f"{summary['path']}: {summary['done']}/{summary['episodes']} episodes done "
+        f"({summary['episodes_run']} run now in {summary['wall_time_s']:.1f} s, "
+        f"{summary['episodes_per_s'] or 0:.2f} episodes/s, {summary['backend']} x "
+        f"{summary['workers']}); dataset {summary['dataset_id']}"
+    )
+    return "\n".join([head, *_balance_lines(summary["success_rate"])])
+
+
+def render_info(summary: dict[str, Any]) -> str:
+    """The summary of :func:`info` as text for people."""
+    lines = [
+        f"{summary['path']}: afford exploration dataset {summary['dataset_id']}",
+        f"  sampler {summary['sampler']}, seed {summary['seed']}, created {summary['created']}",
+        f"  episodes: {summary['done']}/{summary['episodes']} done"
+        + ("" if summary["complete"] else " (incomplete: continue with --resume)"),
+        f"  size on disk: {summary['size_bytes'] / 1e6:.1f} MB",
+        "  class balance:",
+        *["  " + line for line in _balance_lines(summary["class_balance"])],
+    ]
+    if "png" in summary:
+        lines.append(f"  picture: {summary['png']}")
+    return "\n".join(lines)
