@@ -73,6 +73,54 @@ def scene(
     emit(result, as_json, lambda r: print(f"{out}: {r['sampler']}, {len(r['objects'])} objects"))
 
 
+def _print_outcomes(result: dict) -> None:
+    from rich.table import Table
+
+    table = Table(title=f"seven behaviours (seed {result['seed']})")
+    for column in ("behaviour", "rotate (deg)", "outcome", "forward (m)", "rotation (deg)",
+                   "why"):
+        table.add_column(column, justify="right")
+    for b in result["behaviours"]:
+        table.add_row(str(b["behaviour"]), f"{b['rotate_deg']:+.0f}",
+                      "[green]success[/green]" if b["success"] else "[red]fail[/red]",
+                      f"{b['forward_m']:.3f}", f"{b['rotation_deg']:+.1f}", b["reason"])
+    Console().print(table)
+
+
+@app.command()
+def simulate(
+    scene_path: Annotated[str, typer.Argument(metavar="SCENE", help="Scene JSON file.")],
+    seed: Annotated[int, typer.Option(help="Seed of the range noise.")] = 0,
+    png: Annotated[str | None, typer.Option(help="Draw the scene and the seven paths.")] = None,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing picture.")] = False,
+    as_json: JsonFlag = False,
+) -> None:
+    """Run the seven move behaviours in a scene; print success, displacement and rotation."""
+    from afford.sim.commands import simulate_command
+
+    result = simulate_command(scene_path, seed=seed, png=png, overwrite=overwrite)
+    emit(result, as_json, _print_outcomes)
+
+
+@app.command()
+def scan(
+    scene_path: Annotated[str, typer.Argument(metavar="SCENE", help="Scene JSON file.")],
+    out: Annotated[str, typer.Option(help="Range image to write (.npy, float32 metres).")],
+    png: Annotated[str | None, typer.Option(help="Also write a picture of it.")] = None,
+    raw: Annotated[bool, typer.Option(help="Write the raw 720 x 720 scan.")] = False,
+    seed: Annotated[int, typer.Option(help="Seed of the range noise.")] = 0,
+    overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,
+    as_json: JsonFlag = False,
+) -> None:
+    """Take a 3D range scan of a scene from the robot's start pose."""
+    from afford.sim.commands import scan_command
+
+    result = scan_command(scene_path, out=out, png=png, raw=raw, seed=seed, overwrite=overwrite)
+    emit(result, as_json, lambda r: print(
+        f"{r['out']}: {r['shape'][0]} x {r['shape'][1]} {r['dtype']}, "
+        f"{100 * r['returns_fraction']:.1f} % returns, nearest {r['min_range_m']:.3f} m"))
+
+
 @app.command()
 def explore(
     sampler: Annotated[str, typer.Option(help="Scene sampler: clutter, hanging, ramp, gap, ...")],

@@ -184,7 +184,8 @@ class _Builder:
 
     def _add_ramp(self, name: str, obj: Any) -> None:
         half_l, half_w = obj.length / 2, obj.width / 2
-        height = obj.length * math.tan(math.radians(obj.slope_deg))
+        # A wedge thinner than 1 mm is floor to the robot; keep its hull non-degenerate.
+        height = max(obj.length * math.tan(math.radians(obj.slope_deg)), 1e-3)
         vertices = [(-half_l, -half_w, 0), (-half_l, half_w, 0), (half_l, -half_w, 0),
                     (half_l, half_w, 0), (half_l, -half_w, height), (half_l, half_w, height)]
         self.assets.append(f'<mesh name="{name}" vertex="{_f(*np.ravel(vertices))}"/>')
@@ -339,17 +340,16 @@ class World:
         self.start_state = self.save_state()
 
     # -- state --------------------------------------------------------------------------------
-    def save_state(self) -> np.ndarray:
-        """The full physics state (positions, velocities, actuation, time)."""
-        spec = mujoco.mjtState.mjSTATE_INTEGRATION
-        state = np.empty(mujoco.mj_stateSize(self.model, spec))
-        mujoco.mj_getState(self.model, self.data, state, spec)
-        return state
+    def save_state(self) -> mujoco.MjData:
+        """A complete copy of the simulation state (including solver warm start and sleep
+        state), so that restoring it makes what follows bit-identical."""
+        snapshot = mujoco.MjData(self.model)
+        mujoco.mj_copyData(snapshot, self.model, self.data)
+        return snapshot
 
-    def restore_state(self, state: np.ndarray) -> None:
+    def restore_state(self, state: mujoco.MjData) -> None:
         """Return robot and objects exactly to a saved state."""
-        mujoco.mj_setState(self.model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
-        mujoco.mj_forward(self.model, self.data)
+        mujoco.mj_copyData(self.data, self.model, state)
 
     def settle(self) -> None:
         """Let the world come to rest with motors off; the result is the new start state."""

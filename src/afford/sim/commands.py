@@ -1,0 +1,151 @@
+"""The library side of ``afford simulate`` and ``afford scan``: one function per command."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from afford import versions
+from afford._files import atomic_save_npy, atomic_savefig, check_writable
+from afford.config import to_dict
+from afford.geometry import ScannerSpec
+from afford.sim.behaviours import BEHAVIOUR_ANGLES_DEG, EFFECT_NAMES
+from afford.sim.episode import EpisodeResult, run_episode
+from afford.sim.robot import RobotSpec
+from afford.sim.scene import Scene, load_scene
+from afford.sim.world import SimConfig
+
+
+def _outputs_free(paths: dict[str, Any], overwrite: bool) -> None:
+    """Check every output before anything is written, so bad input leaves no files."""
+    for field, path in paths.items():
+        if path is not None:
+            check_writable(path, overwrite=overwrite, field=field)
+
+
+def episode_summary(scene: Scene, result: EpisodeResult, seed: int) -> dict[str, Any]:
+    """Plain-data summary of one episode (what ``afford simulate --json`` prints)."""
+    return {
+        "seed": int(seed),
+        "n_objects": len(scene.objects),
+        "behaviours": [b.as_dict() for b in result.behaviours],
+        "n_success": int(result.success.sum()),
+        "effect_names": list(EFFECT_NAMES),
+        "versions": versions(),
+    }
+
+
+def save_outcome_view(scene: Scene, result: EpisodeResult, path: str | os.PathLike) -> Path:
+    """Draw the scene from above with the seven trajectories coloured by outcome."""
+    from matplotlib.figure import Figure
+
+    from afford.sim.scene import draw_top_view
+
+    figure = Figure(figsize=(6.5, 6.0))
+    ax = figure.add_subplot()
+    trajectories = [b.trajectory[:, :2] for b in result.behaviours]
+    outcomes = [bool(b.success) for b in result.behaviours]
+    draw_top_view(ax, scene, trajectories=trajectories, outcomes=outcomes)
+    n_ok = sum(outcomes)
+    ax.set_title(f"{n_ok} of {len(outcomes)} behaviours succeeded (green) / failed (red)")
+    figure.tight_layout()
+    return atomic_savefig(path, figure, dpi=130)
+
+
+def simulate_command(
+    scene_path: str | os.PathLike,
+    *,
+    seed: int = 0,
+    png: str | os.PathLike | None = None,
+    overwrite: bool = False,
+    robot: RobotSpec | None = None,
+    sim: SimConfig | None = None,
+) -> dict[str, Any]:
+    """Run the seven behaviours in the scene of ``scene_path``; optionally draw them.
+
+    Returns
+    -------
+    dict
+        Per behaviour: success, reason and the effect (see ``EFFECT_NAMES``).
+    """
+    scene = load_scene(scene_path)
+    _outputs_free({"--png": png}, overwrite)
+    result = run_episode(scene, seed=seed, robot=robot, sim=sim)
+    if png is not None:
+        save_outcome_view(scene, result, png)
+    return episode_summary(scene, result, seed)
+
+
+def save_range_view(image: np.ndarray, path: str | os.PathLike, scanner: ScannerSpec,
+                    *, title: str = "") -> Path:
+    """Picture of a range image (with the feature grid drawn over a down-scaled one)."""
+    from matplotlib.figure import Figure
+
+    from afford.perception.plot import draw_range_image
+
+    figure = Figure(figsize=(6.0, 5.2))
+    ax = figure.add_subplot()
+    grid = image.shape == scanner.image_shape
+    draw_range_image(ax, image, scanner, config=None if not grid else _default_features())
+    if title:
+        ax.set_title(title)
+    figure.tight_layout()
+    return atomic_savefig(path, figure, dpi=130)
+
+
+def _default_features():
+    from afford.perception import FeatureConfig
+
+    return FeatureConfig()
+
+
+def scan_command(
+    scene_path: str | os.PathLike,
+    *,
+    out: str | os.PathLike,
+    png: str | os.PathLike | None = None,
+    raw: bool = False,
+    seed: int = 0,
+    overwrite: bool = False,
+    robot: RobotSpec | None = None,
+    scanner: ScannerSpec | None = None,
+    sim: SimConfig | None = None,
+) -> dict[str, Any]:
+    """Scan the scene of ``scene_path`` from the robot's settled start pose; write the image.
+
+    Writes ``out`` (``.npy``, float32 metres: 360 x 360, or 720 x 720 with ``raw``) and,
+    optionally, a picture.
+    """
+    from afford.sim.scanner import scan
+    from afford.sim.world import World
+
+    scene = load_scene(scene_path)
+    _outputs_free({"--out": out, "--png": png}, overwrite)
+    scanner = scanner or ScannerSpec()
+    world = World(scene, robot=robot, sim=sim)
+    world.settle()
+    rng = np.random.default_rng(np.random.SeedSequence(int(seed)))
+    image = scan(world, scanner, rng=rng, raw=raw)
+    if png is not None:  # the picture first: if drawing fails, no image is left behind
+        save_range_view(image, png, scanner, title=f"range image ({image.shape[0]} x "
+                        f"{image.shape[1]}, m)")
+    atomic_save_npy(out, image)
+    valid = image < scanner.max_range_m
+    return {
+        "out": str(out),
+        "shape": list(image.shape),
+        "dtype": str(image.dtype),
+        "returns_fraction": float(valid.mean()),
+        "min_range_m": float(image[valid].min()) if valid.any() else None,
+        "max_return_m": float(image[valid].max()) if valid.any() else None,
+        "scanner": to_dict(scanner),
+        "seed": int(seed),
+        "versions": versions(),
+    }
+
+
+__all__ = ["simulate_command", "scan_command", "episode_summary", "save_outcome_view",
+           "save_range_view", "BEHAVIOUR_ANGLES_DEG"]
