@@ -38,8 +38,14 @@ class SimConfig:
         Control loop period (20 ms, 50 Hz).
     sleep : bool
         Let MuJoCo put resting bodies to sleep (about 2x faster with clutter).
+    sleep_tolerance : float
+        MuJoCo's velocity threshold below which a resting body may fall asleep. 0.01 (against
+        MuJoCo's 0.001) lets balls and lying cylinders sleep after the settle; outcomes of
+        sampled episodes were unchanged (docs/benchmarks.md).
     settle_s : float
-        Simulated time the world settles before the scan and the start state are taken.
+        Simulated time the world settles before the scan and the start state are taken
+        (0.6 s: long enough for most resting objects to fall asleep, which every behaviour
+        then profits from).
     floor_friction, object_friction : float
         Sliding friction of the floor and of the objects.
     ramp_friction : float
@@ -84,7 +90,8 @@ class SimConfig:
     timestep_s: float = 0.005
     control_period_s: float = 0.02
     sleep: bool = True
-    settle_s: float = 0.2
+    sleep_tolerance: float = 0.01
+    settle_s: float = 0.6
     floor_friction: float = 0.5
     object_friction: float = 0.5
     ramp_friction: float = 0.5
@@ -99,7 +106,7 @@ class SimConfig:
     stuck_window_s: float = 0.3
     stuck_distance_m: float = 0.005
     stuck_angle_deg: float = 0.5
-    final_settle_s: float = 0.3
+    final_settle_s: float = 0.2
     min_progress_fraction: float = 0.85
     max_lateral_m: float = 0.15
     max_heading_error_deg: float = 12.0
@@ -272,7 +279,8 @@ def scene_mjcf(scene: Any, robot: RobotSpec, sim: SimConfig) -> str:
     return f"""<mujoco model="afford_scene">
   <compiler angle="degree" autolimits="true"/>
   <option timestep="{sim.timestep_s:.9g}" integrator="implicitfast" cone="pyramidal"
-          solver="Newton" iterations="50" ls_iterations="20">{flags}</option>
+          solver="Newton" iterations="50" ls_iterations="20"
+          sleep_tolerance="{sim.sleep_tolerance:.9g}">{flags}</option>
   <size memory="20M"/>
   <default>
     <geom solref="0.02 1" solimp="0.9 0.95 0.001"/>
