@@ -169,6 +169,104 @@ def info(
     emit(result, as_json, lambda r: print(render_info(r)))
 
 
+@app.command()
+def learn(
+    data: Annotated[str, typer.Argument(metavar="DATA", help="An exploration dataset.")],
+    out: Annotated[str, typer.Option(help="Model file to write (.npz, docs/learning.md).")],
+    features: Annotated[
+        int, typer.Option("--features", help="Relevant features per behaviour (ReliefF top n).")
+    ] = 320,
+    cost: Annotated[float, typer.Option("--C", help="SVM cost C.")] = 250.0,
+    search: Annotated[
+        bool, typer.Option(help="Choose n and C per behaviour by cross-validation (5.1).")
+    ] = False,
+    cv: Annotated[int, typer.Option(help="Cross-validation folds (0: none).")] = 5,
+    solver: Annotated[str, typer.Option(help="liblinear (default, fast) or libsvm.")] = "liblinear",
+    iterations: Annotated[
+        str, typer.Option(help="ReliefF samples m (the paper: 1000), or 'all'.")
+    ] = "1000",
+    seed: Annotated[int, typer.Option(help="Seed of ReliefF's draws and the folds.")] = 0,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing model file.")] = False,
+    as_json: JsonFlag = False,
+) -> None:
+    """Learn the seven behaviours' models (Algorithm 2); print cross-validated accuracy."""
+    from afford.learning.workflow import learn as run_learn
+    from afford.learning.workflow import render_learn
+
+    result = run_learn(
+        data, out, n_features=features, C=cost, search=search, cv=cv, solver=solver,
+        n_iterations=iterations, random_state=seed, overwrite=overwrite,
+        progress=lambda message: console.print(message, highlight=False),
+    )
+    emit(result, as_json, lambda r: print(render_learn(r)))
+
+
+@app.command()
+def evaluate(
+    model: Annotated[str, typer.Argument(metavar="MODEL", help="A model file.")],
+    data: Annotated[str, typer.Argument(metavar="DATA", help="An exploration dataset.")],
+    as_json: JsonFlag = False,
+) -> None:
+    """Accuracy, balanced accuracy and confusion per behaviour of a model on a dataset."""
+    from afford.learning.workflow import evaluate as run_evaluate
+    from afford.learning.workflow import render_evaluate
+
+    emit(run_evaluate(model, data), as_json, lambda r: print(render_evaluate(r)))
+
+
+@app.command()
+def predict(
+    model: Annotated[str, typer.Argument(metavar="MODEL", help="A model file.")],
+    range_path: Annotated[str, typer.Argument(metavar="RANGE", help="Range image (.npy, m).")],
+    png: Annotated[str | None, typer.Option(help="Draw the image and the seven headings.")] = None,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing --png.")] = False,
+    as_json: JsonFlag = False,
+) -> None:
+    """Predict, per behaviour, whether a range image affords traversal (and the margin)."""
+    from afford.learning.workflow import predict as run_predict
+    from afford.learning.workflow import render_predict
+
+    result = run_predict(model, range_path, png=png, overwrite=overwrite)
+    emit(result, as_json, lambda r: print(render_predict(r)))
+
+
+def progress_bar(total_label: str = "working"):
+    """A rich progress bar on stderr and the ``progress(done, total, message)`` callback."""
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                               TimeElapsedColumn, TimeRemainingColumn)
+
+    bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                   TimeElapsedColumn(), TimeRemainingColumn(), console=console, transient=True)
+    task = bar.add_task(total_label, total=None)
+
+    def update(done: int, total: int, message: str = "") -> None:
+        bar.update(task, completed=done, total=total, description=message or total_label)
+
+    return bar, update
+
+
+@app.command()
+def demo(
+    out: Annotated[str, typer.Option(help="Report folder to write.")] = "afford-demo",
+    scenes: Annotated[int, typer.Option(help="Number of scenes.")] = 3,
+    seed: Annotated[int, typer.Option(help="The one seed of the whole run.")] = 0,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing report.")] = False,
+    as_json: JsonFlag = False,
+) -> None:
+    """The main job at small scale: scenes, scans, the seven behaviours, a picture report."""
+    from afford.experiments.demo import DemoConfig, run_demo
+
+    bar, update = progress_bar("demo")
+    with bar:
+        report = run_demo(out, config=DemoConfig(n_scenes=scenes, seed=seed),
+                          overwrite=overwrite, progress=update)
+    emit(report, as_json, lambda r: print(
+        "\n".join(f"scene {k}: " + " ".join("ok" if b["success"] else "--"
+                                            for b in s["behaviours"])
+                  for k, s in enumerate(r["scenes"]))
+        + f"\nreport: {r['out']}/README.md ({r['wall_s']:.1f} s)"))
+
+
 def _is_click(error: BaseException, name: str) -> bool:
     """Whether ``error`` is click's ``name`` exception (typer may vendor its own click)."""
     return any(cls.__name__ == name for cls in type(error).__mro__)

@@ -1,0 +1,132 @@
+"""Benchmark of the simulated world: one scan, one behaviour, one episode, and where time goes.
+
+Run: ``python bench/bench_sim.py [--episodes 10] [--json]``. Prints a Markdown table (one core,
+one process). The scenes are 12-object clutter scenes from the ``clutter`` sampler.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+
+import mujoco
+import numpy as np
+
+from afford import versions
+from afford.geometry import ScannerSpec, downscale
+from afford.sim.behaviours import run_behaviour
+from afford.sim.samplers import sample_scene
+from afford.sim.scanner import _multi_ray, _raw_directions, add_noise, cast_rays
+from afford.sim.world import World
+
+
+def clutter_scenes(n: int) -> list:
+    scenes, seed = [], 0
+    while len(scenes) < n:
+        scene = sample_scene("clutter", seed=seed, params={"min_objects": 12, "max_objects": 12})
+        seed += 1
+        if len(scene.objects) == 12:
+            scenes.append(scene)
+    return scenes
+
+
+def best_of(fn, repeats: int = 5) -> float:
+    fn()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--episodes", type=int, default=10)
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    spec = ScannerSpec()
+    scenes = clutter_scenes(args.episodes)
+
+    # Scan: ours (self-view precomputed, world geoms only) against one plain mj_multiRay call
+    # over every geom, side by side on the same worlds.
+    scan_ours, scan_plain, noise_t, down_t = [], [], [], []
+    for scene in scenes[:5]:
+        world = World(scene)
+        world.settle()
+        origin, rotation = world.scan_frame()
+        directions = _raw_directions(spec) @ rotation.T
+        scan_ours.append(best_of(lambda w=world: cast_rays(w, spec)))
+        scan_plain.append(best_of(lambda w=world, o=origin, d=directions:
+                                  _multi_ray(w, o, d, None, spec.max_range_m)))
+        raw = cast_rays(world, spec)
+        rng = np.random.default_rng(0)
+        noise_t.append(best_of(lambda r=raw: add_noise(r, spec, rng)))
+        down_t.append(best_of(lambda r=raw: downscale(r, spec)))
+
+    # Episodes: build + settle, scan, the seven behaviours.
+    parts = {"build_settle": [], "scan": [], "behaviours": []}
+    behaviour_times, sim_seconds, steps = [], 0.0, 0
+    for scene in scenes:
+        start = time.perf_counter()
+        world = World(scene)
+        world.settle()
+        parts["build_settle"].append(time.perf_counter() - start)
+        start = time.perf_counter()
+        downscale(add_noise(cast_rays(world, spec), spec, np.random.default_rng(0)), spec)
+        parts["scan"].append(time.perf_counter() - start)
+        start = time.perf_counter()
+        for index in range(7):
+            t0 = time.perf_counter()
+            result = run_behaviour(world, index)
+            behaviour_times.append(time.perf_counter() - t0)
+            sim_seconds += result.effect[-1]
+        parts["behaviours"].append(time.perf_counter() - start)
+    steps = sim_seconds / World(scenes[0]).sim.timestep_s
+    episode = np.sum([np.mean(v) for v in parts.values()])
+    physics_rate = steps / np.sum(parts["behaviours"])
+
+    # Raw physics rate of a driving robot among 12 objects, no control loop.
+    world = World(scenes[0])
+    world.settle()
+    world.set_wheel_speeds(0.5, 0.5)
+    start = time.perf_counter()
+    mujoco.mj_step(world.model, world.data, nstep=1000)
+    raw_rate = 1000 / (time.perf_counter() - start)
+
+    ms = 1000.0
+    rows = [
+        ("scan: 720 x 720 rays, ours (self-view precomputed)", np.mean(scan_ours) * ms),
+        ("scan: one mj_multiRay over all geoms (plain)", np.mean(scan_plain) * ms),
+        ("scan: range noise", np.mean(noise_t) * ms),
+        ("scan: 2 x 2 down-scaling", np.mean(down_t) * ms),
+        ("one behaviour (mean of 7 x episodes)", np.mean(behaviour_times) * ms),
+        ("episode: build + settle", np.mean(parts["build_settle"]) * ms),
+        ("episode: scan (rays + noise + down-scale)", np.mean(parts["scan"]) * ms),
+        ("episode: seven behaviours", np.mean(parts["behaviours"]) * ms),
+        ("episode: total", episode * ms),
+    ]
+    machine = f"{platform.processor() or platform.machine()}, {platform.python_version()}"
+    result = {
+        "machine": machine, "versions": versions(), "episodes": len(scenes),
+        "rows_ms": {name: round(value, 2) for name, value in rows},
+        "scan_speedup_vs_plain": float(np.mean(scan_plain) / np.mean(scan_ours)),
+        "simulated_s_per_episode": sim_seconds / len(scenes),
+        "physics_steps_per_s_in_behaviours": physics_rate,
+        "physics_steps_per_s_raw": raw_rate,
+    }
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return
+    print(f"| what (12-object clutter, one core) | ms |\n|---|---:|")
+    for name, value in rows:
+        print(f"| {name} | {value:.1f} |")
+    print(f"\nscan, ours vs plain: {result['scan_speedup_vs_plain']:.2f} x faster; "
+          f"simulated time per episode {result['simulated_s_per_episode']:.1f} s; "
+          f"physics {physics_rate:.0f} steps/s in the behaviours, {raw_rate:.0f} steps/s raw.")
+
+
+if __name__ == "__main__":
+    main()
