@@ -74,7 +74,11 @@ def behaviour_scores(
 
 
 def evaluate_predictions(
-    Y_true: np.ndarray, Y_pred: np.ndarray, *, majority: Sequence[int] | None = None
+    Y_true: np.ndarray,
+    Y_pred: np.ndarray,
+    *,
+    majority: Sequence[int] | None = None,
+    names: Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """Scores of all seven behaviours and their means.
 
@@ -83,6 +87,8 @@ def evaluate_predictions(
     Y_true, Y_pred : (n, 7) bool or 0/1
     majority : sequence of 7 ints, optional
         Training majority outcome per behaviour (for the baseline).
+    names : sequence of 7 str, optional
+        Behaviour names (default :func:`afford.learning.behaviour_names`).
 
     Returns
     -------
@@ -92,7 +98,7 @@ def evaluate_predictions(
     """
     Y_true = check_outcomes(Y_true, np.asarray(Y_true).shape[0], field="Y_true")
     Y_pred = check_outcomes(Y_pred, Y_true.shape[0], field="Y_pred")
-    names = behaviour_names()
+    names = list(names) if names is not None else behaviour_names()
     rows = []
     for b in range(N_BEHAVIOURS):
         row = behaviour_scores(
@@ -123,9 +129,11 @@ def evaluate_model(model: AffordanceModel, X: np.ndarray, Y: np.ndarray) -> dict
     """
     X = check_features(X, n_features=model.n_features_in_)
     Y = check_outcomes(Y, X.shape[0])
-    counts = ((getattr(model, "metadata_", None) or {}).get("training") or {}).get("class_counts")
+    metadata = getattr(model, "metadata_", None) or {}
+    counts = (metadata.get("training") or {}).get("class_counts")
     majority = None if counts is None else [int(np.argmax(c)) for c in counts]
-    return evaluate_predictions(Y, model.predict(X), majority=majority)
+    names = metadata.get("behaviour_names")
+    return evaluate_predictions(Y, model.predict(X), majority=majority, names=names)
 
 
 def cross_validate(

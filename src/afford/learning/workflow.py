@@ -26,7 +26,15 @@ from afford.learning.model import (
 )
 from afford.learning.modelfile import load_model, save_model
 
-__all__ = ["learn", "evaluate", "predict", "load_training_data"]
+__all__ = [
+    "learn",
+    "evaluate",
+    "predict",
+    "load_training_data",
+    "render_learn",
+    "render_evaluate",
+    "render_predict",
+]
 
 #: Fewest done episodes ``learn`` accepts (5-fold cross-validation needs a few per class).
 MIN_EPISODES = 10
@@ -111,6 +119,7 @@ def learn(
     """
     started = time.perf_counter()
     say = progress or (lambda message: None)
+    n_iterations = _iterations(n_iterations)
     check_writable(out_path, overwrite=overwrite, field="--out")
     if isinstance(cv, bool) or not isinstance(cv, int) or cv < 0 or cv == 1:
         raise InputError("--cv", cv, "must be 0 (no cross-validation) or at least 2")
@@ -190,6 +199,79 @@ def learn(
         "mean": summarise(rows),
         "seconds": round(time.perf_counter() - started, 3),
     }
+
+
+def _iterations(value: int | str | None) -> int | str | None:
+    """ReliefF's m from the command line: an integer, or "all"."""
+    if isinstance(value, str) and value != "all":
+        try:
+            value = int(value)
+        except ValueError:
+            raise InputError("--iterations", value, "must be a positive integer or 'all'") from None
+    if isinstance(value, int) and (isinstance(value, bool) or value < 1):
+        raise InputError("--iterations", value, "must be a positive integer or 'all'")
+    return value
+
+
+def _fmt(value: float | None, digits: int = 3) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def render_learn(result: dict[str, Any]) -> str:
+    """``afford learn``'s result as a table for people."""
+    head = "search" if result["search"] else "fixed n and C"
+    lines = [
+        f"{result['model']}: {result['n_samples']} episodes of {result['dataset_id']}, {head}, "
+        f"{result['cv']}-fold cross-validated accuracy",
+        f"{'behaviour':<16}{'n':>5}{'C':>7}{'success':>9}{'accuracy':>10}{'balanced':>10}"
+        f"{'baseline':>10}",
+    ]
+    for row in result["behaviours"]:
+        lines.append(
+            f"{row['name']:<16}{row['n_selected']:>5}{row['C']:>7g}{row['success_rate']:>9.3f}"
+            f"{_fmt(row['accuracy']):>10}{_fmt(row['balanced_accuracy']):>10}"
+            f"{_fmt(row['baseline']):>10}" + ("  (one outcome only)" if row["constant"] else "")
+        )
+    mean = result["mean"]
+    lines.append(
+        f"{'mean':<37}{_fmt(mean['accuracy']):>10}{_fmt(mean['balanced_accuracy']):>10}"
+        f"{_fmt(mean['baseline']):>10}"
+    )
+    lines.append(f"{result['seconds']:.1f} s")
+    return "\n".join(lines)
+
+
+def render_evaluate(result: dict[str, Any]) -> str:
+    """``afford evaluate``'s result as a table for people."""
+    lines = [f"{result['model']} on {result['n_samples']} episodes of {result['dataset_id']}"]
+    if result["same_as_training"]:
+        lines.append("warning: this is the training dataset; the figures are not held-out")
+    lines.append(
+        f"{'behaviour':<16}{'accuracy':>10}{'balanced':>10}{'baseline':>10}   confusion "
+        "[[fail->fail, fail->ok], [ok->fail, ok->ok]]"
+    )
+    for row in result["behaviours"]:
+        lines.append(
+            f"{row['name']:<16}{row['accuracy']:>10.3f}{row['balanced_accuracy']:>10.3f}"
+            f"{row['baseline']:>10.3f}   {row['confusion']}"
+        )
+    mean = result["mean"]
+    lines.append(
+        f"{'mean':<16}{_fmt(mean['accuracy']):>10}{_fmt(mean['balanced_accuracy']):>10}"
+        f"{_fmt(mean['baseline']):>10}"
+    )
+    return "\n".join(lines)
+
+
+def render_predict(result: dict[str, Any]) -> str:
+    """``afford predict``'s result for people."""
+    lines = [f"{result['image']} ({result['n_features_computed']} features computed)"]
+    for row in result["behaviours"]:
+        verdict = "afforded" if row["afforded"] else "not afforded"
+        lines.append(f"{row['name']:<16}{verdict:>14}   margin {row['margin']:+.3f}")
+    if result["png"]:
+        lines.append(f"picture: {result['png']}")
+    return "\n".join(lines)
 
 
 def _plain_cv(row: dict | None) -> dict | None:

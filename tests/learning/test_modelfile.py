@@ -1,0 +1,215 @@
+"""Model files: bit-identical round trip; corrupt, truncated, tampered and foreign files refused."""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+
+import numpy as np
+import pytest
+from _synthetic import planted_problem
+
+from afford.errors import InputError
+from afford.learning import AffordanceModel, load_model, save_model
+from afford.learning import modelfile as modelfile_module
+
+
+@pytest.fixture(scope="module")
+def data():
+    return planted_problem(n_samples=300, n_features=50, seed=21)
+
+
+@pytest.fixture(scope="module")
+def saved(data, tmp_path_factory):
+    X, Y, _ = data
+    Y = Y.copy()
+    Y[:, 6] = 1  # one constant behaviour travels too
+    model = AffordanceModel(n_features=8, C=[1, 10, 100, 250, 500, 1, 1], n_iterations=100)
+    model.fit(
+        X,
+        Y,
+        feature_config={"grid_size": 5, "overlap": True},
+        robot={"mass_kg": 22.0},
+        scanner={"max_range_m": 8.0},
+        dataset_id="synthetic-21",
+        cv_scores=[{"accuracy": 0.9}] + [None] * 6,
+    )
+    path = tmp_path_factory.mktemp("model") / "model.npz"
+    save_model(model, path)
+    return model, path
+
+
+def members(path) -> dict[str, bytes]:
+    with zipfile.ZipFile(path) as archive:
+        return {name: archive.read(name) for name in archive.namelist()}
+
+
+def write_members(path, contents: dict[str, bytes]) -> None:
+    with zipfile.ZipFile(path, "w") as archive:
+        for name, blob in contents.items():
+            archive.writestr(name, blob)
+
+
+def npy(array: np.ndarray) -> bytes:
+    buffer = io.BytesIO()
+    np.save(buffer, array, allow_pickle=False)
+    return buffer.getvalue()
+
+
+def metadata_of(path) -> dict:
+    with np.load(path, allow_pickle=False) as archive:
+        return json.loads(archive["metadata"].tobytes().decode())
+
+
+def test_round_trip_is_bit_identical(data, saved, tmp_path):
+    X, _, _ = data
+    model, path = saved
+    loaded = load_model(path)
+    assert np.array_equal(model.decision_function(X), loaded.decision_function(X))
+    assert np.array_equal(model.predict(X), loaded.predict(X))
+    for a, b in zip(model.behaviours_, loaded.behaviours_, strict=True):
+        assert np.array_equal(a.selected, b.selected) and np.array_equal(a.coef, b.coef)
+        assert a.intercept == b.intercept and np.array_equal(a.relevance, b.relevance)
+    assert loaded.metadata_["training"] == model.metadata_["training"]
+    assert loaded.metadata_["robot"] == {"mass_kg": 22.0}
+    assert loaded.metadata_["cv"][0] == {"accuracy": 0.9}
+    assert loaded.params_ == model.params_
+    # Saving the loaded model again gives the same arrays and the same checksum-covered content.
+    again = tmp_path / "again.npz"
+    save_model(loaded, again)
+    first, second = metadata_of(path), metadata_of(again)
+    for meta in (first, second):
+        meta.pop("created_utc")
+        meta.pop("checksum")
+    assert first == second
+    assert np.array_equal(load_model(again).decision_function(X), model.decision_function(X))
+
+
+def test_metadata_records_what_the_issue_asks(saved):
+    _, path = saved
+    meta = metadata_of(path)
+    assert meta["format"] == "afford-model" and meta["schema_version"] == 1
+    assert {"afford", "numpy", "scikit-learn"} <= set(meta["versions"])
+    assert meta["training"]["dataset_id"] == "synthetic-21"
+    assert meta["training"]["n_samples"] == 300
+    assert [b["C"] for b in meta["behaviours"]] == [1, 10, 100, 250, 500, 1, 1]
+    assert meta["checksum"]["algorithm"] == "sha256" and len(meta["checksum"]["hex"]) == 64
+    assert meta["feature_config"] == {"grid_size": 5, "overlap": True}
+
+
+def test_refuses_to_overwrite_without_asking(saved):
+    model, path = saved
+    with pytest.raises(InputError, match="exists"):
+        save_model(model, path)
+
+
+def test_missing_and_foreign_files(tmp_path):
+    with pytest.raises(InputError, match="no such model file"):
+        load_model(tmp_path / "absent.npz")
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"definitely not a zip archive")
+    with pytest.raises(InputError, match="unreadable"):
+        load_model(junk)
+    other = tmp_path / "other.npz"
+    np.savez(other, weights=np.zeros(3))
+    with pytest.raises(InputError, match="not an afford model"):
+        load_model(other)
+
+
+@pytest.mark.parametrize("keep", [0.3, 0.6, 0.95])
+def test_truncated_file_refused(saved, tmp_path, keep):
+    _, path = saved
+    blob = path.read_bytes()
+    cut = tmp_path / "cut.npz"
+    cut.write_bytes(blob[: int(len(blob) * keep)])
+    with pytest.raises(InputError, match="model"):
+        load_model(cut)
+
+
+def test_flipped_byte_refused(saved, tmp_path):
+    _, path = saved
+    blob = bytearray(path.read_bytes())
+    # Flip a byte inside the coef member's data (zip stored uncompressed, so it is findable).
+    with zipfile.ZipFile(path) as archive:
+        info = archive.getinfo("coef.npy")
+    blob[info.header_offset + 30 + len(info.filename) + 130] ^= 0x40
+    bad = tmp_path / "flipped.npz"
+    bad.write_bytes(bytes(blob))
+    with pytest.raises(InputError, match="model"):
+        load_model(bad)
+
+
+def test_tampered_array_refused_by_checksum(saved, tmp_path):
+    _, path = saved
+    contents = members(path)
+    with np.load(path, allow_pickle=False) as archive:
+        coef = archive["coef"].copy()
+    coef[0] += 1.0
+    contents["coef.npy"] = npy(coef)
+    bad = tmp_path / "tampered.npz"
+    write_members(bad, contents)
+    with pytest.raises(InputError, match="checksum mismatch"):
+        load_model(bad)
+
+
+def test_tampered_metadata_refused_by_checksum(saved, tmp_path):
+    _, path = saved
+    meta = metadata_of(path)
+    meta["training"]["n_samples"] = 1_000_000
+    contents = members(path)
+    contents["metadata.npy"] = npy(np.frombuffer(json.dumps(meta).encode(), np.uint8))
+    bad = tmp_path / "meta.npz"
+    write_members(bad, contents)
+    with pytest.raises(InputError, match="checksum mismatch"):
+        load_model(bad)
+
+
+def test_other_schema_version_refused(saved, tmp_path):
+    _, path = saved
+    meta = metadata_of(path)
+    meta["schema_version"] = 2
+    contents = members(path)
+    contents["metadata.npy"] = npy(np.frombuffer(json.dumps(meta).encode(), np.uint8))
+    bad = tmp_path / "v2.npz"
+    write_members(bad, contents)
+    with pytest.raises(InputError, match="schema version 2; this afford reads version 1"):
+        load_model(bad)
+
+
+def test_pickled_member_never_loaded(saved, tmp_path):
+    _, path = saved
+    contents = members(path)
+    buffer = io.BytesIO()
+    np.save(buffer, np.array([{"evil": 1}], dtype=object), allow_pickle=True)
+    contents["coef.npy"] = buffer.getvalue()
+    bad = tmp_path / "pickle.npz"
+    write_members(bad, contents)
+    with pytest.raises(InputError, match="model"):
+        load_model(bad)
+
+
+def test_extra_or_missing_member_refused(saved, tmp_path):
+    _, path = saved
+    contents = members(path)
+    extra = dict(contents, **{"payload.npy": npy(np.zeros(2))})
+    write_members(tmp_path / "extra.npz", extra)
+    with pytest.raises(InputError, match="unexpected members"):
+        load_model(tmp_path / "extra.npz")
+    missing = {k: v for k, v in contents.items() if k != "relevance.npy"}
+    write_members(tmp_path / "missing.npz", missing)
+    with pytest.raises(InputError, match="unexpected members"):
+        load_model(tmp_path / "missing.npz")
+
+
+def test_consistent_checksum_but_bad_content_refused(saved, tmp_path, monkeypatch):
+    """Someone who recomputes the checksum still cannot smuggle in out-of-range indices."""
+    model, path = saved
+    arrays = modelfile_module._arrays(model)
+    arrays["selected"] = arrays["selected"].copy()
+    arrays["selected"][0] = 10_000
+    monkeypatch.setattr(modelfile_module, "_arrays", lambda m: arrays)
+    bad = tmp_path / "indices.npz"
+    save_model(model, bad)
+    with pytest.raises(InputError, match="out of range"):
+        load_model(bad)
