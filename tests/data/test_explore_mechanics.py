@@ -76,7 +76,7 @@ def test_reference_holds_every_episode(reference):
     ds = open_dataset(reference)
     assert ds.n_episodes == 10 and ds.done.all()
     assert ds.range_images.shape == (10, *IMAGE_SHAPE)
-    assert ds.range_images.dtype == np.float16
+    assert ds.range_images.dtype == np.float32
     assert ds.features.shape == (10, N_FEATURES) and ds.features.dtype == np.float32
     assert ds.outcomes.dtype == np.int8 and set(np.unique(ds.outcomes)) <= {0, 1}
     assert ds.effects.shape == (10, 7, 3)
@@ -87,7 +87,7 @@ def test_reference_holds_every_episode(reference):
         record = fake_episode(k, store_module.run_config_from_attrs(ds.attrs))
         np.testing.assert_array_equal(ds.features[k], record.features)
         np.testing.assert_array_equal(ds.outcomes[k], record.outcomes)
-        np.testing.assert_array_equal(ds.range_images[k], record.range_image.astype(np.float16))
+        np.testing.assert_array_equal(ds.range_images[k], record.range_image)
         assert ds.scene_json(k) == record.scene_json
     assert ds.effect_names == ["dx_m", "dy_m", "dyaw_deg"]
     assert ds.behaviour_names == [f"b{i}" for i in range(7)]
@@ -409,3 +409,11 @@ def test_info_summary_and_picture(reference, tmp_path):
     with pytest.raises(InputError, match="exists"):
         info(reference, png=png)
     json.dumps(summary)
+
+
+def test_an_unreachable_ray_address_fails_fast(tmp_path):
+    pytest.importorskip("ray")
+    started = time.monotonic()
+    with pytest.raises(InputError, match="no Ray cluster there"):
+        run_fake(tmp_path / "x.zarr", backend="ray", ray_address="127.0.0.1:1")
+    assert time.monotonic() - started < 60

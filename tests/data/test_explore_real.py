@@ -106,9 +106,21 @@ def test_an_episode_is_rebuilt_exactly_from_its_index(reference):
     np.testing.assert_array_equal(record.features, ds.features[3])
     np.testing.assert_array_equal(record.outcomes, ds.outcomes[3])
     np.testing.assert_array_equal(record.effects, ds.effects[3])
-    np.testing.assert_array_equal(record.range_image.astype(np.float16), ds.range_images[3])
+    np.testing.assert_array_equal(record.range_image, ds.range_images[3])
     assert record.scene_json == ds.scene_json(3)
     assert int(ds.episode_seed[3]) == episode_seed(0, 3)
+
+
+def test_stored_range_images_reproduce_the_stored_features(reference):
+    from afford.perception import extract_features
+
+    ds = open_dataset(reference[0])
+    configs = ds.configs()
+    for k in (0, 5):
+        again = extract_features(
+            np.asarray(ds.range_images[k]), config=configs["features"], scanner=configs["scanner"]
+        )
+        np.testing.assert_array_equal(again, ds.features[k])
 
 
 def test_an_episode_is_rerun_from_its_stored_scene(reference):

@@ -232,6 +232,7 @@ def run_ray(
             "include_dashboard": False,
         }
         if address:
+            _check_reachable(address)
             try:
                 ray.init(address=address, **options)
             except (ConnectionError, ValueError, RuntimeError) as error:
@@ -270,6 +271,23 @@ def run_ray(
             ray.cancel(ref, force=True)
         if started_here:
             ray.shutdown()
+
+
+def _check_reachable(address: str) -> None:
+    """Fail fast on a ``host:port`` where nothing listens (``ray.init`` retries for minutes)."""
+    import socket
+
+    from afford.errors import InputError
+
+    if address == "auto" or "://" in address:
+        return
+    host, sep, port = address.rpartition(":")
+    if not sep or not port.isdigit():
+        raise InputError("--ray-address", address, "must be auto, host:port or ray://host:port")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=5).close()
+    except OSError as error:
+        raise InputError("--ray-address", address, f"no Ray cluster there ({error})") from None
 
 
 def _take(iterator: Iterable[int], count: int) -> list[int]:

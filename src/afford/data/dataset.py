@@ -123,7 +123,7 @@ class Dataset:
 
     @property
     def range_images(self) -> Any:
-        """Range images in metres, on disk; a ``zarr.Array`` of shape (N, rows, cols), float16."""
+        """Range images in metres, on disk; a ``zarr.Array`` of shape (N, rows, cols), float32."""
         return self.group["range_images"]
 
     @property

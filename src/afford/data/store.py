@@ -32,9 +32,10 @@ from afford.errors import InputError
 FORMAT = "afford.exploration"
 #: Version of this layout; bumped on any incompatible change.
 SCHEMA_VERSION = 1
-#: Storage dtype of the range images (see docs/dataset.md: float16 rounds 4-8 m to < 2 mm,
-#: well under the scanner's 1 cm noise, and halves the store).
-RANGE_IMAGE_DTYPE = np.dtype("float16")
+#: Storage dtype of the range images. float32, as computed: float16 would round returns at
+#: 4-8 m by up to 2 mm, and features recomputed from such images differ from the stored ones
+#: (docs/dataset.md has the measurements); float32 costs ~2.6 x the bytes (~180 kB/episode).
+RANGE_IMAGE_DTYPE = np.dtype("float32")
 
 #: Arrays of one episode each, their dimension names (xarray reads these) and fill values.
 EPISODE_ARRAYS: dict[str, tuple[tuple[str, ...], Any]] = {

@@ -1,0 +1,270 @@
+"""Exploration speed: where an episode's time goes, and episodes/s by backend and workers.
+
+Run: ``python bench/bench_explore.py [--episodes 48] [--profile 24] [--no-ray]``. Prints Markdown
+tables (for docs/benchmarks.md, "## Exploration"):
+
+1. a profile of the episode (scene sampling, world build + settle, ray casting, noise and
+   down-scaling, the seven behaviours' physics, features, packing + writing), on one core;
+2. the storage of range images: float16 against float32, bytes per episode and precision;
+3. episodes/s of whole ``explore`` calls (start-up included) with 1 and 2 workers, local pool
+   and Ray, on the same clutter setting, measured one after the other in this run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def _clock() -> float:
+    return time.perf_counter()
+
+
+def profile(n: int, params: dict) -> list[tuple[str, float]]:
+    """Median milliseconds of each step of an episode, over ``n`` clutter episodes."""
+    import zarr
+
+    from afford.data import store
+    from afford.data.episode import EpisodeRecord, RunConfig, episode_seed, run_configs
+    from afford.data.explore import _config_dict, _feature_cls, _robot_cls, _scanner_cls, _sim_cls
+    from afford.geometry import downscale
+    from afford.perception import extract_features
+    from afford.sim.behaviours import N_BEHAVIOURS, run_behaviour
+    from afford.sim.samplers import sample_scene
+    from afford.sim.scanner import add_noise, cast_rays
+    from afford.sim.world import World
+
+    run = RunConfig(
+        sampler="clutter",
+        params=params,
+        seed=0,
+        n_episodes=n,
+        block_size=n,
+        robot=_config_dict(None, _robot_cls, "robot", True),
+        scanner=_config_dict(None, _scanner_cls, "scanner", True),
+        sim=_config_dict(None, _sim_cls, "sim", True),
+        features=_config_dict(None, _feature_cls, "features", True),
+    )
+    robot, scanner, sim, feature_config = run_configs(run)
+    steps: dict[str, list[float]] = {}
+    records = []
+
+    def add(name: str, start: float) -> float:
+        now = _clock()
+        steps.setdefault(name, []).append(1e3 * (now - start))
+        return now
+
+    for k in range(n):
+        seed = episode_seed(run.seed, k)
+        t = t0 = _clock()
+        scene = sample_scene("clutter", seed=seed, params=params)
+        t = add("sample scene", t)
+        world = World(scene, robot=robot, sim=sim)
+        t = add("build world (MJCF compile)", t)
+        world.settle()
+        t = add("settle", t)
+        raw = cast_rays(world, scanner)
+        t = add("ray casting (720 x 720)", t)
+        rng = np.random.default_rng(np.random.SeedSequence(int(seed)))
+        image = downscale(add_noise(raw, scanner, rng), scanner)
+        t = add("noise + 2 x 2 down-scale", t)
+        success, effects = [], []
+        for b in range(N_BEHAVIOURS):
+            result = run_behaviour(world, b)
+            success.append(result.success)
+            effects.append(result.effect)
+        t = add("seven behaviours (physics)", t)
+        features = extract_features(image, config=feature_config, scanner=scanner)
+        t = add("features", t)
+        records.append(
+            EpisodeRecord(
+                index=k,
+                episode_seed=seed,
+                range_image=image,
+                features=features,
+                outcomes=np.array(success, dtype=np.int8),
+                effects=np.array(effects, dtype=np.float32),
+                scene_json=scene.to_json(),
+            )
+        )
+        add("episode total (without writing)", t0)
+    # Writing: one block of all n episodes, as a worker does, per episode.
+    tmp = Path(tempfile.mkdtemp())
+    layout = store.Layout.from_record(records[0])
+    store.create_store(tmp / "p.zarr", run, layout, store.make_attrs(run, layout, versions={}))
+    group = zarr.open_group(str(tmp / "p.zarr"), mode="r+")
+    t = _clock()
+    store.write_block(group, run, store.pack_block(run, 0, records))
+    steps["pack + write (per episode)"] = [1e3 * (_clock() - t) / n]
+    shutil.rmtree(tmp)
+    # Skip the first episode's numbers (imports, JIT cache loading) where there are enough.
+    return [(name, statistics.median(v[1:] if len(v) > 2 else v)) for name, v in steps.items()]
+
+
+def storage(n: int, params: dict) -> list[tuple[str, str, str, str]]:
+    """Bytes per episode and precision of range images stored as float16 and float32."""
+    import zarr
+
+    from afford.data.episode import RunConfig, explore_episode
+    from afford.data.explore import _config_dict, _feature_cls, _robot_cls, _scanner_cls, _sim_cls
+    from afford.perception import extract_features
+
+    run = RunConfig(
+        sampler="clutter",
+        params=params,
+        seed=1,
+        n_episodes=n,
+        block_size=n,
+        robot=_config_dict(None, _robot_cls, "robot", True),
+        scanner=_config_dict(None, _scanner_cls, "scanner", True),
+        sim=_config_dict(None, _sim_cls, "sim", True),
+        features=_config_dict(None, _feature_cls, "features", True),
+    )
+    records = [explore_episode(k, run) for k in range(n)]
+    images = np.stack([r.range_image for r in records])
+    rows = []
+    tmp = Path(tempfile.mkdtemp())
+    for dtype in ("float16", "float32"):
+        for name, codec in (
+            (
+                "blosc zstd3 + shuffle",
+                zarr.codecs.BloscCodec(cname="zstd", clevel=3, shuffle="shuffle"),
+            ),
+            ("zstd (zarr default)", zarr.codecs.ZstdCodec(level=0)),
+        ):
+            path = tmp / f"{dtype}{len(rows)}.zarr"
+            array = zarr.create_array(
+                str(path),
+                shape=images.shape,
+                dtype=dtype,
+                chunks=(16, *images.shape[1:]),
+                compressors=codec,
+            )
+            t = _clock()
+            array[:] = images.astype(dtype)
+            write_ms = 1e3 * (_clock() - t) / n
+            size = sum(
+                f.stat().st_size for f in path.rglob("*") if f.is_file() and f.name != "zarr.json"
+            )
+            stored = np.asarray(array[:], dtype=np.float32)
+            valid = images < 8.0
+            error_mm = 1e3 * np.abs(stored - images)[valid].max()
+            rows.append(
+                (
+                    f"{dtype}, {name}",
+                    f"{size / n / 1e3:.0f} kB",
+                    f"{write_ms:.1f} ms",
+                    f"{error_mm:.2f} mm",
+                )
+            )
+    # Features recomputed from the float16 images, against those of the float32 images,
+    # relative to each feature's spread over the episodes.
+    original = np.stack([r.features for r in records])
+    again = np.stack(
+        [extract_features(r.range_image.astype(np.float16).astype(np.float32)) for r in records]
+    )
+    spread = original.std(axis=0)
+    varying = spread > 0
+    relative = np.abs(again - original)[:, varying] / spread[varying]
+    rows.append(
+        (
+            "features recomputed from float16 images: share of values that change",
+            f"{100 * np.mean(again != original):.1f} %",
+            "",
+            "",
+        )
+    )
+    rows.append(
+        (
+            "... their change / the feature's std over episodes: median, 99th pct, max",
+            f"{np.median(relative):.3g}, {np.percentile(relative, 99):.3g}, {relative.max():.3g}",
+            "",
+            "",
+        )
+    )
+    shutil.rmtree(tmp)
+    return rows
+
+
+def throughput(
+    episodes: int, params: list[str], configs: list[tuple[str, int]]
+) -> list[tuple[str, int, float, float]]:
+    """Episodes/s of whole explore calls (start-up and writing included)."""
+    from afford.data import explore
+
+    out = []
+    tmp = Path(tempfile.mkdtemp())
+    for backend, workers in configs:
+        path = tmp / f"{backend}{workers}.zarr"
+        t = _clock()
+        summary = explore(
+            sampler="clutter",
+            episodes=episodes,
+            seed=0,
+            out=path,
+            workers=workers,
+            backend=backend,
+            params=params,
+            block_size=8,
+        )
+        wall = _clock() - t
+        out.append((backend, workers, wall, summary["episodes_per_s"]))
+        shutil.rmtree(path)
+    shutil.rmtree(tmp)
+    return out
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--episodes", type=int, default=48, help="episodes per throughput run")
+    parser.add_argument("--profile", type=int, default=24, help="episodes profiled")
+    parser.add_argument("--no-ray", action="store_true")
+    args = parser.parse_args()
+    load = os.getloadavg()
+    print(
+        f"Machine: {os.cpu_count()} cores ({sys.platform}); load average before: "
+        f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f}\n"
+    )
+
+    print(
+        f"### Where an episode's time goes (clutter, up to 12 objects, median of "
+        f"{args.profile} episodes, one core)\n"
+    )
+    rows = profile(args.profile, {})
+    total = dict(rows)["episode total (without writing)"]
+    print("| step | ms | share |\n| --- | ---: | ---: |")
+    for name, ms in rows:
+        share = "" if name.startswith("episode total") else f"{100 * ms / total:.0f} %"
+        print(f"| {name} | {ms:.1f} | {share} |")
+
+    print("\n### Range image storage (16 clutter episodes)\n")
+    print("| dtype, compressor | per episode | write per episode | max error of a return |")
+    print("| --- | ---: | ---: | ---: |")
+    for row in storage(16, {}):
+        print("| " + " | ".join(row) + " |")
+
+    configs = [("local", 1), ("local", 2)]
+    if not args.no_ray:
+        configs += [("ray", 1), ("ray", 2)]
+    print(f"\n### Throughput: {args.episodes} clutter episodes per run, whole `explore` calls\n")
+    results = throughput(args.episodes, [], configs)
+    base = results[0][2]
+    print("| backend | workers | wall (s) | episodes/s | speed-up vs local x 1 |")
+    print("| --- | ---: | ---: | ---: | ---: |")
+    for backend, workers, wall, rate in results:
+        print(f"| {backend} | {workers} | {wall:.1f} | {rate:.2f} | {base / wall:.2f} |")
+    load = os.getloadavg()
+    print(f"\nLoad average after: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
