@@ -132,39 +132,38 @@ def storage(n: int, params: dict) -> list[tuple[str, str, str, str]]:
     images = np.stack([r.range_image for r in records])
     rows = []
     tmp = Path(tempfile.mkdtemp())
-    for dtype in ("float16", "float32"):
-        for name, codec in (
+    bitshuffle = zarr.codecs.BloscCodec(cname="zstd", clevel=3, shuffle="bitshuffle")
+    variants = [
+        ("float16", "blosc zstd3 bitshuffle", bitshuffle),
+        ("float32", "zstd (zarr default)", zarr.codecs.ZstdCodec(level=0)),
+        ("float32", "blosc zstd3 bitshuffle (chosen)", bitshuffle),
+    ]
+    for dtype, name, codec in variants:
+        path = tmp / f"{dtype}{len(rows)}.zarr"
+        array = zarr.create_array(
+            str(path),
+            shape=images.shape,
+            dtype=dtype,
+            chunks=(16, *images.shape[1:]),
+            compressors=codec,
+        )
+        t = _clock()
+        array[:] = images.astype(dtype)
+        write_ms = 1e3 * (_clock() - t) / n
+        size = sum(
+            f.stat().st_size for f in path.rglob("*") if f.is_file() and f.name != "zarr.json"
+        )
+        stored = np.asarray(array[:], dtype=np.float32)
+        valid = images < 8.0
+        error_mm = 1e3 * np.abs(stored - images)[valid].max()
+        rows.append(
             (
-                "blosc zstd3 + shuffle",
-                zarr.codecs.BloscCodec(cname="zstd", clevel=3, shuffle="shuffle"),
-            ),
-            ("zstd (zarr default)", zarr.codecs.ZstdCodec(level=0)),
-        ):
-            path = tmp / f"{dtype}{len(rows)}.zarr"
-            array = zarr.create_array(
-                str(path),
-                shape=images.shape,
-                dtype=dtype,
-                chunks=(16, *images.shape[1:]),
-                compressors=codec,
+                f"{dtype}, {name}",
+                f"{size / n / 1e3:.0f} kB",
+                f"{write_ms:.1f} ms",
+                f"{error_mm:.2f} mm",
             )
-            t = _clock()
-            array[:] = images.astype(dtype)
-            write_ms = 1e3 * (_clock() - t) / n
-            size = sum(
-                f.stat().st_size for f in path.rglob("*") if f.is_file() and f.name != "zarr.json"
-            )
-            stored = np.asarray(array[:], dtype=np.float32)
-            valid = images < 8.0
-            error_mm = 1e3 * np.abs(stored - images)[valid].max()
-            rows.append(
-                (
-                    f"{dtype}, {name}",
-                    f"{size / n / 1e3:.0f} kB",
-                    f"{write_ms:.1f} ms",
-                    f"{error_mm:.2f} mm",
-                )
-            )
+        )
     # Features recomputed from the float16 images, against those of the float32 images,
     # relative to each feature's spread over the episodes.
     original = np.stack([r.features for r in records])

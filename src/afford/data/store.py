@@ -110,10 +110,11 @@ def _shapes(n: int, layout: Layout) -> dict[str, tuple[tuple[int, ...], Any]]:
 def _compressors(name: str) -> Any:
     import zarr
 
-    if name in ("range_images", "features", "effects"):
-        # Byte shuffle puts the exponent bytes of neighbouring floats together: a far better
-        # ratio than plain zstd on noisy ranges, at a small cost (see docs/benchmarks.md).
-        return zarr.codecs.BloscCodec(cname="zstd", clevel=3, shuffle="shuffle")
+    if name == "range_images":
+        # Bit shuffle groups the exponent and high mantissa bits of neighbouring ranges: ~175 kB
+        # an episode against ~210 kB with zarr's default zstd (docs/benchmarks.md).
+        return zarr.codecs.BloscCodec(cname="zstd", clevel=3, shuffle="bitshuffle")
+    # Features, effects and the rest: zarr's default zstd does best on them.
     return "auto"
 
 
