@@ -1,0 +1,439 @@
+"""The paper's range-image features (4.1, Figures 2 and 4), fast and with perceptual economy.
+
+A feature vector is computed from a down-scaled range image (360 x 360 float32 metres):
+
+1. every pixel's position ``p[r, c]`` from the scanner formula (:func:`afford.geometry.points`);
+2. its surface normal ``N = (p[r-n, c] - p[r, c]) x (p[r, c-n] - p[r, c])`` with ``n = 5``,
+   turned to face the scanner (negated when ``N . p > 0``);
+3. the normal's latitude ``theta`` and longitude ``phi`` (signed, degrees, see below);
+4. per grid cell of each layer (:mod:`afford.perception.layout`): min, max and mean range of
+   the cell's returns and the relative frequencies of theta and phi in 18 bins of 20 deg.
+
+Angles (scanner frame: x forward, y up, z to the robot's right):
+
+* ``theta`` is the polar angle between +y and the normal, ``|theta| = acos(N_y / |N|)`` in
+  [0, 180]. It is positive when the normal's horizontal part faces back towards the scanner
+  (``N_x p_x + N_z p_z <= 0``: the surface leans towards the robot, like a wall or an upward
+  slope ahead) and negative when it faces away (a surface tilting away, a downward slope).
+  The floor is near 0, a wall at +90, a ceiling at +-180 (bin 0).
+  Formally ``theta = atan2(s * sqrt(N_x^2 + N_z^2), N_y)`` with ``s = +1`` or ``-1`` as said.
+* ``phi = atan2(N_x, N_z)``: the angle from +z (the robot's right) towards +x (forward) of the
+  normal's projection on the x-z plane, a right-handed rotation about the up axis. A wall straight
+  ahead, facing the robot, has phi = -90; a wall on the robot's left facing it 0, on its right
+  +-180. For a vertical normal (a horizontal surface) phi is undefined: sensing noise spreads it
+  (Figure 4b); an exactly vertical normal counts in the bin of 0 deg.
+
+Bins are half-open, ``[-180 + b w, -180 + (b + 1) w)`` with ``w = 360 / n_bins``; +180 falls in
+bin 0 with -180. A direction exactly on an edge is decided by the sign of a float64 cross
+product with the edge direction (edges at multiples of 90 deg are exact), identically in the
+fast and the reference implementation.
+
+Pixels left out (never NaN or infinite features):
+
+* distance statistics use the cell's *returns*, ``0 < d < max_range_m`` (compared in float32,
+  as :func:`afford.geometry.valid_mask`); a cell without returns reads ``max_range_m`` for min,
+  max and mean (nothing within range);
+* histograms use the cell's pixels that have a normal: the pixel and both neighbours are
+  returns, ``r >= n`` and ``c >= n`` (the first ``n`` rows and columns have no neighbours), and
+  the cross product is not exactly zero. Frequencies are counts over those pixels, so each
+  histogram sums to 1; a cell with none reads 0 in every bin. No test against depth jumps is
+  made: a normal spanning an object's edge counts as the paper's would.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections import OrderedDict
+
+import numpy as np
+
+from afford.errors import InputError
+from afford.geometry import ScannerSpec, unit_directions
+from afford.perception import _kernels
+from afford.perception.layout import FeatureConfig, grid_layout
+
+#: Bit flags of a fine cell's work in the kernel.
+_DISTANCE, _THETA, _PHI = 1, 2, 4
+
+
+@functools.lru_cache(maxsize=8)
+def _directions(scanner: ScannerSpec) -> np.ndarray:
+    """The image's unit ray directions, shape (3, rows, cols) float64 (x, y, z planes)."""
+    dirs = np.ascontiguousarray(np.moveaxis(unit_directions(scanner), -1, 0))
+    dirs.setflags(write=False)
+    return dirs
+
+
+def _snap(values: np.ndarray) -> np.ndarray:
+    """Components within 1e-12 of 0 or +-1 set to it (and -0.0 to 0.0)."""
+    values = values.copy()
+    values[np.abs(values) < 1e-12] = 0.0
+    near_one = np.abs(np.abs(values) - 1.0) < 1e-12
+    values[near_one] = np.sign(values[near_one])
+    return values + 0.0
+
+
+@functools.lru_cache(maxsize=16)
+def edge_directions(n_bins: int) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors ``(cos, sin)`` of the ``n_bins + 1`` bin edges, -180 .. 180 deg.
+
+    Components within 1e-12 of 0 or of +-1 are snapped to it, so that the edges at multiples
+    of 90 deg are exact; the last edge repeats the first (+180 is -180). With an even number of
+    bins the upper edges are the exact negatives of the lower ones (``e_{j + n/2} = -e_j``),
+    which lets the kernel count a lower-half vector against the upper edges.
+
+    Returns
+    -------
+    cos_edge, sin_edge : ndarray, shape (n_bins + 1,), float64, read-only
+    """
+    angles = np.deg2rad(-180.0 + np.arange(n_bins + 1) * (360.0 / n_bins))
+    if n_bins % 2:
+        cos_edge, sin_edge = _snap(np.cos(angles)), _snap(np.sin(angles))
+        cos_edge[-1], sin_edge[-1] = cos_edge[0], sin_edge[0]
+    else:
+        half = n_bins // 2
+        lower_cos, lower_sin = _snap(np.cos(angles[: half + 1])), _snap(np.sin(angles[: half + 1]))
+        cos_edge = np.concatenate([lower_cos, -lower_cos[1:]]) + 0.0
+        sin_edge = np.concatenate([lower_sin, -lower_sin[1:]]) + 0.0
+    for part in (cos_edge, sin_edge):
+        part.setflags(write=False)
+    return cos_edge, sin_edge
+
+
+def zero_bin(n_bins: int) -> int:
+    """The bin holding 0 deg (where an undefined angle, a zero vector, is counted)."""
+    return n_bins // 2
+
+
+@functools.lru_cache(maxsize=16)
+def _split(n_bins: int) -> np.ndarray:
+    """The kernel's edge split: (n_lower, first_upper, upper_base, reflect, zero_bin)."""
+    half = n_bins // 2
+    if n_bins % 2 == 0:  # edges ..., -20 | 0 | 20, ...: 0 deg is edge ``half``
+        split = (half - 1, half + 1, half, 1, half)
+    else:  # no edge at 0 deg: bin ``half`` straddles it
+        split = (half, half + 1, half, 0, half)
+    array = np.array(split, dtype=np.int64)
+    array.setflags(write=False)
+    return array
+
+
+def _check_setup(config: FeatureConfig, scanner: ScannerSpec) -> None:
+    if not isinstance(config, FeatureConfig):
+        raise InputError("config", config, "must be a FeatureConfig")
+    if not isinstance(scanner, ScannerSpec):
+        raise InputError("scanner", scanner, "must be a ScannerSpec")
+    if tuple(config.image_shape) != scanner.image_shape:
+        raise InputError(
+            "feature_config.image_shape",
+            config.image_shape,
+            f"must equal the scanner's image_shape {scanner.image_shape}",
+        )
+
+
+def check_range_image(image: object, config: FeatureConfig, scanner: ScannerSpec) -> np.ndarray:
+    """The validated range image as a C-contiguous float32 array.
+
+    float64 input is accepted and rounded to float32 first (features are the same as for the
+    float32 image).
+
+    Raises
+    ------
+    InputError
+        Wrong type, dtype or shape; NaN, infinite or negative ranges; no return at all.
+    """
+    if not isinstance(image, np.ndarray):
+        raise InputError("range image", type(image).__name__, "must be a NumPy array")
+    if image.dtype not in (np.float32, np.float64):
+        raise InputError(
+            "range image dtype", str(image.dtype), "must be float32 (or float64) metres"
+        )
+    if image.shape != tuple(config.image_shape):
+        hint = ""
+        if image.shape == scanner.raw_shape:
+            hint = "; this is a raw scan: down-scale it first (afford.geometry.downscale)"
+        raise InputError(
+            "range image shape", image.shape, f"must be {tuple(config.image_shape)}{hint}"
+        )
+    image = np.ascontiguousarray(image, dtype=np.float32)
+    max_range = np.float32(scanner.max_range_m)
+    n_bad, n_inf, n_valid = _kernels.scan_image(image, max_range)
+    if n_bad or n_inf:
+        for bad, what, reason in (
+            (np.isnan(image), "NaN", "must hold no NaN"),
+            (image < 0, "negative", "ranges must be >= 0"),
+            (np.isinf(image), "infinite", "ranges must be finite (no return reads max_range_m)"),
+        ):
+            if bad.any():
+                r, c = (int(i) for i in np.argwhere(bad)[0])
+                raise InputError(
+                    "range image",
+                    f"{int(bad.sum())} {what} pixel(s), first at (row {r}, col {c}): {image[r, c]}",
+                    reason,
+                )
+    if n_valid == 0:
+        raise InputError(
+            "range image",
+            f"all {image.size} pixels >= max_range_m {scanner.max_range_m} or 0",
+            "holds no return",
+        )
+    return image
+
+
+def _check_select(select: object, n: int) -> np.ndarray:
+    array = np.asarray(select)
+    if array.ndim != 1:
+        raise InputError("select", getattr(array, "shape", select), "must be a 1-D index array")
+    if array.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    if array.dtype == bool or not np.issubdtype(array.dtype, np.integer):
+        raise InputError("select", str(array.dtype), "must be an integer index array")
+    lo, hi = int(array.min()), int(array.max())
+    if lo < 0 or hi >= n:
+        raise InputError("select", lo if lo < 0 else hi, f"indices must be in 0..{n - 1}")
+    return array.astype(np.int64)
+
+
+def _shape_runs(fine_flags: np.ndarray, grid, config: FeatureConfig) -> np.ndarray:
+    """Runs of adjacent fine cells of one fine row that need normals.
+
+    Returns
+    -------
+    ndarray, shape (n_runs, 4), int64
+        ``(fine_row, col_start, col_end, flags)``: pixel columns ``[col_start, col_end)``, the
+        start clipped to ``neighbour_px`` (no normal left of it), and the OR of the cells' flags.
+    """
+    n_fine = config.n_fine
+    flags = fine_flags.reshape(n_fine, n_fine)
+    edges = grid.fine_col_edges
+    runs = []
+    for fine_row in range(n_fine):
+        fc = 0
+        while fc < n_fine:
+            if not flags[fine_row, fc] & (_THETA | _PHI):
+                fc += 1
+                continue
+            start, run_flags = fc, 0
+            while fc < n_fine and flags[fine_row, fc] & (_THETA | _PHI):
+                run_flags |= int(flags[fine_row, fc])
+                fc += 1
+            col_start = max(int(edges[start]), config.neighbour_px)
+            col_end = int(edges[fc])
+            if col_start < col_end and int(grid.fine_row_edges[fine_row + 1]) > config.neighbour_px:
+                runs.append((fine_row, col_start, col_end, run_flags & (_THETA | _PHI)))
+    array = np.array(runs, dtype=np.int64).reshape(-1, 4)
+    array.setflags(write=False)
+    return array
+
+
+class FeatureExtractor:
+    """A prepared extraction: everything fixed by the config, scanner and selection, ready
+    to be applied to many images.
+
+    Parameters
+    ----------
+    config : FeatureConfig
+    scanner : ScannerSpec
+    select : array of int, shape (k,), optional
+        Feature indices to compute (any order, repeats allowed). Only the cells they belong to
+        are visited, distance statistics and normals only where a selected feature needs them
+        (perceptual economy, 5.3). ``None``: the full vector.
+
+    Examples
+    --------
+    >>> extractor = FeatureExtractor(select=[0, 1, 2])  # doctest: +SKIP
+    >>> extractor(image)                                # doctest: +SKIP
+    array([1.93, 7.2, 3.3], dtype=float32)
+    """
+
+    def __init__(
+        self,
+        config: FeatureConfig | None = None,
+        scanner: ScannerSpec | None = None,
+        select: np.ndarray | None = None,
+    ) -> None:
+        config = FeatureConfig() if config is None else config
+        scanner = ScannerSpec() if scanner is None else scanner
+        _check_setup(config, scanner)
+        self.config = config
+        self.scanner = scanner
+        grid = grid_layout(config)
+        self._grid = grid
+        self._dirs = _directions(scanner)
+        self._cos_edge, self._sin_edge = edge_directions(config.n_bins)
+        self._split = _split(config.n_bins)
+        self._max_range = np.float32(scanner.max_range_m)
+        per_cell, n_bins = config.cell_features, config.n_bins
+        n_fine_cols = config.n_fine
+
+        if select is None:
+            self.select = None
+            cells = np.arange(config.n_cells, dtype=np.int64)
+            cell_flags = np.full(config.n_cells, _DISTANCE | _THETA | _PHI, dtype=np.int8)
+        else:
+            select = _check_select(select, config.n_features)
+            select.setflags(write=False)
+            self.select = select
+            cell_of, k = np.divmod(select, per_cell)
+            group_flag = np.where(k < 3, _DISTANCE, np.where(k < 3 + n_bins, _THETA, _PHI))
+            cell_flags = np.zeros(config.n_cells, dtype=np.int8)
+            np.bitwise_or.at(cell_flags, cell_of, group_flag.astype(np.int8))
+            cells = np.flatnonzero(cell_flags).astype(np.int64)
+            cell_flags = cell_flags[cells]
+            position = np.full(config.n_cells, -1, dtype=np.int64)
+            position[cells] = np.arange(cells.size)
+            self._gather = (position[cell_of], k)
+        # Each needed cell asks its fine cells for its groups.
+        fine_flags = np.zeros(config.n_fine**2, dtype=np.int8)
+        for cell, flag in zip(cells, cell_flags, strict=True):
+            r0, r1, c0, c1 = grid.cell_fine[cell]
+            block = fine_flags.reshape(config.n_fine, config.n_fine)[r0:r1, c0:c1]
+            block |= flag
+        self._cells = cells
+        self._fine_flags = fine_flags
+        self._shape_runs = _shape_runs(fine_flags, grid, config)
+        self._n_fine_cols = n_fine_cols
+
+    @property
+    def n_out(self) -> int:
+        """Length of the returned vector."""
+        return self.config.n_features if self.select is None else int(self.select.size)
+
+    @property
+    def fine_cells_visited(self) -> dict[str, int]:
+        """How many fine cells the extraction visits for each kind of work (for reports)."""
+        flags = self._fine_flags
+        return {
+            "total": int(flags.size),
+            "distance": int(np.count_nonzero(flags & _DISTANCE)),
+            "normals": int(np.count_nonzero(flags & (_THETA | _PHI))),
+        }
+
+    def __call__(self, image: np.ndarray) -> np.ndarray:
+        """Features of one range image.
+
+        Parameters
+        ----------
+        image : ndarray, shape config.image_shape, float32
+            Ranges in metres; ``max_range_m`` (or 0) where there is no return.
+
+        Returns
+        -------
+        ndarray, shape (n_out,), float32
+            The full vector, or its values at ``select``.
+        """
+        image = check_range_image(image, self.config, self.scanner)
+        if self._cells.size == 0:
+            return np.zeros(0, dtype=np.float32)
+        fine = _kernels.accumulate(
+            image,
+            self._dirs,
+            self._max_range,
+            self.config.neighbour_px,
+            self._grid.fine_row_edges,
+            self._grid.fine_col_edges,
+            self._fine_flags,
+            self._shape_runs,
+            self._cos_edge,
+            self._sin_edge,
+            self._split,
+        )
+        values = _kernels.assemble(
+            self._cells, self._grid.cell_fine, self._n_fine_cols, *fine, self._max_range
+        )
+        if self.select is None:
+            return values.reshape(-1)
+        rows, cols = self._gather
+        return values[rows, cols]
+
+
+# Prepared extractors of recent calls, so that repeated calls with one selection are cheap.
+_PLANS: OrderedDict[tuple, FeatureExtractor] = OrderedDict()
+_PLANS_MAX = 16
+
+
+def _plan(config: FeatureConfig, scanner: ScannerSpec, select: object) -> FeatureExtractor:
+    if select is None:
+        key = (config, scanner, None)
+    else:
+        array = np.asarray(select)
+        key = (config, scanner, str(array.dtype), array.shape, array.tobytes())
+    try:
+        extractor = _PLANS.pop(key)
+    except (KeyError, TypeError):
+        extractor = FeatureExtractor(config, scanner, select)
+    _PLANS[key] = extractor
+    while len(_PLANS) > _PLANS_MAX:
+        _PLANS.popitem(last=False)
+    return extractor
+
+
+def extract_features(
+    image: np.ndarray,
+    *,
+    config: FeatureConfig | None = None,
+    scanner: ScannerSpec | None = None,
+    select: np.ndarray | None = None,
+) -> np.ndarray:
+    """The paper's feature vector of one range image (3900 values by default).
+
+    Parameters
+    ----------
+    image : ndarray, shape (360, 360), float32
+        Down-scaled range image in metres (``config.image_shape``); ``max_range_m`` or 0 where
+        there is no return. float64 is accepted and rounded to float32.
+    config : FeatureConfig, optional
+        Grid, overlap, neighbour distance, bins (the paper's by default).
+    scanner : ScannerSpec, optional
+        The scanner that made the image (its geometry and ``max_range_m``).
+    select : array of int, shape (k,), optional
+        Compute only these features (perceptual economy): the result equals
+        ``extract_features(image)[select]`` bit for bit, at a fraction of the cost when the
+        selection touches few cells or needs no normals. For repeated use build a
+        :class:`FeatureExtractor` once.
+
+    Returns
+    -------
+    ndarray, shape (n_features,) or (k,), float32
+        Layout in :mod:`afford.perception.layout`; names from :func:`feature_name`.
+
+    Raises
+    ------
+    InputError
+        Bad image (shape, dtype, NaN, infinite or negative ranges, no return), config or
+        selection.
+    """
+    config = FeatureConfig() if config is None else config
+    scanner = ScannerSpec() if scanner is None else scanner
+    return _plan(config, scanner, select)(image)
+
+
+def normal_angles(
+    image: np.ndarray,
+    *,
+    config: FeatureConfig | None = None,
+    scanner: ScannerSpec | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-pixel theta and phi in degrees, for pictures and analysis.
+
+    The angles are computed with ``arctan2`` from the same normals as the features; a pixel
+    without a normal is NaN. (Binning these floats can differ from the features' exact bin rule
+    only for directions within ~1e-13 deg of an edge.)
+
+    Returns
+    -------
+    theta_deg, phi_deg : ndarray, shape image_shape, float32
+    """
+    from afford.perception import _reference
+
+    config = FeatureConfig() if config is None else config
+    scanner = ScannerSpec() if scanner is None else scanner
+    _check_setup(config, scanner)
+    image = check_range_image(image, config, scanner)
+    normal, has_normal, theta_side = _reference.normals(image, config=config, scanner=scanner)
+    nx, ny, nz = normal
+    theta = np.degrees(np.arctan2(theta_side * np.sqrt(nx * nx + nz * nz), ny))
+    phi = np.degrees(np.arctan2(nx, nz))
+    theta[~has_normal] = np.nan
+    phi[~has_normal] = np.nan
+    return theta.astype(np.float32), phi.astype(np.float32)

@@ -1,0 +1,404 @@
+"""Feature layout: the configuration, the grid cells of each layer, and every feature's name.
+
+The feature vector (paper 4.1, Figure 2) is a concatenation of one 39-number block per grid cell
+(with the paper's 18 bins), ordered layer by layer, then by grid row, then by grid column::
+
+    index = ((layer * grid_size + row) * grid_size + col) * cell_features + k
+
+with ``cell_features = 3 + 2 * n_bins`` and, inside a cell's block, ``k``:
+
+* ``0, 1, 2``: distance ``min``, ``max``, ``mean`` (metres);
+* ``3 .. 3 + n_bins - 1``: the latitude histogram, bin ``b`` covers theta in
+  ``[-180 + b w, -180 + (b + 1) w)`` degrees, ``w = 360 / n_bins``;
+* ``3 + n_bins .. 3 + 2 n_bins - 1``: the longitude histogram of phi, same bins.
+
+Layers (with overlap on): ``0`` the grid itself, ``1`` shifted half a cell to the right,
+``2`` shifted half a cell down, ``3`` shifted both ways. A shifted layer's cells start half a
+cell in from the left (top) edge; its last column (row) of cells would run half a cell past the
+image edge and is clipped to the image, so it is half as wide (high). The half-cell strip at the
+left (top) edge is covered by the unshifted layers only. Every layer has ``grid_size**2`` cells.
+
+Cell boundaries sit on a *fine grid* of ``2 * grid_size`` half-cells per axis (``grid_size``
+without overlap), with pixel edges ``(k * n_pixels) // n_fine``, so that every layer's cell is
+an exact union of 1, 2 or 4 fine cells (FACTS.md): statistics are computed once per fine cell
+and combined. With the paper's 360 x 360 image and 5 x 5 grid a cell is 72 x 72 pixels and a
+fine cell 36 x 36.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+
+from afford.errors import InputError
+
+#: The groups of a cell's features, in block order.
+GROUPS = ("distance", "theta", "phi")
+#: The distance statistics, in block order.
+DISTANCE_STATS = ("min", "max", "mean")
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class FeatureConfig:
+    """How a range image becomes a feature vector; the defaults are the paper's.
+
+    Parameters
+    ----------
+    grid_size : int
+        Cells per image side (5: a 5 x 5 grid). The Appendix compares 1, 2, 5, 10 and 20.
+    overlap : bool
+        Add the three half-cell-shifted copies of the grid (4 layers) or not (1 layer).
+    neighbour_px : int
+        Pixel distance ``n`` to the two neighbours that span a pixel's normal (5).
+    n_bins : int
+        Bins of each angular histogram over [-180, 180) degrees (18 bins of 20 deg);
+        6 to 360.
+    image_shape : tuple of int
+        (rows, cols) of the input range image (360 x 360: the paper's down-scaled image);
+        must equal the scanner's ``image_shape``.
+    """
+
+    grid_size: int = 5
+    overlap: bool = True
+    neighbour_px: int = 5
+    n_bins: int = 18
+    image_shape: tuple[int, int] = (360, 360)
+
+    def __post_init__(self) -> None:
+        for name in ("grid_size", "neighbour_px", "n_bins"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+                raise InputError(f"feature_config.{name}", value, "must be a positive integer")
+        if not isinstance(self.overlap, bool | np.bool_):
+            raise InputError("feature_config.overlap", self.overlap, "must be true or false")
+        if not 6 <= self.n_bins <= 360:
+            raise InputError("feature_config.n_bins", self.n_bins, "must be between 6 and 360")
+        shape = self.image_shape
+        if (
+            not isinstance(shape, tuple)
+            or len(shape) != 2
+            or any(isinstance(s, bool) or not isinstance(s, int | np.integer) for s in shape)
+        ):
+            raise InputError("feature_config.image_shape", shape, "must be a (rows, cols) tuple")
+        n_fine = self.n_fine
+        if min(shape) < n_fine:
+            raise InputError(
+                "feature_config.image_shape",
+                shape,
+                f"must be at least {n_fine} pixels per side for a {self.grid_size} x "
+                f"{self.grid_size} grid{' with overlap' if self.overlap else ''}",
+            )
+        if self.neighbour_px >= min(shape):
+            raise InputError(
+                "feature_config.neighbour_px",
+                self.neighbour_px,
+                f"must be smaller than the image ({shape})",
+            )
+
+    @property
+    def n_layers(self) -> int:
+        """Grid layers: 4 with overlap (none, right, down, both shifted), else 1."""
+        return 4 if self.overlap else 1
+
+    @property
+    def n_cells(self) -> int:
+        """Cells over all layers."""
+        return self.n_layers * self.grid_size**2
+
+    @property
+    def cell_features(self) -> int:
+        """Features per cell: 3 distance + 2 histograms of ``n_bins``."""
+        return 3 + 2 * self.n_bins
+
+    @property
+    def n_features(self) -> int:
+        """Length of the feature vector (3900 for the paper's configuration)."""
+        return self.n_cells * self.cell_features
+
+    @property
+    def n_fine(self) -> int:
+        """Fine cells per image side: half-cells with overlap, cells without."""
+        return 2 * self.grid_size if self.overlap else self.grid_size
+
+
+def n_features(config: FeatureConfig | None = None) -> int:
+    """Length of the feature vector for ``config`` (3900 for the paper's default)."""
+    return (config or FeatureConfig()).n_features
+
+
+def bin_edges_deg(config: FeatureConfig | None = None) -> np.ndarray:
+    """The ``n_bins + 1`` histogram edges in degrees, from -180 to 180.
+
+    Returns
+    -------
+    ndarray, shape (n_bins + 1,), float64
+    """
+    config = config or FeatureConfig()
+    return -180.0 + np.arange(config.n_bins + 1) * (360.0 / config.n_bins)
+
+
+@dataclasses.dataclass(frozen=True)
+class Grid:
+    """Pixel geometry of every cell of every layer (built by :func:`grid_layout`).
+
+    Attributes
+    ----------
+    fine_row_edges, fine_col_edges : ndarray of int64, shape (n_fine + 1,)
+        Pixel edges of the fine cells.
+    cell_fine : ndarray of int64, shape (n_cells, 4)
+        Per cell (layer-major, then row, col): fine row range ``[r0, r1)`` and fine column range
+        ``[c0, c1)``.
+    cell_pixels : ndarray of int64, shape (n_cells, 4)
+        Per cell: pixel row range ``[row0, row1)`` and column range ``[col0, col1)``.
+    """
+
+    fine_row_edges: np.ndarray
+    fine_col_edges: np.ndarray
+    cell_fine: np.ndarray
+    cell_pixels: np.ndarray
+
+
+@functools.lru_cache(maxsize=64)
+def grid_layout(config: FeatureConfig) -> Grid:
+    """The fine grid and each layer cell's place on it (cached per config)."""
+    g, n_fine = config.grid_size, config.n_fine
+    rows, cols = config.image_shape
+    fine_rows = (np.arange(n_fine + 1) * rows) // n_fine
+    fine_cols = (np.arange(n_fine + 1) * cols) // n_fine
+    step = 2 if config.overlap else 1
+    cell_fine = np.empty((config.n_cells, 4), dtype=np.int64)
+    i = 0
+    for layer in range(config.n_layers):
+        shift_down, shift_right = layer >> 1, layer & 1  # layer 1 right, 2 down, 3 both
+        for row in range(g):
+            r0 = step * row + shift_down
+            for col in range(g):
+                c0 = step * col + shift_right
+                # A shifted cell running past the image edge is clipped to the image.
+                cell_fine[i] = (r0, min(r0 + step, n_fine), c0, min(c0 + step, n_fine))
+                i += 1
+    cell_pixels = np.stack(
+        [
+            fine_rows[cell_fine[:, 0]],
+            fine_rows[cell_fine[:, 1]],
+            fine_cols[cell_fine[:, 2]],
+            fine_cols[cell_fine[:, 3]],
+        ],
+        axis=1,
+    )
+    for array in (fine_rows, fine_cols, cell_fine, cell_pixels):
+        array.setflags(write=False)
+    return Grid(fine_rows, fine_cols, cell_fine, cell_pixels)
+
+
+#: dtype of :func:`feature_table`'s records.
+FEATURE_DTYPE = np.dtype(
+    [
+        ("index", np.int64),
+        ("layer", np.int16),
+        ("row", np.int16),
+        ("col", np.int16),
+        ("cell", np.int32),  # layer-major cell number, index // cell_features
+        ("group", "U8"),  # "distance", "theta" or "phi"
+        ("stat", "U4"),  # "min", "max", "mean" for distance, "" for a histogram bin
+        ("bin", np.int16),  # histogram bin, -1 for distance
+        ("lo_deg", np.float64),  # bin range [lo_deg, hi_deg); NaN for distance
+        ("hi_deg", np.float64),
+        ("row0", np.int32),  # image pixel region [row0, row1) x [col0, col1)
+        ("row1", np.int32),
+        ("col0", np.int32),
+        ("col1", np.int32),
+        ("name", "U40"),
+    ]
+)
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class FeatureInfo:
+    """What one feature measures and where (one row of :func:`feature_table`).
+
+    Attributes
+    ----------
+    index : int
+        Position in the feature vector.
+    layer, row, col : int
+        Grid layer (0 none, 1 right, 2 down, 3 both shifted) and grid cell.
+    group : str
+        ``"distance"``, ``"theta"`` (latitude) or ``"phi"`` (longitude).
+    stat : str
+        ``"min"``, ``"max"`` or ``"mean"`` for distance; ``""`` for a histogram bin.
+    bin : int
+        Histogram bin, or -1 for distance.
+    lo_deg, hi_deg : float
+        The bin's angle range ``[lo_deg, hi_deg)``; NaN for distance.
+    pixels : tuple of int
+        Image region ``(row0, row1, col0, col1)``, half-open, of the cell.
+    name : str
+        Human name, e.g. ``"L0 r2c2 distance min"`` or ``"L1 r0c3 theta [80,100)"``.
+    """
+
+    index: int
+    layer: int
+    row: int
+    col: int
+    group: str
+    stat: str
+    bin: int
+    lo_deg: float
+    hi_deg: float
+    pixels: tuple[int, int, int, int]
+    name: str
+
+
+def _format_deg(value: float) -> str:
+    return f"{value:g}"
+
+
+def _block_labels(config: FeatureConfig) -> list[tuple[str, str, int, float, float, str]]:
+    """(group, stat, bin, lo, hi, suffix) for each position ``k`` of a cell's block."""
+    edges = bin_edges_deg(config)
+    labels = [("distance", stat, -1, np.nan, np.nan, f"distance {stat}") for stat in DISTANCE_STATS]
+    for group in ("theta", "phi"):
+        for b in range(config.n_bins):
+            lo, hi = float(edges[b]), float(edges[b + 1])
+            labels.append((group, "", b, lo, hi, f"{group} [{_format_deg(lo)},{_format_deg(hi)})"))
+    return labels
+
+
+@functools.lru_cache(maxsize=16)
+def _table(config: FeatureConfig) -> np.ndarray:
+    grid = grid_layout(config)
+    g, per_cell = config.grid_size, config.cell_features
+    labels = _block_labels(config)
+    table = np.empty(config.n_features, dtype=FEATURE_DTYPE)
+    i = 0
+    for cell in range(config.n_cells):
+        layer, rest = divmod(cell, g * g)
+        row, col = divmod(rest, g)
+        row0, row1, col0, col1 = (int(v) for v in grid.cell_pixels[cell])
+        for group, stat, b, lo, hi, suffix in labels:
+            table[i] = (
+                i,
+                layer,
+                row,
+                col,
+                cell,
+                group,
+                stat,
+                b,
+                lo,
+                hi,
+                row0,
+                row1,
+                col0,
+                col1,
+                f"L{layer} r{row}c{col} {suffix}",
+            )
+            i += 1
+    assert i == config.n_features and i == len(labels) * config.n_cells == per_cell * config.n_cells
+    table.setflags(write=False)
+    return table
+
+
+def feature_table(config: FeatureConfig | None = None) -> np.ndarray:
+    """Metadata of every feature, as a structured array (one record per feature, in order).
+
+    Parameters
+    ----------
+    config : FeatureConfig, optional
+        The paper's configuration by default.
+
+    Returns
+    -------
+    ndarray, shape (n_features,), dtype :data:`FEATURE_DTYPE`, read-only
+        Fields ``index, layer, row, col, cell, group, stat, bin, lo_deg, hi_deg, row0, row1,
+        col0, col1, name``; e.g. ``np.flatnonzero(table["group"] == "distance")`` are the
+        indices of all distance features.
+    """
+    return _table(config or FeatureConfig())
+
+
+def _check_index(index: object, config: FeatureConfig) -> int:
+    if isinstance(index, bool) or not isinstance(index, int | np.integer):
+        raise InputError("feature index", index, "must be an integer")
+    if not 0 <= index < config.n_features:
+        raise InputError("feature index", index, f"must be in 0..{config.n_features - 1}")
+    return int(index)
+
+
+def feature_name(index: int, config: FeatureConfig | None = None) -> str:
+    """Human name of feature ``index``, e.g. ``"L0 r2c2 distance min"``.
+
+    ``L<layer> r<row>c<col>`` is the grid cell, then ``distance min|max|mean``, or
+    ``theta [lo,hi)`` / ``phi [lo,hi)`` for a histogram bin in degrees.
+    """
+    config = config or FeatureConfig()
+    return str(feature_table(config)["name"][_check_index(index, config)])
+
+
+def feature_info(index: int, config: FeatureConfig | None = None) -> FeatureInfo:
+    """Structured description of feature ``index`` (see :class:`FeatureInfo`)."""
+    config = config or FeatureConfig()
+    rec = feature_table(config)[_check_index(index, config)]
+    return FeatureInfo(
+        index=int(rec["index"]),
+        layer=int(rec["layer"]),
+        row=int(rec["row"]),
+        col=int(rec["col"]),
+        group=str(rec["group"]),
+        stat=str(rec["stat"]),
+        bin=int(rec["bin"]),
+        lo_deg=float(rec["lo_deg"]),
+        hi_deg=float(rec["hi_deg"]),
+        pixels=(int(rec["row0"]), int(rec["row1"]), int(rec["col0"]), int(rec["col1"])),
+        name=str(rec["name"]),
+    )
+
+
+def feature_index(
+    *,
+    layer: int,
+    row: int,
+    col: int,
+    group: str,
+    stat: str | None = None,
+    bin: int | None = None,
+    config: FeatureConfig | None = None,
+) -> int:
+    """Position in the vector of one feature, the inverse of :func:`feature_info`.
+
+    Parameters
+    ----------
+    layer, row, col : int
+        The cell.
+    group : {"distance", "theta", "phi"}
+    stat : {"min", "max", "mean"}, optional
+        For ``group="distance"``.
+    bin : int, optional
+        For ``group="theta"`` or ``"phi"``: the bin, ``0 .. n_bins - 1``.
+    """
+    config = config or FeatureConfig()
+    g = config.grid_size
+    for name, value, top in (("layer", layer, config.n_layers), ("row", row, g), ("col", col, g)):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | np.integer)
+            or not (0 <= value < top)
+        ):
+            raise InputError(name, value, f"must be an integer in 0..{top - 1}")
+    base = ((layer * g + row) * g + col) * config.cell_features
+    if group == "distance":
+        if stat not in DISTANCE_STATS:
+            raise InputError("stat", stat, f"must be one of {DISTANCE_STATS}")
+        return base + DISTANCE_STATS.index(stat)
+    if group in ("theta", "phi"):
+        if (
+            isinstance(bin, bool)
+            or not isinstance(bin, int | np.integer)
+            or not (0 <= bin < config.n_bins)
+        ):
+            raise InputError("bin", bin, f"must be an integer in 0..{config.n_bins - 1}")
+        return base + 3 + (0 if group == "theta" else config.n_bins) + int(bin)
+    raise InputError("group", group, f"must be one of {GROUPS}")
