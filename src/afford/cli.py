@@ -275,7 +275,8 @@ def _is_click(error: BaseException, name: str) -> bool:
 def main(argv: list[str] | None = None) -> int:
     """Entry point: run the app, mapping bad input to exit 2 and internal errors to exit 1."""
     try:
-        app(args=argv, standalone_mode=False)
+        # Without standalone mode typer *returns* the code of an Exit (Ctrl-C gives 130).
+        code = app(args=argv, standalone_mode=False)
     except InputError as error:
         console.print(f"[red]error:[/red] {error}", highlight=False, soft_wrap=True)
         return 2
@@ -294,7 +295,7 @@ def main(argv: list[str] | None = None) -> int:
         console.print(f"[red]internal error:[/red] {type(error).__name__}: {error}",
                       highlight=False, soft_wrap=True)
         return 1
-    return 0
+    return code if isinstance(code, int) and not isinstance(code, bool) else 0
 
 
 if __name__ == "__main__":

@@ -417,3 +417,56 @@ def test_an_unreachable_ray_address_fails_fast(tmp_path):
     with pytest.raises(InputError, match="no Ray cluster there"):
         run_fake(tmp_path / "x.zarr", backend="ray", ray_address="127.0.0.1:1")
     assert time.monotonic() - started < 60
+
+
+def _children(pid: int) -> list[int]:
+    found = []
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        text = (task / "children").read_text().split()
+        found += [int(t) for t in text]
+    return found
+
+
+def test_ctrl_c_stops_the_pool_at_once_and_resume_completes(reference, tmp_path):
+    out = tmp_path / "interrupted.zarr"
+    here = Path(__file__).parent
+    script = (
+        "import sys; sys.path.insert(0, sys.argv[1])\n"
+        "from _explore_fakes import slow_episode\n"
+        "from afford.data import explore\n"
+        f"explore(out=sys.argv[2], sampler='fake', episodes=30, seed=3, block_size=3, "
+        f"workers=2, episode_fn=slow_episode, **{CONFIGS!r})\n"
+    )
+    child = subprocess.Popen(
+        [sys.executable, "-c", script, str(here), str(out)], stderr=subprocess.PIPE, text=True
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and child.poll() is None:
+            if (out / "done" / "zarr.json").exists():
+                if np.asarray(zarr.open_group(str(out), mode="r")["done"][:]).sum() >= 3:
+                    break
+            time.sleep(0.02)
+        assert child.poll() is None, "the run ended before it could be interrupted"
+        workers = _children(child.pid)
+        os.kill(child.pid, signal.SIGINT)
+        started = time.monotonic()
+        _, stderr = child.communicate(timeout=30)
+    finally:
+        if child.poll() is None:
+            child.kill()
+    assert child.returncode != 0
+    assert "continue with --resume" in stderr
+    assert time.monotonic() - started < 10
+    for pid in workers:
+        assert (
+            not Path(f"/proc/{pid}").exists()
+            or "zombie" in Path(f"/proc/{pid}/status").read_text().lower()
+        ), f"worker {pid} outlived the run"
+    done = open_dataset(out).done
+    assert 3 <= done.sum() < 30
+    summary = run_fake(out, resume=True, episodes=30)
+    assert summary["done"] == 30
+    full = tmp_path / "full.zarr"
+    run_fake(full, episodes=30)
+    assert_same_data(full, out)

@@ -122,6 +122,10 @@ _PROGRESS: Any = None
 
 def _init_worker(progress_queue: Any) -> None:
     global _PROGRESS
+    import signal
+
+    # Ctrl-C is the driver's to handle: it stops the workers itself (see run_pool).
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     limit_threads()
     _PROGRESS = progress_queue
 
@@ -183,11 +187,25 @@ def run_pool(
             for future in finished:
                 block = pending.pop(future)
                 on_block(block, future.result())
+    except BaseException:
+        # An episode failed, or Ctrl-C: stop at once rather than finish the queued blocks.
+        # Killing a worker mid-block is safe: its block's done marks are written last.
+        _terminate(pool)
+        raise
     finally:
-        # On an error or Ctrl-C: drop the blocks not started; those running finish or die,
-        # and either way their done marks tell the truth.
         pool.shutdown(wait=True, cancel_futures=True)
         progress_queue.close()
+
+
+def _terminate(pool: ProcessPoolExecutor) -> None:
+    """Drop the pool's queued work and terminate its worker processes."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    for process in processes:
+        process.join(timeout=10)
 
 
 # -- Ray --------------------------------------------------------------------------------------

@@ -341,6 +341,8 @@ def explore(
         store.create_store(path, run, layout, attrs)
 
     with store.writer_lock(path):
+        if resumed:
+            store.remove_partial_writes(path)
         group = store.check_store(path, mode="r")
         todo = [int(b) for b in np.flatnonzero(~store.block_done(group, run))]
         done_before = int(np.asarray(group["done"][:]).sum())

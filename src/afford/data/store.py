@@ -388,6 +388,21 @@ def writer_lock(path: Path) -> Iterator[None]:
         handle.close()
 
 
+def remove_partial_writes(path: Path) -> int:
+    """Delete the temporary files of chunk writes that a killed writer left behind.
+
+    zarr's local store writes a chunk to ``<key>.<hex>.partial`` and renames it into place;
+    a kill in between leaves that file. Only called under :func:`writer_lock`, when no other
+    writer can be in the middle of a write. Returns the number of files removed.
+    """
+    removed = 0
+    for stale in path.rglob("*.partial"):
+        if stale.is_file():
+            stale.unlink()
+            removed += 1
+    return removed
+
+
 def remove_dataset(path: Path) -> None:
     """Delete a dataset directory that is verifiably an afford dataset.
 
