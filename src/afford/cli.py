@@ -230,6 +230,24 @@ def predict(
     emit(result, as_json, lambda r: print(render_predict(r)))
 
 
+@app.command()
+def features(
+    range_path: Annotated[str, typer.Argument(metavar="RANGE", help="Range image (.npy, metres).")],
+    out: Annotated[str | None, typer.Option(help="Feature vector to write (.npy).")] = None,
+    png: Annotated[str | None, typer.Option(help="Picture: grid layers, theta, phi.")] = None,
+    grid: Annotated[int, typer.Option(help="Grid cells per side.")] = 5,
+    overlap: Annotated[bool, typer.Option(help="Four half-shifted grid layers.")] = True,
+    overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,
+    as_json: JsonFlag = False,
+) -> None:
+    """Compute the paper's features (3900 by default) of a range image."""
+    from afford.perception.command import features_command, render_features
+
+    result = features_command(range_path, out=out, png=png, grid_size=grid, overlap=overlap,
+                              overwrite=overwrite)
+    emit(result, as_json, lambda r: print(render_features(r)))
+
+
 def progress_bar(total_label: str = "working"):
     """A rich progress bar on stderr and the ``progress(done, total, message)`` callback."""
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,

@@ -15,7 +15,8 @@ Angles (scanner frame: x forward, y up, z to the robot's right):
   [0, 180]. It is positive when the normal's horizontal part faces back towards the scanner
   (``N_x p_x + N_z p_z <= 0``: the surface leans towards the robot, like a wall or an upward
   slope ahead) and negative when it faces away (a surface tilting away, a downward slope).
-  The floor is near 0, a wall at +90, a ceiling at +-180 (bin 0).
+  The floor is near 0 (split between the bins either side of 0 by noise), a wall at +90,
+  a ceiling at +-180 (split between the last and the first bin).
   Formally ``theta = atan2(s * sqrt(N_x^2 + N_z^2), N_y)`` with ``s = +1`` or ``-1`` as said.
 * ``phi = atan2(N_x, N_z)``: the angle from +z (the robot's right) towards +x (forward) of the
   normal's projection on the x-z plane, a right-handed rotation about the up axis. A wall straight
