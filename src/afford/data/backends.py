@@ -243,11 +243,14 @@ def run_ray(
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     started_here = not ray.is_initialized()
     if started_here:
-        env = {name: "1" for name in _THREAD_VARIABLES}
+        import logging
+
+        # No runtime_env for the thread limits (it costs ~2 s of start-up): each task sets
+        # them before its first import of Numba (limit_threads).
         options: dict[str, Any] = {
-            "runtime_env": {"env_vars": env},
             "log_to_driver": False,
             "include_dashboard": False,
+            "logging_level": logging.WARNING,
         }
         if address:
             _check_reachable(address)
