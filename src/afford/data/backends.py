@@ -12,9 +12,10 @@ able to limit their threads before NumPy's and Numba's thread pools start.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import queue as queue_module
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 from typing import Any
@@ -40,10 +41,41 @@ class EpisodeFailed(RuntimeError):
     """An episode raised: the message names the episode, its seed and the error."""
 
 
+_LIMITED = False
+
+
 def limit_threads() -> None:
-    """One compute thread per worker process: the parallelism is the processes'."""
+    """One compute thread per worker process: the parallelism is the processes'.
+
+    The environment variables reach libraries loaded later (Numba); OpenBLAS is loaded with
+    NumPy before any of our code runs in a worker, so its pool is capped at run time with
+    threadpoolctl. This matters: the scanner's (n, 3) @ (3, 3) ray rotation took ~120 ms
+    instead of ~4 ms with two OpenBLAS threads per process on two busy cores.
+    """
+    global _LIMITED
+    if _LIMITED:
+        return
     for name in _THREAD_VARIABLES:
         os.environ.setdefault(name, "1")
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - scikit-learn depends on it
+        pass
+    else:
+        threadpool_limits(limits=1)
+    _LIMITED = True
+
+
+@contextlib.contextmanager
+def single_threaded() -> Iterator[None]:
+    """Cap the native thread pools at one thread for the duration (this process only)."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover
+        yield
+        return
+    with threadpool_limits(limits=1):
+        yield
 
 
 def compute_block(
@@ -109,9 +141,12 @@ def run_serial(
             return cached.pop(index)
         return episode_fn(index, run_)
 
-    for block in blocks:
-        packed = compute_block(run, block, episode, lambda: on_episodes(1))
-        write_packed(str(path), run, packed)
+    # One thread, as in the pool's workers: BLAS threads fighting over two cores cost more
+    # than they gain on the episode's small matrix products.
+    with single_threaded():
+        for block in blocks:
+            packed = compute_block(run, block, episode, lambda: on_episodes(1))
+            write_packed(str(path), run, packed)
         on_block(block, packed["outcomes"])
 
 

@@ -404,11 +404,12 @@ def explore(
 
 
 def _probe(episode_fn: EpisodeFn, run: RunConfig) -> EpisodeRecord:
-    from afford.data.backends import EpisodeFailed
+    from afford.data.backends import EpisodeFailed, single_threaded
     from afford.data.episode import episode_seed
 
     try:
-        return episode_fn(0, run)
+        with single_threaded():
+            return episode_fn(0, run)
     except InputError:
         raise
     except Exception as error:
