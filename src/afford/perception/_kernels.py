@@ -16,32 +16,6 @@ import numpy as np
 
 
 @numba.njit(cache=True, nogil=True)
-def scan_image(image: np.ndarray, max_range: np.float32) -> tuple[int, int, int]:
-    """Count pixels that are not a finite non-negative number, infinite ones, and returns.
-
-    Returns
-    -------
-    n_bad : int
-        Pixels that are NaN or negative (``not d >= 0``).
-    n_inf : int
-        Pixels equal to +inf.
-    n_valid : int
-        Returns: ``0 < d < max_range`` (compared in float32, like ``geometry.valid_mask``).
-    """
-    n_bad = 0
-    n_inf = 0
-    n_valid = 0
-    rows, cols = image.shape
-    for r in range(rows):
-        for c in range(cols):
-            d = image[r, c]
-            n_bad += not (d >= 0)
-            n_inf += d == np.inf
-            n_valid += (d > 0) & (d < max_range)
-    return n_bad, n_inf, n_valid
-
-
-@numba.njit(cache=True, nogil=True)
 def angle_bins(
     u: np.ndarray,
     v: np.ndarray,
@@ -123,13 +97,14 @@ def normal_row(
     first_col: int,
     m: int,
     buf: np.ndarray,
+    offset: int,
 ) -> None:
     """Normals of pixels ``(r, first_col + i)``, ``i < m``, as the inputs of their two angles.
 
-    Requires ``r >= n`` and ``first_col >= n``. Writes ``buf[0, i]`` 1.0 where the pixel has a
-    normal (else 0.0), ``buf[1:3, i]`` the theta vector ``(N_y, +-sqrt(N_x^2 + N_z^2))`` and
-    ``buf[3:5, i]`` the phi vector ``(N_z, N_x)``, the normal oriented towards the scanner.
-    Branch-free, so that it runs in SIMD.
+    Requires ``r >= n`` and ``first_col >= n``. Writes, at ``j = offset + i``, ``buf[0, j]``
+    1.0 where the pixel has a normal (else 0.0), ``buf[1:3, j]`` the theta vector
+    ``(N_y, +-sqrt(N_x^2 + N_z^2))`` and ``buf[3:5, j]`` the phi vector ``(N_z, N_x)``, the
+    normal oriented towards the scanner. Branch-free, so that it runs in SIMD.
     """
     # Row slices indexed from 0: numba then needs no negative-index wrap-around, and LLVM
     # vectorises the loop.
@@ -153,7 +128,14 @@ def normal_row(
         dirs[1, r, cl : cl + m],
         dirs[2, r, cl : cl + m],
     )
-    has, theta_u, theta_v, phi_u, phi_v = buf[0], buf[1], buf[2], buf[3], buf[4]
+    end = offset + m
+    has, theta_u, theta_v, phi_u, phi_v = (
+        buf[0, offset:end],
+        buf[1, offset:end],
+        buf[2, offset:end],
+        buf[3, offset:end],
+        buf[4, offset:end],
+    )
     for i in range(m):
         d = d_here[i]
         du = d_up[i]
@@ -277,10 +259,13 @@ def accumulate(
     for fc in range(n_fc):
         for c in range(col_edges[fc], col_edges[fc + 1]):
             fine_col[c] = fc
-    buf = np.empty((5, width))
-    work = np.empty((3, width))
-    theta_bin = np.empty(width, dtype=np.int64)
-    phi_bin = np.empty(width, dtype=np.int64)
+    # Rows are processed in blocks of about ``block`` pixels: long enough SIMD loops, small
+    # enough buffers to stay in cache.
+    block = max(width, 1024)
+    buf = np.empty((5, block))
+    work = np.empty((3, block))
+    theta_bin = np.empty(block, dtype=np.int64)
+    phi_bin = np.empty(block, dtype=np.int64)
     for run in range(shape_runs.shape[0]):
         fr = shape_runs[run, 0]
         first_col = shape_runs[run, 1]
@@ -288,23 +273,33 @@ def accumulate(
         want_theta = (shape_runs[run, 3] & 2) != 0
         want_phi = (shape_runs[run, 3] & 4) != 0
         base = fr * n_fc
-        for r in range(max(row_edges[fr], n), row_edges[fr + 1]):
-            normal_row(image, dirs, max_range, n, r, first_col, m, buf)
+        cols = fine_col[first_col : first_col + m]
+        rows_per_block = max(1, block // m)
+        r = max(row_edges[fr], n)
+        r_end = row_edges[fr + 1]
+        while r < r_end:
+            n_rows = min(rows_per_block, r_end - r)
+            for k in range(n_rows):
+                normal_row(image, dirs, max_range, n, r + k, first_col, m, buf, k * m)
+            total = n_rows * m
             if want_theta:
-                angle_bins(buf[1], buf[2], m, cos_edge, sin_edge, split, work, theta_bin)
+                angle_bins(buf[1], buf[2], total, cos_edge, sin_edge, split, work, theta_bin)
             if want_phi:
-                angle_bins(buf[3], buf[4], m, cos_edge, sin_edge, split, work, phi_bin)
+                angle_bins(buf[3], buf[4], total, cos_edge, sin_edge, split, work, phi_bin)
             has = buf[0]
-            cols = fine_col[first_col : first_col + m]
-            for i in range(m):
-                if has[i] != 0.0:
-                    f = base + cols[i]
-                    flags = fine_flags[f]
-                    f_normals[f] += 1
-                    if flags & 2:
-                        f_theta[f, theta_bin[i]] += 1
-                    if flags & 4:
-                        f_phi[f, phi_bin[i]] += 1
+            for k in range(n_rows):
+                start = k * m
+                for i in range(m):
+                    j = start + i
+                    if has[j] != 0.0:
+                        f = base + cols[i]
+                        flags = fine_flags[f]
+                        f_normals[f] += 1
+                        if flags & 2:
+                            f_theta[f, theta_bin[j]] += 1
+                        if flags & 4:
+                            f_phi[f, phi_bin[j]] += 1
+            r += n_rows
     return f_min, f_max, f_sum, f_count, f_normals, f_theta, f_phi
 
 

@@ -158,8 +158,10 @@ def check_range_image(image: object, config: FeatureConfig, scanner: ScannerSpec
         )
     image = np.ascontiguousarray(image, dtype=np.float32)
     max_range = np.float32(scanner.max_range_m)
-    n_bad, n_inf, n_valid = _kernels.scan_image(image, max_range)
-    if n_bad or n_inf:
+    # Two SIMD reductions find any problem (NumPy's min propagates NaN); the slow look only
+    # runs on a bad image, or one whose nearest pixel is 0 or beyond range.
+    low, high = image.min(), image.max()
+    if not (low >= 0 and high < np.inf):
         for bad, what, reason in (
             (np.isnan(image), "NaN", "must hold no NaN"),
             (image < 0, "negative", "ranges must be >= 0"),
@@ -172,7 +174,7 @@ def check_range_image(image: object, config: FeatureConfig, scanner: ScannerSpec
                     f"{int(bad.sum())} {what} pixel(s), first at (row {r}, col {c}): {image[r, c]}",
                     reason,
                 )
-    if n_valid == 0:
+    if not (0 < low < max_range) and not np.any((image > 0) & (image < max_range)):
         raise InputError(
             "range image",
             f"all {image.size} pixels >= max_range_m {scanner.max_range_m} or 0",
