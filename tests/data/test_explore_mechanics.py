@@ -419,12 +419,23 @@ def test_an_unreachable_ray_address_fails_fast(tmp_path):
     assert time.monotonic() - started < 60
 
 
-def _children(pid: int) -> list[int]:
+def _workers(pid: int) -> list[int]:
+    """The pool's worker processes among ``pid``'s children (not multiprocessing's tracker)."""
     found = []
     for task in Path(f"/proc/{pid}/task").iterdir():
-        text = (task / "children").read_text().split()
-        found += [int(t) for t in text]
+        for child in (task / "children").read_text().split():
+            cmdline = Path(f"/proc/{child}/cmdline").read_bytes()
+            if b"resource_tracker" not in cmdline:
+                found.append(int(child))
     return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except FileNotFoundError:
+        return False
+    return "zombie" not in status.lower()
 
 
 def test_ctrl_c_stops_the_pool_at_once_and_resume_completes(reference, tmp_path):
@@ -448,7 +459,8 @@ def test_ctrl_c_stops_the_pool_at_once_and_resume_completes(reference, tmp_path)
                     break
             time.sleep(0.02)
         assert child.poll() is None, "the run ended before it could be interrupted"
-        workers = _children(child.pid)
+        workers = _workers(child.pid)
+        assert len(workers) == 2, workers
         os.kill(child.pid, signal.SIGINT)
         started = time.monotonic()
         _, stderr = child.communicate(timeout=30)
@@ -459,10 +471,7 @@ def test_ctrl_c_stops_the_pool_at_once_and_resume_completes(reference, tmp_path)
     assert "continue with --resume" in stderr
     assert time.monotonic() - started < 10
     for pid in workers:
-        assert (
-            not Path(f"/proc/{pid}").exists()
-            or "zombie" in Path(f"/proc/{pid}/status").read_text().lower()
-        ), f"worker {pid} outlived the run"
+        assert not _alive(pid), f"worker {pid} outlived the run"
     done = open_dataset(out).done
     assert 3 <= done.sum() < 30
     summary = run_fake(out, resume=True, episodes=30)
