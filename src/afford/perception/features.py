@@ -44,6 +44,7 @@ Pixels left out (never NaN or infinite features):
 from __future__ import annotations
 
 import functools
+import threading
 from collections import OrderedDict
 
 import numpy as np
@@ -353,6 +354,7 @@ class FeatureExtractor:
 # Prepared extractors of recent calls, so that repeated calls with one selection are cheap.
 _PLANS: OrderedDict[tuple, FeatureExtractor] = OrderedDict()
 _PLANS_MAX = 16
+_PLANS_LOCK = threading.Lock()
 
 
 def _plan(config: FeatureConfig, scanner: ScannerSpec, select: object) -> FeatureExtractor:
@@ -361,13 +363,14 @@ def _plan(config: FeatureConfig, scanner: ScannerSpec, select: object) -> Featur
     else:
         array = np.asarray(select)
         key = (config, scanner, str(array.dtype), array.shape, array.tobytes())
-    try:
-        extractor = _PLANS.pop(key)
-    except (KeyError, TypeError):
+    with _PLANS_LOCK:
+        extractor = _PLANS.pop(key, None)
+    if extractor is None:
         extractor = FeatureExtractor(config, scanner, select)
-    _PLANS[key] = extractor
-    while len(_PLANS) > _PLANS_MAX:
-        _PLANS.popitem(last=False)
+    with _PLANS_LOCK:
+        _PLANS[key] = extractor
+        while len(_PLANS) > _PLANS_MAX:
+            _PLANS.popitem(last=False)
     return extractor
 
 
@@ -408,6 +411,7 @@ def extract_features(
     """
     config = FeatureConfig() if config is None else config
     scanner = ScannerSpec() if scanner is None else scanner
+    _check_setup(config, scanner)
     return _plan(config, scanner, select)(image)
 
 
