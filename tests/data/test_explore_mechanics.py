@@ -72,6 +72,22 @@ def reference(tmp_path_factory) -> Path:
     return out
 
 
+def test_scenes_are_listed_lazily(reference, tmp_path, monkeypatch):
+    ds = open_dataset(reference)
+    assert len(ds.scenes) == 10
+    assert ds.scene_json(4) == json.dumps({"episode": 4, "params": {}})
+    monkeypatch.setenv("AFFORD_FAKE_FAIL_AT", "4")
+    out = tmp_path / "partial.zarr"
+    with pytest.raises(EpisodeFailed):
+        run_fake(out)
+    partial = open_dataset(out)
+    assert partial.scenes[4] is None and partial.scenes[-1] is None
+    with pytest.raises(InputError, match="not done"):
+        partial.scene_json(4)
+    with pytest.raises(IndexError):
+        partial.scenes[10]
+
+
 def test_reference_holds_every_episode(reference):
     ds = open_dataset(reference)
     assert ds.n_episodes == 10 and ds.done.all()
@@ -302,6 +318,9 @@ def test_a_second_writer_is_refused(reference, tmp_path):
     with store_module.writer_lock(out):
         with pytest.raises(InputError, match="another afford process"):
             run_fake(out, resume=True)
+        with pytest.raises(InputError, match="another afford process"):
+            run_fake(out, overwrite=True, seed=5)
+    assert_same_data(reference, out)
 
 
 def _corrupt(path: Path, how: str) -> None:

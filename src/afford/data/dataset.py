@@ -24,16 +24,15 @@ class SceneList(Sequence):
 
     def __getitem__(self, index: Any) -> Any:
         if isinstance(index, slice):
-            return [self._dataset.scene(k) for k in range(*index.indices(len(self)))]
-        return self._dataset.scene(int(index))
+            return [self[k] for k in range(*index.indices(len(self)))]
+        k = int(index)
+        if not -len(self) <= k < len(self):
+            raise IndexError(f"episode {k} out of range 0..{len(self) - 1}")
+        return self._dataset.scene(k) if self._dataset.done[k] else None
 
     def __iter__(self) -> Iterator[Any]:
-        texts = self._dataset._array("scenes")
-        done = self._dataset.done
-        from afford.sim.scene import Scene
-
         for k in range(len(self)):
-            yield Scene.from_json(str(texts[k])) if done[k] else None
+            yield self[k]
 
 
 class Dataset:

@@ -266,7 +266,7 @@ def explore(
         raise InputError("--ray-address", ray_address, "needs --backend ray")
     if resume and overwrite:
         raise InputError("--resume", True, "cannot be combined with --overwrite")
-    workers = (os.cpu_count() or 1) if workers is None else workers
+    workers = _cores() if workers is None else workers
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InputError("--workers", workers, "must be an integer >= 1")
     real = episode_fn is None
@@ -401,6 +401,14 @@ def explore(
             episodes_run=to_run,
             wall_s=time.perf_counter() - started,
         )
+
+
+def _cores() -> int:
+    """The cores this process may run on (its affinity mask, where the OS has one)."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
 
 
 def _probe(episode_fn: EpisodeFn, run: RunConfig) -> EpisodeRecord:

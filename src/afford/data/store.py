@@ -416,5 +416,6 @@ def remove_dataset(path: Path) -> None:
             "exists and is not an afford dataset; refusing to delete it (remove it yourself)",
         )
     trash = path.parent / f".{path.name}.deleting-{uuid.uuid4().hex[:8]}"
-    os.rename(path, trash)
+    with writer_lock(path):  # not while a run is writing it
+        os.rename(path, trash)
     shutil.rmtree(trash)
