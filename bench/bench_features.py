@@ -7,7 +7,9 @@ floor, a wall, a box-like slab and a sphere, 3 mm noise), one thread. Prints a M
 median and best time per image and the ratio to the full fast path. The economy selections:
 
 * "10 % clustered": all 39 features of the 10 cells nearest the image centre (390 = 10 %),
-  like the relevant features of the go-forward behaviour (Figure 8, Table 4);
+  like the relevant features of the go-forward behaviour (Figure 8, Table 4); also 5 and 20
+  cells. The cost follows the image area the cells cover (the fine cells visited): the four
+  layers overlap, so 10 cells cover 18 of the 100 fine cells, which bounds the gain at 5.6 x;
 * "10 % random": 390 indices drawn uniformly (they touch nearly every cell: no saving);
 * "distance only": the 300 distance features (no normals at all).
 """
@@ -99,7 +101,9 @@ def main() -> None:
     rng = np.random.default_rng(0)
     selections = {
         "full (numba)": None,
-        "economy: 10 % clustered (390)": central_cells_selection(10),
+        "economy: 10 % clustered (390: 10 central cells)": central_cells_selection(10),
+        "economy: 5 % clustered (195: 5 central cells)": central_cells_selection(5),
+        "economy: 20 % clustered (780: 20 central cells)": central_cells_selection(20),
         "economy: 10 % random (390)": np.sort(rng.choice(table.size, 390, replace=False)),
         "economy: distance only (300)": np.flatnonzero(table["group"] == "distance"),
     }
