@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 from typing import Any
 
@@ -65,6 +66,12 @@ def figure(ds: Dataset, *, n_images: int = 6) -> Any:
     grid = fig.add_gridspec(2, count, height_ratios=[8, 1])
     max_range = float(ds.attrs["scanner"].get("max_range_m", 8.0))
     names = ds.behaviour_names
+    # Behaviours named by their turn ("turn+20", positive = left) are drawn from the left turn
+    # to the right one, so that the strip reads like the image (its left = the robot's left).
+    turns = [re.fullmatch(r"turn([+-]\d+)", n) for n in names]
+    order = np.arange(len(names))
+    if all(turns):
+        order = np.argsort([-int(t.group(1)) for t in turns], kind="stable")
     colours = np.array([[0.85, 0.25, 0.2], [0.2, 0.65, 0.3]])
     image_artist = None
     for column, k in enumerate(episodes):
@@ -75,11 +82,11 @@ def figure(ds: Dataset, *, n_images: int = 6) -> Any:
         ax.set_xticks([])
         ax.set_yticks([])
         strip = fig.add_subplot(grid[1, column])
-        outcome = ds.outcomes[int(k)]
+        outcome = ds.outcomes[int(k)][order]
         strip.imshow(colours[np.clip(outcome, 0, 1)][None, :, :], aspect="auto")
         for edge in range(1, len(names)):
             strip.axvline(edge - 0.5, color="white", linewidth=1.5)
-        strip.set_xticks(range(len(names)), names, fontsize=6, rotation=90)
+        strip.set_xticks(range(len(names)), [names[i] for i in order], fontsize=6, rotation=90)
         strip.set_yticks([])
     if image_artist is None:
         ax = fig.add_subplot(grid[0, 0])
