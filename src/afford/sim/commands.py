@@ -89,7 +89,9 @@ def save_range_view(image: np.ndarray, path: str | os.PathLike, scanner: Scanner
     figure = Figure(figsize=(6.0, 5.2))
     ax = figure.add_subplot()
     grid = image.shape == scanner.image_shape
-    draw_range_image(ax, image, scanner, config=None if not grid else _default_features())
+    artist = draw_range_image(ax, image, scanner,
+                              config=None if not grid else _default_features())
+    figure.colorbar(artist, ax=ax, shrink=0.8, label="range (m); grey: no return")
     if title:
         ax.set_title(title)
     figure.tight_layout()
