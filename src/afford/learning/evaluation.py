@@ -167,8 +167,9 @@ def cross_validate(
     -------
     dict
         ``behaviours``: per behaviour ``name``, ``n_features``, ``C`` and the scores (``accuracy``
-        and its fold std, ``balanced_accuracy``, ``baseline``, per-fold lists), or ``constant``
-        for a behaviour with one outcome only (no score); ``mean`` over the scored behaviours.
+        and its fold std, ``balanced_accuracy``, ``baseline``, per-fold lists) and ``constant``
+        (one outcome only); scores are None when the rarer outcome has fewer than 2 examples;
+        ``mean`` over the scored behaviours.
     """
     X = check_features(X).astype(np.float64)
     Y = check_outcomes(Y, X.shape[0])
@@ -184,9 +185,16 @@ def cross_validate(
             "n_features": _check_n(n_list[b]),
             "C": _check_C(C_list[b]),
         }
-        if np.bincount(y, minlength=2).min() < 2:
+        counts = np.bincount(y, minlength=2)
+        if counts.min() < 2:
+            # One outcome only (constant), or a single example of one: nothing to validate.
             row.update(
-                {"constant": True, "accuracy": None, "balanced_accuracy": None, "baseline": None}
+                {
+                    "constant": bool(counts.min() == 0),
+                    "accuracy": None,
+                    "balanced_accuracy": None,
+                    "baseline": None,
+                }
             )
             rows.append(row)
             continue

@@ -611,17 +611,35 @@ class AffordanceModel(BaseEstimator):
         self._check_fitted()
         X = check_features(features, n_features=self.n_features_in_)
         margins = np.empty((X.shape[0], N_BEHAVIOURS), np.float64)
-        for b, model in enumerate(self.behaviours_):
-            if model.selected.size == 0:
-                margins[:, b] = model.intercept
+        for b, (idx, scale, offset, coef, intercept) in enumerate(self._linear_parts()):
+            if idx.size == 0:
+                margins[:, b] = intercept
                 continue
-            idx = model.selected
             # Same operations, in the same order, as MinMaxScaler.transform then the SVM.
             scaled = X[:, idx].astype(np.float64)
-            scaled *= self.scaler_scale_[idx]
-            scaled += self.scaler_min_[idx]
-            margins[:, b] = scaled @ model.coef + model.intercept
+            scaled *= scale
+            scaled += offset
+            margins[:, b] = scaled @ coef + intercept
         return margins
+
+    def _linear_parts(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]]:
+        """Per behaviour: indices, their scale and offset, weights, bias (cached; same values)."""
+        key = (id(self.behaviours_), id(self.scaler_scale_), id(self.scaler_min_))
+        cached = getattr(self, "_linear_cache", None)
+        if cached is None or cached[0] != key:
+            parts = [
+                (
+                    m.selected,
+                    self.scaler_scale_[m.selected],
+                    self.scaler_min_[m.selected],
+                    m.coef,
+                    m.intercept,
+                )
+                for m in self.behaviours_
+            ]
+            cached = (key, parts)
+            self._linear_cache = cached
+        return cached[1]
 
     def predict(self, features: np.ndarray) -> np.ndarray:
         """Afforded or not, per behaviour.

@@ -238,7 +238,7 @@ def _parse_metadata(path: Path, raw: np.ndarray) -> dict[str, Any]:
         raise _refuse(path, "metadata member is not a byte string")
     try:
         metadata = json.loads(raw.tobytes().decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as error:
         raise _refuse(path, f"metadata is not valid JSON: {error}") from None
     if not isinstance(metadata, dict) or metadata.get("format") != FORMAT:
         raise _refuse(path, "not an afford model file (format tag missing)")

@@ -156,7 +156,7 @@ def learn(
         scores = cross_validate(
             X, Y, n_features=n_features, C=C, threshold=threshold, cv=cv, **settings
         )
-        cv_rows = [None if row["constant"] else row for row in scores["behaviours"]]
+        cv_rows = [None if row["accuracy"] is None else row for row in scores["behaviours"]]
     say("fitting the seven models on all episodes")
     model = AffordanceModel(n_features=n_list, C=C_list, threshold=threshold, **settings).fit(
         X,
