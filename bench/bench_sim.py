@@ -63,7 +63,7 @@ def main() -> None:
                                   _multi_ray(w, o, d, None, spec.max_range_m)))
         raw = cast_rays(world, spec)
         rng = np.random.default_rng(0)
-        noise_t.append(best_of(lambda r=raw: add_noise(r, spec, rng)))
+        noise_t.append(best_of(lambda r=raw, g=rng: add_noise(r, spec, g)))
         down_t.append(best_of(lambda r=raw: downscale(r, spec)))
 
     # Episodes: build + settle, scan, the seven behaviours.
@@ -120,7 +120,7 @@ def main() -> None:
     if args.json:
         print(json.dumps(result, indent=2))
         return
-    print(f"| what (12-object clutter, one core) | ms |\n|---|---:|")
+    print("| what (12-object clutter, one core) | ms |\n|---|---:|")
     for name, value in rows:
         print(f"| {name} | {value:.1f} |")
     print(f"\nscan, ours vs plain: {result['scan_speedup_vs_plain']:.2f} x faster; "

@@ -250,8 +250,14 @@ def features(
 
 def progress_bar(total_label: str = "working"):
     """A rich progress bar on stderr and the ``progress(done, total, message)`` callback."""
-    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                               TimeElapsedColumn, TimeRemainingColumn)
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
 
     bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                    TimeElapsedColumn(), TimeRemainingColumn(), console=console, transient=True)
@@ -266,23 +272,23 @@ def progress_bar(total_label: str = "working"):
 @app.command()
 def demo(
     out: Annotated[str, typer.Option(help="Report folder to write.")] = "afford-demo",
-    scenes: Annotated[int, typer.Option(help="Number of scenes.")] = 3,
+    train_episodes: Annotated[int, typer.Option(help="Training episodes.")] = 300,
+    test_episodes: Annotated[int, typer.Option(help="Held-out episodes.")] = 100,
+    scenes: Annotated[int, typer.Option(help="New scenes: prediction beside physics.")] = 3,
     seed: Annotated[int, typer.Option(help="The one seed of the whole run.")] = 0,
+    workers: Annotated[int | None, typer.Option(help="Exploration processes.")] = None,
     overwrite: Annotated[bool, typer.Option(help="Replace an existing report.")] = False,
     as_json: JsonFlag = False,
 ) -> None:
-    """The main job at small scale: scenes, scans, the seven behaviours, a picture report."""
-    from afford.experiments.demo import DemoConfig, run_demo
+    """The whole loop at small scale: explore, learn, evaluate held-out, predict; a report."""
+    from afford.experiments.demo import DemoConfig, run_demo, summary_text
 
+    config = DemoConfig(train_episodes=train_episodes, test_episodes=test_episodes,
+                        n_scenes=scenes, seed=seed, workers=workers)
     bar, update = progress_bar("demo")
     with bar:
-        report = run_demo(out, config=DemoConfig(n_scenes=scenes, seed=seed),
-                          overwrite=overwrite, progress=update)
-    emit(report, as_json, lambda r: print(
-        "\n".join(f"scene {k}: " + " ".join("ok" if b["success"] else "--"
-                                            for b in s["behaviours"])
-                  for k, s in enumerate(r["scenes"]))
-        + f"\nreport: {r['out']}/README.md ({r['wall_s']:.1f} s)"))
+        report = run_demo(out, config=config, overwrite=overwrite, progress=update)
+    emit(report, as_json, lambda r: print(summary_text(r)))
 
 
 def _is_click(error: BaseException, name: str) -> bool:

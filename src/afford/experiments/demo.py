@@ -1,9 +1,12 @@
-"""``afford demo``: the main job at small scale, with pictures.
+"""``afford demo``: the whole loop at small scale, with a picture report.
 
-Samples a few clutter scenes, scans each, runs the seven behaviours under physics and writes a
-report folder: the scene from above with the seven paths coloured by outcome, the range image,
-and a Markdown summary. (When the learning parts are installed it grows into the whole loop:
-see :func:`run_demo`.)
+1. explore a few hundred clutter episodes (Algorithm 1) into ``train.zarr``;
+2. learn ReliefF + a linear SVM per behaviour (Algorithms 2, 3) with 5-fold cross-validation;
+3. explore a fresh held-out run (another seed) and evaluate the model on it;
+4. on a few new scenes, predict from the range image alone and compare with what the physics
+   then gives;
+5. write a report folder: ``README.md`` (Markdown) with pictures of range images, outcomes,
+   accuracy per behaviour and where the relevant features look (Figure 8).
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from afford import versions
-from afford._files import atomic_write_json, atomic_write_text
+from afford._files import atomic_save_npy, atomic_write_json, atomic_write_text
 from afford.config import to_dict
 from afford.errors import InputError
 
@@ -26,89 +29,281 @@ class DemoConfig:
 
     Parameters
     ----------
+    train_episodes : int
+        Exploration episodes learned from.
+    test_episodes : int
+        Held-out episodes (another seed) the model is evaluated on.
     n_scenes : int
-        Scenes sampled, simulated and drawn.
+        New scenes on which prediction and physics are shown side by side.
     seed : int
-        The one seed everything is derived from.
+        The one seed everything is derived from (training run ``seed``, held-out ``seed + 1``,
+        new scenes ``seed + 2``).
+    n_features, C : int, float
+        Features per behaviour and SVM cost (the paper's ranges: 100-400, 250-500).
+    workers : int or None
+        Exploration processes (default: the cores).
     sampler : str
-        Scene sampler (``clutter`` by default).
+        Scene sampler.
     """
 
+    train_episodes: int = 300
+    test_episodes: int = 100
     n_scenes: int = 3
     seed: int = 0
+    n_features: int = 160
+    C: float = 250.0
+    workers: int | None = None
     sampler: str = "clutter"
 
     def __post_init__(self) -> None:
-        if isinstance(self.n_scenes, bool) or not isinstance(self.n_scenes, int) \
-                or self.n_scenes < 1:
-            raise InputError("--scenes", self.n_scenes, "must be a positive integer")
+        for name, least in (("train_episodes", 20), ("test_episodes", 1), ("n_scenes", 0)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < least:
+                raise InputError(
+                    f"--{name.replace('_', '-')}", value, f"must be an integer >= {least}"
+                )
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise InputError("--seed", self.seed, "must be a non-negative integer")
 
 
-def run_demo(out: str | os.PathLike, *, config: DemoConfig | None = None,
-             overwrite: bool = False, progress: Any = None) -> dict[str, Any]:
+def _check_out(out: Path, overwrite: bool) -> None:
+    if out.exists() and not overwrite:
+        raise InputError("--out", str(out), "exists; pass --overwrite to replace it")
+    if not out.parent.is_dir():
+        raise InputError("--out", str(out), "its folder does not exist")
+
+
+def run_demo(
+    out: str | os.PathLike,
+    *,
+    config: DemoConfig | None = None,
+    overwrite: bool = False,
+    progress: Any = None,
+) -> dict[str, Any]:
     """Run the demo and write its report folder ``out``.
 
     Parameters
     ----------
     out : path
-        Report folder to create (refused if it exists, unless ``overwrite``).
+        Report folder (refused if it exists, unless ``overwrite``). The datasets and the model
+        are written inside it, so a rerun with ``--overwrite`` starts afresh.
     config : DemoConfig
     progress : callable, optional
-        ``progress(done, total, message)`` is called as work advances (the CLI draws a bar).
+        ``progress(done, total, message)``, called as stages advance (the CLI draws a bar).
 
     Returns
     -------
     dict
-        Summary: per scene, the outcomes; paths of the files written.
+        Summary: cross-validated and held-out scores, the new scenes' predictions and outcomes,
+        the files written, wall time and versions.
     """
+    import shutil
+
     import numpy as np
 
-    from afford.sim.commands import episode_summary, save_outcome_view, save_range_view
+    from afford.data import explore
+    from afford.experiments.figures import save_accuracy_figure, save_relevance_figure
+    from afford.learning import evaluate, learn, load_model
+    from afford.sim.commands import save_outcome_view
     from afford.sim.episode import run_episode
     from afford.sim.samplers import sample_scene
     from afford.sim.scene import save_scene
 
     config = config or DemoConfig()
     out = Path(out)
-    if out.exists() and not overwrite:
-        raise InputError("--out", str(out), "exists; pass --overwrite to replace it")
-    if not out.parent.is_dir():
-        raise InputError("--out", str(out), "its folder does not exist")
-    out.mkdir(exist_ok=True)
-    from afford.geometry import ScannerSpec
-
-    scanner = ScannerSpec()
+    _check_out(out, overwrite)
+    if out.exists():
+        if not (out / "summary.json").exists() and any(out.iterdir()):
+            raise InputError("--out", str(out), "is not an afford demo report; not replacing it")
+        shutil.rmtree(out)
+    out.mkdir()
+    stages = 5 + config.n_scenes
+    say = progress or (lambda done, total, message: None)
     started = time.perf_counter()
+    timings: dict[str, float] = {}
+
+    def stage(k: int, message: str) -> None:
+        say(k, stages, message)
+
+    t0 = time.perf_counter()
+    stage(0, f"exploring {config.train_episodes} training episodes")
+    train = explore(
+        sampler=config.sampler,
+        episodes=config.train_episodes,
+        seed=config.seed,
+        out=out / "train.zarr",
+        workers=config.workers,
+    )
+    timings["explore_train_s"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    stage(1, f"exploring {config.test_episodes} held-out episodes")
+    heldout = explore(
+        sampler=config.sampler,
+        episodes=config.test_episodes,
+        seed=config.seed + 1,
+        out=out / "heldout.zarr",
+        workers=config.workers,
+    )
+    timings["explore_heldout_s"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    stage(2, "learning (5-fold cross-validation)")
+    learned = learn(
+        out / "train.zarr", out / "model.npz", n_features=config.n_features, C=config.C, cv=5
+    )
+    timings["learn_s"] = time.perf_counter() - t0
+    stage(3, "evaluating on the held-out run")
+    evaluated = evaluate(out / "model.npz", out / "heldout.zarr")
+    model = load_model(out / "model.npz")
+    save_accuracy_figure(
+        learned["behaviours"],
+        out / "accuracy_cv.png",
+        title=f"5-fold cross-validation on {learned['n_samples']} episodes",
+    )
+    save_accuracy_figure(
+        evaluated["behaviours"],
+        out / "accuracy_heldout.png",
+        title=f"held-out run of {evaluated['n_samples']} episodes",
+    )
+    save_relevance_figure(model, out / "relevance.png")
+
+    from afford.learning.workflow import predict
+
     scenes = []
-    lines = ["# afford demo", "",
-             f"{config.n_scenes} `{config.sampler}` scenes (seed {config.seed}); in each the "
-             "robot scans, then tries its seven move behaviours (rotate -60..+60 deg, then "
-             "drive 0.70 m) from the same start. Outcomes come from the physics alone.", ""]
+    t0 = time.perf_counter()
     for k in range(config.n_scenes):
-        if progress:
-            progress(k, config.n_scenes, f"scene {k}")
-        episode_seed = int(np.random.SeedSequence(config.seed, spawn_key=(k,))
-                           .generate_state(1, np.uint64)[0])
-        scene = sample_scene(config.sampler, seed=episode_seed)
-        result = run_episode(scene, seed=episode_seed)
+        stage(4 + k, f"new scene {k}: predict, then act")
+        scene_seed = int(
+            np.random.SeedSequence(config.seed + 2, spawn_key=(k,)).generate_state(1, np.uint64)[0]
+        )
+        scene = sample_scene(config.sampler, seed=scene_seed)
+        episode = run_episode(scene, seed=scene_seed)
         stem = f"scene{k:02d}"
-        save_scene(scene, out / f"{stem}.json", overwrite=True)
-        save_outcome_view(scene, result, out / f"{stem}_outcomes.png")
-        save_range_view(result.range_image, out / f"{stem}_range.png", scanner,
-                        title=f"scene {k}: range image (m)")
-        summary = episode_summary(scene, result, episode_seed)
-        scenes.append(summary)
-        marks = " ".join("✓" if b["success"] else "✗" for b in summary["behaviours"])
-        lines += [f"## Scene {k} ({summary['n_objects']} objects)", "",
-                  f"Behaviours 0..6 (right to left): {marks}", "",
-                  f"![outcomes]({stem}_outcomes.png) ![range image]({stem}_range.png)", ""]
-    if progress:
-        progress(config.n_scenes, config.n_scenes, "done")
+        save_scene(scene, out / f"{stem}.json")
+        atomic_save_npy(out / f"{stem}_range.npy", episode.range_image)
+        predicted = predict(
+            out / "model.npz", out / f"{stem}_range.npy", png=out / f"{stem}_predicted.png"
+        )
+        save_outcome_view(scene, episode, out / f"{stem}_outcomes.png")
+        afforded = [b["afforded"] for b in predicted["behaviours"]]
+        actual = [bool(s) for s in episode.success]
+        scenes.append(
+            {
+                "scene": stem,
+                "n_objects": len(scene.objects),
+                "predicted": afforded,
+                "actual": actual,
+                "reasons": list(episode.reasons),
+                "agree": int(sum(p == a for p, a in zip(afforded, actual, strict=True))),
+            }
+        )
+    timings["new_scenes_s"] = time.perf_counter() - t0
+    stage(stages - 1, "writing the report")
     wall = time.perf_counter() - started
-    lines += ["", f"Wall time: {wall:.1f} s. Versions: " + ", ".join(
-        f"{k} {v}" for k, v in versions().items()), ""]
-    atomic_write_text(out / "README.md", "\n".join(lines))
-    report = {"out": str(out), "config": to_dict(config), "scenes": scenes,
-              "wall_s": wall, "versions": versions()}
+    report = {
+        "out": str(out),
+        "config": to_dict(config),
+        "train": _brief(train),
+        "heldout": _brief(heldout),
+        "learn": learned,
+        "evaluate": evaluated,
+        "scenes": scenes,
+        "timings_s": {k: round(v, 2) for k, v in timings.items()},
+        "wall_s": round(wall, 2),
+        "versions": versions(),
+    }
+    atomic_write_text(out / "README.md", _markdown(report))
     atomic_write_json(out / "summary.json", report)
+    stage(stages, "done")
     return report
+
+
+def _brief(summary: dict[str, Any]) -> dict[str, Any]:
+    keep = ("episodes", "done", "success_rate", "wall_time_s", "episodes_per_s", "workers")
+    return {k: summary.get(k) for k in keep}
+
+
+def _pct(value: Any) -> str:
+    return "-" if value is None else f"{100 * value:.1f} %"
+
+
+def _markdown(report: dict[str, Any]) -> str:
+    learned, evaluated = report["learn"], report["evaluate"]
+    config = report["config"]
+    lines = [
+        "# afford demo",
+        "",
+        f"The robot explored {report['train']['done']} random `{config['sampler']}` scenes "
+        f"(seed {config['seed']}): in each it scanned, then tried its seven move behaviours "
+        "(rotate -60..+60 deg, then drive 0.70 m) from the same start; the physics decided "
+        f"each outcome. It then learned, per behaviour, ReliefF + a linear SVM on "
+        f"{config['n_features']} of the 3900 range-image features (C = {config['C']:g}), and "
+        f"was tested on {report['heldout']['done']} fresh episodes (seed {config['seed'] + 1}).",
+        "",
+        "| behaviour | success rate | CV accuracy | CV balanced | CV baseline | held-out "
+        "accuracy | held-out balanced | held-out baseline |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for cv_row, ho_row in zip(learned["behaviours"], evaluated["behaviours"], strict=True):
+        lines.append(
+            f"| {cv_row['name']} | {_pct(cv_row['success_rate'])} | {_pct(cv_row['accuracy'])} "
+            f"| {_pct(cv_row['balanced_accuracy'])} | {_pct(cv_row['baseline'])} "
+            f"| {_pct(ho_row['accuracy'])} | {_pct(ho_row['balanced_accuracy'])} "
+            f"| {_pct(ho_row['baseline'])} |"
+        )
+    cv_mean, ho_mean = learned["mean"], evaluated["mean"]
+    lines += [
+        f"| **mean** | | **{_pct(cv_mean['accuracy'])}** | {_pct(cv_mean['balanced_accuracy'])}"
+        f" | {_pct(cv_mean['baseline'])} | **{_pct(ho_mean['accuracy'])}** "
+        f"| {_pct(ho_mean['balanced_accuracy'])} | {_pct(ho_mean['baseline'])} |",
+        "",
+        f"(The paper reports about 87 % from 5000 episodes; this demo learned from "
+        f"{learned['n_samples']}.)",
+        "",
+        "![cross-validated accuracy](accuracy_cv.png)",
+        "",
+        "![held-out accuracy](accuracy_heldout.png)",
+        "",
+        "## Where the relevant features look (paper Figure 8)",
+        "",
+        "![relevance](relevance.png)",
+        "",
+    ]
+    for s in report["scenes"]:
+        marks = " ".join(
+            ("afforded" if p else "not") + ("" if p == a else " (wrong)")
+            for p, a in zip(s["predicted"], s["actual"], strict=True)
+        )
+        lines += [
+            f"## {s['scene']}: {s['n_objects']} objects, {s['agree']} of 7 predicted right",
+            "",
+            f"Predicted, behaviours 0..6 (right turn to left turn): {marks}",
+            "",
+            f"![prediction]({s['scene']}_predicted.png) ![outcomes]({s['scene']}_outcomes.png)",
+            "",
+        ]
+    timings = ", ".join(f"{k} {v:.1f}" for k, v in report["timings_s"].items())
+    lines += [
+        f"Wall time {report['wall_s']:.0f} s ({timings}). Versions: "
+        + ", ".join(f"{k} {v}" for k, v in report["versions"].items())
+        + ".",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def summary_text(report: dict[str, Any]) -> str:
+    """A few lines for the terminal."""
+    cv, held = report["learn"]["mean"], report["evaluate"]["mean"]
+    lines = [
+        f"cross-validated accuracy {_pct(cv['accuracy'])} "
+        f"(balanced {_pct(cv['balanced_accuracy'])}, majority baseline "
+        f"{_pct(cv['baseline'])}) on {report['learn']['n_samples']} episodes",
+        f"held-out accuracy {_pct(held['accuracy'])} "
+        f"(balanced {_pct(held['balanced_accuracy'])}, baseline "
+        f"{_pct(held['baseline'])}) on {report['evaluate']['n_samples']} episodes",
+    ]
+    lines += [
+        f"{s['scene']}: {s['agree']} of 7 behaviours predicted right" for s in report["scenes"]
+    ]
+    lines.append(f"report: {report['out']}/README.md ({report['wall_s']:.0f} s)")
+    return "\n".join(lines)

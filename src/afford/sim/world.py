@@ -257,7 +257,7 @@ class _Builder:
 def _euler_quat(euler_deg: Any, seq: str) -> np.ndarray:
     """Quaternion of intrinsic rotations (MuJoCo's lower-case ``eulerseq``), in degrees."""
     quat = np.array([1.0, 0.0, 0.0, 0.0])
-    for axis_name, angle in zip(seq, euler_deg):
+    for axis_name, angle in zip(seq, euler_deg, strict=False):
         axis = np.zeros(3)
         axis["xyz".index(axis_name.lower())] = 1.0
         step = np.zeros(4)
