@@ -106,3 +106,18 @@ def test_behaviours_start_from_the_same_state():
     run_behaviour(world, 0)
     again = run_behaviour(world, FORWARD)
     assert np.array_equal(first.effect, again.effect)
+
+
+def test_affordances_are_relative_to_the_body():
+    # A bar at 0.52-0.57 m: the default robot (0.48 m tall) drives under it, a taller one not.
+    from afford.sim.robot import RobotSpec
+
+    bar = Scene(objects=(HangingBox(center=(0.6, 0.0, 0.545), size=(0.1, 1.0, 0.05)),))
+    default = World(bar)
+    default.settle()
+    assert run_behaviour(default, FORWARD).success
+    tall_robot = RobotSpec(scanner_housing_size_m=(0.12, 0.16, 0.30))
+    assert tall_robot.height_m > 0.55
+    tall = World(bar, robot=tall_robot)
+    tall.settle()
+    assert not run_behaviour(tall, FORWARD).success
