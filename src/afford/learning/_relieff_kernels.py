@@ -148,38 +148,43 @@ def weight_update(X, span, samples, hits, misses, n_hits, n_misses):
     """
     m = samples.shape[0]
     n_features = X.shape[1]
-    block = 64
+    block = 256
     n_blocks = (n_features + block - 1) // block
+    # A constant feature has identical values, so every difference is 0 and dividing it by 1
+    # keeps its weight exactly 0, without a branch in the inner loops.
+    divisor = np.where(span > 0.0, span, 1.0)
     weights = np.zeros(n_features, np.float64)
     # Parallel over feature blocks: each weight is summed by one thread in sample order, so the
     # result does not depend on the number of threads.
     for b in prange(n_blocks):
         f0 = b * block
         f1 = min(n_features, f0 + block)
-        acc = np.zeros(f1 - f0, np.float64)
-        hit_sum = np.empty(f1 - f0, np.float64)
-        miss_sum = np.empty(f1 - f0, np.float64)
+        width = f1 - f0
+        acc = np.zeros(width, np.float64)
+        hit_sum = np.empty(width, np.float64)
+        miss_sum = np.empty(width, np.float64)
+        div = divisor[f0:f1]
         for q in range(m):
-            i = samples[q]
+            xi = X[samples[q], f0:f1]
             hit_sum[:] = 0.0
             miss_sum[:] = 0.0
             for t in range(n_hits[q]):
-                j = hits[q, t]
-                for f in range(f0, f1):
-                    if span[f] > 0.0:
-                        hit_sum[f - f0] += abs(np.float64(X[i, f]) - np.float64(X[j, f])) / span[f]
+                xj = X[hits[q, t], f0:f1]
+                for f in range(width):
+                    hit_sum[f] += abs(np.float64(xi[f]) - np.float64(xj[f])) / div[f]
             for t in range(n_misses[q]):
-                j = misses[q, t]
-                for f in range(f0, f1):
-                    if span[f] > 0.0:
-                        miss_sum[f - f0] += abs(np.float64(X[i, f]) - np.float64(X[j, f])) / span[f]
-            for f in range(f1 - f0):
+                xj = X[misses[q, t], f0:f1]
+                for f in range(width):
+                    miss_sum[f] += abs(np.float64(xi[f]) - np.float64(xj[f])) / div[f]
+            nh = n_hits[q]
+            nm = n_misses[q]
+            for f in range(width):
                 contribution = 0.0
-                if n_hits[q] > 0:
-                    contribution -= hit_sum[f] / n_hits[q]
-                if n_misses[q] > 0:
-                    contribution += miss_sum[f] / n_misses[q]
+                if nh > 0:
+                    contribution -= hit_sum[f] / nh
+                if nm > 0:
+                    contribution += miss_sum[f] / nm
                 acc[f] += contribution
-        for f in range(f1 - f0):
+        for f in range(width):
             weights[f0 + f] = acc[f] / m
     return weights
