@@ -443,14 +443,16 @@ def _draw_prediction(png: Any, image: np.ndarray, rows: list[dict], model: Affor
         axis.axvline(column, color=colour, linewidth=2)
         axis.text(
             column,
-            -4,
+            image.shape[0] + 4,
             f"{row['rotation_deg']:+d}",
             color=colour,
             ha="center",
-            va="bottom",
+            va="top",
             fontsize=8,
         )
-    axis.set_title("afforded (green) / not (red), per behaviour heading", fontsize=10)
+    axis.set_title(
+        "afforded (green) / not (red), per behaviour heading (deg, left positive)", fontsize=10
+    )
     axis.set_xticks([])
     axis.set_yticks([])
     atomic_savefig(png, figure, dpi=100, bbox_inches="tight")
