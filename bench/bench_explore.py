@@ -194,31 +194,77 @@ def storage(n: int, params: dict) -> list[tuple[str, str, str, str]]:
 
 
 def throughput(
-    episodes: int, params: list[str], configs: list[tuple[str, int]]
-) -> list[tuple[str, int, float, float]]:
-    """Episodes/s of whole explore calls (start-up and writing included)."""
-    from afford.data import explore
+    episodes: int, configs: list[tuple[str, int]]
+) -> list[tuple[str, int, float, float, float | None, float]]:
+    """Whole ``afford explore`` runs, each in a fresh process (start-up included).
+
+    Returns per config: backend, workers, wall s, episodes/s, CPU s per episode (the process
+    and its pool workers; None for Ray, whose workers are not our children), load average.
+    """
+    import json
+    import resource
+    import subprocess
 
     out = []
     tmp = Path(tempfile.mkdtemp())
     for backend, workers in configs:
         path = tmp / f"{backend}{workers}.zarr"
+        load = os.getloadavg()[0]
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t = _clock()
-        summary = explore(
-            sampler="clutter",
-            episodes=episodes,
-            seed=0,
-            out=path,
-            workers=workers,
-            backend=backend,
-            params=params,
-            block_size=8,
+        done = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "afford.cli",
+                "explore",
+                "--sampler",
+                "clutter",
+                "--episodes",
+                str(episodes),
+                "--seed",
+                "0",
+                "--out",
+                str(path),
+                "--workers",
+                str(workers),
+                "--backend",
+                backend,
+                "--block-size",
+                "8",
+                "--json",
+            ],
+            capture_output=True,
+            text=True,
+            check=True,
         )
         wall = _clock() - t
-        out.append((backend, workers, wall, summary["episodes_per_s"]))
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+        summary = json.loads(done.stdout)
+        out.append(
+            (
+                backend,
+                workers,
+                wall,
+                summary["episodes_per_s"],
+                None if backend == "ray" else cpu / episodes,
+                load,
+            )
+        )
         shutil.rmtree(path)
     shutil.rmtree(tmp)
     return out
+
+
+def _cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return sys.platform
 
 
 def main() -> int:
@@ -226,40 +272,49 @@ def main() -> int:
     parser.add_argument("--episodes", type=int, default=48, help="episodes per throughput run")
     parser.add_argument("--profile", type=int, default=24, help="episodes profiled")
     parser.add_argument("--no-ray", action="store_true")
+    parser.add_argument("--only-throughput", action="store_true")
     args = parser.parse_args()
     load = os.getloadavg()
     print(
-        f"Machine: {os.cpu_count()} cores ({sys.platform}); load average before: "
+        f"Machine: {os.cpu_count()} cores ({_cpu_model()}); load average before: "
         f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f}\n"
     )
 
-    print(
-        f"### Where an episode's time goes (clutter, up to 12 objects, median of "
-        f"{args.profile} episodes, one core)\n"
-    )
-    rows = profile(args.profile, {})
-    total = dict(rows)["episode total (without writing)"]
-    print("| step | ms | share |\n| --- | ---: | ---: |")
-    for name, ms in rows:
-        share = "" if name.startswith("episode total") else f"{100 * ms / total:.0f} %"
-        print(f"| {name} | {ms:.1f} | {share} |")
+    if not args.only_throughput:
+        print(
+            f"### Where an episode's time goes (clutter, up to 12 objects, median of "
+            f"{args.profile} episodes, one core)\n"
+        )
+        from afford.data.backends import single_threaded
 
-    print("\n### Range image storage (16 clutter episodes)\n")
-    print("| dtype, compressor | per episode | write per episode | max error of a return |")
-    print("| --- | ---: | ---: | ---: |")
-    for row in storage(16, {}):
-        print("| " + " | ".join(row) + " |")
+        with single_threaded():  # as in the workers: one BLAS thread
+            rows = profile(args.profile, {})
+        total = dict(rows)["episode total (without writing)"]
+        print("| step | ms | share |\n| --- | ---: | ---: |")
+        for name, ms in rows:
+            share = "" if name.startswith("episode total") else f"{100 * ms / total:.0f} %"
+            print(f"| {name} | {ms:.1f} | {share} |")
+
+        print("\n### Range image storage (16 clutter episodes)\n")
+        print("| dtype, compressor | per episode | write per episode | max error of a return |")
+        print("| --- | ---: | ---: | ---: |")
+        for row in storage(16, {}):
+            print("| " + " | ".join(row) + " |")
 
     configs = [("local", 1), ("local", 2)]
     if not args.no_ray:
         configs += [("ray", 1), ("ray", 2)]
     print(f"\n### Throughput: {args.episodes} clutter episodes per run, whole `explore` calls\n")
-    results = throughput(args.episodes, [], configs)
+    results = throughput(args.episodes, configs)
     base = results[0][2]
-    print("| backend | workers | wall (s) | episodes/s | speed-up vs local x 1 |")
-    print("| --- | ---: | ---: | ---: | ---: |")
-    for backend, workers, wall, rate in results:
-        print(f"| {backend} | {workers} | {wall:.1f} | {rate:.2f} | {base / wall:.2f} |")
+    print("| backend | workers | wall (s) | episodes/s | vs local x 1 | CPU s / episode | load |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for backend, workers, wall, rate, cpu, load in results:
+        shown = "n/a" if cpu is None else f"{cpu:.3f}"
+        print(
+            f"| {backend} | {workers} | {wall:.1f} | {rate:.2f} | {base / wall:.2f} x "
+            f"| {shown} | {load:.1f} |"
+        )
     load = os.getloadavg()
     print(f"\nLoad average after: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     return 0
