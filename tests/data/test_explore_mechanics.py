@@ -376,6 +376,17 @@ def test_damaged_chunk_is_reported_on_read(reference, tmp_path):
         _ = open_dataset(out).features
 
 
+def test_damaged_done_chunk_is_reported_on_resume(reference, tmp_path):
+    import shutil
+
+    out = tmp_path / "bad.zarr"
+    shutil.copytree(reference, out)
+    chunk = next(p for p in (out / "done").rglob("*") if p.is_file() and p.name != "zarr.json")
+    chunk.write_bytes(b"garbage")
+    with pytest.raises(InputError, match="array 'done' cannot be read"):
+        run_fake(out, resume=True)
+
+
 @pytest.mark.parametrize("kind", ["missing", "file", "foreign_dir", "foreign_zarr", "empty_dir"])
 def test_foreign_paths_give_clear_errors(tmp_path, kind):
     out = tmp_path / "thing"

@@ -320,7 +320,14 @@ def run_config_from_attrs(attrs: dict[str, Any]) -> RunConfig:
 
 def block_done(group: Any, run: RunConfig) -> np.ndarray:
     """Per block, whether all its episodes are done; shape (n_blocks,), bool."""
-    done = np.asarray(group["done"][:], dtype=bool)
+    try:
+        done = np.asarray(group["done"][:], dtype=bool)
+    except Exception as error:  # noqa: BLE001 - a damaged chunk: say where
+        raise InputError(
+            "dataset",
+            str(group.store_path),
+            f"is corrupt: array 'done' cannot be read ({type(error).__name__}: {error})",
+        ) from None
     return np.array(
         [
             done[run.block_range(b).start : run.block_range(b).stop].all()
