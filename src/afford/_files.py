@@ -14,7 +14,9 @@ import numpy as np
 from afford.errors import InputError
 
 
-def check_writable(path: str | os.PathLike, *, overwrite: bool = False, field: str = "--out") -> Path:
+def check_writable(
+    path: str | os.PathLike, *, overwrite: bool = False, field: str = "--out"
+) -> Path:
     """Refuse to replace an existing output unless ``overwrite`` is set.
 
     Raises

@@ -69,7 +69,8 @@ def _coerce(hint: Any, raw: Any, where: str) -> Any:
             return tuple(_coerce(args[0], v, f"{where}[{i}]") for i, v in enumerate(raw))
         if len(raw) != len(args):
             raise InputError(where, raw, f"must have {len(args)} elements")
-        return tuple(_coerce(a, v, f"{where}[{i}]") for i, (a, v) in enumerate(zip(args, raw)))
+        pairs = enumerate(zip(args, raw, strict=True))
+        return tuple(_coerce(a, v, f"{where}[{i}]") for i, (a, v) in pairs)
     if hint is bool:
         if not isinstance(raw, bool):
             raise InputError(where, raw, "must be true or false")

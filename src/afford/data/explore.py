@@ -94,15 +94,13 @@ def _feature_cls() -> type:
 def _names(episode_fn: EpisodeFn) -> tuple[Any, Any]:
     """Behaviour and effect names for the dataset's axes."""
     if episode_fn is explore_episode:
-        from afford.sim.behaviours import BEHAVIOUR_ANGLES_DEG, EFFECT_NAMES
+        from afford.behaviours import BEHAVIOUR_NAMES
+        from afford.sim.behaviours import EFFECT_NAMES
 
-        return [behaviour_name(a) for a in BEHAVIOUR_ANGLES_DEG], list(EFFECT_NAMES)
+        return list(BEHAVIOUR_NAMES), list(EFFECT_NAMES)
     return getattr(episode_fn, "behaviour_names", None), getattr(episode_fn, "effect_names", None)
 
 
-def behaviour_name(angle_deg: float) -> str:
-    """The name of the behaviour that first turns ``angle_deg`` in place: ``"turn-60"``."""
-    return f"turn{angle_deg:+.0f}"
 
 
 def _check_resumable(path: Path, run: RunConfig, attrs: dict[str, Any]) -> None:

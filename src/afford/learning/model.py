@@ -30,6 +30,7 @@ from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import MinMaxScaler
 from sklearn.svm import SVC, LinearSVC
 
+from afford.behaviours import BEHAVIOUR_ANGLES_DEG, BEHAVIOUR_NAMES, N_BEHAVIOURS
 from afford.errors import InputError
 from afford.learning.relieff import ReliefF, selection_mask
 
@@ -46,9 +47,6 @@ __all__ = [
     "check_outcomes",
 ]
 
-#: Behaviour i first rotates in place by (i - 3) * 20 deg (positive = left), then drives 0.7 m.
-N_BEHAVIOURS = 7
-BEHAVIOUR_ANGLES_DEG: tuple[int, ...] = tuple((i - 3) * 20 for i in range(N_BEHAVIOURS))
 
 #: The Appendix's grid: number of relevant features n and SVM cost C.
 FEATURE_GRID: tuple[int, ...] = (20, 40, 80, 160, 320, 640)
@@ -58,8 +56,8 @@ SOLVERS = ("liblinear", "libsvm")
 
 
 def behaviour_names() -> list[str]:
-    """Names of the seven behaviours, e.g. ``"b3 (+0 deg)"``."""
-    return [f"b{i} ({a:+d} deg)" for i, a in enumerate(BEHAVIOUR_ANGLES_DEG)]
+    """Names of the seven behaviours, e.g. ``"turn+0"`` (as the dataset names them)."""
+    return list(BEHAVIOUR_NAMES)
 
 
 def _svm(solver: str, C: float):

@@ -444,7 +444,7 @@ def _draw_prediction(png: Any, image: np.ndarray, rows: list[dict], model: Affor
         axis.text(
             column,
             image.shape[0] + 4,
-            f"{row['rotation_deg']:+d}",
+            f"{row['rotation_deg']:+.0f}",
             color=colour,
             ha="center",
             va="top",

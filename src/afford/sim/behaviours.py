@@ -21,11 +21,8 @@ import math
 import mujoco
 import numpy as np
 
+from afford.behaviours import BEHAVIOUR_ANGLES_DEG, N_BEHAVIOURS
 from afford.sim.world import World
-
-#: Number of behaviours and their rotation angles (deg, positive = left).
-N_BEHAVIOURS = 7
-BEHAVIOUR_ANGLES_DEG = tuple(float((i - 3) * 20) for i in range(N_BEHAVIOURS))
 
 #: The effect of a behaviour, in the start frame of the robot (x forward, y left), in order.
 EFFECT_NAMES = (
@@ -80,7 +77,7 @@ class BehaviourResult:
         """Plain-data view (for JSON)."""
         out = {"behaviour": self.index, "rotate_deg": BEHAVIOUR_ANGLES_DEG[self.index],
                "success": bool(self.success), "reason": self.reason}
-        out.update({name: float(v) for name, v in zip(EFFECT_NAMES, self.effect)})
+        out.update({name: float(v) for name, v in zip(EFFECT_NAMES, self.effect, strict=False)})
         return out
 
 
@@ -145,7 +142,7 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
     """
     if not 0 <= index < N_BEHAVIOURS:
         raise ValueError(f"behaviour index must be in 0..{N_BEHAVIOURS - 1}, got {index}")
-    sim, robot = world.sim, world.robot
+    sim, _robot = world.sim, world.robot
     world.restore_state(world.start_state)
     model, data = world.model, world.data
     steps = sim.steps_per_control

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from afford._files import atomic_write_json, check_writable
+from afford.behaviours import BEHAVIOUR_ANGLES_DEG, DRIVE_DISTANCE_M
 from afford.errors import InputError
 
 __all__ = [
@@ -851,8 +852,7 @@ def save_scene(scene: Scene, path: str | os.PathLike, *, overwrite: bool = False
 
 # -- top view ---------------------------------------------------------------------------------
 
-BEHAVIOUR_ANGLES_DEG = tuple((i - 3) * 20.0 for i in range(7))
-BEHAVIOUR_DISTANCE_M = 0.70
+BEHAVIOUR_DISTANCE_M = DRIVE_DISTANCE_M
 
 _FILL = {
     "box": "#8c6d4f",

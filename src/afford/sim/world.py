@@ -16,6 +16,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from afford.behaviours import DRIVE_DISTANCE_M
 from afford.errors import InputError
 from afford.sim.robot import (
     WHEEL_NAMES,
@@ -99,7 +100,7 @@ class SimConfig:
     sphere_mass_kg: float = 1.0
     drive_speed_m_s: float = 0.5
     turn_speed_m_s: float = 0.35
-    drive_distance_m: float = 0.70
+    drive_distance_m: float = DRIVE_DISTANCE_M
     rotate_tolerance_deg: float = 1.5
     rotate_budget_s: float = 4.0
     drive_budget_s: float = 4.0
