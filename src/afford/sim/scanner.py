@@ -10,7 +10,6 @@ import numpy as np
 
 from afford.geometry import ScannerSpec, downscale, unit_directions
 
-
 _WORLD_GROUPS = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)  # world geoms: group 0
 _ROBOT_GROUPS = np.array([0, 1, 0, 0, 0, 0], dtype=np.uint8)  # robot geoms: group 1
 
