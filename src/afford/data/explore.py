@@ -101,8 +101,6 @@ def _names(episode_fn: EpisodeFn) -> tuple[Any, Any]:
     return getattr(episode_fn, "behaviour_names", None), getattr(episode_fn, "effect_names", None)
 
 
-
-
 def _check_resumable(path: Path, run: RunConfig, attrs: dict[str, Any]) -> None:
     """Refuse to continue a dataset written with anything different."""
     stored = store.run_config_from_attrs(attrs)
