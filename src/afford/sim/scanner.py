@@ -51,7 +51,8 @@ def _self_view(world, spec: ScannerSpec) -> _SelfView:
     alone = World(_EmptyScene(), robot=world.robot, sim=world.sim)
     origin, rotation = alone.scan_frame()
     directions = _raw_directions(spec)
-    dist, _ = _multi_ray(alone, origin, directions @ rotation.T, _ROBOT_GROUPS, spec.max_range_m)
+    dist, _ = _multi_ray(alone, origin, _rotate(directions, rotation), _ROBOT_GROUPS,
+                         spec.max_range_m)
     hit = dist >= 0
     body_rays = np.flatnonzero(hit)
     world_rays = np.flatnonzero(~hit)
@@ -61,6 +62,12 @@ def _self_view(world, spec: ScannerSpec) -> _SelfView:
                      body_dirs=np.ascontiguousarray(directions[body_rays]))
     _SELF_VIEWS[key] = view
     return view
+
+
+def _rotate(directions: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """``directions @ rotation.T`` without BLAS: a (n, 3) @ (3, 3) product is memory-bound, and
+    BLAS threads contending with another process made it 30 x slower (docs/benchmarks.md)."""
+    return np.einsum("ij,kj->ik", directions, rotation)
 
 
 class _EmptyScene:
@@ -98,13 +105,13 @@ def cast_rays(world, spec: ScannerSpec) -> np.ndarray:
     view = _self_view(world, spec)
     origin, rotation = world.scan_frame()
     ranges = np.full(spec.raw_shape[0] * spec.raw_shape[1], spec.max_range_m)
-    dist, _ = _multi_ray(world, origin, view.world_dirs @ rotation.T, _WORLD_GROUPS,
+    dist, _ = _multi_ray(world, origin, _rotate(view.world_dirs, rotation), _WORLD_GROUPS,
                          spec.max_range_m)
     hit = (dist >= 0) & (dist < spec.max_range_m)
     ranges[view.world_rays[hit]] = dist[hit]
     # Rays that meet the body: only something nearer than the body could change them.
     near = float(view.body_dist.max()) if view.body_dist.size else 0.0
-    dist, _ = _multi_ray(world, origin, view.body_dirs @ rotation.T, _WORLD_GROUPS, near)
+    dist, _ = _multi_ray(world, origin, _rotate(view.body_dirs, rotation), _WORLD_GROUPS, near)
     closer = (dist >= 0) & (dist < view.body_dist)
     ranges[view.body_rays] = np.where(closer, dist, view.body_dist)
     return ranges.reshape(spec.raw_shape)
