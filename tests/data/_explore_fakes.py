@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import time
 
 import numpy as np
@@ -48,3 +49,19 @@ def slow_episode(index: int, run: RunConfig) -> EpisodeRecord:
 
 
 slow_episode.effect_names = fake_episode.effect_names
+
+
+def swallowing_episode(index: int, run: RunConfig) -> EpisodeRecord:
+    """:func:`fake_episode`, but episode 4 gets a Ctrl-C and swallows its KeyboardInterrupt.
+
+    As Cython's module initialisation does when the signal lands in it.
+    """
+    if index == 4:
+        try:
+            signal.raise_signal(signal.SIGINT)
+        except KeyboardInterrupt:
+            pass
+    return fake_episode(index, run)
+
+
+swallowing_episode.effect_names = fake_episode.effect_names

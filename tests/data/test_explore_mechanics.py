@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import zarr
-from _explore_fakes import IMAGE_SHAPE, N_FEATURES, fake_episode
+from _explore_fakes import IMAGE_SHAPE, N_FEATURES, fake_episode, swallowing_episode
 
 from afford.data import explore, open_dataset
 from afford.data import store as store_module
@@ -471,7 +471,11 @@ def _alive(pid: int) -> bool:
 def test_ctrl_c_stops_the_pool_at_once_and_resume_completes(reference, tmp_path):
     out = tmp_path / "interrupted.zarr"
     here = Path(__file__).parent
+    # Python leaves SIGINT ignored when it starts with it ignored, as a background job of a
+    # non-interactive shell does (`pytest ... &` in a CI script); this child would then sleep
+    # through the signal and exit 0. Install the handler that an interactive run has.
     script = (
+        "import signal; signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "import sys; sys.path.insert(0, sys.argv[1])\n"
         "from _explore_fakes import slow_episode\n"
         "from afford.data import explore\n"
@@ -509,3 +513,20 @@ def test_ctrl_c_stops_the_pool_at_once_and_resume_completes(reference, tmp_path)
     full = tmp_path / "full.zarr"
     run_fake(full, episodes=30)
     assert_same_data(full, out)
+
+
+def test_a_ctrl_c_whose_exception_is_swallowed_still_stops_the_run(reference, tmp_path):
+    out = tmp_path / "swallowed.zarr"
+    # The handler an interactive run has (pytest may run with SIGINT ignored, see above).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            run_fake(out, episode_fn=swallowing_episode)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    # Stopped right after episode 4, in block 1: only block 0 is done.
+    assert open_dataset(out).done.tolist() == [True] * 3 + [False] * 7
+    summary = run_fake(out, resume=True)
+    assert summary["episodes_run"] == 7
+    assert_same_data(reference, out)

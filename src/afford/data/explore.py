@@ -9,10 +9,13 @@ work of one episode is :func:`afford.data.episode.explore_episode`; the layout o
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import os
+import signal
+import threading
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -184,6 +187,52 @@ def _progress_bar(total: int, done: int) -> Any:
     return progress, task
 
 
+#: Ctrl-Cs seen by :func:`_note_ctrl_c` during the current :func:`explore` call.
+_CTRL_C: list[int] = []
+
+
+def _note_ctrl_c(signum: int, frame: Any) -> None:
+    _CTRL_C.append(signum)
+    raise KeyboardInterrupt
+
+
+def _check_ctrl_c() -> None:
+    """Raise KeyboardInterrupt again if a Ctrl-C came and its exception got lost."""
+    if _CTRL_C:
+        raise KeyboardInterrupt
+
+
+def _stops_on_every_ctrl_c(function: Callable[..., Any]) -> Callable[..., Any]:
+    """Run ``function`` with a SIGINT handler that raises as Python's does and remembers.
+
+    Some code drops a KeyboardInterrupt silently when the signal lands in it: Cython's module
+    initialisation (numcodecs, imported on zarr's first use inside ``explore``) clears the
+    error of its ``collections.abc`` registrations, and weakref callbacks (importlib's module
+    locks) only print it. ``explore`` then looks again (:func:`_check_ctrl_c`) at each episode
+    and block, so a Ctrl-C always stops the run. Only Python's default handler is replaced:
+    SIGINT ignored (a background job of a non-interactive shell) or an application's own
+    handler are left as they are.
+    """
+
+    @functools.wraps(function)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        if (
+            threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+        ):
+            return function(*args, **kwargs)
+        _CTRL_C.clear()
+        signal.signal(signal.SIGINT, _note_ctrl_c)
+        try:
+            return function(*args, **kwargs)
+        finally:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            _CTRL_C.clear()
+
+    return wrapper
+
+
+@_stops_on_every_ctrl_c
 def explore(
     *,
     sampler: str,
@@ -350,11 +399,12 @@ def explore(
             bar.start()
 
         def on_episodes(count: int) -> None:
+            _check_ctrl_c()
             if bar is not None:
                 bar.advance(task, count)
 
         def on_block(block: int, outcomes: Any) -> None:
-            pass
+            _check_ctrl_c()
 
         try:
             if not todo:
@@ -374,6 +424,7 @@ def explore(
                 run_serial(path, run, todo, episode_fn, on_episodes, on_block, first=probe)
             else:
                 run_pool(path, run, todo, episode_fn, on_episodes, on_block, workers=workers_used)
+            _check_ctrl_c()
         except KeyboardInterrupt:
             if bar is not None:
                 bar.stop()
