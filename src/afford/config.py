@@ -91,11 +91,3 @@ def _coerce(hint: Any, raw: Any, where: str) -> Any:
         return raw
     return raw
 
-
-def check_positive(where: str, value: float, *, allow_zero: bool = False) -> None:
-    """Raise :class:`InputError` unless ``value`` is a finite positive number."""
-    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-    ok = ok and (value >= 0 if allow_zero else value > 0)
-    if not ok:
-        raise InputError(where, value, "must be a finite non-negative number" if allow_zero
-                         else "must be a finite positive number")

@@ -116,11 +116,6 @@ class RobotSpec:
                      + 2 * self.wheel_radius_m)
         return (length, width)
 
-    @property
-    def wheel_centre_height_m(self) -> float:
-        """Height of the wheel axles above the floor (the wheels rest on the floor)."""
-        return self.wheel_radius_m
-
 
 #: Names of the six wheel joints, left side first, front to back.
 WHEEL_NAMES = tuple(f"wheel_{side}{i}" for side in ("left", "right") for i in range(3))
