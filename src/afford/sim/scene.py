@@ -937,116 +937,31 @@ def draw_top_view(
     for obj in scene.objects:
         colour = _FILL[obj.kind]
         cx, cy = obj.center[0], obj.center[1]
+        # The look of a solid object seen from above; some kinds change a detail of it.
+        solid = {"facecolor": colour, "edgecolor": "black", "lw": 0.6, "alpha": 0.85, "zorder": 2}
         if isinstance(obj, Gap):
             # A band across the whole plot: a very long rectangle along the trench line.
-            ax.add_patch(
-                rect(
-                    cx,
-                    cy,
-                    obj.width,
-                    span,
-                    obj.yaw_deg,
-                    facecolor=colour,
-                    alpha=0.35,
-                    edgecolor=colour,
-                    lw=0.8,
-                    zorder=1,
-                )
-            )
+            band = {**solid, "alpha": 0.35, "edgecolor": colour, "lw": 0.8, "zorder": 1}
+            ax.add_patch(rect(cx, cy, obj.width, span, obj.yaw_deg, **band))
         elif isinstance(obj, Box):
-            ax.add_patch(
-                rect(
-                    cx,
-                    cy,
-                    obj.size[0],
-                    obj.size[1],
-                    obj.yaw_deg,
-                    facecolor=colour,
-                    edgecolor="black",
-                    lw=0.6,
-                    alpha=0.85,
-                    zorder=2,
-                )
-            )
+            ax.add_patch(rect(cx, cy, obj.size[0], obj.size[1], obj.yaw_deg, **solid))
         elif isinstance(obj, HangingBox):
-            ax.add_patch(
-                rect(
-                    cx,
-                    cy,
-                    obj.size[0],
-                    obj.size[1],
-                    obj.yaw_deg,
-                    facecolor="none",
-                    edgecolor=colour,
-                    hatch="////",
-                    lw=0.8,
-                    zorder=3,
-                )
-            )
-            ax.annotate(
-                f"z={obj.center[2]:.2f}",
-                (cx, cy),
-                fontsize=5,
-                ha="center",
-                va="center",
-                color=colour,
-                zorder=6,
-            )
+            hatched = {"facecolor": "none", "edgecolor": colour, "hatch": "////", "lw": 0.8,
+                       "zorder": 3}
+            ax.add_patch(rect(cx, cy, obj.size[0], obj.size[1], obj.yaw_deg, **hatched))
+            ax.annotate(f"z={obj.center[2]:.2f}", (cx, cy), fontsize=5, ha="center",
+                        va="center", color=colour, zorder=6)
         elif isinstance(obj, Sphere):
-            ax.add_patch(
-                patches.Circle(
-                    (cx, cy),
-                    obj.radius,
-                    facecolor=colour,
-                    edgecolor="black",
-                    lw=0.6,
-                    alpha=0.85,
-                    zorder=2,
-                )
-            )
+            ax.add_patch(patches.Circle((cx, cy), obj.radius, **solid))
         elif isinstance(obj, Cylinder):
             if obj.lying:
-                ax.add_patch(
-                    rect(
-                        cx,
-                        cy,
-                        obj.length,
-                        2 * obj.radius,
-                        obj.axis_yaw_deg,
-                        facecolor=colour,
-                        edgecolor="black",
-                        lw=0.6,
-                        alpha=0.6,
-                        zorder=2,
-                    )
-                )
+                ax.add_patch(rect(cx, cy, obj.length, 2 * obj.radius, obj.axis_yaw_deg,
+                                  **{**solid, "alpha": 0.6}))
             else:
-                ax.add_patch(
-                    patches.Circle(
-                        (cx, cy),
-                        obj.radius,
-                        facecolor=colour,
-                        edgecolor="black",
-                        lw=1.2,
-                        alpha=0.85,
-                        zorder=2,
-                    )
-                )
+                ax.add_patch(patches.Circle((cx, cy), obj.radius, **{**solid, "lw": 1.2}))
         elif isinstance(obj, Ramp):
-            ax.add_patch(
-                rect(
-                    cx,
-                    cy,
-                    obj.length,
-                    obj.width,
-                    obj.yaw_deg,
-                    facecolor=colour,
-                    edgecolor="black",
-                    lw=0.6,
-                    alpha=0.5,
-                    zorder=2,
-                )
-            )
+            ax.add_patch(rect(cx, cy, obj.length, obj.width, obj.yaw_deg,
+                              **{**solid, "alpha": 0.5}))
             ux, uy = _rotate(obj.length * 0.35, 0.0, obj.yaw_deg)
             ax.annotate(
                 "",
