@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import zarr
+from _compare import ARRAYS, arrays, assert_same_arrays, attrs
 from _explore_fakes import IMAGE_SHAPE, N_FEATURES, fake_episode, swallowing_episode
 
 from afford.data import explore, open_dataset
@@ -31,7 +32,6 @@ CONFIGS = {
     "sim": {"dt": 0.005},
     "features": {"grid": 5},
 }
-ARRAYS = ("range_images", "features", "outcomes", "effects", "episode_seed", "scenes", "done")
 
 
 def run_fake(out: Path, **kwargs):
@@ -48,19 +48,9 @@ def run_fake(out: Path, **kwargs):
     return explore(out=out, **options)
 
 
-def arrays(path: Path) -> dict[str, np.ndarray]:
-    group = zarr.open_group(str(path), mode="r")
-    return {name: np.asarray(group[name][:]) for name in ARRAYS}
-
-
 def assert_same_data(a: Path, b: Path) -> None:
-    left, right = arrays(a), arrays(b)
-    for name in ARRAYS:
-        np.testing.assert_array_equal(left[name], right[name], err_msg=name)
-    attrs_a, attrs_b = dict(open_dataset(a).attrs), dict(open_dataset(b).attrs)
-    attrs_a.pop("created")
-    attrs_b.pop("created")
-    assert attrs_a == attrs_b
+    assert_same_arrays(a, b)
+    assert attrs(a) == attrs(b)
 
 
 @pytest.fixture(scope="module")

@@ -18,13 +18,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 import zarr
+from _compare import assert_same_arrays
 
 from afford.cli import main
 from afford.data import open_dataset
 from afford.data.episode import episode_seed, explore_episode
 from afford.data.store import run_config_from_attrs
 
-ARRAYS = ("range_images", "features", "outcomes", "effects", "episode_seed", "scenes", "done")
 SMALL = [
     "--sampler",
     "clutter",
@@ -39,15 +39,8 @@ SMALL = [
 ]
 
 
-def arrays(path: Path) -> dict[str, np.ndarray]:
-    group = zarr.open_group(str(path), mode="r")
-    return {name: np.asarray(group[name][:]) for name in ARRAYS}
-
-
 def assert_same_data(a: Path, b: Path) -> None:
-    left, right = arrays(a), arrays(b)
-    for name in ARRAYS:
-        np.testing.assert_array_equal(left[name], right[name], err_msg=name)
+    assert_same_arrays(a, b)
     assert open_dataset(a).attrs["dataset_id"] == open_dataset(b).attrs["dataset_id"]
 
 
