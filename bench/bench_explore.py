@@ -35,11 +35,10 @@ def profile(n: int, params: dict) -> list[tuple[str, float]]:
     from afford.data import store
     from afford.data.episode import EpisodeRecord, RunConfig, episode_seed, run_configs
     from afford.data.explore import _config_dict, _feature_cls, _robot_cls, _scanner_cls, _sim_cls
-    from afford.geometry import downscale
     from afford.perception import extract_features
     from afford.sim.behaviours import N_BEHAVIOURS, run_behaviour
     from afford.sim.samplers import sample_scene
-    from afford.sim.scanner import add_noise, cast_rays
+    from afford.sim.scanner import add_noise, cast_rays, downscale_fast
     from afford.sim.world import World
 
     run = RunConfig(
@@ -74,7 +73,7 @@ def profile(n: int, params: dict) -> list[tuple[str, float]]:
         raw = cast_rays(world, scanner)
         t = add("ray casting (720 x 720)", t)
         rng = np.random.default_rng(np.random.SeedSequence(int(seed)))
-        image = downscale(add_noise(raw, scanner, rng), scanner)
+        image = downscale_fast(add_noise(raw, scanner, rng), scanner)
         t = add("noise + 2 x 2 down-scale", t)
         success, effects = [], []
         for b in range(N_BEHAVIOURS):

@@ -15,10 +15,10 @@ import mujoco
 import numpy as np
 
 from afford import versions
-from afford.geometry import ScannerSpec, downscale
+from afford.geometry import ScannerSpec
 from afford.sim.behaviours import run_behaviour
 from afford.sim.samplers import sample_scene
-from afford.sim.scanner import _multi_ray, _raw_directions, add_noise, cast_rays
+from afford.sim.scanner import _FrozenScene, add_noise, cast_rays, downscale_fast
 from afford.sim.world import World
 
 
@@ -50,21 +50,20 @@ def main() -> None:
     spec = ScannerSpec()
     scenes = clutter_scenes(args.episodes)
 
-    # Scan: ours (self-view precomputed, world geoms only) against one plain mj_multiRay call
-    # over every geom, side by side on the same worlds.
-    scan_ours, scan_plain, noise_t, down_t = [], [], [], []
+    # Scan: ours (culled: only rays that could meet an object go to mj_multiRay, in a static
+    # copy of the scene) against one plain mj_multiRay call over every geom of the physics
+    # model, side by side on the same worlds.
+    scan_ours, scan_plain, noise_t, down_t, frozen_t = [], [], [], [], []
     for scene in scenes[:5]:
         world = World(scene)
         world.settle()
-        origin, rotation = world.scan_frame()
-        directions = _raw_directions(spec) @ rotation.T
         scan_ours.append(best_of(lambda w=world: cast_rays(w, spec)))
-        scan_plain.append(best_of(lambda w=world, o=origin, d=directions:
-                                  _multi_ray(w, o, d, None, spec.max_range_m)))
+        scan_plain.append(best_of(lambda w=world: cast_rays(w, spec, method="plain")))
+        frozen_t.append(best_of(lambda w=world: _FrozenScene(w)))
         raw = cast_rays(world, spec)
         rng = np.random.default_rng(0)
         noise_t.append(best_of(lambda r=raw, g=rng: add_noise(r, spec, g)))
-        down_t.append(best_of(lambda r=raw: downscale(r, spec)))
+        down_t.append(best_of(lambda r=raw: downscale_fast(r, spec)))
 
     # Episodes: build + settle, scan, the seven behaviours.
     parts = {"build_settle": [], "scan": [], "behaviours": []}
@@ -75,7 +74,7 @@ def main() -> None:
         world.settle()
         parts["build_settle"].append(time.perf_counter() - start)
         start = time.perf_counter()
-        downscale(add_noise(cast_rays(world, spec), spec, np.random.default_rng(0)), spec)
+        downscale_fast(add_noise(cast_rays(world, spec), spec, np.random.default_rng(0)), spec)
         parts["scan"].append(time.perf_counter() - start)
         start = time.perf_counter()
         for index in range(7):
@@ -98,8 +97,9 @@ def main() -> None:
 
     ms = 1000.0
     rows = [
-        ("scan: 720 x 720 rays, ours (self-view precomputed)", np.mean(scan_ours) * ms),
+        ("scan: 720 x 720 rays, ours (culled, static copy)", np.mean(scan_ours) * ms),
         ("scan: one mj_multiRay over all geoms (plain)", np.mean(scan_plain) * ms),
+        ("scan: of ours, compiling the static copy", np.mean(frozen_t) * ms),
         ("scan: range noise", np.mean(noise_t) * ms),
         ("scan: 2 x 2 down-scaling", np.mean(down_t) * ms),
         ("one behaviour (mean of 7 x episodes)", np.mean(behaviour_times) * ms),

@@ -89,3 +89,105 @@ def test_noise_is_seeded():
     assert not np.array_equal(scan(world, SPEC, seed=3), scan(world, SPEC, seed=4))
     quiet = ScannerSpec(noise_sigma_m=0.0)
     assert np.array_equal(scan(world, quiet, seed=3), scan(world, quiet, seed=4))
+
+
+# -- the culled caster against one plain mj_multiRay over every geom ------------------------------
+
+import pytest  # noqa: E402
+
+from afford.geometry import downscale  # noqa: E402
+from afford.sim import _raykernels  # noqa: E402
+from afford.sim.behaviours import run_behaviour  # noqa: E402
+from afford.sim.samplers import sample_scene  # noqa: E402
+from afford.sim.scanner import add_noise, cast_rays, downscale_fast  # noqa: E402
+from afford.sim.scene import HangingBox, Ramp, Sphere  # noqa: E402
+
+COARSE = ScannerSpec(n_rows_raw=240, n_cols_raw=240)
+
+
+def assert_same_as_plain(world, spec=SPEC):
+    culled = cast_rays(world, spec)
+    plain = cast_rays(world, spec, method="plain")
+    # Same hits; distances equal to rounding (the frozen copy's geom frames are recomputed).
+    assert np.array_equal(culled < spec.max_range_m, plain < spec.max_range_m)
+    np.testing.assert_allclose(culled, plain, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("sampler", ["clutter", "hanging", "ramp", "gap", "furniture"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_culled_scan_equals_plain_multiray(sampler, seed):
+    world = World(sample_scene(sampler, seed=seed))
+    world.settle()
+    assert_same_as_plain(world)
+
+
+def test_culled_scan_equals_plain_when_tilted_and_moved():
+    # Climb part of a ramp: the scanner is pitched and the ball has been pushed away.
+    ramp = Ramp(center=(0.9, 0.0), width=0.8, length=1.0, slope_deg=15.0, yaw_deg=0.0)
+    ball = Sphere(center=(0.45, -0.05), radius=0.1)
+    world = World(Scene(objects=(ramp, ball)))
+    world.settle()
+    run_behaviour(world, 3)
+    _, rotation = world.scan_frame()
+    assert abs(rotation[2, 0]) > 0.05 or abs(rotation[2, 1]) > 0.05  # really pitched
+    assert_same_as_plain(world, COARSE)
+
+
+def test_culled_scan_with_the_scanner_inside_a_bound():
+    # A hanging box around the scanner head: its bounds contain the scan origin.
+    box = HangingBox(center=(0.14, 0.0, 0.42), size=(0.4, 0.4, 0.1))
+    world = World(Scene(objects=(box,)))
+    assert_same_as_plain(world, COARSE)
+
+
+def test_unknown_cast_method_is_refused():
+    with pytest.raises(ValueError, match="method"):
+        cast_rays(settled(), SPEC, method="fast")
+
+
+def test_candidate_mask_never_misses_a_sphere():
+    # Brute force: every ray that meets a sphere (analytically) is marked.
+    rng = np.random.default_rng(5)
+    spec = COARSE
+    alpha_deg, beta_deg = angles_deg(spec, raw=True)
+    directions = unit_directions(spec, raw=True).reshape(-1, 3)
+    beta = np.deg2rad(beta_deg)
+    alpha = np.deg2rad(alpha_deg)
+    step = (alpha[-1] - alpha[0]) / (alpha.size - 1)
+    for _ in range(20):
+        centre = rng.uniform(-2, 2, size=(1, 3))
+        radius = rng.uniform(0.05, 0.6, size=1)
+        mask = np.zeros(spec.raw_shape, bool)
+        axes = np.eye(3)[None]
+        half = np.full((1, 3), radius[0])  # the cube around the sphere
+        _raykernels.candidate_mask(np.sin(beta), np.cos(beta), float(alpha[0]), float(step),
+                                   centre, radius, centre, axes, half, mask)
+        along = directions @ centre[0]
+        closest_sq = centre[0] @ centre[0] - along**2
+        inside = centre[0] @ centre[0] <= radius[0] ** 2
+        hits = inside | ((along > 0) & (closest_sq <= radius[0] ** 2))
+        assert np.all(mask.reshape(-1)[hits])
+
+
+def test_noise_touches_returns_only_and_stays_in_range():
+    raw = np.full(SPEC.raw_shape, SPEC.max_range_m)
+    raw[300:400, 100:600] = 2.0
+    raw[0, 0] = 1e-4  # noise would push it below zero
+    raw[1, 0] = np.nextafter(SPEC.max_range_m, 0)  # ... or beyond the maximum range
+    noisy = add_noise(raw, SPEC, np.random.default_rng(0))
+    returns = raw < SPEC.max_range_m
+    assert np.array_equal(noisy[~returns], raw[~returns])
+    assert np.all((noisy[returns] >= 0) & (noisy[returns] < SPEC.max_range_m))
+    spread = noisy[300:400, 100:600] - 2.0
+    assert abs(spread.std() - SPEC.noise_sigma_m) < 0.0005
+    assert abs(spread.mean()) < 0.0005
+    again = add_noise(raw, SPEC, np.random.default_rng(0))
+    assert np.array_equal(noisy, again)
+
+
+def test_fast_downscale_equals_the_reference_bit_for_bit():
+    rng = np.random.default_rng(1)
+    raw = rng.uniform(0.2, 7.9, size=SPEC.raw_shape)
+    raw[rng.random(SPEC.raw_shape) < 0.3] = SPEC.max_range_m
+    raw[:20] = SPEC.max_range_m
+    assert np.array_equal(downscale_fast(raw, SPEC), downscale(raw, SPEC))

@@ -82,10 +82,22 @@ class BehaviourResult:
 
 
 class _Monitor:
-    """Tracks motion, tilt, drop and the encoders over a behaviour."""
+    """Tracks motion, tilt, drop and the encoders over a behaviour.
+
+    It runs at every control tick, so it reads MuJoCo's arrays through views taken once and
+    does its arithmetic on Python floats (numpy calls on 3-element arrays cost more than the
+    arithmetic); the values are the same as those of :meth:`World.pose` and friends.
+    """
 
     def __init__(self, world: World) -> None:
         self.world = world
+        data = world.data
+        self._xquat = data.xquat[world.robot_body]
+        self._xmat = data.xmat[world.robot_body]
+        self._centre = data.site_xpos[world.centre_site]
+        self._qpos = data.qpos
+        self._wheels = [int(i) for i in world.wheel_qpos]
+        self._radius = world.robot.wheel_radius_m
         start = world.pose()
         self.start = start
         self.start_z = start.z
@@ -93,17 +105,31 @@ class _Monitor:
         self.max_drop = 0.0
         self.trajectory = [(start.x, start.y, start.yaw_deg)]
         self.window = max(1, int(round(world.sim.stuck_window_s / world.sim.control_period_s)))
-        self.encoder_start = world.wheel_angles()
+        qpos = self._qpos
+        self.encoder_start = [float(qpos[i]) for i in self._wheels]
         self.unwrapped_yaw = start.yaw_deg
         self._last_yaw = start.yaw_deg
+        sim = world.sim
+        self._stuck_distance = sim.stuck_distance_m
+        self._stuck_angle = sim.stuck_angle_deg
+        self._max_tilt = sim.max_tilt_deg
+        self._max_drop = sim.max_drop_m
 
     def tick(self) -> None:
-        pose = self.world.pose()
-        self.unwrapped_yaw += _wrap_deg(pose.yaw_deg - self._last_yaw)
-        self._last_yaw = pose.yaw_deg
-        self.max_tilt = max(self.max_tilt, self.world.tilt_deg())
-        self.max_drop = max(self.max_drop, self.start_z - pose.z)
-        self.trajectory.append((pose.x, pose.y, pose.yaw_deg))
+        # As World.pose (yaw) and World.tilt_deg, inlined.
+        w, x, y, z = self._xquat.tolist()
+        yaw = math.degrees(math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+        cx, cy, cz = self._centre.tolist()
+        self.unwrapped_yaw += _wrap_deg(yaw - self._last_yaw)
+        self._last_yaw = yaw
+        up_z = float(self._xmat[8])
+        tilt = math.degrees(math.acos(max(-1.0, min(1.0, up_z))))
+        if tilt > self.max_tilt:
+            self.max_tilt = tilt
+        drop = self.start_z - cz
+        if drop > self.max_drop:
+            self.max_drop = drop
+        self.trajectory.append((cx, cy, yaw))
 
     def yaw_change(self) -> float:
         return self.unwrapped_yaw - self.start.yaw_deg
@@ -115,23 +141,23 @@ class _Monitor:
         now, then = self.trajectory[-1], self.trajectory[-1 - self.window]
         moved = math.hypot(now[0] - then[0], now[1] - then[1])
         turned = abs(_wrap_deg(now[2] - then[2]))
-        sim = self.world.sim
-        return moved < sim.stuck_distance_m and turned < sim.stuck_angle_deg
+        return moved < self._stuck_distance and turned < self._stuck_angle
 
     def fallen(self) -> str | None:
-        sim = self.world.sim
-        if self.max_tilt > sim.max_tilt_deg:
+        if self.max_tilt > self._max_tilt:
             return "tipped"
-        if self.max_drop > sim.max_drop_m:
+        if self.max_drop > self._max_drop:
             return "fell"
         return None
 
     def encoder_motion(self) -> tuple[float, float]:
         """Forward distance (m) and yaw change (deg) from the wheel encoders (ideal model)."""
-        robot = self.world.robot
-        delta = (self.world.wheel_angles() - self.encoder_start) * robot.wheel_radius_m
-        left, right = delta[:3].mean(), delta[3:].mean()
-        return (left + right) / 2, math.degrees((right - left) / robot.track_m)
+        qpos, start, radius = self._qpos, self.encoder_start, self._radius
+        delta = [(float(qpos[i]) - s) * radius for i, s in zip(self._wheels, start,
+                                                                strict=True)]
+        left = (delta[0] + delta[1] + delta[2]) / 3
+        right = (delta[3] + delta[4] + delta[5]) / 3
+        return (left + right) / 2, math.degrees((right - left) / self.world.robot.track_m)
 
 
 def run_behaviour(world: World, index: int) -> BehaviourResult:

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 
 import mujoco
 import numpy as np
 
-from afford.geometry import ScannerSpec, downscale, unit_directions
+from afford.geometry import ScannerSpec, angles_deg, downscale, unit_directions
+from afford.sim import _raykernels
 
 _WORLD_GROUPS = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)  # world geoms: group 0
 _ROBOT_GROUPS = np.array([0, 1, 0, 0, 0, 0], dtype=np.uint8)  # robot geoms: group 1
@@ -32,9 +34,6 @@ class _SelfView:
 
     body_rays: np.ndarray  # indices of rays that hit the robot
     body_dist: np.ndarray  # their distances (m)
-    world_rays: np.ndarray  # indices of the others
-    world_dirs: np.ndarray  # (n, 3) scanner-frame directions of the others
-    body_dirs: np.ndarray  # (m, 3) scanner-frame directions of the body rays
 
 
 _SELF_VIEWS: dict = {}
@@ -54,12 +53,7 @@ def _self_view(world, spec: ScannerSpec) -> _SelfView:
     dist, _ = _multi_ray(alone, origin, _rotate(directions, rotation), _ROBOT_GROUPS,
                          spec.max_range_m)
     hit = dist >= 0
-    body_rays = np.flatnonzero(hit)
-    world_rays = np.flatnonzero(~hit)
-    view = _SelfView(body_rays=body_rays, body_dist=dist[hit],
-                     world_rays=world_rays,
-                     world_dirs=np.ascontiguousarray(directions[world_rays]),
-                     body_dirs=np.ascontiguousarray(directions[body_rays]))
+    view = _SelfView(body_rays=np.flatnonzero(hit), body_dist=dist[hit])
     _SELF_VIEWS[key] = view
     return view
 
@@ -74,27 +68,109 @@ class _EmptyScene:
     objects = ()
 
 
-def _multi_ray(world, origin: np.ndarray, directions: np.ndarray, groups: np.ndarray,
-               cutoff: float) -> tuple[np.ndarray, np.ndarray]:
-    """``mj_multiRay`` from ``origin``, excluding the scanner's own body, over geom ``groups``."""
+def _multi_ray(world, origin: np.ndarray, directions: np.ndarray, groups: np.ndarray | None,
+               cutoff: float, *, bodyexclude: int | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """``mj_multiRay`` from ``origin`` over geom ``groups``, excluding ``bodyexclude`` (by
+    default the scanner's own body)."""
     directions = np.ascontiguousarray(directions, dtype=np.float64)
     n_rays = directions.shape[0]
     dist = np.empty(n_rays)
     geom_ids = np.empty(n_rays, dtype=np.int32)
     if n_rays:
+        exclude = world.scanner_body if bodyexclude is None else bodyexclude
         mujoco.mj_multiRay(world.model, world.data, origin, directions.reshape(-1), groups, True,
-                           world.scanner_body, geom_ids, dist, None, n_rays, cutoff)
+                           exclude, geom_ids, dist, None, n_rays, cutoff)
     dist[geom_ids < 0] = -1.0
     return dist, geom_ids
 
 
-def cast_rays(world, spec: ScannerSpec) -> np.ndarray:
+class _FrozenScene:
+    """The scene as it stands at the scan, for ray casting: a static copy without the robot.
+
+    MuJoCo tests a ray against each body's bounding sphere before its geoms, so in the physics
+    model every ray pays for the robot's seven bodies and each free object's body; here all
+    geoms sit in the world body. Built from the same MJCF builder, so the geoms are the same.
+    """
+
+    def __init__(self, world) -> None:
+        self.model = mujoco.MjModel.from_xml_string(world.frozen_mjcf())
+        self.data = mujoco.MjData(self.model)
+        mujoco.mj_kinematics(self.model, self.data)
+        model, data = self.model, self.data
+        names = [model.geom(g).name for g in range(model.ngeom)]
+        # Floor tops ("floor", "floor<k>"), what lies under the floor ("gap<k>_bottom", only
+        # reachable through a trench) and the objects, which are culled by bounding spheres.
+        tops = [g for g, n in enumerate(names) if n.startswith("floor")]
+        objects = [g for g, n in enumerate(names) if not (n.startswith("floor")
+                                                          or n.startswith("gap"))]
+        self.plane = False
+        self.floor_top = 0.0
+        self.rects = np.zeros((0, 5))
+        self.usable_floor = bool(tops)
+        if len(tops) == 1 and model.geom_type[tops[0]] == mujoco.mjtGeom.mjGEOM_PLANE:
+            g = tops[0]
+            flat = np.allclose(data.geom_xmat[g], np.eye(3).ravel(), atol=0.0)
+            self.plane = flat and model.geom_size[g][0] <= 0 and model.geom_size[g][1] <= 0
+            self.floor_top = float(data.geom_xpos[g][2])
+            self.usable_floor = self.plane
+        elif tops:
+            rects, heights = [], []
+            for g in tops:
+                mat = data.geom_xmat[g].reshape(3, 3)
+                if model.geom_type[g] != mujoco.mjtGeom.mjGEOM_BOX or mat[2, 2] != 1.0:
+                    self.usable_floor = False
+                    break
+                size = model.geom_size[g]
+                heights.append(data.geom_xpos[g][2] + size[2])
+                yaw = math.atan2(mat[1, 0], mat[0, 0])
+                rects.append((data.geom_xpos[g][0], data.geom_xpos[g][1], size[0], size[1],
+                              yaw))
+            if self.usable_floor and np.ptp(heights) < 1e-9:
+                self.floor_top = float(np.max(heights))
+                self.rects = np.array(rects)
+            else:
+                self.usable_floor = False
+        # Bounding sphere of each object geom: the box MuJoCo keeps for it (geom_aabb, in the
+        # geom frame), so meshes are bounded as tightly as primitives.
+        aabb = model.geom_aabb[objects].reshape(-1, 6) if objects else np.zeros((0, 6))
+        mats = data.geom_xmat[objects].reshape(-1, 3, 3)
+        self.sphere_centres = (data.geom_xpos[objects].reshape(-1, 3)
+                               + np.einsum("kij,kj->ki", mats, aabb[:, :3]))
+        self.sphere_radii = np.sqrt(np.sum(aabb[:, 3:] ** 2, axis=1))
+        self.box_axes = np.ascontiguousarray(mats)  # columns: the box axes, world frame
+        self.box_half = np.ascontiguousarray(aabb[:, 3:])
+
+
+@functools.lru_cache(maxsize=4)
+def _grid(spec: ScannerSpec) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """sin and cos of each raw row's pitch, and alpha of column 0 and its step (rad)."""
+    alpha_deg, beta_deg = angles_deg(spec, raw=True)
+    beta = np.deg2rad(beta_deg)
+    alpha = np.deg2rad(alpha_deg)
+    step = (alpha[-1] - alpha[0]) / (alpha.size - 1) if alpha.size > 1 else -1.0
+    return np.sin(beta), np.cos(beta), float(alpha[0]), float(step)
+
+
+def cast_rays(world, spec: ScannerSpec, *, method: str = "culled") -> np.ndarray:
     """Noise-free raw ranges of one full scan from the robot's current pose.
 
-    Every ray is cast with ``mj_multiRay`` from the scan origin, excluding only the scanner's
-    own body: the robot's chassis and wheels stay visible in the bottom rows, as in the paper
-    (their distances come from a one-off cast at the robot alone, see ``_SelfView``; rays that
-    meet the body are still cast at the world up to the body, so anything in between shows).
+    Every ray sees what ``mj_multiRay`` from the scan origin sees, excluding only the
+    scanner's own body: the robot's chassis and wheels stay visible in the bottom rows, as in
+    the paper (their distances come from a one-off cast at the robot alone, see
+    ``_SelfView``).
+
+    Parameters
+    ----------
+    world : afford.sim.world.World
+    spec : ScannerSpec
+    method : {"culled", "plain"}
+        ``"culled"`` (the default) casts with ``mj_multiRay`` only the rays that could meet an
+        object (by their bounding spheres) in a static copy of the scene, and intersects the
+        others with the flat floor in closed form (MuJoCo's plane formula). ``"plain"`` casts
+        every ray at the physics model. Both give the same ranges (to rounding, ~1e-12 m;
+        tests/sim/test_scanner.py); the first is about 7 x faster
+        (docs/benchmarks.md).
 
     Returns
     -------
@@ -102,35 +178,71 @@ def cast_rays(world, spec: ScannerSpec) -> np.ndarray:
         Distance to the first hit (m); exactly ``spec.max_range_m`` where nothing is hit
         within the maximum range.
     """
-    view = _self_view(world, spec)
+    if method not in ("culled", "plain"):
+        raise ValueError(f"method must be 'culled' or 'plain', got {method!r}")
     origin, rotation = world.scan_frame()
-    ranges = np.full(spec.raw_shape[0] * spec.raw_shape[1], spec.max_range_m)
-    dist, _ = _multi_ray(world, origin, _rotate(view.world_dirs, rotation), _WORLD_GROUPS,
-                         spec.max_range_m)
-    hit = (dist >= 0) & (dist < spec.max_range_m)
-    ranges[view.world_rays[hit]] = dist[hit]
-    # Rays that meet the body: only something nearer than the body could change them.
-    near = float(view.body_dist.max()) if view.body_dist.size else 0.0
-    dist, _ = _multi_ray(world, origin, _rotate(view.body_dirs, rotation), _WORLD_GROUPS, near)
-    closer = (dist >= 0) & (dist < view.body_dist)
-    ranges[view.body_rays] = np.where(closer, dist, view.body_dist)
+    n_rays = spec.raw_shape[0] * spec.raw_shape[1]
+    directions = _raw_directions(spec)
+    if method == "plain":
+        ranges = np.full(n_rays, spec.max_range_m)
+        dist, _ = _multi_ray(world, origin, _rotate(directions, rotation), None,
+                             spec.max_range_m)
+        hit = (dist >= 0) & (dist < spec.max_range_m)
+        ranges[hit] = dist[hit]
+        return ranges.reshape(spec.raw_shape)
+    view = _self_view(world, spec)
+    frozen = _FrozenScene(world)
+    mask = np.zeros(spec.raw_shape, dtype=bool)
+    sin_b, cos_b, alpha0, alpha_step = _grid(spec)
+    # Sphere centres in the scanner frame: R^T (c - o).
+    centres = np.einsum("ji,kj->ki", rotation, frozen.sphere_centres - origin)
+    axes = np.einsum("ji,kjl->kil", rotation, frozen.box_axes)
+    _raykernels.candidate_mask(sin_b, cos_b, alpha0, alpha_step, centres,
+                               np.ascontiguousarray(frozen.sphere_radii), centres,
+                               np.ascontiguousarray(axes), frozen.box_half, mask)
+    mask = mask.reshape(-1)
+    ranges = np.empty(n_rays)
+    if frozen.usable_floor:
+        _raykernels.floor_ranges(directions, np.ascontiguousarray(rotation), origin,
+                                 frozen.floor_top, frozen.plane, frozen.rects,
+                                 spec.max_range_m, mask, ranges)
+    else:
+        mask[:] = True
+    cast = np.flatnonzero(mask)
+    if cast.size:
+        dist, _ = _multi_ray(frozen, origin, _rotate(directions[cast], rotation), None,
+                             math.inf, bodyexclude=-1)
+        ranges[cast] = np.where((dist >= 0) & (dist < spec.max_range_m), dist,
+                                spec.max_range_m)
+    # Rays that meet the robot's own body: the nearer of the body and the world.
+    ranges[view.body_rays] = np.minimum(ranges[view.body_rays], view.body_dist)
     return ranges.reshape(spec.raw_shape)
 
 
 def add_noise(raw_m: np.ndarray, spec: ScannerSpec, rng: np.random.Generator) -> np.ndarray:
     """Add seeded Gaussian range noise to the returns; no-return rays stay at the maximum range.
 
-    A noisy return is clipped into ``[0, max_range_m)`` so that noise never turns a return into
-    a no-return (or a negative range).
+    One standard-normal draw (float32) per return, in C order, scaled by
+    ``spec.noise_sigma_m``. A noisy return is clipped into ``[0, max_range_m)`` so that noise
+    never turns a return into a no-return (or a negative range).
     """
-    noisy = np.array(raw_m, dtype=np.float64, copy=True)
-    returns = noisy < spec.max_range_m
+    noisy = np.array(raw_m, dtype=np.float64, copy=True, order="C")
     if spec.noise_sigma_m > 0:
-        noise = rng.normal(0.0, spec.noise_sigma_m, size=noisy.shape)
-        noisy[returns] += noise[returns]
-        ceiling = np.nextafter(spec.max_range_m, 0.0)
-        noisy[returns] = np.clip(noisy[returns], 0.0, ceiling)
+        n_returns = int(np.count_nonzero(noisy < spec.max_range_m))
+        noise = rng.standard_normal(n_returns, dtype=np.float32)
+        _raykernels.add_noise_inplace(noisy, noise, float(spec.noise_sigma_m),
+                                      float(spec.max_range_m))
     return noisy
+
+
+def downscale_fast(raw_m: np.ndarray, spec: ScannerSpec) -> np.ndarray:
+    """:func:`afford.geometry.downscale`, bit for bit, in one pass (numba)."""
+    raw_m = np.ascontiguousarray(raw_m, dtype=np.float64)
+    if raw_m.shape != spec.raw_shape:
+        return downscale(raw_m, spec)  # raises the shape error
+    out = np.empty(spec.image_shape, dtype=np.float32)
+    _raykernels.downscale_returns(raw_m, spec.downscale, float(spec.max_range_m), out)
+    return out
 
 
 def scan(world, spec: ScannerSpec | None = None, *, rng: np.random.Generator | None = None,
@@ -158,4 +270,4 @@ def scan(world, spec: ScannerSpec | None = None, *, rng: np.random.Generator | N
     noisy = add_noise(cast_rays(world, spec), spec, rng)
     if raw:
         return noisy.astype(np.float32)
-    return downscale(noisy, spec)
+    return downscale_fast(noisy, spec)

@@ -144,8 +144,10 @@ def _static_box(name: str, centre: Any, half: Any, yaw_deg: float, cls: str = "o
 class _Builder:
     """Collects MJCF for one scene."""
 
-    def __init__(self, config: SimConfig) -> None:
+    def __init__(self, config: SimConfig, frozen: dict[str, Any] | None = None) -> None:
         self.config = config
+        # name -> (position, quaternion) of free bodies to freeze there as static geoms
+        self.frozen = frozen
         self.assets: list[str] = []
         self.world: list[str] = []
         self.free_bodies: list[str] = []
@@ -220,6 +222,13 @@ class _Builder:
 
     def _free(self, name: str, centre: Any, geom_attrs: str, mass: float, *,
               euler: Any = (0, 0, 0), eulerseq: str | None = None) -> None:
+        if self.frozen is not None:
+            position, quat = self.frozen[name]
+            # Full precision: the frozen copy must stand exactly where the body is.
+            exact = " ".join(repr(float(v)) for v in (*position, *quat)).split()
+            self.world.append(f'<geom name="{name}" class="object" {geom_attrs} '
+                              f'pos="{" ".join(exact[:3])}" quat="{" ".join(exact[3:])}"/>')
+            return
         # eulerseq is a compiler-wide option in MJCF, so each body gets an explicit quaternion.
         quat = _euler_quat(euler, eulerseq or "xyz")
         self.free_bodies.append(
@@ -267,6 +276,33 @@ def _euler_quat(euler_deg: Any, seq: str) -> np.ndarray:
         mujoco.mju_mulQuat(out, quat, step)
         quat = out
     return quat
+
+
+def frozen_scene_mjcf(scene: Any, sim: SimConfig, poses: dict[str, Any]) -> str:
+    """MJCF of ``scene`` without the robot, every free object frozen at ``poses``.
+
+    The same geoms as :func:`scene_mjcf` (same meshes, same floor), all static, in the world
+    body: a model to cast rays in. ``poses`` maps each free body's name to its world position
+    (3,) and quaternion (4,).
+    """
+    builder = _Builder(sim, frozen=poses)
+    objects = list(getattr(scene, "objects", ()))
+    for index, obj in enumerate(objects):
+        builder.add(index, obj)
+    gaps = [obj for obj in objects if getattr(obj, "kind", None) == "gap"]
+    return f"""<mujoco model="afford_scene_frozen">
+  <compiler angle="degree" autolimits="true"/>
+  <default>
+    <default class="floor"><geom rgba="0.6 0.6 0.6 1"/></default>
+    <default class="object"><geom rgba="0.3 0.5 0.8 1"/></default>
+    <default class="ramp"><geom rgba="0.7 0.6 0.4 1"/></default>
+  </default>
+  <asset>{"".join(builder.assets)}</asset>
+  <worldbody>
+    {builder.floor(gaps)}
+    {"".join(builder.world)}
+  </worldbody>
+</mujoco>"""
 
 
 def scene_mjcf(scene: Any, robot: RobotSpec, sim: SimConfig) -> str:
@@ -345,6 +381,8 @@ class World:
         self._root_dof = int(root.dofadr[0])
         self.wheel_qpos = np.array([model.joint(n).qposadr[0] for n in WHEEL_NAMES])
         self.wheel_actuators = np.array([model.actuator(n).id for n in WHEEL_NAMES])
+        self._left_actuators = [int(a) for a in self.wheel_actuators[:3]]
+        self._right_actuators = [int(a) for a in self.wheel_actuators[3:]]
         mujoco.mj_forward(model, self.data)
         self.start_state = self.save_state()
 
@@ -396,8 +434,12 @@ class World:
         top = self.robot.max_speed_m_s
         left = max(-top, min(top, left_m_s)) / self.robot.wheel_radius_m
         right = max(-top, min(top, right_m_s)) / self.robot.wheel_radius_m
-        self.data.ctrl[self.wheel_actuators[:3]] = left
-        self.data.ctrl[self.wheel_actuators[3:]] = right
+        ctrl = self.data.ctrl
+        # Scalar stores: this runs at every control tick, and fancy indexing costs more.
+        for actuator in self._left_actuators:
+            ctrl[actuator] = left
+        for actuator in self._right_actuators:
+            ctrl[actuator] = right
 
     def scan_frame(self) -> tuple[np.ndarray, np.ndarray]:
         """Scan origin (3,) and the rotation (3, 3) taking scanner-frame vectors to the world."""
@@ -406,6 +448,16 @@ class World:
         origin = self.data.site_xpos[self.scan_site].copy()
         body_rot = self.data.xmat[self.scanner_body].reshape(3, 3)
         return origin, body_rot @ SCANNER_TO_ROBOT
+
+    def frozen_mjcf(self) -> str:
+        """MJCF of the scene as it stands now, robot left out, every object static where it
+        is: the model the scanner casts its rays in (see :mod:`afford.sim.scanner`)."""
+        poses = {}
+        for body in range(1, self.model.nbody):
+            if self.model.body_jntnum[body] and self.model.body(body).name.startswith("obj"):
+                name = self.model.body(body).name
+                poses[name] = (self.data.xpos[body], self.data.xquat[body])
+        return frozen_scene_mjcf(self.scene, self.sim, poses)
 
     def object_positions(self) -> dict[str, np.ndarray]:
         """World position (3,) of every free object body, by name."""

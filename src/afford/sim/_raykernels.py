@@ -1,0 +1,293 @@
+"""Numba kernels of the scanner: which rays could meet an object, and the flat floor's ranges.
+
+A scan has 518,400 rays, and ``mj_multiRay`` pays about 50 ns a ray before it tests a single
+geom (two ``atan2`` and a square root to place the ray in its angular bounds) and about 35 ns
+more for the floor plane. Most rays of a scan meet nothing but the floor or nothing at all, so
+these kernels sort them out first, exactly and conservatively, and only the others are cast with
+MuJoCo (see :mod:`afford.sim.scanner`):
+
+* :func:`candidate_mask` marks every ray that could meet the bounding sphere of an object. The
+  rays of one image row all lie in one half-plane through the scanner's z axis, so per row and
+  sphere the rays that can meet it form one interval of ``alpha``: the sphere's cross-section
+  with that plane is a circle, seen under a known angle. Intervals are widened by a column on
+  each side, so a ray that is not marked provably misses every object.
+* :func:`floor_ranges` intersects the remaining rays with the floor's top surface (``z = top``)
+  in closed form, with MuJoCo's own plane formula; a ray whose floor point falls outside the
+  floor's solid top (into a trench, or off the edge) is marked for MuJoCo instead.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+#: Widening of each sphere (relative and absolute, m) and of each interval (columns), so that
+#: rounding can never drop a ray that touches a sphere.
+_RADIUS_SLACK = 1e-6
+_COLUMN_PAD = 1
+
+
+@numba.njit(cache=True, nogil=True)
+def _box_interval(sb: float, cb: float, centre: np.ndarray, axes: np.ndarray,
+                  half: np.ndarray, out: np.ndarray) -> bool:
+    """Angular interval (rad, from the z axis towards (cos b, sin b, 0)) of the cross-section
+    of an oriented box with the row's plane; False if the plane misses the box.
+
+    The cross-section is a convex polygon whose corners are where the box edges cross the
+    plane; the rays of the plane that meet it span the angles of those corners.
+    """
+    nx, ny = -sb, cb
+    verts = np.empty((8, 3))
+    dist = np.empty(8)
+    for v in range(8):
+        for j in range(3):
+            value = centre[j]
+            for a in range(3):
+                sign = 1.0 if (v >> a) & 1 else -1.0
+                value += sign * half[a] * axes[j, a]
+            verts[v, j] = value
+        dist[v] = nx * verts[v, 0] + ny * verts[v, 1]
+    first = True
+    ref = 0.0
+    lo, hi = 0.0, 0.0
+    for v in range(8):
+        for a in range(3):
+            w = v | (1 << a)
+            if w == v:
+                continue
+            dv, dw = dist[v], dist[w]
+            if (dv > 0 and dw > 0) or (dv < 0 and dw < 0):
+                continue
+            t = 0.0 if dv == dw else dv / (dv - dw)
+            px = verts[v, 0] + t * (verts[w, 0] - verts[v, 0])
+            py = verts[v, 1] + t * (verts[w, 1] - verts[v, 1])
+            pz = verts[v, 2] + t * (verts[w, 2] - verts[v, 2])
+            angle = math.atan2(cb * px + sb * py, pz)
+            if first:
+                ref = angle
+                first = False
+            rel = angle - ref
+            if rel > math.pi:
+                rel -= 2 * math.pi
+            elif rel < -math.pi:
+                rel += 2 * math.pi
+            lo = min(lo, rel)
+            hi = max(hi, rel)
+    if first:
+        return False
+    out[0] = ref + lo
+    out[1] = ref + hi
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def candidate_mask(
+    sin_beta: np.ndarray,
+    cos_beta: np.ndarray,
+    alpha_first_rad: float,
+    alpha_step_rad: float,
+    centres: np.ndarray,
+    radii: np.ndarray,
+    box_centres: np.ndarray,
+    box_axes: np.ndarray,
+    box_half: np.ndarray,
+    mask: np.ndarray,
+) -> None:
+    """Mark the rays that could meet any of the objects.
+
+    Each object is bounded twice: by a sphere and by an oriented box (the rays that meet an
+    object meet both); a ray is marked when it meets both bounds, widened by a column.
+
+    Parameters
+    ----------
+    sin_beta, cos_beta : ndarray, shape (n_rows,)
+        Pitch of each row's scan plane.
+    alpha_first_rad, alpha_step_rad : float
+        ``alpha`` of column ``c`` is ``alpha_first_rad + c * alpha_step_rad`` (the step is
+        negative: column 0 looks to the robot's left, ``alpha`` near 180 deg).
+    centres : ndarray, shape (k, 3)
+        Bounding-sphere centres in the scanner frame (m).
+    radii : ndarray, shape (k,)
+        Bounding-sphere radii (m).
+    box_centres, box_axes, box_half : ndarray, shapes (k, 3), (k, 3, 3), (k, 3)
+        Bounding boxes in the scanner frame: centre, axes (columns) and half-sizes (m).
+    mask : ndarray, shape (n_rows, n_cols), bool
+        Set to True where a ray could meet an object (never cleared).
+    """
+    n_rows, n_cols = mask.shape
+    interval = np.empty(2)
+    halves = box_half * (1.0 + _RADIUS_SLACK) + _RADIUS_SLACK
+    for k in range(centres.shape[0]):
+        # The scanner inside a bound: every ray may hit.
+        inside = True
+        for a in range(3):
+            along = 0.0
+            for j in range(3):
+                along += (0.0 - box_centres[k, j]) * box_axes[k, j, a]
+            if abs(along) > halves[k, a]:
+                inside = False
+        if inside:
+            mask[:, :] = True
+            return
+    for row in range(n_rows):
+        sb, cb = sin_beta[row], cos_beta[row]
+        for k in range(centres.shape[0]):
+            cx, cy, cz = centres[k, 0], centres[k, 1], centres[k, 2]
+            radius = radii[k] * (1.0 + _RADIUS_SLACK) + _RADIUS_SLACK
+            # Distance of the centre from the row's plane (normal (-sin b, cos b, 0)).
+            off_plane = -sb * cx + cb * cy
+            if abs(off_plane) > radius:
+                continue
+            circle_sq = radius * radius - off_plane * off_plane
+            # Centre in the plane: p along (cos b, sin b, 0), q along the z axis.
+            p = cb * cx + sb * cy
+            q = cz
+            dist_sq = p * p + q * q
+            if dist_sq <= circle_sq:
+                # The scanner is inside the circle: every ray of the row may hit.
+                lo_col, hi_col = 0, n_cols - 1
+            else:
+                centre_angle = math.atan2(p, q)
+                half_width = math.asin(math.sqrt(circle_sq / dist_sq))
+                a_lo = centre_angle - half_width
+                a_hi = centre_angle + half_width
+                if _box_interval(sb, cb, box_centres[k], box_axes[k], halves[k], interval):
+                    # Both intervals are taken in the same branch of the angle.
+                    b_lo, b_hi = interval[0], interval[1]
+                    shift = 2 * math.pi * round((centre_angle - 0.5 * (b_lo + b_hi))
+                                                / (2 * math.pi))
+                    a_lo = max(a_lo, b_lo + shift)
+                    a_hi = min(a_hi, b_hi + shift)
+                    if a_lo > a_hi:
+                        continue
+                else:
+                    continue
+                # Columns with alpha in [a_lo, a_hi] (the step is negative).
+                c_from_hi = (a_hi - alpha_first_rad) / alpha_step_rad
+                c_from_lo = (a_lo - alpha_first_rad) / alpha_step_rad
+                lo = min(c_from_hi, c_from_lo)
+                hi = max(c_from_hi, c_from_lo)
+                if hi < -_COLUMN_PAD - 1 or lo > n_cols + _COLUMN_PAD:
+                    continue
+                lo_col = max(0, int(math.floor(lo)) - _COLUMN_PAD)
+                hi_col = min(n_cols - 1, int(math.ceil(hi)) + _COLUMN_PAD)
+            for col in range(lo_col, hi_col + 1):
+                mask[row, col] = True
+
+
+@numba.njit(cache=True, nogil=True)
+def floor_ranges(
+    directions: np.ndarray,
+    rotation: np.ndarray,
+    origin: np.ndarray,
+    floor_top: float,
+    infinite: bool,
+    rects: np.ndarray,
+    max_range: float,
+    mask: np.ndarray,
+    ranges: np.ndarray,
+) -> None:
+    """Ranges of the unmarked rays: the floor's top surface, or no return.
+
+    Parameters
+    ----------
+    directions : ndarray, shape (n_rays, 3)
+        Unit ray directions in the scanner frame.
+    rotation : ndarray, shape (3, 3)
+        Scanner frame to world.
+    origin : ndarray, shape (3,)
+        Scan origin in the world (m).
+    floor_top : float
+        Height of the floor's top surface (m).
+    infinite : bool
+        The top surface is an infinite plane (no trenches); else it is the union of ``rects``.
+    rects : ndarray, shape (m, 5)
+        Solid pieces of the top surface: centre x, y, half-sizes, yaw (rad); a floor point
+        inside one (shrunk by 1 mm) is certainly hit there.
+    max_range : float
+        Beyond this (m) a ray reads as no return.
+    mask : ndarray, shape (n_rays,), bool
+        Rays already marked for MuJoCo are skipped; a ray whose floor point is not certainly
+        solid is marked here.
+    ranges : ndarray, shape (n_rays,)
+        Output for the unmarked rays (m); ``max_range`` for no return.
+    """
+    r20, r21, r22 = rotation[2, 0], rotation[2, 1], rotation[2, 2]
+    r00, r01, r02 = rotation[0, 0], rotation[0, 1], rotation[0, 2]
+    r10, r11, r12 = rotation[1, 0], rotation[1, 1], rotation[1, 2]
+    height = origin[2] - floor_top
+    for i in range(directions.shape[0]):
+        if mask[i]:
+            continue
+        d0, d1, d2 = directions[i, 0], directions[i, 1], directions[i, 2]
+        vz = r20 * d0 + r21 * d1 + r22 * d2
+        # As MuJoCo's ray_plane: only rays going down reach the floor from above.
+        if vz > -1e-15:
+            ranges[i] = max_range
+            continue
+        dist = -height / vz
+        if dist < 0:
+            ranges[i] = max_range
+            continue
+        if not infinite:
+            px = origin[0] + dist * (r00 * d0 + r01 * d1 + r02 * d2)
+            py = origin[1] + dist * (r10 * d0 + r11 * d1 + r12 * d2)
+            solid = False
+            for k in range(rects.shape[0]):
+                c, s = math.cos(rects[k, 4]), math.sin(rects[k, 4])
+                dx, dy = px - rects[k, 0], py - rects[k, 1]
+                u, v = c * dx + s * dy, -s * dx + c * dy
+                if abs(u) < rects[k, 2] - 1e-3 and abs(v) < rects[k, 3] - 1e-3:
+                    solid = True
+                    break
+            if not solid:
+                mask[i] = True
+                continue
+        ranges[i] = dist if dist < max_range else max_range
+
+
+@numba.njit(cache=True, nogil=True)
+def add_noise_inplace(ranges: np.ndarray, noise: np.ndarray, sigma: float,
+                      max_range: float) -> int:
+    """Add ``sigma * noise`` to the returns of ``ranges``, clipped into ``[0, max_range)``.
+
+    ``noise`` holds at least one value per return; the ``i``-th return (in C order) gets
+    ``noise[i]``. Returns the number of returns.
+    """
+    ceiling = np.nextafter(max_range, 0.0)
+    used = 0
+    flat = ranges.reshape(-1)
+    for i in range(flat.shape[0]):
+        value = flat[i]
+        if value < max_range:
+            value = value + sigma * np.float64(noise[used])
+            used += 1
+            if value < 0.0:
+                value = 0.0
+            elif value > ceiling:
+                value = ceiling
+            flat[i] = value
+    return used
+
+
+@numba.njit(cache=True, nogil=True)
+def downscale_returns(raw: np.ndarray, k: int, max_range: float, out: np.ndarray) -> None:
+    """Mean of each ``k x k`` block over its returns (``max_range`` where it has none).
+
+    Sums in the same order as :func:`afford.geometry.downscale` (row offset, then column
+    offset), so the two agree bit for bit.
+    """
+    rows, cols = out.shape
+    for r in range(rows):
+        for c in range(cols):
+            total = 0.0
+            count = 0.0
+            for dr in range(k):
+                for dc in range(k):
+                    value = raw[r * k + dr, c * k + dc]
+                    if value < max_range:
+                        total = total + value
+                        count = count + 1.0
+            out[r, c] = total / count if count > 0 else max_range
