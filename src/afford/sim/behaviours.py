@@ -224,11 +224,13 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
         if not driven and reason is None:
             reason = "blocked_drive"
 
-    # Motors off; let the body come to rest before the final pose is read.
+    # Motors off; let the body come to rest before the final pose is read. A behaviour that
+    # has already failed cannot succeed any more: its effect is read where it stopped.
     world.set_wheel_speeds(0.0, 0.0)
-    for _ in range(int(round(sim.final_settle_s / sim.control_period_s))):
-        step()
-    reason = reason or monitor.fallen()
+    if reason is None:
+        for _ in range(int(round(sim.final_settle_s / sim.control_period_s))):
+            step()
+        reason = monitor.fallen()
 
     # The achieved motion, in the start frame.
     start, end = monitor.start, world.pose()

@@ -73,7 +73,8 @@ class SimConfig:
         than ``stuck_angle_deg`` over ``stuck_window_s`` while commanded to move: it cannot
         reach its target any more (the outcome is certain).
     final_settle_s : float
-        Time simulated with the motors off after the drive, before the final pose is read.
+        Time simulated with the motors off after a completed drive, before the final pose is
+        read (a behaviour that has already failed is read where it stopped).
     min_progress_fraction : float
         Success needs a forward displacement along the intended heading of at least this
         fraction of ``drive_distance_m``.
