@@ -185,6 +185,21 @@ def test_noise_touches_returns_only_and_stays_in_range():
     assert np.array_equal(noisy, again)
 
 
+@pytest.mark.parametrize("sigma", [0.0, 0.01])
+def test_a_return_just_short_of_the_maximum_range_stays_a_return_in_float32(sigma):
+    spec = ScannerSpec(noise_sigma_m=sigma)
+    raw = np.full(spec.raw_shape, spec.max_range_m)
+    raw[100:110, 100:110] = spec.max_range_m - 1e-9  # float32 would round it to 8.0
+    raw[200:210, 200:210] = spec.max_range_m - 0.002  # noise pushes some beyond 8.0
+    noisy = add_noise(raw, spec, np.random.default_rng(3))
+    returns = raw < spec.max_range_m
+    assert np.all(noisy[returns].astype(np.float32) < spec.max_range_m)
+    image = downscale_fast(noisy, spec)
+    rows, cols = spec.image_shape
+    blocks_with_returns = returns.reshape(rows, 2, cols, 2).any(axis=(1, 3))
+    assert np.array_equal(image < spec.max_range_m, blocks_with_returns)
+
+
 def test_fast_downscale_equals_the_reference_bit_for_bit():
     rng = np.random.default_rng(1)
     raw = rng.uniform(0.2, 7.9, size=SPEC.raw_shape)

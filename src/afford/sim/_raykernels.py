@@ -249,20 +249,21 @@ def floor_ranges(
 
 
 @numba.njit(cache=True, nogil=True)
-def add_noise_inplace(ranges: np.ndarray, noise: np.ndarray, sigma: float,
-                      max_range: float) -> int:
-    """Add ``sigma * noise`` to the returns of ``ranges``, clipped into ``[0, max_range)``.
+def add_noise_inplace(
+    ranges: np.ndarray, noise: np.ndarray, sigma: float, max_range: float, ceiling: float
+) -> int:
+    """Add ``sigma * noise`` to the returns of ``ranges``, clipped into ``[0, ceiling]``.
 
-    ``noise`` holds at least one value per return; the ``i``-th return (in C order) gets
-    ``noise[i]``. Returns the number of returns.
+    A return is a value below ``max_range``; the ``i``-th return (in C order) gets ``noise[i]``
+    (``noise`` may be empty when ``sigma`` is 0). Returns the number of returns.
     """
-    ceiling = np.nextafter(max_range, 0.0)
     used = 0
     flat = ranges.reshape(-1)
     for i in range(flat.shape[0]):
         value = flat[i]
         if value < max_range:
-            value = value + sigma * np.float64(noise[used])
+            if sigma > 0.0:
+                value = value + sigma * np.float64(noise[used])
             used += 1
             if value < 0.0:
                 value = 0.0

@@ -223,15 +223,19 @@ def add_noise(raw_m: np.ndarray, spec: ScannerSpec, rng: np.random.Generator) ->
     """Add seeded Gaussian range noise to the returns; no-return rays stay at the maximum range.
 
     One standard-normal draw (float32) per return, in C order, scaled by
-    ``spec.noise_sigma_m``. A noisy return is clipped into ``[0, max_range_m)`` so that noise
-    never turns a return into a no-return (or a negative range).
+    ``spec.noise_sigma_m``. A return is clipped into ``[0, c]``, ``c`` the largest float32
+    below ``max_range_m``, so that neither the noise nor the float32 images ever turn a return
+    into a no-return (or a negative range).
     """
     noisy = np.array(raw_m, dtype=np.float64, copy=True, order="C")
+    max_range = float(spec.max_range_m)
+    ceiling = float(np.nextafter(np.float32(max_range), np.float32(0.0)))
     if spec.noise_sigma_m > 0:
-        n_returns = int(np.count_nonzero(noisy < spec.max_range_m))
+        n_returns = int(np.count_nonzero(noisy < max_range))
         noise = rng.standard_normal(n_returns, dtype=np.float32)
-        _raykernels.add_noise_inplace(noisy, noise, float(spec.noise_sigma_m),
-                                      float(spec.max_range_m))
+    else:
+        noise = np.zeros(0, dtype=np.float32)
+    _raykernels.add_noise_inplace(noisy, noise, float(spec.noise_sigma_m), max_range, ceiling)
     return noisy
 
 
