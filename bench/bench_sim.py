@@ -10,6 +10,7 @@ import argparse
 import json
 import platform
 import time
+from functools import partial
 
 import mujoco
 import numpy as np
@@ -18,7 +19,15 @@ from afford import versions
 from afford.geometry import ScannerSpec
 from afford.sim.behaviours import run_behaviour
 from afford.sim.samplers import sample_scene
-from afford.sim.scanner import _FrozenScene, add_noise, cast_rays, downscale_fast
+from afford.sim.scanner import (
+    _candidates,
+    _cast_candidates,
+    _floor,
+    _FrozenScene,
+    add_noise,
+    cast_rays,
+    downscale_fast,
+)
 from afford.sim.world import World
 
 
@@ -53,13 +62,25 @@ def main() -> None:
     # Scan: ours (culled: only rays that could meet an object go to mj_multiRay, in a static
     # copy of the scene) against one plain mj_multiRay call over every geom of the physics
     # model, side by side on the same worlds.
-    scan_ours, scan_plain, noise_t, down_t, frozen_t = [], [], [], [], []
+    scan_ours, scan_plain, noise_t, down_t = [], [], [], []
+    frozen_t, cull_t, floor_t, cast_t, cast_share = [], [], [], [], []
     for scene in scenes[:5]:
         world = World(scene)
         world.settle()
         scan_ours.append(best_of(lambda w=world: cast_rays(w, spec)))
         scan_plain.append(best_of(lambda w=world: cast_rays(w, spec, method="plain")))
-        frozen_t.append(best_of(lambda w=world: _FrozenScene(w)))
+        # The culled caster's parts, one by one (functools.partial binds this world's values).
+        origin, rotation = world.scan_frame()
+        frozen_t.append(best_of(partial(_FrozenScene, world)))
+        frozen = _FrozenScene(world)
+        frame = (frozen, origin, rotation, spec)
+        cull_t.append(best_of(partial(_candidates, *frame)))
+        culled = _candidates(*frame)
+        floor_t.append(best_of(lambda f=frame, m=culled: _floor(*f, m.copy())))
+        mask = culled.copy()
+        ranges = _floor(*frame, mask)
+        cast_share.append(mask.mean())
+        cast_t.append(best_of(lambda f=frame, m=mask, r=ranges: _cast_candidates(*f, m, r.copy())))
         raw = cast_rays(world, spec)
         rng = np.random.default_rng(0)
         noise_t.append(best_of(lambda r=raw, g=rng: add_noise(r, spec, g)))
@@ -100,6 +121,13 @@ def main() -> None:
         ("scan: 720 x 720 rays, ours (culled, static copy)", np.mean(scan_ours) * ms),
         ("scan: one mj_multiRay over all geoms (plain)", np.mean(scan_plain) * ms),
         ("scan: of ours, compiling the static copy", np.mean(frozen_t) * ms),
+        ("scan: of ours, culling (bounding spheres and boxes)", np.mean(cull_t) * ms),
+        ("scan: of ours, the floor in closed form", np.mean(floor_t) * ms),
+        (
+            f"scan: of ours, mj_multiRay on the {100 * np.mean(cast_share):.0f} % of rays left "
+            f"(range {100 * min(cast_share):.0f}-{100 * max(cast_share):.0f} %)",
+            np.mean(cast_t) * ms,
+        ),
         ("scan: range noise", np.mean(noise_t) * ms),
         ("scan: 2 x 2 down-scaling", np.mean(down_t) * ms),
         ("one behaviour (mean of 7 x episodes)", np.mean(behaviour_times) * ms),
@@ -110,7 +138,9 @@ def main() -> None:
     ]
     machine = f"{platform.processor() or platform.machine()}, {platform.python_version()}"
     result = {
-        "machine": machine, "versions": versions(), "episodes": len(scenes),
+        "machine": machine,
+        "versions": versions(),
+        "episodes": len(scenes),
         "rows_ms": {name: round(value, 2) for name, value in rows},
         "scan_speedup_vs_plain": float(np.mean(scan_plain) / np.mean(scan_ours)),
         "simulated_s_per_episode": sim_seconds / len(scenes),
@@ -123,9 +153,11 @@ def main() -> None:
     print("| what (12-object clutter, one core) | ms |\n|---|---:|")
     for name, value in rows:
         print(f"| {name} | {value:.1f} |")
-    print(f"\nscan, ours vs plain: {result['scan_speedup_vs_plain']:.2f} x faster; "
-          f"simulated time per episode {result['simulated_s_per_episode']:.1f} s; "
-          f"physics {physics_rate:.0f} steps/s in the behaviours, {raw_rate:.0f} steps/s raw.")
+    print(
+        f"\nscan, ours vs plain: {result['scan_speedup_vs_plain']:.2f} x faster; "
+        f"simulated time per episode {result['simulated_s_per_episode']:.1f} s; "
+        f"physics {physics_rate:.0f} steps/s in the behaviours, {raw_rate:.0f} steps/s raw."
+    )
 
 
 if __name__ == "__main__":

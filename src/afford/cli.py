@@ -77,13 +77,17 @@ def _print_outcomes(result: dict) -> None:
     from rich.table import Table
 
     table = Table(title=f"seven behaviours (seed {result['seed']})")
-    for column in ("behaviour", "rotate (deg)", "outcome", "forward (m)", "rotation (deg)",
-                   "why"):
+    for column in ("behaviour", "rotate (deg)", "outcome", "forward (m)", "rotation (deg)", "why"):
         table.add_column(column, justify="right")
     for b in result["behaviours"]:
-        table.add_row(str(b["behaviour"]), f"{b['rotate_deg']:+.0f}",
-                      "[green]success[/green]" if b["success"] else "[red]fail[/red]",
-                      f"{b['forward_m']:.3f}", f"{b['rotation_deg']:+.1f}", b["reason"])
+        table.add_row(
+            str(b["behaviour"]),
+            f"{b['rotate_deg']:+.0f}",
+            "[green]success[/green]" if b["success"] else "[red]fail[/red]",
+            f"{b['forward_m']:.3f}",
+            f"{b['rotation_deg']:+.1f}",
+            b["reason"],
+        )
     Console().print(table)
 
 
@@ -116,9 +120,14 @@ def scan(
     from afford.sim.commands import scan_command
 
     result = scan_command(scene_path, out=out, png=png, raw=raw, seed=seed, overwrite=overwrite)
-    emit(result, as_json, lambda r: print(
-        f"{r['out']}: {r['shape'][0]} x {r['shape'][1]} {r['dtype']}, "
-        f"{100 * r['returns_fraction']:.1f} % returns, nearest {r['min_range_m']:.3f} m"))
+    emit(
+        result,
+        as_json,
+        lambda r: print(
+            f"{r['out']}: {r['shape'][0]} x {r['shape'][1]} {r['dtype']}, "
+            f"{100 * r['returns_fraction']:.1f} % returns, nearest {r['min_range_m']:.3f} m"
+        ),
+    )
 
 
 @app.command()
@@ -147,9 +156,18 @@ def explore(
     from afford.data.info import render_explore
 
     result = run_explore(
-        sampler=sampler, episodes=episodes, seed=seed, out=out, workers=workers,
-        backend=backend, ray_address=ray_address, params=param or [], block_size=block_size,
-        resume=resume, overwrite=overwrite, progress=True,
+        sampler=sampler,
+        episodes=episodes,
+        seed=seed,
+        out=out,
+        workers=workers,
+        backend=backend,
+        ray_address=ray_address,
+        params=param or [],
+        block_size=block_size,
+        resume=resume,
+        overwrite=overwrite,
+        progress=True,
     )
     emit(result, as_json, lambda r: print(render_explore(r)))
 
@@ -194,8 +212,16 @@ def learn(
     from afford.learning.workflow import render_learn
 
     result = run_learn(
-        data, out, n_features=features, C=cost, search=search, cv=cv, solver=solver,
-        n_iterations=iterations, random_state=seed, overwrite=overwrite,
+        data,
+        out,
+        n_features=features,
+        C=cost,
+        search=search,
+        cv=cv,
+        solver=solver,
+        n_iterations=iterations,
+        random_state=seed,
+        overwrite=overwrite,
         progress=lambda message: console.print(message, highlight=False),
     )
     emit(result, as_json, lambda r: print(render_learn(r)))
@@ -243,8 +269,9 @@ def features(
     """Compute the paper's features (3900 by default) of a range image."""
     from afford.perception.command import features_command, render_features
 
-    result = features_command(range_path, out=out, png=png, grid_size=grid, overlap=overlap,
-                              overwrite=overwrite)
+    result = features_command(
+        range_path, out=out, png=png, grid_size=grid, overlap=overlap, overwrite=overwrite
+    )
     emit(result, as_json, lambda r: print(render_features(r)))
 
 
@@ -259,8 +286,15 @@ def progress_bar(total_label: str = "working"):
         TimeRemainingColumn,
     )
 
-    bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                   TimeElapsedColumn(), TimeRemainingColumn(), console=console, transient=True)
+    bar = Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        console=console,
+        transient=True,
+    )
     task = bar.add_task(total_label, total=None)
 
     def update(done: int, total: int, message: str = "") -> None:
@@ -283,8 +317,13 @@ def demo(
     """The whole loop at small scale: explore, learn, evaluate held-out, predict; a report."""
     from afford.experiments.demo import DemoConfig, run_demo, summary_text
 
-    config = DemoConfig(train_episodes=train_episodes, test_episodes=test_episodes,
-                        n_scenes=scenes, seed=seed, workers=workers)
+    config = DemoConfig(
+        train_episodes=train_episodes,
+        test_episodes=test_episodes,
+        n_scenes=scenes,
+        seed=seed,
+        workers=workers,
+    )
     bar, update = progress_bar("demo")
     with bar:
         report = run_demo(out, config=config, overwrite=overwrite, progress=update)
@@ -310,14 +349,18 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as error:  # noqa: BLE001 - the CLI's last line of defence
         if _is_click(error, "ClickException"):
             # Usage errors (unknown option, bad type) are bad input: one line, exit 2.
-            console.print(f"[red]error:[/red] {error.format_message()}", highlight=False,
-                          soft_wrap=True)
+            console.print(
+                f"[red]error:[/red] {error.format_message()}", highlight=False, soft_wrap=True
+            )
             return 2
         if _is_click(error, "Abort"):
             console.print("aborted")
             return 130
-        console.print(f"[red]internal error:[/red] {type(error).__name__}: {error}",
-                      highlight=False, soft_wrap=True)
+        console.print(
+            f"[red]internal error:[/red] {type(error).__name__}: {error}",
+            highlight=False,
+            soft_wrap=True,
+        )
         return 1
     return code if isinstance(code, int) and not isinstance(code, bool) else 0
 

@@ -90,4 +90,3 @@ def _coerce(hint: Any, raw: Any, where: str) -> Any:
             raise InputError(where, raw, "must be a string")
         return raw
     return raw
-

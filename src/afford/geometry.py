@@ -41,11 +41,7 @@ import numpy as np
 from afford.errors import InputError
 
 #: Rotation taking scanner-frame vectors to robot-frame vectors (columns: scanner axes).
-SCANNER_TO_ROBOT = np.array(
-    [[1.0, 0.0, 0.0],
-     [0.0, 0.0, -1.0],
-     [0.0, 1.0, 0.0]]
-)
+SCANNER_TO_ROBOT = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -82,18 +78,23 @@ class ScannerSpec:
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise InputError(f"scanner.{name}", value, "must be a positive integer")
         if self.n_rows_raw % self.downscale or self.n_cols_raw % self.downscale:
-            raise InputError("scanner.downscale", self.downscale,
-                             "must divide n_rows_raw and n_cols_raw")
+            raise InputError(
+                "scanner.downscale", self.downscale, "must divide n_rows_raw and n_cols_raw"
+            )
         for name in ("alpha_span_deg", "beta_max_deg", "max_range_m"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise InputError(f"scanner.{name}", value, "must be a finite positive number")
         if not (math.isfinite(self.noise_sigma_m) and self.noise_sigma_m >= 0):
-            raise InputError("scanner.noise_sigma_m", self.noise_sigma_m,
-                             "must be a finite non-negative number")
+            raise InputError(
+                "scanner.noise_sigma_m", self.noise_sigma_m, "must be a finite non-negative number"
+            )
         if self.alpha_span_deg > 180 or self.beta_max_deg >= 90:
-            raise InputError("scanner", (self.alpha_span_deg, self.beta_max_deg),
-                             "alpha_span_deg must be <= 180 and beta_max_deg < 90")
+            raise InputError(
+                "scanner",
+                (self.alpha_span_deg, self.beta_max_deg),
+                "alpha_span_deg must be <= 180 and beta_max_deg < 90",
+            )
 
     @property
     def raw_shape(self) -> tuple[int, int]:
@@ -162,8 +163,9 @@ def points(ranges_m: np.ndarray, spec: ScannerSpec) -> np.ndarray:
     ranges_m = np.asarray(ranges_m)
     raw = ranges_m.shape == spec.raw_shape
     if not raw and ranges_m.shape != spec.image_shape:
-        raise InputError("range image shape", ranges_m.shape,
-                         f"must be {spec.image_shape} or {spec.raw_shape}")
+        raise InputError(
+            "range image shape", ranges_m.shape, f"must be {spec.image_shape} or {spec.raw_shape}"
+        )
     return unit_directions(spec, raw=raw) * ranges_m[..., None]
 
 

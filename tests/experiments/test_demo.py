@@ -13,24 +13,44 @@ from afford.learning import load_model
 
 def test_demo_end_to_end(tmp_path, capsys):
     out = tmp_path / "demo"
-    argv = ["demo", "--out", str(out), "--train-episodes", "24", "--test-episodes", "6",
-            "--scenes", "1", "--workers", "1", "--json"]
+    argv = [
+        "demo",
+        "--out",
+        str(out),
+        "--train-episodes",
+        "24",
+        "--test-episodes",
+        "6",
+        "--scenes",
+        "1",
+        "--workers",
+        "1",
+        "--json",
+    ]
     assert main(argv) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["train"]["done"] == 24 and report["heldout"]["done"] == 6
     assert len(report["learn"]["behaviours"]) == 7
     assert 0.0 <= report["evaluate"]["mean"]["accuracy"] <= 1.0
-    for name in ("README.md", "summary.json", "model.npz", "accuracy_cv.png",
-                 "accuracy_heldout.png", "relevance.png", "scene00_predicted.png",
-                 "scene00_outcomes.png"):
+    for name in (
+        "README.md",
+        "summary.json",
+        "model.npz",
+        "accuracy_cv.png",
+        "accuracy_heldout.png",
+        "relevance.png",
+        "scene00_predicted.png",
+        "scene00_outcomes.png",
+    ):
         assert (out / name).is_file(), name
     text = (out / "README.md").read_text()
     assert "held-out" in text and "relevance.png" in text
     # The new scene's prediction is compared with what the physics then gave.
     scene = report["scenes"][0]
     assert len(scene["predicted"]) == len(scene["actual"]) == 7
-    assert scene["agree"] == sum(p == a for p, a in zip(scene["predicted"], scene["actual"],
-                                                        strict=True))
+    assert scene["agree"] == sum(
+        p == a for p, a in zip(scene["predicted"], scene["actual"], strict=True)
+    )
     # Relevance maps: one per behaviour, scaled to a peak of 1 where any feature is selected.
     maps = relevance_maps(load_model(out / "model.npz"))
     assert maps.shape == (7, 360, 360)

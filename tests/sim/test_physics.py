@@ -50,11 +50,13 @@ def test_ball_ahead_is_pushed_away():
 
 
 def test_lying_cylinder_across_the_path_rolls_along_it_does_not():
-    _, across = outcome([Cylinder(center=(0.55, 0.0), radius=0.1, length=0.6, lying=True,
-                                  axis_yaw_deg=90.0)])
+    _, across = outcome(
+        [Cylinder(center=(0.55, 0.0), radius=0.1, length=0.6, lying=True, axis_yaw_deg=90.0)]
+    )
     assert across.success, across.reason
-    _, along = outcome([Cylinder(center=(0.75, 0.0), radius=0.1, length=0.6, lying=True,
-                                 axis_yaw_deg=0.0)])
+    _, along = outcome(
+        [Cylinder(center=(0.75, 0.0), radius=0.1, length=0.6, lying=True, axis_yaw_deg=0.0)]
+    )
     assert not along.success
 
 
@@ -88,8 +90,12 @@ def test_hanging_box_high_above_passes_at_body_height_blocks():
 
 
 def test_same_scene_and_seed_identical_image_and_outcomes():
-    scene = Scene(objects=(Sphere(center=(0.6, 0.2), radius=0.1),
-                           Box(center=(0.9, -0.3), size=(0.2, 0.3, 0.3), yaw_deg=20.0)))
+    scene = Scene(
+        objects=(
+            Sphere(center=(0.6, 0.2), radius=0.1),
+            Box(center=(0.9, -0.3), size=(0.2, 0.3, 0.3), yaw_deg=20.0),
+        )
+    )
     first = run_episode(scene, seed=5)
     second = run_episode(scene, seed=5)
     assert np.array_equal(first.range_image, second.range_image)
@@ -121,3 +127,22 @@ def test_affordances_are_relative_to_the_body():
     tall = World(bar, robot=tall_robot)
     tall.settle()
     assert not run_behaviour(tall, FORWARD).success
+
+
+def test_the_control_loop_reads_what_the_world_accessors_read():
+    # The monitor inlines World.pose / tilt_deg / wheel_angles for speed; it must agree.
+    world = World(Scene(objects=(Sphere(center=(0.5, 0.1), radius=0.08),)))
+    world.settle()
+    result = run_behaviour(world, 5)
+    pose = world.pose()
+    assert tuple(result.trajectory[-1]) == (pose.x, pose.y, pose.yaw_deg)
+    effect = dict(zip(EFFECT_NAMES, result.effect, strict=True))
+    start = world.start_state
+    radius, track = world.robot.wheel_radius_m, world.robot.track_m
+    delta = (world.wheel_angles() - start.qpos[world.wheel_qpos]) * radius
+    left, right = delta[:3].mean(), delta[3:].mean()
+    assert effect["encoder_distance_m"] == pytest.approx((left + right) / 2, abs=1e-12)
+    assert effect["encoder_rotation_deg"] == pytest.approx(
+        np.degrees((right - left) / track), abs=1e-9
+    )
+    assert effect["max_tilt_deg"] >= world.tilt_deg() - 1e-12

@@ -100,7 +100,7 @@ from afford.sim import _raykernels  # noqa: E402
 from afford.sim.behaviours import run_behaviour  # noqa: E402
 from afford.sim.samplers import sample_scene  # noqa: E402
 from afford.sim.scanner import add_noise, cast_rays, downscale_fast  # noqa: E402
-from afford.sim.scene import HangingBox, Ramp, Sphere  # noqa: E402
+from afford.sim.scene import Gap, HangingBox, Ramp, Sphere  # noqa: E402
 
 COARSE = ScannerSpec(n_rows_raw=240, n_cols_raw=240)
 
@@ -140,6 +140,16 @@ def test_culled_scan_with_the_scanner_inside_a_bound():
     assert_same_as_plain(world, COARSE)
 
 
+def test_culled_scan_equals_plain_from_inside_a_trench():
+    # The robot starts over a wide, deep gap and falls in: the scanner is below the floor top.
+    gap = Gap(center=(0.0, 0.0), width=1.2, depth=0.6)
+    world = World(Scene(objects=(gap,)))
+    world.settle()
+    origin, _ = world.scan_frame()
+    assert origin[2] < 0.0
+    assert_same_as_plain(world, COARSE)
+
+
 def test_unknown_cast_method_is_refused():
     with pytest.raises(ValueError, match="method"):
         cast_rays(settled(), SPEC, method="fast")
@@ -160,8 +170,18 @@ def test_candidate_mask_never_misses_a_sphere():
         mask = np.zeros(spec.raw_shape, bool)
         axes = np.eye(3)[None]
         half = np.full((1, 3), radius[0])  # the cube around the sphere
-        _raykernels.candidate_mask(np.sin(beta), np.cos(beta), float(alpha[0]), float(step),
-                                   centre, radius, centre, axes, half, mask)
+        _raykernels.candidate_mask(
+            np.sin(beta),
+            np.cos(beta),
+            float(alpha[0]),
+            float(step),
+            centre,
+            radius,
+            centre,
+            axes,
+            half,
+            mask,
+        )
         along = directions @ centre[0]
         closest_sq = centre[0] @ centre[0] - along**2
         inside = centre[0] @ centre[0] <= radius[0] ** 2

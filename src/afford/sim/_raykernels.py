@@ -30,8 +30,9 @@ _COLUMN_PAD = 1
 
 
 @numba.njit(cache=True, nogil=True)
-def _box_interval(sb: float, cb: float, centre: np.ndarray, axes: np.ndarray,
-                  half: np.ndarray, out: np.ndarray) -> bool:
+def _box_interval(
+    sb: float, cb: float, centre: np.ndarray, axes: np.ndarray, half: np.ndarray, out: np.ndarray
+) -> bool:
     """Angular interval (rad, from the z axis towards (cos b, sin b, 0)) of the cross-section
     of an oriented box with the row's plane; False if the plane misses the box.
 
@@ -156,8 +157,9 @@ def candidate_mask(
                 if _box_interval(sb, cb, box_centres[k], box_axes[k], halves[k], interval):
                     # Both intervals are taken in the same branch of the angle.
                     b_lo, b_hi = interval[0], interval[1]
-                    shift = 2 * math.pi * round((centre_angle - 0.5 * (b_lo + b_hi))
-                                                / (2 * math.pi))
+                    shift = (
+                        2 * math.pi * round((centre_angle - 0.5 * (b_lo + b_hi)) / (2 * math.pi))
+                    )
                     a_lo = max(a_lo, b_lo + shift)
                     a_hi = min(a_hi, b_hi + shift)
                     if a_lo > a_hi:

@@ -26,23 +26,31 @@ from afford.sim.world import World
 
 #: The effect of a behaviour, in the start frame of the robot (x forward, y left), in order.
 EFFECT_NAMES = (
-    "forward_m",            # displacement along the intended heading
-    "lateral_m",            # displacement across it (positive = left)
-    "rise_m",               # change of the chassis height (climbing a ramp, falling)
-    "rotation_deg",         # achieved yaw change
-    "final_x_m",            # final body position, start frame
+    "forward_m",  # displacement along the intended heading
+    "lateral_m",  # displacement across it (positive = left)
+    "rise_m",  # change of the chassis height (climbing a ramp, falling)
+    "rotation_deg",  # achieved yaw change
+    "final_x_m",  # final body position, start frame
     "final_y_m",
-    "final_yaw_deg",        # final heading relative to the start heading
-    "max_tilt_deg",         # largest roll/pitch tilt during the behaviour
-    "max_drop_m",           # largest sinking of the chassis below its start height
-    "encoder_distance_m",   # forward distance estimated from the wheel encoders
-    "encoder_rotation_deg", # yaw change estimated from the wheel encoders (ideal skid model)
-    "duration_s",           # simulated time the behaviour took
+    "final_yaw_deg",  # final heading relative to the start heading
+    "max_tilt_deg",  # largest roll/pitch tilt during the behaviour
+    "max_drop_m",  # largest sinking of the chassis below its start height
+    "encoder_distance_m",  # forward distance estimated from the wheel encoders
+    "encoder_rotation_deg",  # yaw change estimated from the wheel encoders (ideal skid model)
+    "duration_s",  # simulated time the behaviour took
 )
 
 #: Why a behaviour ended as it did.
-REASONS = ("success", "blocked_rotation", "blocked_drive", "short", "off_line",
-           "heading", "tipped", "fell")
+REASONS = (
+    "success",
+    "blocked_rotation",
+    "blocked_drive",
+    "short",
+    "off_line",
+    "heading",
+    "tipped",
+    "fell",
+)
 
 
 def _wrap_deg(angle: float) -> float:
@@ -75,8 +83,12 @@ class BehaviourResult:
 
     def as_dict(self) -> dict:
         """Plain-data view (for JSON)."""
-        out = {"behaviour": self.index, "rotate_deg": BEHAVIOUR_ANGLES_DEG[self.index],
-               "success": bool(self.success), "reason": self.reason}
+        out = {
+            "behaviour": self.index,
+            "rotate_deg": BEHAVIOUR_ANGLES_DEG[self.index],
+            "success": bool(self.success),
+            "reason": self.reason,
+        }
         out.update({name: float(v) for name, v in zip(EFFECT_NAMES, self.effect, strict=False)})
         return out
 
@@ -153,8 +165,7 @@ class _Monitor:
     def encoder_motion(self) -> tuple[float, float]:
         """Forward distance (m) and yaw change (deg) from the wheel encoders (ideal model)."""
         qpos, start, radius = self._qpos, self.encoder_start, self._radius
-        delta = [(float(qpos[i]) - s) * radius for i, s in zip(self._wheels, start,
-                                                                strict=True)]
+        delta = [(float(qpos[i]) - s) * radius for i, s in zip(self._wheels, start, strict=True)]
         left = (delta[0] + delta[1] + delta[2]) / 3
         right = (delta[3] + delta[4] + delta[5]) / 3
         return (left + right) / 2, math.degrees((right - left) / self.world.robot.track_m)
@@ -256,9 +267,26 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
         else:
             reason = "success"
     encoder_distance, encoder_rotation = monitor.encoder_motion()
-    effect = np.array([
-        forward, lateral, rise, rotation, local_x, local_y, _wrap_deg(end.yaw_deg - start.yaw_deg),
-        monitor.max_tilt, monitor.max_drop, encoder_distance, encoder_rotation, data.time,
-    ])
-    return BehaviourResult(index=index, success=reason == "success", reason=reason,
-                           effect=effect, trajectory=np.array(monitor.trajectory))
+    effect = np.array(
+        [
+            forward,
+            lateral,
+            rise,
+            rotation,
+            local_x,
+            local_y,
+            _wrap_deg(end.yaw_deg - start.yaw_deg),
+            monitor.max_tilt,
+            monitor.max_drop,
+            encoder_distance,
+            encoder_rotation,
+            data.time,
+        ]
+    )
+    return BehaviourResult(
+        index=index,
+        success=reason == "success",
+        reason=reason,
+        effect=effect,
+        trajectory=np.array(monitor.trajectory),
+    )

@@ -79,8 +79,9 @@ def simulate_command(
     return episode_summary(scene, result, seed)
 
 
-def save_range_view(image: np.ndarray, path: str | os.PathLike, scanner: ScannerSpec,
-                    *, title: str = "") -> Path:
+def save_range_view(
+    image: np.ndarray, path: str | os.PathLike, scanner: ScannerSpec, *, title: str = ""
+) -> Path:
     """Picture of a range image (with the feature grid drawn over a down-scaled one)."""
     from matplotlib.figure import Figure
 
@@ -89,8 +90,7 @@ def save_range_view(image: np.ndarray, path: str | os.PathLike, scanner: Scanner
     figure = Figure(figsize=(6.0, 5.2))
     ax = figure.add_subplot()
     grid = image.shape == scanner.image_shape
-    artist = draw_range_image(ax, image, scanner,
-                              config=None if not grid else _default_features())
+    artist = draw_range_image(ax, image, scanner, config=None if not grid else _default_features())
     figure.colorbar(artist, ax=ax, shrink=0.8, label="range (m); grey: no return")
     if title:
         ax.set_title(title)
@@ -132,8 +132,9 @@ def scan_command(
     rng = np.random.default_rng(np.random.SeedSequence(int(seed)))
     image = scan(world, scanner, rng=rng, raw=raw)
     if png is not None:  # the picture first: if drawing fails, no image is left behind
-        save_range_view(image, png, scanner, title=f"range image ({image.shape[0]} x "
-                        f"{image.shape[1]}, m)")
+        save_range_view(
+            image, png, scanner, title=f"range image ({image.shape[0]} x {image.shape[1]}, m)"
+        )
     atomic_save_npy(out, image)
     valid = image < scanner.max_range_m
     return {
@@ -149,5 +150,10 @@ def scan_command(
     }
 
 
-__all__ = ["simulate_command", "scan_command", "episode_summary", "save_outcome_view",
-           "save_range_view"]
+__all__ = [
+    "simulate_command",
+    "scan_command",
+    "episode_summary",
+    "save_outcome_view",
+    "save_range_view",
+]

@@ -90,6 +90,10 @@ def run_episode(
         success[index] = result.success
         effects[index] = result.effect
         results.append(result)
-    return EpisodeResult(range_image=image, success=success, effects=effects,
-                         behaviours=tuple(results),
-                         raw_scan=raw.astype(np.float32) if keep_raw else None)
+    return EpisodeResult(
+        range_image=image,
+        success=success,
+        effects=effects,
+        behaviours=tuple(results),
+        raw_scan=raw.astype(np.float32) if keep_raw else None,
+    )

@@ -88,15 +88,22 @@ class RobotSpec:
                 raise InputError(f"robot.{field.name}", value, "must be positive")
         chassis_mass = self.total_mass_kg - 6 * self.wheel_mass_kg - self.scanner_mass_kg
         if chassis_mass <= 0:
-            raise InputError("robot.total_mass_kg", self.total_mass_kg,
-                             "must exceed the wheels' and the scanner's mass")
+            raise InputError(
+                "robot.total_mass_kg",
+                self.total_mass_kg,
+                "must exceed the wheels' and the scanner's mass",
+            )
         if self.ground_clearance_m >= self.wheel_radius_m * 2:
-            raise InputError("robot.ground_clearance_m", self.ground_clearance_m,
-                             "must be below the wheel diameter")
+            raise InputError(
+                "robot.ground_clearance_m",
+                self.ground_clearance_m,
+                "must be below the wheel diameter",
+            )
         housing_bottom = self.ground_clearance_m + self.body_height_m
         if self.scanner_height_m <= housing_bottom:
-            raise InputError("robot.scanner_height_m", self.scanner_height_m,
-                             "must be above the chassis top")
+            raise InputError(
+                "robot.scanner_height_m", self.scanner_height_m, "must be above the chassis top"
+            )
 
     @property
     def chassis_mass_kg(self) -> float:
@@ -112,8 +119,9 @@ class RobotSpec:
     def footprint_m(self) -> tuple[float, float]:
         """Overall (length, width) seen from above, wheels included."""
         width = max(self.body_width_m, self.track_m + self.wheel_width_m)
-        length = max(self.body_length_m, 2 * max(abs(x) for x in self.wheel_x_m)
-                     + 2 * self.wheel_radius_m)
+        length = max(
+            self.body_length_m, 2 * max(abs(x) for x in self.wheel_x_m) + 2 * self.wheel_radius_m
+        )
         return (length, width)
 
 

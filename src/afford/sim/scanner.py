@@ -50,8 +50,9 @@ def _self_view(world, spec: ScannerSpec) -> _SelfView:
     alone = World(_EmptyScene(), robot=world.robot, sim=world.sim)
     origin, rotation = alone.scan_frame()
     directions = _raw_directions(spec)
-    dist, _ = _multi_ray(alone, origin, _rotate(directions, rotation), _ROBOT_GROUPS,
-                         spec.max_range_m)
+    dist, _ = _multi_ray(
+        alone, origin, _rotate(directions, rotation), _ROBOT_GROUPS, spec.max_range_m
+    )
     hit = dist >= 0
     view = _SelfView(body_rays=np.flatnonzero(hit), body_dist=dist[hit])
     _SELF_VIEWS[key] = view
@@ -68,9 +69,15 @@ class _EmptyScene:
     objects = ()
 
 
-def _multi_ray(world, origin: np.ndarray, directions: np.ndarray, groups: np.ndarray | None,
-               cutoff: float, *, bodyexclude: int | None = None
-               ) -> tuple[np.ndarray, np.ndarray]:
+def _multi_ray(
+    world,
+    origin: np.ndarray,
+    directions: np.ndarray,
+    groups: np.ndarray | None,
+    cutoff: float,
+    *,
+    bodyexclude: int | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """``mj_multiRay`` from ``origin`` over geom ``groups``, excluding ``bodyexclude`` (by
     default the scanner's own body)."""
     directions = np.ascontiguousarray(directions, dtype=np.float64)
@@ -79,8 +86,20 @@ def _multi_ray(world, origin: np.ndarray, directions: np.ndarray, groups: np.nda
     geom_ids = np.empty(n_rays, dtype=np.int32)
     if n_rays:
         exclude = world.scanner_body if bodyexclude is None else bodyexclude
-        mujoco.mj_multiRay(world.model, world.data, origin, directions.reshape(-1), groups, True,
-                           exclude, geom_ids, dist, None, n_rays, cutoff)
+        mujoco.mj_multiRay(
+            world.model,
+            world.data,
+            origin,
+            directions.reshape(-1),
+            groups,
+            True,
+            exclude,
+            geom_ids,
+            dist,
+            None,
+            n_rays,
+            cutoff,
+        )
     dist[geom_ids < 0] = -1.0
     return dist, geom_ids
 
@@ -102,8 +121,9 @@ class _FrozenScene:
         # Floor tops ("floor", "floor<k>"), what lies under the floor ("gap<k>_bottom", only
         # reachable through a trench) and the objects, which are culled by bounding spheres.
         tops = [g for g, n in enumerate(names) if n.startswith("floor")]
-        objects = [g for g, n in enumerate(names) if not (n.startswith("floor")
-                                                          or n.startswith("gap"))]
+        objects = [
+            g for g, n in enumerate(names) if not (n.startswith("floor") or n.startswith("gap"))
+        ]
         self.plane = False
         self.floor_top = 0.0
         self.rects = np.zeros((0, 5))
@@ -124,8 +144,7 @@ class _FrozenScene:
                 size = model.geom_size[g]
                 heights.append(data.geom_xpos[g][2] + size[2])
                 yaw = math.atan2(mat[1, 0], mat[0, 0])
-                rects.append((data.geom_xpos[g][0], data.geom_xpos[g][1], size[0], size[1],
-                              yaw))
+                rects.append((data.geom_xpos[g][0], data.geom_xpos[g][1], size[0], size[1], yaw))
             if self.usable_floor and np.ptp(heights) < 1e-9:
                 self.floor_top = float(np.max(heights))
                 self.rects = np.array(rects)
@@ -135,8 +154,9 @@ class _FrozenScene:
         # geom frame), so meshes are bounded as tightly as primitives.
         aabb = model.geom_aabb[objects].reshape(-1, 6) if objects else np.zeros((0, 6))
         mats = data.geom_xmat[objects].reshape(-1, 3, 3)
-        self.sphere_centres = (data.geom_xpos[objects].reshape(-1, 3)
-                               + np.einsum("kij,kj->ki", mats, aabb[:, :3]))
+        self.sphere_centres = data.geom_xpos[objects].reshape(-1, 3) + np.einsum(
+            "kij,kj->ki", mats, aabb[:, :3]
+        )
         self.sphere_radii = np.sqrt(np.sum(aabb[:, 3:] ** 2, axis=1))
         self.box_axes = np.ascontiguousarray(mats)  # columns: the box axes, world frame
         self.box_half = np.ascontiguousarray(aabb[:, 3:])
@@ -150,6 +170,75 @@ def _grid(spec: ScannerSpec) -> tuple[np.ndarray, np.ndarray, float, float]:
     alpha = np.deg2rad(alpha_deg)
     step = (alpha[-1] - alpha[0]) / (alpha.size - 1) if alpha.size > 1 else -1.0
     return np.sin(beta), np.cos(beta), float(alpha[0]), float(step)
+
+
+def _candidates(
+    frozen: _FrozenScene, origin: np.ndarray, rotation: np.ndarray, spec: ScannerSpec
+) -> np.ndarray:
+    """Rays that could meet an object, (n_rays,) bool (see ``_raykernels.candidate_mask``)."""
+    mask = np.zeros(spec.raw_shape, dtype=bool)
+    sin_b, cos_b, alpha0, alpha_step = _grid(spec)
+    # Bounds in the scanner frame: centres R^T (c - o), axes R^T A.
+    centres = np.einsum("ji,kj->ki", rotation, frozen.sphere_centres - origin)
+    axes = np.einsum("ji,kjl->kil", rotation, frozen.box_axes)
+    _raykernels.candidate_mask(
+        sin_b,
+        cos_b,
+        alpha0,
+        alpha_step,
+        centres,
+        np.ascontiguousarray(frozen.sphere_radii),
+        centres,
+        np.ascontiguousarray(axes),
+        frozen.box_half,
+        mask,
+    )
+    return mask.reshape(-1)
+
+
+def _floor(
+    frozen: _FrozenScene,
+    origin: np.ndarray,
+    rotation: np.ndarray,
+    spec: ScannerSpec,
+    mask: np.ndarray,
+) -> np.ndarray:
+    """Ranges of the rays not in ``mask``: the floor in closed form, or no return. Rays whose
+    floor point is not certainly solid are added to ``mask`` (all of them when the floor is
+    not flat)."""
+    ranges = np.empty(mask.shape[0])
+    # From below the floor's top (fallen into a trench) the closed form does not hold.
+    if frozen.usable_floor and origin[2] > frozen.floor_top + 1e-3:
+        _raykernels.floor_ranges(
+            _raw_directions(spec),
+            np.ascontiguousarray(rotation),
+            origin,
+            frozen.floor_top,
+            frozen.plane,
+            frozen.rects,
+            spec.max_range_m,
+            mask,
+            ranges,
+        )
+    else:
+        mask[:] = True
+    return ranges
+
+
+def _cast_candidates(
+    frozen: _FrozenScene,
+    origin: np.ndarray,
+    rotation: np.ndarray,
+    spec: ScannerSpec,
+    mask: np.ndarray,
+    ranges: np.ndarray,
+) -> None:
+    """Cast the rays in ``mask`` with ``mj_multiRay`` in the static copy, into ``ranges``."""
+    cast = np.flatnonzero(mask)
+    if cast.size:
+        directions = _rotate(_raw_directions(spec)[cast], rotation)
+        dist, _ = _multi_ray(frozen, origin, directions, None, math.inf, bodyexclude=-1)
+        ranges[cast] = np.where((dist >= 0) & (dist < spec.max_range_m), dist, spec.max_range_m)
 
 
 def cast_rays(world, spec: ScannerSpec, *, method: str = "culled") -> np.ndarray:
@@ -185,35 +274,15 @@ def cast_rays(world, spec: ScannerSpec, *, method: str = "culled") -> np.ndarray
     directions = _raw_directions(spec)
     if method == "plain":
         ranges = np.full(n_rays, spec.max_range_m)
-        dist, _ = _multi_ray(world, origin, _rotate(directions, rotation), None,
-                             spec.max_range_m)
+        dist, _ = _multi_ray(world, origin, _rotate(directions, rotation), None, spec.max_range_m)
         hit = (dist >= 0) & (dist < spec.max_range_m)
         ranges[hit] = dist[hit]
         return ranges.reshape(spec.raw_shape)
     view = _self_view(world, spec)
     frozen = _FrozenScene(world)
-    mask = np.zeros(spec.raw_shape, dtype=bool)
-    sin_b, cos_b, alpha0, alpha_step = _grid(spec)
-    # Sphere centres in the scanner frame: R^T (c - o).
-    centres = np.einsum("ji,kj->ki", rotation, frozen.sphere_centres - origin)
-    axes = np.einsum("ji,kjl->kil", rotation, frozen.box_axes)
-    _raykernels.candidate_mask(sin_b, cos_b, alpha0, alpha_step, centres,
-                               np.ascontiguousarray(frozen.sphere_radii), centres,
-                               np.ascontiguousarray(axes), frozen.box_half, mask)
-    mask = mask.reshape(-1)
-    ranges = np.empty(n_rays)
-    if frozen.usable_floor:
-        _raykernels.floor_ranges(directions, np.ascontiguousarray(rotation), origin,
-                                 frozen.floor_top, frozen.plane, frozen.rects,
-                                 spec.max_range_m, mask, ranges)
-    else:
-        mask[:] = True
-    cast = np.flatnonzero(mask)
-    if cast.size:
-        dist, _ = _multi_ray(frozen, origin, _rotate(directions[cast], rotation), None,
-                             math.inf, bodyexclude=-1)
-        ranges[cast] = np.where((dist >= 0) & (dist < spec.max_range_m), dist,
-                                spec.max_range_m)
+    mask = _candidates(frozen, origin, rotation, spec)
+    ranges = _floor(frozen, origin, rotation, spec, mask)
+    _cast_candidates(frozen, origin, rotation, spec, mask, ranges)
     # Rays that meet the robot's own body: the nearer of the body and the world.
     ranges[view.body_rays] = np.minimum(ranges[view.body_rays], view.body_dist)
     return ranges.reshape(spec.raw_shape)
@@ -249,8 +318,14 @@ def downscale_fast(raw_m: np.ndarray, spec: ScannerSpec) -> np.ndarray:
     return out
 
 
-def scan(world, spec: ScannerSpec | None = None, *, rng: np.random.Generator | None = None,
-         seed: int | None = None, raw: bool = False) -> np.ndarray:
+def scan(
+    world,
+    spec: ScannerSpec | None = None,
+    *,
+    rng: np.random.Generator | None = None,
+    seed: int | None = None,
+    raw: bool = False,
+) -> np.ndarray:
     """One 3D scan from the robot's current pose.
 
     Parameters

@@ -946,22 +946,43 @@ def draw_top_view(
         elif isinstance(obj, Box):
             ax.add_patch(rect(cx, cy, obj.size[0], obj.size[1], obj.yaw_deg, **solid))
         elif isinstance(obj, HangingBox):
-            hatched = {"facecolor": "none", "edgecolor": colour, "hatch": "////", "lw": 0.8,
-                       "zorder": 3}
+            hatched = {
+                "facecolor": "none",
+                "edgecolor": colour,
+                "hatch": "////",
+                "lw": 0.8,
+                "zorder": 3,
+            }
             ax.add_patch(rect(cx, cy, obj.size[0], obj.size[1], obj.yaw_deg, **hatched))
-            ax.annotate(f"z={obj.center[2]:.2f}", (cx, cy), fontsize=5, ha="center",
-                        va="center", color=colour, zorder=6)
+            ax.annotate(
+                f"z={obj.center[2]:.2f}",
+                (cx, cy),
+                fontsize=5,
+                ha="center",
+                va="center",
+                color=colour,
+                zorder=6,
+            )
         elif isinstance(obj, Sphere):
             ax.add_patch(patches.Circle((cx, cy), obj.radius, **solid))
         elif isinstance(obj, Cylinder):
             if obj.lying:
-                ax.add_patch(rect(cx, cy, obj.length, 2 * obj.radius, obj.axis_yaw_deg,
-                                  **{**solid, "alpha": 0.6}))
+                ax.add_patch(
+                    rect(
+                        cx,
+                        cy,
+                        obj.length,
+                        2 * obj.radius,
+                        obj.axis_yaw_deg,
+                        **{**solid, "alpha": 0.6},
+                    )
+                )
             else:
                 ax.add_patch(patches.Circle((cx, cy), obj.radius, **{**solid, "lw": 1.2}))
         elif isinstance(obj, Ramp):
-            ax.add_patch(rect(cx, cy, obj.length, obj.width, obj.yaw_deg,
-                              **{**solid, "alpha": 0.5}))
+            ax.add_patch(
+                rect(cx, cy, obj.length, obj.width, obj.yaw_deg, **{**solid, "alpha": 0.5})
+            )
             ux, uy = _rotate(obj.length * 0.35, 0.0, obj.yaw_deg)
             ax.annotate(
                 "",

@@ -124,8 +124,9 @@ class SimConfig:
                 raise InputError(f"sim.{field.name}", value, "must be a finite positive number")
         steps = self.control_period_s / self.timestep_s
         if abs(steps - round(steps)) > 1e-9:
-            raise InputError("sim.control_period_s", self.control_period_s,
-                             "must be a whole number of timesteps")
+            raise InputError(
+                "sim.control_period_s", self.control_period_s, "must be a whole number of timesteps"
+            )
 
     @property
     def steps_per_control(self) -> int:
@@ -138,8 +139,10 @@ def _f(*values: float) -> str:
 
 
 def _static_box(name: str, centre: Any, half: Any, yaw_deg: float, cls: str = "object") -> str:
-    return (f'<geom name="{name}" class="{cls}" type="box" pos="{_f(*centre)}" '
-            f'size="{_f(*half)}" euler="0 0 {yaw_deg:.9g}"/>')
+    return (
+        f'<geom name="{name}" class="{cls}" type="box" pos="{_f(*centre)}" '
+        f'size="{_f(*half)}" euler="0 0 {yaw_deg:.9g}"/>'
+    )
 
 
 class _Builder:
@@ -167,8 +170,13 @@ class _Builder:
         if obj.mass_kg is None:
             self.world.append(_static_box(name, centre, (sx / 2, sy / 2, sz / 2), obj.yaw_deg))
         else:
-            self._free(name, centre, f'type="box" size="{_f(sx / 2, sy / 2, sz / 2)}"',
-                       obj.mass_kg, euler=(0, 0, obj.yaw_deg))
+            self._free(
+                name,
+                centre,
+                f'type="box" size="{_f(sx / 2, sy / 2, sz / 2)}"',
+                obj.mass_kg,
+                euler=(0, 0, obj.yaw_deg),
+            )
 
     def _add_sphere(self, name: str, obj: Any) -> None:
         mass = self.config.sphere_mass_kg if obj.mass_kg is None else obj.mass_kg
@@ -179,26 +187,44 @@ class _Builder:
         half_length = obj.length / 2
         if not obj.lying:
             centre = (obj.center[0], obj.center[1], half_length)
-            geom = (f'<geom name="{name}" class="object" type="cylinder" pos="{_f(*centre)}" '
-                    f'size="{_f(obj.radius, half_length)}"/>')
+            geom = (
+                f'<geom name="{name}" class="object" type="cylinder" pos="{_f(*centre)}" '
+                f'size="{_f(obj.radius, half_length)}"/>'
+            )
             if obj.mass_kg is None:
                 self.world.append(geom)
             else:
-                self._free(name, centre, f'type="cylinder" size="{_f(obj.radius, half_length)}"',
-                           obj.mass_kg)
+                self._free(
+                    name,
+                    centre,
+                    f'type="cylinder" size="{_f(obj.radius, half_length)}"',
+                    obj.mass_kg,
+                )
             return
         mass = self.config.lying_cylinder_mass_kg if obj.mass_kg is None else obj.mass_kg
         centre = (obj.center[0], obj.center[1], obj.radius)
         # The cylinder's own axis is z: tip it onto the floor (about y), then yaw it.
-        self._free(name, centre, f'type="cylinder" size="{_f(obj.radius, half_length)}"', mass,
-                   euler=(0, 90, obj.axis_yaw_deg), eulerseq="zyx")
+        self._free(
+            name,
+            centre,
+            f'type="cylinder" size="{_f(obj.radius, half_length)}"',
+            mass,
+            euler=(0, 90, obj.axis_yaw_deg),
+            eulerseq="zyx",
+        )
 
     def _add_ramp(self, name: str, obj: Any) -> None:
         half_l, half_w = obj.length / 2, obj.width / 2
         # A wedge thinner than 1 mm is floor to the robot; keep its hull non-degenerate.
         height = max(obj.length * math.tan(math.radians(obj.slope_deg)), 1e-3)
-        vertices = [(-half_l, -half_w, 0), (-half_l, half_w, 0), (half_l, -half_w, 0),
-                    (half_l, half_w, 0), (half_l, -half_w, height), (half_l, half_w, height)]
+        vertices = [
+            (-half_l, -half_w, 0),
+            (-half_l, half_w, 0),
+            (half_l, -half_w, 0),
+            (half_l, half_w, 0),
+            (half_l, -half_w, height),
+            (half_l, half_w, height),
+        ]
         self.assets.append(f'<mesh name="{name}" vertex="{_f(*np.ravel(vertices))}"/>')
         self.world.append(
             f'<geom name="{name}" class="ramp" type="mesh" mesh="{name}" '
@@ -221,14 +247,24 @@ class _Builder:
         # Gaps shape the floor; handled in `floor` once all gaps are known.
         pass
 
-    def _free(self, name: str, centre: Any, geom_attrs: str, mass: float, *,
-              euler: Any = (0, 0, 0), eulerseq: str | None = None) -> None:
+    def _free(
+        self,
+        name: str,
+        centre: Any,
+        geom_attrs: str,
+        mass: float,
+        *,
+        euler: Any = (0, 0, 0),
+        eulerseq: str | None = None,
+    ) -> None:
         if self.frozen is not None:
             position, quat = self.frozen[name]
             # Full precision: the frozen copy must stand exactly where the body is.
             exact = " ".join(repr(float(v)) for v in (*position, *quat)).split()
-            self.world.append(f'<geom name="{name}" class="object" {geom_attrs} '
-                              f'pos="{" ".join(exact[:3])}" quat="{" ".join(exact[3:])}"/>')
+            self.world.append(
+                f'<geom name="{name}" class="object" {geom_attrs} '
+                f'pos="{" ".join(exact[:3])}" quat="{" ".join(exact[3:])}"/>'
+            )
             return
         # eulerseq is a compiler-wide option in MJCF, so each body gets an explicit quaternion.
         quat = _euler_quat(euler, eulerseq or "xyz")
@@ -244,8 +280,12 @@ class _Builder:
         yaw = gaps[0].yaw_deg
         normal = np.array([math.cos(math.radians(yaw)), math.sin(math.radians(yaw))])
         intervals = sorted(
-            (float(np.dot(g.center, normal)) - g.width / 2, float(np.dot(g.center, normal))
-             + g.width / 2, g.depth) for g in gaps
+            (
+                float(np.dot(g.center, normal)) - g.width / 2,
+                float(np.dot(g.center, normal)) + g.width / 2,
+                g.depth,
+            )
+            for g in gaps
         )
         reach = 12.0  # beyond the scanner's 8 m in every direction
         deepest = max(depth for _, _, depth in intervals)
@@ -256,12 +296,26 @@ class _Builder:
             lo, hi = edges[k], edges[k + 1]
             mid = (lo + hi) / 2
             centre_xy = normal * mid
-            parts.append(_static_box(f"floor{k // 2}", (*centre_xy, -thickness / 2),
-                                     ((hi - lo) / 2, reach, thickness / 2), yaw, cls="floor"))
+            parts.append(
+                _static_box(
+                    f"floor{k // 2}",
+                    (*centre_xy, -thickness / 2),
+                    ((hi - lo) / 2, reach, thickness / 2),
+                    yaw,
+                    cls="floor",
+                )
+            )
         for k, (lo, hi, depth) in enumerate(intervals):
             centre_xy = normal * ((lo + hi) / 2)
-            parts.append(_static_box(f"gap{k}_bottom", (*centre_xy, -depth - 0.025),
-                                     ((hi - lo) / 2 + 0.01, reach, 0.025), yaw, cls="floor"))
+            parts.append(
+                _static_box(
+                    f"gap{k}_bottom",
+                    (*centre_xy, -depth - 0.025),
+                    ((hi - lo) / 2 + 0.01, reach, 0.025),
+                    yaw,
+                    cls="floor",
+                )
+            )
         return "".join(parts)
 
 
@@ -364,8 +418,9 @@ class World:
     sim : SimConfig
     """
 
-    def __init__(self, scene: Any, *, robot: RobotSpec | None = None,
-                 sim: SimConfig | None = None) -> None:
+    def __init__(
+        self, scene: Any, *, robot: RobotSpec | None = None, sim: SimConfig | None = None
+    ) -> None:
         self.scene = scene
         self.robot = robot or RobotSpec()
         self.sim = sim or SimConfig()
@@ -418,8 +473,14 @@ class World:
         pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
         yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
         centre = self.data.site_xpos[self.centre_site]
-        return Pose(float(centre[0]), float(centre[1]), float(centre[2]),
-                    math.degrees(roll), math.degrees(pitch), math.degrees(yaw))
+        return Pose(
+            float(centre[0]),
+            float(centre[1]),
+            float(centre[2]),
+            math.degrees(roll),
+            math.degrees(pitch),
+            math.degrees(yaw),
+        )
 
     def tilt_deg(self) -> float:
         """Angle between the body's up axis and the vertical (deg)."""
