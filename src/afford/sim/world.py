@@ -462,7 +462,8 @@ class World:
             mujoco.mj_step(self.model, self.data, nstep=steps)
         self.data.time = 0.0
         mujoco.mj_forward(self.model, self.data)
-        self.start_state = self.save_state()
+        # Into the existing snapshot: a new MjData allocates the whole arena (~0.8 ms).
+        mujoco.mj_copyData(self.start_state, self.model, self.data)
 
     # -- accessors ----------------------------------------------------------------------------
     def pose(self) -> Pose:
