@@ -226,3 +226,48 @@ def test_fast_downscale_equals_the_reference_bit_for_bit():
     raw[rng.random(SPEC.raw_shape) < 0.3] = SPEC.max_range_m
     raw[:20] = SPEC.max_range_m
     assert np.array_equal(downscale_fast(raw, SPEC), downscale(raw, SPEC))
+
+
+def _ray_meets_box(directions, centre, axes, half):
+    """Slab test: which unit rays from the origin meet the oriented box."""
+    local_origin = (-centre) @ axes  # origin in box coordinates
+    local_dirs = directions @ axes
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (-half - local_origin) / local_dirs
+        t2 = (half - local_origin) / local_dirs
+    near = np.nanmax(np.minimum(t1, t2), axis=1)
+    far = np.nanmin(np.maximum(t1, t2), axis=1)
+    return (far >= np.maximum(near, 0.0)) & np.isfinite(far)
+
+
+def test_candidate_mask_never_misses_an_oriented_box():
+    rng = np.random.default_rng(11)
+    spec = COARSE
+    alpha_deg, beta_deg = angles_deg(spec, raw=True)
+    directions = unit_directions(spec, raw=True).reshape(-1, 3)
+    beta = np.deg2rad(beta_deg)
+    alpha = np.deg2rad(alpha_deg)
+    step = (alpha[-1] - alpha[0]) / (alpha.size - 1)
+    for _ in range(30):
+        centre = rng.uniform(-2, 2, size=(1, 3))
+        half = rng.uniform(0.02, 0.5, size=(1, 3))
+        axes, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        axes = axes[None]
+        radius = np.array([np.linalg.norm(half)])
+        mask = np.zeros(spec.raw_shape, bool)
+        _raykernels.candidate_mask(
+            np.sin(beta),
+            np.cos(beta),
+            float(alpha[0]),
+            float(step),
+            centre,
+            radius,
+            centre,
+            np.ascontiguousarray(axes),
+            half,
+            mask,
+        )
+        hits = _ray_meets_box(directions, centre[0], axes[0], half[0])
+        assert np.all(mask.reshape(-1)[hits])
+        # Culling is worth it: the mask is not much bigger than what the box covers.
+        assert mask.sum() <= max(4 * hits.sum(), 400)
