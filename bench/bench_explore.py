@@ -28,30 +28,41 @@ def _clock() -> float:
     return time.perf_counter()
 
 
+def _clutter_run(n: int, params: dict, seed: int):
+    """A clutter run of ``n`` episodes in one block, with the default configs."""
+    from afford.data.episode import RunConfig
+    from afford.data.explore import _config_dict, _feature_cls, _robot_cls, _scanner_cls, _sim_cls
+
+    def default(cls, where: str) -> dict:
+        return _config_dict(None, cls, where, True)
+
+    return RunConfig(
+        sampler="clutter",
+        params=params,
+        seed=seed,
+        n_episodes=n,
+        block_size=n,
+        robot=default(_robot_cls, "robot"),
+        scanner=default(_scanner_cls, "scanner"),
+        sim=default(_sim_cls, "sim"),
+        features=default(_feature_cls, "features"),
+    )
+
+
 def profile(n: int, params: dict) -> list[tuple[str, float]]:
     """Median milliseconds of each step of an episode, over ``n`` clutter episodes."""
     import zarr
 
     from afford.data import store
-    from afford.data.episode import EpisodeRecord, RunConfig, episode_seed, run_configs
-    from afford.data.explore import _config_dict, _feature_cls, _robot_cls, _scanner_cls, _sim_cls
+    from afford.data.episode import EpisodeRecord, episode_seed, run_configs
+    from afford.geometry import downscale
     from afford.perception import extract_features
     from afford.sim.behaviours import N_BEHAVIOURS, run_behaviour
     from afford.sim.samplers import sample_scene
-    from afford.sim.scanner import add_noise, cast_rays, downscale_fast
+    from afford.sim.scanner import add_noise, cast_rays
     from afford.sim.world import World
 
-    run = RunConfig(
-        sampler="clutter",
-        params=params,
-        seed=0,
-        n_episodes=n,
-        block_size=n,
-        robot=_config_dict(None, _robot_cls, "robot", True),
-        scanner=_config_dict(None, _scanner_cls, "scanner", True),
-        sim=_config_dict(None, _sim_cls, "sim", True),
-        features=_config_dict(None, _feature_cls, "features", True),
-    )
+    run = _clutter_run(n, params, seed=0)
     robot, scanner, sim, feature_config = run_configs(run)
     steps: dict[str, list[float]] = {}
     records = []
@@ -73,7 +84,7 @@ def profile(n: int, params: dict) -> list[tuple[str, float]]:
         raw = cast_rays(world, scanner)
         t = add("ray casting (720 x 720)", t)
         rng = np.random.default_rng(np.random.SeedSequence(int(seed)))
-        image = downscale_fast(add_noise(raw, scanner, rng), scanner)
+        image = downscale(add_noise(raw, scanner, rng), scanner)
         t = add("noise + 2 x 2 down-scale", t)
         success, effects = [], []
         for b in range(N_BEHAVIOURS):
@@ -112,21 +123,10 @@ def storage(n: int, params: dict) -> list[tuple[str, str, str, str]]:
     """Bytes per episode and precision of range images stored as float16 and float32."""
     import zarr
 
-    from afford.data.episode import RunConfig, explore_episode
-    from afford.data.explore import _config_dict, _feature_cls, _robot_cls, _scanner_cls, _sim_cls
+    from afford.data.episode import explore_episode
     from afford.perception import extract_features
 
-    run = RunConfig(
-        sampler="clutter",
-        params=params,
-        seed=1,
-        n_episodes=n,
-        block_size=n,
-        robot=_config_dict(None, _robot_cls, "robot", True),
-        scanner=_config_dict(None, _scanner_cls, "scanner", True),
-        sim=_config_dict(None, _sim_cls, "sim", True),
-        features=_config_dict(None, _feature_cls, "features", True),
-    )
+    run = _clutter_run(n, params, seed=1)
     records = [explore_episode(k, run) for k in range(n)]
     images = np.stack([r.range_image for r in records])
     rows = []

@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from afford import versions
-from afford.geometry import ScannerSpec
+from afford.geometry import ScannerSpec, downscale
 from afford.sim.behaviours import run_behaviour
 from afford.sim.samplers import sample_scene
 from afford.sim.scanner import (
@@ -26,7 +26,6 @@ from afford.sim.scanner import (
     _FrozenScene,
     add_noise,
     cast_rays,
-    downscale_fast,
 )
 from afford.sim.world import World
 
@@ -84,7 +83,7 @@ def main() -> None:
         raw = cast_rays(world, spec)
         rng = np.random.default_rng(0)
         noise_t.append(best_of(lambda r=raw, g=rng: add_noise(r, spec, g)))
-        down_t.append(best_of(lambda r=raw: downscale_fast(r, spec)))
+        down_t.append(best_of(lambda r=raw: downscale(r, spec)))
 
     # Episodes: build + settle, scan, the seven behaviours.
     parts = {"build_settle": [], "scan": [], "behaviours": []}
@@ -95,7 +94,7 @@ def main() -> None:
         world.settle()
         parts["build_settle"].append(time.perf_counter() - start)
         start = time.perf_counter()
-        downscale_fast(add_noise(cast_rays(world, spec), spec, np.random.default_rng(0)), spec)
+        downscale(add_noise(cast_rays(world, spec), spec, np.random.default_rng(0)), spec)
         parts["scan"].append(time.perf_counter() - start)
         start = time.perf_counter()
         for index in range(7):

@@ -1,8 +1,8 @@
 """The 3D range scanner's geometry: image shape, ray angles, the point formula.
 
 One small module read by the simulator (``afford.sim``), by perception
-(``afford.perception``) and by real-sensor input (``afford.io``). It imports NumPy only, so a
-learned model runs on a real robot's range data with no simulator installed.
+(``afford.perception``) and by real-sensor input (``afford.io``). It imports NumPy and numba
+only, so a learned model runs on a real robot's range data with no simulator installed.
 
 The scanner (paper 4.1, Figure 3) is a 2D laser range finder (a SICK LMS 200) that sweeps a
 fan of rays through ``alpha`` in 0..180 deg within its scan plane, while the scan plane is
@@ -36,6 +36,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numba
 import numpy as np
 
 from afford.errors import InputError
@@ -180,24 +181,33 @@ def downscale(raw_m: np.ndarray, spec: ScannerSpec) -> np.ndarray:
     Returns
     -------
     ndarray, shape image_shape, float32
-        Mean of the block's returns; ``max_range_m`` where the block has none.
+        Mean of the block's returns (summed in float64); ``max_range_m`` where the block has
+        none.
     """
-    raw_m = np.asarray(raw_m, dtype=np.float64)
+    raw_m = np.ascontiguousarray(raw_m, dtype=np.float64)
     if raw_m.shape != spec.raw_shape:
         raise InputError("raw scan shape", raw_m.shape, f"must be {spec.raw_shape}")
-    k = spec.downscale
-    valid = raw_m < spec.max_range_m
-    total = np.zeros(spec.image_shape)
-    count = np.zeros(spec.image_shape)
-    # Strided sums of the k*k offsets: much faster than reshape(...).mean(axis=(1, 3)).
-    for dr in range(k):
-        for dc in range(k):
-            block_valid = valid[dr::k, dc::k]
-            total += np.where(block_valid, raw_m[dr::k, dc::k], 0.0)
-            count += block_valid
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out = np.where(count > 0, total / np.maximum(count, 1), spec.max_range_m)
-    return out.astype(np.float32)
+    out = np.empty(spec.image_shape, dtype=np.float32)
+    _downscale_returns(raw_m, spec.downscale, float(spec.max_range_m), out)
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _downscale_returns(raw: np.ndarray, k: int, max_range: float, out: np.ndarray) -> None:
+    """One pass over the raw scan: each output pixel is the mean of its block's returns, summed
+    row offset by row offset, column offset by column offset."""
+    rows, cols = out.shape
+    for r in range(rows):
+        for c in range(cols):
+            total = 0.0
+            count = 0.0
+            for dr in range(k):
+                for dc in range(k):
+                    value = raw[r * k + dr, c * k + dc]
+                    if value < max_range:
+                        total = total + value
+                        count = count + 1.0
+            out[r, c] = total / count if count > 0 else max_range
 
 
 def valid_mask(ranges_m: np.ndarray, spec: ScannerSpec) -> np.ndarray:

@@ -39,6 +39,12 @@ SMALL = [
 ]
 
 
+def explore_argv(out: Path, *extra: str) -> list[str]:
+    """``afford explore`` of the small run into ``out``, one worker, in a fresh interpreter."""
+    cli_args = ["explore", *SMALL, "--out", str(out), "--workers", "1", *extra]
+    return [sys.executable, "-m", "afford.cli", *cli_args]
+
+
 def assert_same_data(a: Path, b: Path) -> None:
     assert_same_arrays(a, b)
     assert open_dataset(a).attrs["dataset_id"] == open_dataset(b).attrs["dataset_id"]
@@ -54,18 +60,7 @@ def cli(capsys, *args: str) -> tuple[int, str]:
 def reference(tmp_path_factory) -> tuple[Path, dict]:
     out = tmp_path_factory.mktemp("real") / "ref.zarr"
     stdout = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "afford.cli",
-            "explore",
-            *SMALL,
-            "--out",
-            str(out),
-            "--workers",
-            "1",
-            "--json",
-        ],
+        explore_argv(out, "--json"),
         capture_output=True,
         text=True,
         check=True,
@@ -144,17 +139,7 @@ def test_two_workers_equal_one(reference, tmp_path, capsys):
 def test_killed_run_resumed_equals_uninterrupted(reference, tmp_path, capsys):
     out = tmp_path / "killed.zarr"
     child = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "afford.cli",
-            "explore",
-            *SMALL,
-            "--out",
-            str(out),
-            "--workers",
-            "1",
-        ],
+        explore_argv(out),
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )

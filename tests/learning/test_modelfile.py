@@ -153,14 +153,19 @@ def test_tampered_array_refused_by_checksum(saved, tmp_path):
         load_model(bad)
 
 
+def with_metadata(path, out, meta: dict):
+    """A copy of the model file at ``path`` with its metadata member replaced by ``meta``."""
+    contents = members(path)
+    contents["metadata.npy"] = npy(np.frombuffer(json.dumps(meta).encode(), np.uint8))
+    write_members(out, contents)
+    return out
+
+
 def test_tampered_metadata_refused_by_checksum(saved, tmp_path):
     _, path = saved
     meta = metadata_of(path)
     meta["training"]["n_samples"] = 1_000_000
-    contents = members(path)
-    contents["metadata.npy"] = npy(np.frombuffer(json.dumps(meta).encode(), np.uint8))
-    bad = tmp_path / "meta.npz"
-    write_members(bad, contents)
+    bad = with_metadata(path, tmp_path / "meta.npz", meta)
     with pytest.raises(InputError, match="checksum mismatch"):
         load_model(bad)
 
@@ -169,10 +174,7 @@ def test_other_schema_version_refused(saved, tmp_path):
     _, path = saved
     meta = metadata_of(path)
     meta["schema_version"] = 2
-    contents = members(path)
-    contents["metadata.npy"] = npy(np.frombuffer(json.dumps(meta).encode(), np.uint8))
-    bad = tmp_path / "v2.npz"
-    write_members(bad, contents)
+    bad = with_metadata(path, tmp_path / "v2.npz", meta)
     with pytest.raises(InputError, match="schema version 2; this afford reads version 1"):
         load_model(bad)
 

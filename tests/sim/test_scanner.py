@@ -99,7 +99,7 @@ from afford.geometry import downscale  # noqa: E402
 from afford.sim import _raykernels  # noqa: E402
 from afford.sim.behaviours import run_behaviour  # noqa: E402
 from afford.sim.samplers import sample_scene  # noqa: E402
-from afford.sim.scanner import add_noise, cast_rays, downscale_fast  # noqa: E402
+from afford.sim.scanner import _grid, add_noise, cast_rays  # noqa: E402
 from afford.sim.scene import Gap, HangingBox, Ramp, Sphere  # noqa: E402
 
 COARSE = ScannerSpec(n_rows_raw=240, n_cols_raw=240)
@@ -155,38 +155,29 @@ def test_unknown_cast_method_is_refused():
         cast_rays(settled(), SPEC, method="fast")
 
 
+def _mask_of(centre, radius, axes, half, spec=COARSE):
+    """``candidate_mask`` for one object, on the scanner's own grid; (n_rays,) bool."""
+    mask = np.zeros(spec.raw_shape, bool)
+    _raykernels.candidate_mask(*_grid(spec), centre, radius, np.ascontiguousarray(axes), half, mask)
+    return mask.reshape(-1)
+
+
+COARSE_DIRECTIONS = unit_directions(COARSE, raw=True).reshape(-1, 3)
+
+
 def test_candidate_mask_never_misses_a_sphere():
     # Brute force: every ray that meets a sphere (analytically) is marked.
     rng = np.random.default_rng(5)
-    spec = COARSE
-    alpha_deg, beta_deg = angles_deg(spec, raw=True)
-    directions = unit_directions(spec, raw=True).reshape(-1, 3)
-    beta = np.deg2rad(beta_deg)
-    alpha = np.deg2rad(alpha_deg)
-    step = (alpha[-1] - alpha[0]) / (alpha.size - 1)
     for _ in range(20):
         centre = rng.uniform(-2, 2, size=(1, 3))
         radius = rng.uniform(0.05, 0.6, size=1)
-        mask = np.zeros(spec.raw_shape, bool)
-        axes = np.eye(3)[None]
         half = np.full((1, 3), radius[0])  # the cube around the sphere
-        _raykernels.candidate_mask(
-            np.sin(beta),
-            np.cos(beta),
-            float(alpha[0]),
-            float(step),
-            centre,
-            radius,
-            centre,
-            axes,
-            half,
-            mask,
-        )
-        along = directions @ centre[0]
+        mask = _mask_of(centre, radius, np.eye(3)[None], half)
+        along = COARSE_DIRECTIONS @ centre[0]
         closest_sq = centre[0] @ centre[0] - along**2
         inside = centre[0] @ centre[0] <= radius[0] ** 2
         hits = inside | ((along > 0) & (closest_sq <= radius[0] ** 2))
-        assert np.all(mask.reshape(-1)[hits])
+        assert np.all(mask[hits])
 
 
 def test_noise_touches_returns_only_and_stays_in_range():
@@ -214,10 +205,26 @@ def test_a_return_just_short_of_the_maximum_range_stays_a_return_in_float32(sigm
     noisy = add_noise(raw, spec, np.random.default_rng(3))
     returns = raw < spec.max_range_m
     assert np.all(noisy[returns].astype(np.float32) < spec.max_range_m)
-    image = downscale_fast(noisy, spec)
+    image = downscale(noisy, spec)
     rows, cols = spec.image_shape
     blocks_with_returns = returns.reshape(rows, 2, cols, 2).any(axis=(1, 3))
     assert np.array_equal(image < spec.max_range_m, blocks_with_returns)
+
+
+def _reference_downscale(raw_m, spec):
+    """Plain NumPy: strided sums of the k * k offsets, returns only."""
+    k = spec.downscale
+    valid = raw_m < spec.max_range_m
+    total = np.zeros(spec.image_shape)
+    count = np.zeros(spec.image_shape)
+    for dr in range(k):
+        for dc in range(k):
+            block_valid = valid[dr::k, dc::k]
+            total += np.where(block_valid, raw_m[dr::k, dc::k], 0.0)
+            count += block_valid
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = np.where(count > 0, total / np.maximum(count, 1), spec.max_range_m)
+    return out.astype(np.float32)
 
 
 def test_fast_downscale_equals_the_reference_bit_for_bit():
@@ -225,7 +232,7 @@ def test_fast_downscale_equals_the_reference_bit_for_bit():
     raw = rng.uniform(0.2, 7.9, size=SPEC.raw_shape)
     raw[rng.random(SPEC.raw_shape) < 0.3] = SPEC.max_range_m
     raw[:20] = SPEC.max_range_m
-    assert np.array_equal(downscale_fast(raw, SPEC), downscale(raw, SPEC))
+    assert np.array_equal(downscale(raw, SPEC), _reference_downscale(raw, SPEC))
 
 
 def _ray_meets_box(directions, centre, axes, half):
@@ -242,32 +249,12 @@ def _ray_meets_box(directions, centre, axes, half):
 
 def test_candidate_mask_never_misses_an_oriented_box():
     rng = np.random.default_rng(11)
-    spec = COARSE
-    alpha_deg, beta_deg = angles_deg(spec, raw=True)
-    directions = unit_directions(spec, raw=True).reshape(-1, 3)
-    beta = np.deg2rad(beta_deg)
-    alpha = np.deg2rad(alpha_deg)
-    step = (alpha[-1] - alpha[0]) / (alpha.size - 1)
     for _ in range(30):
         centre = rng.uniform(-2, 2, size=(1, 3))
         half = rng.uniform(0.02, 0.5, size=(1, 3))
         axes, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-        axes = axes[None]
-        radius = np.array([np.linalg.norm(half)])
-        mask = np.zeros(spec.raw_shape, bool)
-        _raykernels.candidate_mask(
-            np.sin(beta),
-            np.cos(beta),
-            float(alpha[0]),
-            float(step),
-            centre,
-            radius,
-            centre,
-            np.ascontiguousarray(axes),
-            half,
-            mask,
-        )
-        hits = _ray_meets_box(directions, centre[0], axes[0], half[0])
-        assert np.all(mask.reshape(-1)[hits])
+        mask = _mask_of(centre, np.array([np.linalg.norm(half)]), axes[None], half)
+        hits = _ray_meets_box(COARSE_DIRECTIONS, centre[0], axes, half[0])
+        assert np.all(mask[hits])
         # Culling is worth it: the mask is not much bigger than what the box covers.
         assert mask.sum() <= max(4 * hits.sum(), 400)

@@ -82,18 +82,8 @@ class Dataset:
 
     def _array(self, name: str) -> np.ndarray:
         if name not in self._loaded:
-            self._loaded[name] = self._read(name)
+            self._loaded[name] = store.read_array(self.group, name, str(self.path))
         return self._loaded[name]
-
-    def _read(self, name: str) -> np.ndarray:
-        try:
-            return np.asarray(self.group[name][:])
-        except Exception as error:  # noqa: BLE001 - a damaged chunk: say where
-            raise InputError(
-                "dataset",
-                str(self.path),
-                f"is corrupt: array {name!r} cannot be read ({type(error).__name__}: {error})",
-            ) from None
 
     @property
     def features(self) -> np.ndarray:

@@ -318,23 +318,24 @@ def run_config_from_attrs(attrs: dict[str, Any]) -> RunConfig:
     )
 
 
-def block_done(group: Any, run: RunConfig) -> np.ndarray:
-    """Per block, whether all its episodes are done; shape (n_blocks,), bool."""
+def read_array(group: Any, name: str, where: str) -> np.ndarray:
+    """The whole array ``name`` of the dataset group; a damaged chunk is a clear error naming
+    the dataset ``where`` and the array."""
     try:
-        done = np.asarray(group["done"][:], dtype=bool)
+        return np.asarray(group[name][:])
     except Exception as error:  # noqa: BLE001 - a damaged chunk: say where
         raise InputError(
             "dataset",
-            str(group.store_path),
-            f"is corrupt: array 'done' cannot be read ({type(error).__name__}: {error})",
+            where,
+            f"is corrupt: array {name!r} cannot be read ({type(error).__name__}: {error})",
         ) from None
-    return np.array(
-        [
-            done[run.block_range(b).start : run.block_range(b).stop].all()
-            for b in range(run.n_blocks)
-        ],
-        dtype=bool,
-    )
+
+
+def block_done(group: Any, run: RunConfig) -> np.ndarray:
+    """Per block, whether all its episodes are done; shape (n_blocks,), bool."""
+    done = read_array(group, "done", str(group.store_path)).astype(bool)
+    blocks = [run.block_range(b) for b in range(run.n_blocks)]
+    return np.array([done[r.start : r.stop].all() for r in blocks], dtype=bool)
 
 
 def pack_block(run: RunConfig, block: int, records: Sequence[EpisodeRecord]) -> dict[str, Any]:

@@ -30,26 +30,32 @@ _COLUMN_PAD = 1
 
 
 @numba.njit(cache=True, nogil=True)
-def _box_interval(
-    sb: float, cb: float, centre: np.ndarray, axes: np.ndarray, half: np.ndarray, out: np.ndarray
-) -> bool:
-    """Angular interval (rad, from the z axis towards (cos b, sin b, 0)) of the cross-section
-    of an oriented box with the row's plane; False if the plane misses the box.
-
-    The cross-section is a convex polygon whose corners are where the box edges cross the
-    plane; the rays of the plane that meet it span the angles of those corners.
-    """
-    nx, ny = -sb, cb
-    verts = np.empty((8, 3))
-    dist = np.empty(8)
+def _box_corners(centre: np.ndarray, axes: np.ndarray, half: np.ndarray, out: np.ndarray) -> None:
+    """The 8 corners (8, 3) of an oriented box; corner ``v`` takes ``+half[a]`` along axis ``a``
+    where bit ``a`` of ``v`` is set."""
     for v in range(8):
         for j in range(3):
             value = centre[j]
             for a in range(3):
                 sign = 1.0 if (v >> a) & 1 else -1.0
                 value += sign * half[a] * axes[j, a]
-            verts[v, j] = value
-        dist[v] = nx * verts[v, 0] + ny * verts[v, 1]
+            out[v, j] = value
+
+
+@numba.njit(cache=True, nogil=True)
+def _box_interval(
+    sb: float, cb: float, corners: np.ndarray, dist: np.ndarray, out: np.ndarray
+) -> bool:
+    """Angular interval (rad, from the z axis towards (cos b, sin b, 0)) of the cross-section
+    of an oriented box (its ``corners``, see :func:`_box_corners`) with the row's plane; False
+    if the plane misses the box. ``dist`` is an (8,) work buffer.
+
+    The cross-section is a convex polygon whose corners are where the box edges cross the
+    plane; the rays of the plane that meet it span the angles of those corners.
+    """
+    nx, ny = -sb, cb
+    for v in range(8):
+        dist[v] = nx * corners[v, 0] + ny * corners[v, 1]
     first = True
     ref = 0.0
     lo, hi = 0.0, 0.0
@@ -62,9 +68,9 @@ def _box_interval(
             if (dv > 0 and dw > 0) or (dv < 0 and dw < 0):
                 continue
             t = 0.0 if dv == dw else dv / (dv - dw)
-            px = verts[v, 0] + t * (verts[w, 0] - verts[v, 0])
-            py = verts[v, 1] + t * (verts[w, 1] - verts[v, 1])
-            pz = verts[v, 2] + t * (verts[w, 2] - verts[v, 2])
+            px = corners[v, 0] + t * (corners[w, 0] - corners[v, 0])
+            py = corners[v, 1] + t * (corners[w, 1] - corners[v, 1])
+            pz = corners[v, 2] + t * (corners[w, 2] - corners[v, 2])
             angle = math.atan2(cb * px + sb * py, pz)
             if first:
                 ref = angle
@@ -91,15 +97,15 @@ def candidate_mask(
     alpha_step_rad: float,
     centres: np.ndarray,
     radii: np.ndarray,
-    box_centres: np.ndarray,
     box_axes: np.ndarray,
     box_half: np.ndarray,
     mask: np.ndarray,
 ) -> None:
     """Mark the rays that could meet any of the objects.
 
-    Each object is bounded twice: by a sphere and by an oriented box (the rays that meet an
-    object meet both); a ray is marked when it meets both bounds, widened by a column.
+    Each object is bounded twice, by a sphere and by an oriented box about the same centre (the
+    rays that meet an object meet both); a ray is marked when it meets both bounds, widened by
+    a column.
 
     Parameters
     ----------
@@ -109,29 +115,33 @@ def candidate_mask(
         ``alpha`` of column ``c`` is ``alpha_first_rad + c * alpha_step_rad`` (the step is
         negative: column 0 looks to the robot's left, ``alpha`` near 180 deg).
     centres : ndarray, shape (k, 3)
-        Bounding-sphere centres in the scanner frame (m).
+        Centres of the bounds in the scanner frame (m).
     radii : ndarray, shape (k,)
         Bounding-sphere radii (m).
-    box_centres, box_axes, box_half : ndarray, shapes (k, 3), (k, 3, 3), (k, 3)
-        Bounding boxes in the scanner frame: centre, axes (columns) and half-sizes (m).
+    box_axes, box_half : ndarray, shapes (k, 3, 3), (k, 3)
+        Bounding boxes in the scanner frame: axes (columns) and half-sizes (m).
     mask : ndarray, shape (n_rows, n_cols), bool
         Set to True where a ray could meet an object (never cleared).
     """
     n_rows, n_cols = mask.shape
     interval = np.empty(2)
+    work = np.empty(8)
     halves = box_half * (1.0 + _RADIUS_SLACK) + _RADIUS_SLACK
+    corners = np.empty((centres.shape[0], 8, 3))
     for k in range(centres.shape[0]):
         # The scanner inside a bound: every ray may hit.
         inside = True
         for a in range(3):
             along = 0.0
             for j in range(3):
-                along += (0.0 - box_centres[k, j]) * box_axes[k, j, a]
+                along += (0.0 - centres[k, j]) * box_axes[k, j, a]
             if abs(along) > halves[k, a]:
                 inside = False
         if inside:
             mask[:, :] = True
             return
+        # The corners do not depend on the row: once per object.
+        _box_corners(centres[k], box_axes[k], halves[k], corners[k])
     for row in range(n_rows):
         sb, cb = sin_beta[row], cos_beta[row]
         for k in range(centres.shape[0]):
@@ -154,7 +164,7 @@ def candidate_mask(
                 half_width = math.asin(math.sqrt(circle_sq / dist_sq))
                 a_lo = centre_angle - half_width
                 a_hi = centre_angle + half_width
-                if _box_interval(sb, cb, box_centres[k], box_axes[k], halves[k], interval):
+                if _box_interval(sb, cb, corners[k], work, interval):
                     # Both intervals are taken in the same branch of the angle.
                     b_lo, b_hi = interval[0], interval[1]
                     shift = (
@@ -205,9 +215,9 @@ def floor_ranges(
         Height of the floor's top surface (m).
     infinite : bool
         The top surface is an infinite plane (no trenches); else it is the union of ``rects``.
-    rects : ndarray, shape (m, 5)
-        Solid pieces of the top surface: centre x, y, half-sizes, yaw (rad); a floor point
-        inside one (shrunk by 1 mm) is certainly hit there.
+    rects : ndarray, shape (m, 6)
+        Solid pieces of the top surface: centre x, y, half-sizes, cos and sin of the yaw; a
+        floor point inside one (shrunk by 1 mm) is certainly hit there.
     max_range : float
         Beyond this (m) a ray reads as no return.
     mask : ndarray, shape (n_rays,), bool
@@ -238,7 +248,7 @@ def floor_ranges(
             py = origin[1] + dist * (r10 * d0 + r11 * d1 + r12 * d2)
             solid = False
             for k in range(rects.shape[0]):
-                c, s = math.cos(rects[k, 4]), math.sin(rects[k, 4])
+                c, s = rects[k, 4], rects[k, 5]
                 dx, dy = px - rects[k, 0], py - rects[k, 1]
                 u, v = c * dx + s * dy, -s * dx + c * dy
                 if abs(u) < rects[k, 2] - 1e-3 and abs(v) < rects[k, 3] - 1e-3:
@@ -273,24 +283,3 @@ def add_noise_inplace(
                 value = ceiling
             flat[i] = value
     return used
-
-
-@numba.njit(cache=True, nogil=True)
-def downscale_returns(raw: np.ndarray, k: int, max_range: float, out: np.ndarray) -> None:
-    """Mean of each ``k x k`` block over its returns (``max_range`` where it has none).
-
-    Sums in the same order as :func:`afford.geometry.downscale` (row offset, then column
-    offset), so the two agree bit for bit.
-    """
-    rows, cols = out.shape
-    for r in range(rows):
-        for c in range(cols):
-            total = 0.0
-            count = 0.0
-            for dr in range(k):
-                for dc in range(k):
-                    value = raw[r * k + dr, c * k + dc]
-                    if value < max_range:
-                        total = total + value
-                        count = count + 1.0
-            out[r, c] = total / count if count > 0 else max_range

@@ -22,7 +22,7 @@ import mujoco
 import numpy as np
 
 from afford.behaviours import BEHAVIOUR_ANGLES_DEG, N_BEHAVIOURS
-from afford.sim.world import World
+from afford.sim.world import World, quat_yaw_deg, tilt_from_up_z_deg
 
 #: The effect of a behaviour, in the start frame of the robot (x forward, y left), in order.
 EFFECT_NAMES = (
@@ -128,14 +128,12 @@ class _Monitor:
         self._max_drop = sim.max_drop_m
 
     def tick(self) -> None:
-        # As World.pose (yaw) and World.tilt_deg, inlined.
-        w, x, y, z = self._xquat.tolist()
-        yaw = math.degrees(math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+        # What World.pose (yaw) and World.tilt_deg compute, from the views.
+        yaw = quat_yaw_deg(*self._xquat.tolist())
         cx, cy, cz = self._centre.tolist()
         self.unwrapped_yaw += _wrap_deg(yaw - self._last_yaw)
         self._last_yaw = yaw
-        up_z = float(self._xmat[8])
-        tilt = math.degrees(math.acos(max(-1.0, min(1.0, up_z))))
+        tilt = tilt_from_up_z_deg(float(self._xmat[8]))
         if tilt > self.max_tilt:
             self.max_tilt = tilt
         drop = self.start_z - cz
@@ -179,7 +177,7 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
     """
     if not 0 <= index < N_BEHAVIOURS:
         raise ValueError(f"behaviour index must be in 0..{N_BEHAVIOURS - 1}, got {index}")
-    sim, _robot = world.sim, world.robot
+    sim = world.sim
     world.restore_state(world.start_state)
     model, data = world.model, world.data
     steps = sim.steps_per_control

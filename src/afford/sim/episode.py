@@ -11,10 +11,10 @@ from typing import Any
 
 import numpy as np
 
-from afford.geometry import ScannerSpec
+from afford.geometry import ScannerSpec, downscale
 from afford.sim.behaviours import EFFECT_NAMES, N_BEHAVIOURS, BehaviourResult, run_behaviour
 from afford.sim.robot import RobotSpec
-from afford.sim.scanner import add_noise, cast_rays, downscale_fast
+from afford.sim.scanner import add_noise, cast_rays
 from afford.sim.world import SimConfig, World
 
 __all__ = ["EpisodeResult", "run_episode", "EFFECT_NAMES", "SimConfig"]
@@ -80,7 +80,7 @@ def run_episode(
     world.settle()
     rng = np.random.default_rng(np.random.SeedSequence(int(seed)))
     raw = add_noise(cast_rays(world, scanner), scanner, rng)
-    image = downscale_fast(raw, scanner)
+    image = downscale(raw, scanner)
     which = tuple(range(N_BEHAVIOURS)) if behaviours is None else tuple(behaviours)
     success = np.zeros(N_BEHAVIOURS, dtype=bool)
     effects = np.full((N_BEHAVIOURS, len(EFFECT_NAMES)), np.nan, dtype=np.float32)

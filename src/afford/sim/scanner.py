@@ -12,7 +12,6 @@ import numpy as np
 from afford.geometry import ScannerSpec, angles_deg, downscale, unit_directions
 from afford.sim import _raykernels
 
-_WORLD_GROUPS = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)  # world geoms: group 0
 _ROBOT_GROUPS = np.array([0, 1, 0, 0, 0, 0], dtype=np.uint8)  # robot geoms: group 1
 
 
@@ -28,8 +27,8 @@ class _SelfView:
 
     The chassis and the wheels are rigid relative to the scanner (wheels are symmetric about
     their axles), so these distances do not depend on the robot's pose and are computed once
-    per robot and scanner. Each scan then casts only the other rays at the world, and the
-    robot's geoms (near the scanner, so seen under large angles) drop out of every ray test.
+    per robot and scanner; each scan then casts only at the world (``_FrozenScene``, which has
+    no robot) and takes the nearer of the two for these rays.
     """
 
     body_rays: np.ndarray  # indices of rays that hit the robot
@@ -126,7 +125,7 @@ class _FrozenScene:
         ]
         self.plane = False
         self.floor_top = 0.0
-        self.rects = np.zeros((0, 5))
+        self.rects = np.zeros((0, 6))
         self.usable_floor = bool(tops)
         if len(tops) == 1 and model.geom_type[tops[0]] == mujoco.mjtGeom.mjGEOM_PLANE:
             g = tops[0]
@@ -143,23 +142,32 @@ class _FrozenScene:
                     break
                 size = model.geom_size[g]
                 heights.append(data.geom_xpos[g][2] + size[2])
-                yaw = math.atan2(mat[1, 0], mat[0, 0])
-                rects.append((data.geom_xpos[g][0], data.geom_xpos[g][1], size[0], size[1], yaw))
+                # The box's x axis in the floor plane: cos and sin of its yaw.
+                rects.append(
+                    (
+                        data.geom_xpos[g][0],
+                        data.geom_xpos[g][1],
+                        size[0],
+                        size[1],
+                        mat[0, 0],
+                        mat[1, 0],
+                    )
+                )
             if self.usable_floor and np.ptp(heights) < 1e-9:
                 self.floor_top = float(np.max(heights))
                 self.rects = np.array(rects)
             else:
                 self.usable_floor = False
-        # Bounding sphere of each object geom: the box MuJoCo keeps for it (geom_aabb, in the
-        # geom frame), so meshes are bounded as tightly as primitives.
+        # Bounds of each object geom: the box MuJoCo keeps for it (geom_aabb, in the geom
+        # frame), so meshes are bounded as tightly as primitives, and the sphere around it.
         aabb = model.geom_aabb[objects].reshape(-1, 6) if objects else np.zeros((0, 6))
         mats = data.geom_xmat[objects].reshape(-1, 3, 3)
-        self.sphere_centres = data.geom_xpos[objects].reshape(-1, 3) + np.einsum(
+        self.centres = data.geom_xpos[objects].reshape(-1, 3) + np.einsum(
             "kij,kj->ki", mats, aabb[:, :3]
         )
-        self.sphere_radii = np.sqrt(np.sum(aabb[:, 3:] ** 2, axis=1))
         self.box_axes = np.ascontiguousarray(mats)  # columns: the box axes, world frame
         self.box_half = np.ascontiguousarray(aabb[:, 3:])
+        self.sphere_radii = np.sqrt(np.sum(self.box_half**2, axis=1))
 
 
 @functools.lru_cache(maxsize=4)
@@ -179,7 +187,7 @@ def _candidates(
     mask = np.zeros(spec.raw_shape, dtype=bool)
     sin_b, cos_b, alpha0, alpha_step = _grid(spec)
     # Bounds in the scanner frame: centres R^T (c - o), axes R^T A.
-    centres = np.einsum("ji,kj->ki", rotation, frozen.sphere_centres - origin)
+    centres = np.einsum("ji,kj->ki", rotation, frozen.centres - origin)
     axes = np.einsum("ji,kjl->kil", rotation, frozen.box_axes)
     _raykernels.candidate_mask(
         sin_b,
@@ -187,8 +195,7 @@ def _candidates(
         alpha0,
         alpha_step,
         centres,
-        np.ascontiguousarray(frozen.sphere_radii),
-        centres,
+        frozen.sphere_radii,
         np.ascontiguousarray(axes),
         frozen.box_half,
         mask,
@@ -255,11 +262,10 @@ def cast_rays(world, spec: ScannerSpec, *, method: str = "culled") -> np.ndarray
     spec : ScannerSpec
     method : {"culled", "plain"}
         ``"culled"`` (the default) casts with ``mj_multiRay`` only the rays that could meet an
-        object (by their bounding spheres) in a static copy of the scene, and intersects the
-        others with the flat floor in closed form (MuJoCo's plane formula). ``"plain"`` casts
-        every ray at the physics model. Both give the same ranges (to rounding, ~1e-12 m;
-        tests/sim/test_scanner.py); the first is about 7 x faster
-        (docs/benchmarks.md).
+        object (by its bounding sphere and box) in a static copy of the scene, and intersects
+        the others with the flat floor in closed form (MuJoCo's plane formula). ``"plain"``
+        casts every ray at the physics model. Both give the same ranges (to rounding, ~3e-15 m;
+        tests/sim/test_scanner.py); the first is about 7 x faster (docs/benchmarks.md).
 
     Returns
     -------
@@ -308,16 +314,6 @@ def add_noise(raw_m: np.ndarray, spec: ScannerSpec, rng: np.random.Generator) ->
     return noisy
 
 
-def downscale_fast(raw_m: np.ndarray, spec: ScannerSpec) -> np.ndarray:
-    """:func:`afford.geometry.downscale`, bit for bit, in one pass (numba)."""
-    raw_m = np.ascontiguousarray(raw_m, dtype=np.float64)
-    if raw_m.shape != spec.raw_shape:
-        return downscale(raw_m, spec)  # raises the shape error
-    out = np.empty(spec.image_shape, dtype=np.float32)
-    _raykernels.downscale_returns(raw_m, spec.downscale, float(spec.max_range_m), out)
-    return out
-
-
 def scan(
     world,
     spec: ScannerSpec | None = None,
@@ -349,4 +345,4 @@ def scan(
     noisy = add_noise(cast_rays(world, spec), spec, rng)
     if raw:
         return noisy.astype(np.float32)
-    return downscale_fast(noisy, spec)
+    return downscale(noisy, spec)

@@ -260,7 +260,7 @@ class _Builder:
         if self.frozen is not None:
             position, quat = self.frozen[name]
             # Full precision: the frozen copy must stand exactly where the body is.
-            exact = " ".join(repr(float(v)) for v in (*position, *quat)).split()
+            exact = [repr(float(v)) for v in (*position, *quat)]
             self.world.append(
                 f'<geom name="{name}" class="object" {geom_attrs} '
                 f'pos="{" ".join(exact[:3])}" quat="{" ".join(exact[3:])}"/>'
@@ -395,6 +395,16 @@ def scene_mjcf(scene: Any, robot: RobotSpec, sim: SimConfig) -> str:
 </mujoco>"""
 
 
+def quat_yaw_deg(w: float, x: float, y: float, z: float) -> float:
+    """Yaw (deg) of the unit quaternion ``(w, x, y, z)`` (z-y-x Euler angles)."""
+    return math.degrees(math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
+def tilt_from_up_z_deg(up_z: float) -> float:
+    """Angle (deg) between a body's up axis and the vertical, from the axis' world z."""
+    return math.degrees(math.acos(max(-1.0, min(1.0, up_z))))
+
+
 @dataclasses.dataclass(frozen=True)
 class Pose:
     """Pose of the robot body in the world: position (m) and roll, pitch, yaw (deg)."""
@@ -469,10 +479,9 @@ class World:
     def pose(self) -> Pose:
         """The robot body's pose (of its chassis centre) in the world frame."""
         quat = self.data.xquat[self.robot_body]
-        w, x, y, z = quat
+        w, x, y, z = quat.tolist()
         roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
         pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
         centre = self.data.site_xpos[self.centre_site]
         return Pose(
             float(centre[0]),
@@ -480,13 +489,12 @@ class World:
             float(centre[2]),
             math.degrees(roll),
             math.degrees(pitch),
-            math.degrees(yaw),
+            quat_yaw_deg(w, x, y, z),
         )
 
     def tilt_deg(self) -> float:
         """Angle between the body's up axis and the vertical (deg)."""
-        up_z = self.data.xmat[self.robot_body][8]
-        return math.degrees(math.acos(max(-1.0, min(1.0, float(up_z)))))
+        return tilt_from_up_z_deg(float(self.data.xmat[self.robot_body][8]))
 
     def wheel_angles(self) -> np.ndarray:
         """The six wheel joint angles (rad), left side first: the encoders."""
