@@ -191,3 +191,18 @@ def test_evaluate_refuses_incomparable_features(tmp_path, datasets):
     with pytest.raises(InputError, match="3900"):
         evaluate(path, test)
     assert N_FEATURES != 3900
+
+
+def test_cli_learn_defaults_are_the_library_defaults():
+    # The CLI spells its defaults out (typer shows them in --help); they must not drift.
+    import inspect
+
+    from afford import cli
+    from afford.learning.model import DEFAULT_C, DEFAULT_N_FEATURES, DEFAULT_SOLVER
+    from afford.learning.relieff import DEFAULT_N_ITERATIONS
+
+    params = inspect.signature(cli.learn).parameters
+    assert params["features"].default == DEFAULT_N_FEATURES
+    assert params["cost"].default == DEFAULT_C
+    assert params["solver"].default == DEFAULT_SOLVER
+    assert int(params["iterations"].default) == DEFAULT_N_ITERATIONS

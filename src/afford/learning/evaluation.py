@@ -15,6 +15,9 @@ import numpy as np
 
 from afford.errors import InputError
 from afford.learning.model import (
+    DEFAULT_C,
+    DEFAULT_N_FEATURES,
+    DEFAULT_SOLVER,
     N_BEHAVIOURS,
     AffordanceModel,
     _check_C,
@@ -25,6 +28,7 @@ from afford.learning.model import (
     check_outcomes,
     cv_grid,
 )
+from afford.learning.relieff import DEFAULT_N_ITERATIONS, DEFAULT_N_NEIGHBORS
 
 __all__ = [
     "behaviour_scores",
@@ -140,13 +144,13 @@ def cross_validate(
     X: np.ndarray,
     Y: np.ndarray,
     *,
-    n_features: int | Sequence[int | None] | None = 320,
-    C: float | Sequence[float] = 250.0,
+    n_features: int | Sequence[int | None] | None = DEFAULT_N_FEATURES,
+    C: float | Sequence[float] = DEFAULT_C,
     threshold: float | None = None,
     cv: int = 5,
-    solver: str = "liblinear",
-    n_iterations: int | str | None = 1000,
-    n_neighbors: int = 10,
+    solver: str = DEFAULT_SOLVER,
+    n_iterations: int | str | None = DEFAULT_N_ITERATIONS,
+    n_neighbors: int = DEFAULT_N_NEIGHBORS,
     random_state: int | None = 0,
 ) -> dict[str, Any]:
     """Stratified k-fold cross-validated scores per behaviour (the paper's 5-fold protocol).

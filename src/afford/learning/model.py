@@ -32,7 +32,12 @@ from sklearn.svm import SVC, LinearSVC
 
 from afford.behaviours import BEHAVIOUR_ANGLES_DEG, BEHAVIOUR_NAMES, N_BEHAVIOURS
 from afford.errors import InputError
-from afford.learning.relieff import ReliefF, selection_mask
+from afford.learning.relieff import (
+    DEFAULT_N_ITERATIONS,
+    DEFAULT_N_NEIGHBORS,
+    ReliefF,
+    selection_mask,
+)
 
 __all__ = [
     "BEHAVIOUR_ANGLES_DEG",
@@ -53,6 +58,10 @@ FEATURE_GRID: tuple[int, ...] = (20, 40, 80, 160, 320, 640)
 C_GRID: tuple[float, ...] = (1.0, 10.0, 100.0, 250.0, 500.0)
 
 SOLVERS = ("liblinear", "libsvm")
+DEFAULT_SOLVER = "liblinear"
+#: The fixed setting of the paper's 5.1 (100-400 features, C 250-500): 320 features, C = 250.
+DEFAULT_N_FEATURES = 320
+DEFAULT_C = 250.0
 
 
 def behaviour_names() -> list[str]:
@@ -86,12 +95,12 @@ def _check_n(n: object) -> int | None:
 
 def behaviour_pipeline(
     *,
-    n_features: int | None = 320,
-    C: float = 250.0,
+    n_features: int | None = DEFAULT_N_FEATURES,
+    C: float = DEFAULT_C,
     threshold: float | None = None,
-    solver: str = "liblinear",
-    n_iterations: int | str | None = 1000,
-    n_neighbors: int = 10,
+    solver: str = DEFAULT_SOLVER,
+    n_iterations: int | str | None = DEFAULT_N_ITERATIONS,
+    n_neighbors: int = DEFAULT_N_NEIGHBORS,
     random_state: int | None = 0,
 ) -> Pipeline:
     """One behaviour's model: MinMaxScaler -> ReliefF selection -> linear SVM.
@@ -191,9 +200,9 @@ def cv_grid(
     selections: Sequence[tuple[int | None, float | None]],
     C_values: Sequence[float],
     cv: int = 5,
-    solver: str = "liblinear",
-    n_iterations: int | str | None = 1000,
-    n_neighbors: int = 10,
+    solver: str = DEFAULT_SOLVER,
+    n_iterations: int | str | None = DEFAULT_N_ITERATIONS,
+    n_neighbors: int = DEFAULT_N_NEIGHBORS,
     random_state: int | None = 0,
 ) -> dict[str, Any]:
     """Cross-validated scores of one behaviour over a grid of selections and costs.
@@ -273,9 +282,9 @@ def search_behaviour(
     n_grid: Sequence[int] = FEATURE_GRID,
     C_grid: Sequence[float] = C_GRID,
     cv: int = 5,
-    solver: str = "liblinear",
-    n_iterations: int | str | None = 1000,
-    n_neighbors: int = 10,
+    solver: str = DEFAULT_SOLVER,
+    n_iterations: int | str | None = DEFAULT_N_ITERATIONS,
+    n_neighbors: int = DEFAULT_N_NEIGHBORS,
     random_state: int | None = 0,
 ) -> dict[str, Any]:
     """Choose ``n`` and ``C`` for one behaviour by cross-validated accuracy (paper 5.1, Appendix).
@@ -412,12 +421,12 @@ class AffordanceModel(BaseEstimator):
 
     def __init__(
         self,
-        n_features: int | Sequence[int] | None = 320,
-        C: float | Sequence[float] = 250.0,
+        n_features: int | Sequence[int] | None = DEFAULT_N_FEATURES,
+        C: float | Sequence[float] = DEFAULT_C,
         threshold: float | None = None,
-        solver: str = "liblinear",
-        n_iterations: int | str | None = 1000,
-        n_neighbors: int = 10,
+        solver: str = DEFAULT_SOLVER,
+        n_iterations: int | str | None = DEFAULT_N_ITERATIONS,
+        n_neighbors: int = DEFAULT_N_NEIGHBORS,
         random_state: int | None = 0,
     ) -> None:
         self.n_features = n_features

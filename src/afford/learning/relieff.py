@@ -65,12 +65,17 @@ def _check_int(name: str, value: object, *, minimum: int) -> int:
     return int(value)
 
 
+#: The paper's ReliefF settings (5.1): m = 1000 sampled instances, k = 10 nearest hits/misses.
+DEFAULT_N_ITERATIONS = 1000
+DEFAULT_N_NEIGHBORS = 10
+
+
 def relieff_weights(
     X: np.ndarray,
     y: np.ndarray,
     *,
-    n_iterations: int | str | None = 1000,
-    n_neighbors: int = 10,
+    n_iterations: int | str | None = DEFAULT_N_ITERATIONS,
+    n_neighbors: int = DEFAULT_N_NEIGHBORS,
     random_state: int | np.random.Generator | np.random.RandomState | None = None,
     precision: str = "float32",
 ) -> np.ndarray:
@@ -187,8 +192,8 @@ class ReliefF(SelectorMixin, BaseEstimator):
 
     def __init__(
         self,
-        n_iterations: int | str | None = 1000,
-        n_neighbors: int = 10,
+        n_iterations: int | str | None = DEFAULT_N_ITERATIONS,
+        n_neighbors: int = DEFAULT_N_NEIGHBORS,
         n_features_to_select: int | None = None,
         threshold: float | None = None,
         random_state: int | np.random.RandomState | None = None,

@@ -19,12 +19,16 @@ from afford.errors import InputError
 from afford.learning.evaluation import cross_validate, evaluate_model, summarise
 from afford.learning.model import (
     BEHAVIOUR_ANGLES_DEG,
+    DEFAULT_C,
+    DEFAULT_N_FEATURES,
+    DEFAULT_SOLVER,
     N_BEHAVIOURS,
     AffordanceModel,
     behaviour_names,
     search_behaviour,
 )
 from afford.learning.modelfile import load_model, save_model
+from afford.learning.relieff import DEFAULT_N_ITERATIONS, DEFAULT_N_NEIGHBORS
 
 __all__ = [
     "learn",
@@ -73,14 +77,14 @@ def learn(
     dataset_path: str | os.PathLike,
     out_path: str | os.PathLike,
     *,
-    n_features: int | None = 320,
-    C: float = 250.0,
+    n_features: int | None = DEFAULT_N_FEATURES,
+    C: float = DEFAULT_C,
     threshold: float | None = None,
     search: bool = False,
     cv: int = 5,
-    solver: str = "liblinear",
-    n_iterations: int | str | None = 1000,
-    n_neighbors: int = 10,
+    solver: str = DEFAULT_SOLVER,
+    n_iterations: int | str | None = DEFAULT_N_ITERATIONS,
+    n_neighbors: int = DEFAULT_N_NEIGHBORS,
     random_state: int | None = 0,
     overwrite: bool = False,
     progress: Callable[[str], None] | None = None,
