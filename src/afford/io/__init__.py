@@ -1,1 +1,7 @@
-"""afford.io."""
+"""Every file format of afford, one loader (and writer) per format.
+
+- :mod:`afford.io.range_images`: range images (``.npy``, raw 720 x 720 or down-scaled 360 x 360).
+
+Each loader refuses bad input with one :class:`afford.errors.InputError` naming the field and
+the value; each writer writes atomically and never replaces a file unless told to.
+"""
