@@ -182,7 +182,8 @@ def test_project_cites_only_what_it_holds():
     offences = []
     for path in texts:
         text = path.read_text()
-        for needle in ("FACTS", "../shared", "/work/", "CONTRIBUTING-helpers"):
+        # The dev machine's absolute paths, spelled so that this file does not name them itself.
+        for needle in ("FACTS", "../shared", "/" + "work/", "/" + "farm/", "CONTRIBUTING-helpers"):
             if needle in text:
                 offences.append(f"{path.relative_to(ROOT)}: {needle}")
     assert not offences, "references outside the repository: " + ", ".join(offences)
