@@ -147,7 +147,7 @@ def run_serial(
         for block in blocks:
             packed = compute_block(run, block, episode, lambda: on_episodes(1))
             write_packed(str(path), run, packed)
-        on_block(block, packed["outcomes"])
+            on_block(block, packed["outcomes"])
 
 
 # -- a local process pool ---------------------------------------------------------------------
