@@ -1,0 +1,1 @@
+"""The command layer: load files through afford.io, call the domain, write outputs, render text."""
