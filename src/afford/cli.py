@@ -267,7 +267,7 @@ def features(
     as_json: JsonFlag = False,
 ) -> None:
     """Compute the paper's features (3900 by default) of a range image."""
-    from afford.perception.command import features_command, render_features
+    from afford.commands.perception import features_command, render_features
 
     result = features_command(
         range_path, out=out, png=png, grid_size=grid, overlap=overlap, overwrite=overwrite

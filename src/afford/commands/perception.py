@@ -1,0 +1,121 @@
+"""``afford features``: the feature vector (and picture) of a range image file.
+
+Glue only: the range image is read by :func:`afford.io.range_images.load_range_image` (a raw
+720 x 720 scan is down-scaled there), the features are :mod:`afford.perception`'s, and the text
+for people is rendered here.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from afford._files import atomic_save_npy, check_writable
+from afford._version import versions
+from afford.errors import InputError
+from afford.geometry import ScannerSpec, valid_mask
+from afford.io.range_images import load_range_image
+from afford.perception import FeatureConfig, check_range_image, extract_features
+from afford.validation import to_dict
+
+__all__ = ["features_command", "render_features"]
+
+
+def features_command(
+    range_path: str | os.PathLike,
+    *,
+    out: str | os.PathLike | None = None,
+    png: str | os.PathLike | None = None,
+    grid_size: int = 5,
+    overlap: bool = True,
+    overwrite: bool = False,
+    scanner: ScannerSpec | None = None,
+) -> dict[str, Any]:
+    """Compute the feature vector of a range image file; write it and/or a picture.
+
+    Parameters
+    ----------
+    range_path : path
+        ``.npy`` range image, float32 metres: the down-scaled image (360 x 360) or a raw
+        scan (720 x 720, down-scaled first).
+    out : path, optional
+        Where to write the vector (``.npy``, float32, atomically).
+    png : path, optional
+        Where to write the picture (:func:`afford.perception.plot.save_feature_view`).
+    grid_size, overlap : int, bool
+        The grid (``FeatureConfig``); other settings are the paper's.
+    overwrite : bool
+        Replace existing outputs (refused otherwise, before any work).
+    scanner : ScannerSpec, optional
+
+    Returns
+    -------
+    dict
+        JSON-ready summary: ``input``, ``input_shape``, ``downscaled``, ``n_features`` (the
+        vector's length), ``config``, statistics of the image and of the vector, the outputs
+        written and ``versions``.
+    """
+    scanner = ScannerSpec() if scanner is None else scanner
+    feature_config = FeatureConfig(
+        grid_size=grid_size, overlap=overlap, image_shape=scanner.image_shape
+    )
+    for field, target in {"--out": out, "--png": png}.items():
+        if target is not None:
+            check_writable(target, overwrite=overwrite, field=field)
+    if out is not None and png is not None and Path(out).resolve() == Path(png).resolve():
+        raise InputError("--png", str(png), "must differ from --out")
+
+    loaded = load_range_image(range_path, scanner)
+    image = check_range_image(loaded.image, feature_config, scanner)
+    features = extract_features(image, feature_config=feature_config, scanner=scanner)
+    returns = valid_mask(image, scanner)
+    blocks = features.reshape(feature_config.n_cells, feature_config.cell_features)
+    written = {}
+    if out is not None:
+        written["out"] = str(atomic_save_npy(out, features))
+    if png is not None:
+        from afford.perception.plot import save_feature_view
+
+        written["png"] = str(
+            save_feature_view(image, png, feature_config=feature_config, scanner=scanner)
+        )
+    return {
+        "input": str(range_path),
+        "input_shape": list(loaded.input_shape),
+        "downscaled": loaded.downscaled,
+        "n_features": int(features.size),
+        "config": to_dict(feature_config),
+        "max_range_m": scanner.max_range_m,
+        "returns_fraction": float(returns.mean()),
+        "nearest_m": float(image[returns].min()),
+        "cells": feature_config.n_cells,
+        "cells_without_return": int(
+            np.count_nonzero(blocks[:, 0] >= np.float32(scanner.max_range_m))
+        ),
+        "cells_without_normal": int(np.count_nonzero(blocks[:, 3:].sum(axis=1) == 0)),
+        "feature_min": float(features.min()),
+        "feature_max": float(features.max()),
+        **written,
+        "versions": versions(),
+    }
+
+
+def render_features(summary: dict[str, Any]) -> str:
+    """The summary of :func:`features_command` for people, a few lines."""
+    config = summary["config"]
+    lines = [
+        f"{summary['input']}: {summary['n_features']} features "
+        f"({config['grid_size']} x {config['grid_size']} grid, "
+        f"{'4 layers' if config['overlap'] else '1 layer'}, {config['n_bins']} bins)"
+        + (" from a down-scaled raw scan" if summary["downscaled"] else ""),
+        f"returns {100 * summary['returns_fraction']:.1f} %, nearest {summary['nearest_m']:.3f} m;"
+        f" cells without a return {summary['cells_without_return']}/{summary['cells']}, "
+        f"without a normal {summary['cells_without_normal']}/{summary['cells']}",
+    ]
+    for key in ("out", "png"):
+        if key in summary:
+            lines.append(f"wrote {summary[key]}")
+    return "\n".join(lines)
