@@ -57,7 +57,7 @@ def profile(n: int, params: dict) -> list[tuple[str, float]]:
     from afford.data.episode import EpisodeRecord, episode_seed, run_configs
     from afford.geometry import downscale
     from afford.perception import extract_features
-    from afford.sim.behaviours import N_BEHAVIOURS, run_behaviour
+    from afford.sim.execution import N_BEHAVIOURS, run_behaviour
     from afford.sim.samplers import sample_scene
     from afford.sim.scanner import add_noise, cast_rays
     from afford.sim.world import World

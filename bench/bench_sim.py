@@ -17,7 +17,7 @@ import numpy as np
 
 from afford import versions
 from afford.geometry import ScannerSpec, downscale
-from afford.sim.behaviours import run_behaviour
+from afford.sim.execution import run_behaviour
 from afford.sim.samplers import sample_scene
 from afford.sim.scanner import (
     _candidates,

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from afford.sim.behaviours import EFFECT_NAMES, run_behaviour
 from afford.sim.episode import run_episode
+from afford.sim.execution import EFFECT_NAMES, run_behaviour
 from afford.sim.scene import Box, Cylinder, Gap, HangingBox, Ramp, Scene, Sphere
 from afford.sim.world import World
 

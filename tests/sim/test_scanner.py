@@ -97,7 +97,7 @@ import pytest  # noqa: E402
 
 from afford.geometry import downscale  # noqa: E402
 from afford.sim import _raykernels  # noqa: E402
-from afford.sim.behaviours import run_behaviour  # noqa: E402
+from afford.sim.execution import run_behaviour  # noqa: E402
 from afford.sim.samplers import sample_scene  # noqa: E402
 from afford.sim.scanner import _grid, add_noise, cast_rays  # noqa: E402
 from afford.sim.scene import Gap, HangingBox, Ramp, Sphere  # noqa: E402

@@ -12,7 +12,7 @@ from afford import versions
 from afford._files import atomic_save_npy, atomic_savefig, check_writable
 from afford.config import to_dict
 from afford.geometry import ScannerSpec
-from afford.sim.behaviours import EFFECT_NAMES
+from afford.sim.execution import EFFECT_NAMES
 from afford.sim.episode import EpisodeResult, run_episode
 from afford.sim.robot import RobotSpec
 from afford.sim.scene import Scene, load_scene

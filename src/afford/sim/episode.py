@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from afford.geometry import ScannerSpec, downscale
-from afford.sim.behaviours import EFFECT_NAMES, N_BEHAVIOURS, BehaviourResult, run_behaviour
+from afford.sim.execution import EFFECT_NAMES, N_BEHAVIOURS, BehaviourResult, run_behaviour
 from afford.sim.robot import RobotSpec
 from afford.sim.scanner import add_noise, cast_rays
 from afford.sim.world import SimConfig, World
@@ -31,7 +31,7 @@ class EpisodeResult:
     success : ndarray, shape (7,), bool
         Outcome of each behaviour.
     effects : ndarray, shape (7, len(EFFECT_NAMES)), float32
-        Effect of each behaviour (see :data:`afford.sim.behaviours.EFFECT_NAMES`).
+        Effect of each behaviour (see :data:`afford.sim.execution.EFFECT_NAMES`).
     behaviours : tuple of BehaviourResult
         The full results, with reasons and trajectories.
     raw_scan : ndarray or None

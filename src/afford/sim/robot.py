@@ -1,22 +1,31 @@
-"""The KURT3D-like six-wheeled skid-steer robot: its spec and its MJCF.
+"""The KURT3D-like six-wheeled skid-steer robot: its spec, and its MuJoCo model as an ``MjSpec``.
 
 Robot frame (REP-103): the body centre on the floor at the origin, x forward, y left, z up.
+
+The robot is composed into a world spec by :func:`add_robot` (and stands alone in
+:func:`robot_model_spec`). Another body is another such function: one that adds a ``robot``
+body with a free joint ``robot_root``, a ``scanner`` body, the sites ``body_centre`` and
+``scan_origin``, and the wheel joints and velocity actuators of :data:`WHEEL_NAMES` (what
+:class:`afford.sim.world.World` reads), its geoms in geom group 1.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
+import mujoco
 
 from afford.errors import InputError
+from afford.validation import Float, PositiveFloat, frozen
+
+__all__ = ["WHEEL_NAMES", "RobotSpec", "add_robot", "robot_model_spec"]
 
 
-@dataclasses.dataclass(frozen=True, kw_only=True)
+@frozen
 class RobotSpec:
     """Body, wheels, motors and scanner mount of the robot (defaults: the KURT3D indoor model).
 
     Every field can be overridden, so experiments can change the body (paper 5.2: affordances
-    are relative to the body).
+    are relative to the body). Lengths, masses and the motor values must be finite and
+    positive; ``wheel_x_m`` finite.
 
     Parameters
     ----------
@@ -47,7 +56,8 @@ class RobotSpec:
         Tangential friction of the wheel tyres.
     chassis_friction : float
         Friction of chassis and scanner housing; low and with contact priority so that pushing
-        with the body does not press objects into the floor (FACTS: the pitfall of a shoved box).
+        with the body does not press objects into the floor (with the tyres' friction on the
+        body, a shoved box is pressed down and the robot jams on it instead of pushing).
     scanner_forward_m : float
         Scanner origin ahead of the body centre (0.14 m).
     scanner_height_m : float
@@ -57,52 +67,43 @@ class RobotSpec:
         like the rest of the body. Its top is at about 0.48 m.
     """
 
-    body_length_m: float = 0.43
-    body_width_m: float = 0.325
-    body_height_m: float = 0.215
-    ground_clearance_m: float = 0.04
-    wheel_x_m: tuple[float, float, float] = (0.14, 0.0, -0.14)
-    track_m: float = 0.28
-    wheel_radius_m: float = 0.0603
-    wheel_width_m: float = 0.035
-    total_mass_kg: float = 22.0
-    wheel_mass_kg: float = 0.4
-    scanner_mass_kg: float = 4.5
-    max_speed_m_s: float = 0.9
-    wheel_torque_limit_n_m: float = 2.0
-    wheel_velocity_gain: float = 20.0
-    wheel_friction: float = 1.0
-    chassis_friction: float = 0.3
-    scanner_forward_m: float = 0.14
-    scanner_height_m: float = 0.40
-    scanner_housing_size_m: tuple[float, float, float] = (0.12, 0.16, 0.225)
+    body_length_m: PositiveFloat = 0.43
+    body_width_m: PositiveFloat = 0.325
+    body_height_m: PositiveFloat = 0.215
+    ground_clearance_m: PositiveFloat = 0.04
+    wheel_x_m: tuple[Float, Float, Float] = (0.14, 0.0, -0.14)
+    track_m: PositiveFloat = 0.28
+    wheel_radius_m: PositiveFloat = 0.0603
+    wheel_width_m: PositiveFloat = 0.035
+    total_mass_kg: PositiveFloat = 22.0
+    wheel_mass_kg: PositiveFloat = 0.4
+    scanner_mass_kg: PositiveFloat = 4.5
+    max_speed_m_s: PositiveFloat = 0.9
+    wheel_torque_limit_n_m: PositiveFloat = 2.0
+    wheel_velocity_gain: PositiveFloat = 20.0
+    wheel_friction: PositiveFloat = 1.0
+    chassis_friction: PositiveFloat = 0.3
+    scanner_forward_m: PositiveFloat = 0.14
+    scanner_height_m: PositiveFloat = 0.40
+    scanner_housing_size_m: tuple[PositiveFloat, PositiveFloat, PositiveFloat] = (0.12, 0.16, 0.225)
 
     def __post_init__(self) -> None:
-        for field in dataclasses.fields(self):
-            value = getattr(self, field.name)
-            values = value if isinstance(value, tuple) else (value,)
-            for item in values:
-                if not (isinstance(item, int | float) and math.isfinite(item)):
-                    raise InputError(f"robot.{field.name}", value, "must be finite numbers")
-            if field.name != "wheel_x_m" and any(item <= 0 for item in values):
-                raise InputError(f"robot.{field.name}", value, "must be positive")
-        chassis_mass = self.total_mass_kg - 6 * self.wheel_mass_kg - self.scanner_mass_kg
-        if chassis_mass <= 0:
+        if self.chassis_mass_kg <= 0:
             raise InputError(
-                "robot.total_mass_kg",
+                "total_mass_kg",
                 self.total_mass_kg,
                 "must exceed the wheels' and the scanner's mass",
             )
         if self.ground_clearance_m >= self.wheel_radius_m * 2:
             raise InputError(
-                "robot.ground_clearance_m",
+                "ground_clearance_m",
                 self.ground_clearance_m,
                 "must be below the wheel diameter",
             )
         housing_bottom = self.ground_clearance_m + self.body_height_m
         if self.scanner_height_m <= housing_bottom:
             raise InputError(
-                "robot.scanner_height_m", self.scanner_height_m, "must be above the chassis top"
+                "scanner_height_m", self.scanner_height_m, "must be above the chassis top"
             )
 
     @property
@@ -125,85 +126,128 @@ class RobotSpec:
         return (length, width)
 
 
-#: Names of the six wheel joints, left side first, front to back.
+#: Names of the six wheel joints (and their actuators and sensors), left side first, front to
+#: back.
 WHEEL_NAMES = tuple(f"wheel_{side}{i}" for side in ("left", "right") for i in range(3))
 
 
-def robot_mjcf(spec: RobotSpec) -> str:
-    """The robot's ``<body>`` (to sit in ``<worldbody>``) and its actuators/sensors.
+def _as_written(*values: float) -> list[float]:
+    """``values`` to 6 significant digits: the precision 0.2.0 wrote the robot's MJCF with, so
+    that its compiled model, and every episode recorded with it, stays bit-identical."""
+    return [float(f"{v:.6g}") for v in values]
+
+
+def add_robot(spec: mujoco.MjSpec, robot: RobotSpec) -> mujoco.MjsBody:
+    """Compose the robot into the world ``spec``, standing at the origin, facing +x.
+
+    Adds a ``robot`` body with a free joint (``robot_root``), the chassis box, the site
+    ``body_centre`` at the chassis centre, a ``scanner`` body (the housing; the scanner's rays
+    exclude it) with the site ``scan_origin``, and six wheel bodies with hinge joints; velocity
+    actuators (torque-limited) and joint-position sensors on the wheels, all named as in
+    :data:`WHEEL_NAMES`.
+
+    The robot's geoms are in geom group 1 (the world's in group 0), so that the scanner can
+    cast rays at the world alone: it precomputes where its rays meet the robot's own rigid body.
+    The default classes ``wheel`` and ``chassis`` (children of ``spec``'s main class) carry
+    friction, contact priority and colour.
 
     Returns
     -------
-    str
-        MJCF: a ``<body name="robot">`` with a free joint, the chassis, six wheel bodies with
-        hinge joints, and a welded ``scanner`` body (excluded from ray casting) whose frame
-        origin is the scan origin. Actuators and sensors are returned by
-        :func:`robot_actuators_mjcf`.
+    mujoco.MjsBody
+        The robot's root body in ``spec``.
     """
-    half_length = spec.body_length_m / 2
-    half_width = spec.body_width_m / 2
-    half_height = spec.body_height_m / 2
+    wheel = spec.add_default("wheel", spec.default)
+    wheel.geom.group = 1
+    wheel.geom.condim = 3
+    wheel.geom.friction = [*_as_written(robot.wheel_friction), 0.005, 0.0001]
+    wheel.geom.priority = 1
+    wheel.geom.rgba = [0.1, 0.1, 0.1, 1.0]
+    chassis = spec.add_default("chassis", spec.default)
+    chassis.geom.group = 1
+    chassis.geom.condim = 3
+    chassis.geom.friction = [*_as_written(robot.chassis_friction), 0.005, 0.0001]
+    chassis.geom.priority = 2
+    chassis.geom.rgba = [0.85, 0.45, 0.1, 1.0]
+
     # The body frame sits on the floor under the body centre at start; the chassis geom is
     # lifted by the clearance. Wheels rest on the floor.
-    chassis_z = spec.ground_clearance_m + half_height
-    hx, hy, hz = (s / 2 for s in spec.scanner_housing_size_m)
-    housing_bottom = spec.ground_clearance_m + spec.body_height_m
-    scan_origin_local_z = spec.scanner_height_m - housing_bottom - hz  # housing-centre relative
-    chassis_inertia_mass = spec.chassis_mass_kg
-    wheels = []
-    for side, sign in (("left", 1.0), ("right", -1.0)):
-        for i, x in enumerate(spec.wheel_x_m):
-            y = sign * spec.track_m / 2
-            wheels.append(
-                f'<body name="wheel_{side}{i}" pos="{x:.6g} {y:.6g} {spec.wheel_radius_m:.6g}">'
-                f'<joint name="wheel_{side}{i}" type="hinge" axis="0 1 0" armature="0.02" '
-                f'damping="0.01"/>'
-                f'<geom name="wheel_{side}{i}" class="wheel" type="cylinder" '
-                f'size="{spec.wheel_radius_m:.6g} {spec.wheel_width_m / 2:.6g}" '
-                f'euler="90 0 0" mass="{spec.wheel_mass_kg:.6g}"/></body>'
-            )
-    return f"""
-<body name="robot" pos="0 0 0">
-  <freejoint name="robot_root"/>
-  <geom name="chassis" class="chassis" type="box"
-        size="{half_length:.6g} {half_width:.6g} {half_height:.6g}"
-        pos="0 0 {chassis_z:.6g}" mass="{chassis_inertia_mass:.6g}"/>
-  <site name="body_centre" pos="0 0 {chassis_z:.6g}"/>
-  <body name="scanner" pos="{spec.scanner_forward_m:.6g} 0 {housing_bottom + hz:.6g}">
-    <geom name="scanner_housing" class="chassis" type="box" size="{hx:.6g} {hy:.6g} {hz:.6g}"
-          mass="{spec.scanner_mass_kg:.6g}"/>
-    <site name="scan_origin" pos="0 0 {scan_origin_local_z:.6g}"/>
-  </body>
-  {"".join(wheels)}
-</body>
-"""
-
-
-def robot_defaults_mjcf(spec: RobotSpec) -> str:
-    """The ``<default>`` classes for wheels and chassis.
-
-    The robot's geoms are in geom group 1 (the world's in group 0), so that the scanner can cast
-    rays at the world alone: it precomputes where its rays meet the robot's own rigid body.
-    """
-    return f"""
-<default class="wheel">
-  <geom group="1" condim="3" friction="{spec.wheel_friction:.6g} 0.005 0.0001" priority="1"
-        rgba="0.1 0.1 0.1 1"/>
-</default>
-<default class="chassis">
-  <geom group="1" condim="3" friction="{spec.chassis_friction:.6g} 0.005 0.0001" priority="2"
-        rgba="0.85 0.45 0.1 1"/>
-</default>
-"""
-
-
-def robot_actuators_mjcf(spec: RobotSpec) -> str:
-    """Velocity actuators on the six wheels (torque-limited) and the sensors."""
-    limit = spec.wheel_torque_limit_n_m
-    actuators = "".join(
-        f'<velocity name="{name}" joint="{name}" kv="{spec.wheel_velocity_gain:.6g}" '
-        f'forcelimited="true" forcerange="{-limit:.6g} {limit:.6g}"/>'
-        for name in WHEEL_NAMES
+    chassis_z = robot.ground_clearance_m + robot.body_height_m / 2
+    hx, hy, hz = (s / 2 for s in robot.scanner_housing_size_m)
+    housing_bottom = robot.ground_clearance_m + robot.body_height_m
+    body = spec.worldbody.add_body(name="robot", pos=[0.0, 0.0, 0.0])
+    body.add_freejoint(name="robot_root")
+    body.add_geom(
+        default=chassis,
+        name="chassis",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=_as_written(robot.body_length_m / 2, robot.body_width_m / 2, robot.body_height_m / 2),
+        pos=_as_written(0.0, 0.0, chassis_z),
+        mass=_as_written(robot.chassis_mass_kg)[0],
     )
-    sensors = "".join(f'<jointpos name="{name}" joint="{name}"/>' for name in WHEEL_NAMES)
-    return f"<actuator>{actuators}</actuator><sensor>{sensors}</sensor>"
+    body.add_site(name="body_centre", pos=_as_written(0.0, 0.0, chassis_z))
+    scanner = body.add_body(
+        name="scanner", pos=_as_written(robot.scanner_forward_m, 0.0, housing_bottom + hz)
+    )
+    scanner.add_geom(
+        default=chassis,
+        name="scanner_housing",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=_as_written(hx, hy, hz),
+        mass=_as_written(robot.scanner_mass_kg)[0],
+    )
+    # The scan origin, relative to the housing centre.
+    scanner.add_site(
+        name="scan_origin", pos=_as_written(0.0, 0.0, robot.scanner_height_m - housing_bottom - hz)
+    )
+    for name, x, y in _wheel_places(robot):
+        wheel_body = body.add_body(name=name, pos=_as_written(x, y, robot.wheel_radius_m))
+        wheel_body.add_joint(
+            name=name,
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=[0.0, 1.0, 0.0],
+            armature=0.02,
+            damping=0.01,
+        )
+        wheel_body.add_geom(
+            default=wheel,
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+            size=[*_as_written(robot.wheel_radius_m, robot.wheel_width_m / 2), 0.0],
+            euler=[90.0, 0.0, 0.0],
+            mass=_as_written(robot.wheel_mass_kg)[0],
+        )
+    limit = _as_written(robot.wheel_torque_limit_n_m)[0]
+    for name in WHEEL_NAMES:
+        actuator = spec.add_actuator(
+            name=name,
+            target=name,
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            forcelimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            forcerange=[-limit, limit],
+        )
+        actuator.set_to_velocity(kv=_as_written(robot.wheel_velocity_gain)[0])
+    for name in WHEEL_NAMES:
+        spec.add_sensor(
+            name=name,
+            type=mujoco.mjtSensor.mjSENS_JOINTPOS,
+            objtype=mujoco.mjtObj.mjOBJ_JOINT,
+            objname=name,
+        )
+    return body
+
+
+def _wheel_places(robot: RobotSpec) -> list[tuple[str, float, float]]:
+    """(name, x, y) of each wheel centre in the body frame, in the order of WHEEL_NAMES."""
+    places = []
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        for i, x in enumerate(robot.wheel_x_m):
+            places.append((f"wheel_{side}{i}", x, sign * robot.track_m / 2))
+    return places
+
+
+def robot_model_spec(robot: RobotSpec) -> mujoco.MjSpec:
+    """The robot alone (no floor), as a model spec of its own: see :func:`add_robot`."""
+    spec = mujoco.MjSpec()
+    spec.modelname = "afford_robot"
+    add_robot(spec, robot)
+    return spec

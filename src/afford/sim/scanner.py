@@ -108,11 +108,12 @@ class _FrozenScene:
 
     MuJoCo tests a ray against each body's bounding sphere before its geoms, so in the physics
     model every ray pays for the robot's seven bodies and each free object's body; here all
-    geoms sit in the world body. Built from the same MJCF builder, so the geoms are the same.
+    geoms sit in the world body. Built by the same spec-building functions as the world
+    (:meth:`World.static_copy`), so the geoms are the same.
     """
 
     def __init__(self, world) -> None:
-        self.model = mujoco.MjModel.from_xml_string(world.frozen_mjcf())
+        self.model = world.static_copy().compile()
         self.data = mujoco.MjData(self.model)
         mujoco.mj_kinematics(self.model, self.data)
         model, data = self.model, self.data

@@ -1,9 +1,11 @@
-"""The seven move behaviours (paper 4.2) under physics, and their outcomes.
+"""The seven move behaviours (paper 4.2) run under physics, and their outcomes.
 
 Behaviour ``i`` (0..6) first rotates the robot in place by ``(i - 3) * 20`` deg (positive =
 left, counter-clockwise) and then drives 0.70 m forward, as measured by its wheel encoders.
 The rotation loop is closed on the measured yaw (a gyro): skid steering turns at only about a
-third of the ideal rate. The drive holds the new heading.
+third of the ideal rate. The drive holds the new heading. The control law (wheel speeds from
+the measured yaw and encoders, the stuck/tipped/fell decisions) is :mod:`afford.control.move`'s,
+called at every control tick; this module measures, steps the physics and judges the outcome.
 
 Its outcome is decided only by what the robot actually achieved: the achieved pose change of
 the body is compared with the intended motion (and the encoder estimate is recorded beside it).
@@ -22,7 +24,11 @@ import mujoco
 import numpy as np
 
 from afford.behaviours import BEHAVIOUR_ANGLES_DEG, N_BEHAVIOURS
-from afford.sim.world import World, quat_yaw_deg, tilt_from_up_z_deg
+from afford.control.attitude import quat_yaw_deg, tilt_from_up_z_deg, wrap_deg
+from afford.control.move import MotionMonitor, drive_speeds, rotate_speeds, skid_odometry
+from afford.sim.world import World
+
+__all__ = ["EFFECT_NAMES", "N_BEHAVIOURS", "REASONS", "BehaviourResult", "run_behaviour"]
 
 #: The effect of a behaviour, in the start frame of the robot (x forward, y left), in order.
 EFFECT_NAMES = (
@@ -51,10 +57,6 @@ REASONS = (
     "tipped",
     "fell",
 )
-
-
-def _wrap_deg(angle: float) -> float:
-    return (angle + 180.0) % 360.0 - 180.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -93,8 +95,8 @@ class BehaviourResult:
         return out
 
 
-class _Monitor:
-    """Tracks motion, tilt, drop and the encoders over a behaviour.
+class _Sensors:
+    """The robot's measurements at each control tick, fed to the controller's monitor.
 
     It runs at every control tick, so it reads MuJoCo's arrays through views taken once and
     does its arithmetic on Python floats (numpy calls on 3-element arrays cost more than the
@@ -102,7 +104,6 @@ class _Monitor:
     """
 
     def __init__(self, world: World) -> None:
-        self.world = world
         data = world.data
         self._xquat = data.xquat[world.robot_body]
         self._xmat = data.xmat[world.robot_body]
@@ -110,63 +111,41 @@ class _Monitor:
         self._qpos = data.qpos
         self._wheels = [int(i) for i in world.wheel_qpos]
         self._radius = world.robot.wheel_radius_m
-        start = world.pose()
-        self.start = start
-        self.start_z = start.z
-        self.max_tilt = 0.0
-        self.max_drop = 0.0
-        self.trajectory = [(start.x, start.y, start.yaw_deg)]
-        self.window = max(1, int(round(world.sim.stuck_window_s / world.sim.control_period_s)))
-        qpos = self._qpos
-        self.encoder_start = [float(qpos[i]) for i in self._wheels]
-        self.unwrapped_yaw = start.yaw_deg
-        self._last_yaw = start.yaw_deg
+        self._track = world.robot.track_m
         sim = world.sim
-        self._stuck_distance = sim.stuck_distance_m
-        self._stuck_angle = sim.stuck_angle_deg
-        self._max_tilt = sim.max_tilt_deg
-        self._max_drop = sim.max_drop_m
+        self.start = world.pose()
+        self.monitor = MotionMonitor(
+            self.start.x,
+            self.start.y,
+            self.start.z,
+            self.start.yaw_deg,
+            stuck_window=max(1, int(round(sim.stuck_window_s / sim.control_period_s))),
+            stuck_distance_m=sim.stuck_distance_m,
+            stuck_angle_deg=sim.stuck_angle_deg,
+            max_tilt_deg=sim.max_tilt_deg,
+            max_drop_m=sim.max_drop_m,
+        )
+        self.encoder_start = [float(self._qpos[i]) for i in self._wheels]
 
     def tick(self) -> None:
-        # What World.pose (yaw) and World.tilt_deg compute, from the views.
-        yaw = quat_yaw_deg(*self._xquat.tolist())
+        """Measure (what World.pose's yaw and World.tilt_deg compute) and tell the monitor."""
         cx, cy, cz = self._centre.tolist()
-        self.unwrapped_yaw += _wrap_deg(yaw - self._last_yaw)
-        self._last_yaw = yaw
-        tilt = tilt_from_up_z_deg(float(self._xmat[8]))
-        if tilt > self.max_tilt:
-            self.max_tilt = tilt
-        drop = self.start_z - cz
-        if drop > self.max_drop:
-            self.max_drop = drop
-        self.trajectory.append((cx, cy, yaw))
-
-    def yaw_change(self) -> float:
-        return self.unwrapped_yaw - self.start.yaw_deg
-
-    def stuck(self, since: int) -> bool:
-        """No motion over the last window, counting only ticks since index ``since``."""
-        if len(self.trajectory) - since <= self.window:
-            return False
-        now, then = self.trajectory[-1], self.trajectory[-1 - self.window]
-        moved = math.hypot(now[0] - then[0], now[1] - then[1])
-        turned = abs(_wrap_deg(now[2] - then[2]))
-        return moved < self._stuck_distance and turned < self._stuck_angle
-
-    def fallen(self) -> str | None:
-        if self.max_tilt > self._max_tilt:
-            return "tipped"
-        if self.max_drop > self._max_drop:
-            return "fell"
-        return None
+        self.monitor.tick(
+            cx,
+            cy,
+            cz,
+            quat_yaw_deg(*self._xquat.tolist()),
+            tilt_from_up_z_deg(float(self._xmat[8])),
+        )
 
     def encoder_motion(self) -> tuple[float, float]:
         """Forward distance (m) and yaw change (deg) from the wheel encoders (ideal model)."""
-        qpos, start, radius = self._qpos, self.encoder_start, self._radius
-        delta = [(float(qpos[i]) - s) * radius for i, s in zip(self._wheels, start, strict=True)]
-        left = (delta[0] + delta[1] + delta[2]) / 3
-        right = (delta[3] + delta[4] + delta[5]) / 3
-        return (left + right) / 2, math.degrees((right - left) / self.world.robot.track_m)
+        qpos, radius = self._qpos, self._radius
+        travel = [
+            (float(qpos[i]) - s) * radius
+            for i, s in zip(self._wheels, self.encoder_start, strict=True)
+        ]
+        return skid_odometry(travel, self._track)
 
 
 def run_behaviour(world: World, index: int) -> BehaviourResult:
@@ -181,13 +160,14 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
     world.restore_state(world.start_state)
     model, data = world.model, world.data
     steps = sim.steps_per_control
-    monitor = _Monitor(world)
+    sensors = _Sensors(world)
+    monitor = sensors.monitor
     target_rotation = BEHAVIOUR_ANGLES_DEG[index]
     reason = None
 
     def step() -> None:
         mujoco.mj_step(model, data, nstep=steps)
-        monitor.tick()
+        sensors.tick()
 
     # Phase 1: rotate in place, closed on the measured yaw.
     ticks = int(round(sim.rotate_budget_s / sim.control_period_s))
@@ -198,10 +178,7 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
         if abs(error) < sim.rotate_tolerance_deg:
             rotated = True
             break
-        # Slow down near the target so the turn does not overshoot.
-        speed = sim.turn_speed_m_s * max(0.25, min(1.0, abs(error) / 15.0))
-        speed = math.copysign(speed, error)
-        world.set_wheel_speeds(-speed, speed)
+        world.set_wheel_speeds(*rotate_speeds(error, sim.turn_speed_m_s))
         step()
         reason = monitor.fallen()
         if reason or monitor.stuck(phase_start):
@@ -214,18 +191,16 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
         world.set_wheel_speeds(0.0, 0.0)
         ticks = int(round(sim.drive_budget_s / sim.control_period_s))
         phase_start = len(monitor.trajectory)
-        encoder_start = monitor.encoder_motion()[0]
+        encoder_start = sensors.encoder_motion()[0]
         driven = False
         for _ in range(ticks):
-            distance = monitor.encoder_motion()[0] - encoder_start
+            distance = sensors.encoder_motion()[0] - encoder_start
             if distance >= sim.drive_distance_m:
                 driven = True
                 break
             heading_error = target_rotation - monitor.yaw_change()
-            correction = max(-0.15, min(0.15, 0.02 * heading_error))
             remaining = sim.drive_distance_m - distance
-            speed = sim.drive_speed_m_s * max(0.3, min(1.0, remaining / 0.1))
-            world.set_wheel_speeds(speed - correction, speed + correction)
+            world.set_wheel_speeds(*drive_speeds(remaining, heading_error, sim.drive_speed_m_s))
             step()
             reason = monitor.fallen()
             if reason or monitor.stuck(phase_start):
@@ -242,7 +217,7 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
         reason = monitor.fallen()
 
     # The achieved motion, in the start frame.
-    start, end = monitor.start, world.pose()
+    start, end = sensors.start, world.pose()
     heading0 = math.radians(start.yaw_deg)
     dx, dy = end.x - start.x, end.y - start.y
     local_x = math.cos(heading0) * dx + math.sin(heading0) * dy
@@ -264,7 +239,7 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
             reason = "heading"
         else:
             reason = "success"
-    encoder_distance, encoder_rotation = monitor.encoder_motion()
+    encoder_distance, encoder_rotation = sensors.encoder_motion()
     effect = np.array(
         [
             forward,
@@ -273,9 +248,9 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
             rotation,
             local_x,
             local_y,
-            _wrap_deg(end.yaw_deg - start.yaw_deg),
-            monitor.max_tilt,
-            monitor.max_drop,
+            wrap_deg(end.yaw_deg - start.yaw_deg),
+            monitor.max_tilt_deg,
+            monitor.max_drop_m,
             encoder_distance,
             encoder_rotation,
             data.time,
