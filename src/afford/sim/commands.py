@@ -12,8 +12,8 @@ from afford import versions
 from afford._files import atomic_save_npy, atomic_savefig, check_writable
 from afford.config import to_dict
 from afford.geometry import ScannerSpec
-from afford.sim.execution import EFFECT_NAMES
 from afford.sim.episode import EpisodeResult, run_episode
+from afford.sim.execution import EFFECT_NAMES
 from afford.sim.robot import RobotSpec
 from afford.sim.scene import Scene, load_scene
 from afford.sim.world import SimConfig
