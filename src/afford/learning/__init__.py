@@ -2,39 +2,46 @@
 
 Public API:
 
+* :class:`LearningConfig`, :class:`SearchConfig` - the hyper-parameters and the search grid.
 * :class:`ReliefF` - Algorithm 3 as a scikit-learn feature selector (numba, parallel).
-* :class:`AffordanceModel` - the seven behaviours' models: ``fit``, ``predict``,
-  ``decision_function``, ``predict_image`` (perceptual economy).
-* :func:`save_model`, :func:`load_model` - safe model files (npz + JSON, no pickle, checksummed).
+* :func:`behaviour_pipeline`, :class:`BehaviourClassifier` - one behaviour's model.
+* :class:`AffordanceModel` - the multi-output model of k behaviours: ``fit``, ``predict``,
+  ``decision_function``, ``score``, ``predict_image`` (perceptual economy).
 * :func:`cross_validate`, :func:`evaluate_model`, :func:`evaluate_predictions`,
   :func:`behaviour_scores` - accuracy beside the majority baseline and balanced accuracy.
-* :func:`search_behaviour`, :func:`behaviour_pipeline` - hyper-parameters and the pipeline.
-* :func:`learn`, :func:`evaluate`, :func:`predict` - the CLI's library functions (datasets, files).
+* :func:`search_behaviour`, :func:`grid_search` - the search of n and C (hand loop and
+  ``GridSearchCV``).
+* :func:`learn`, :func:`evaluate`, :func:`predict` - what the commands compute, on arrays.
+
+Model files are :mod:`afford.io.models`' (``save_model``, ``load_model``, ``read_model``);
+``afford.learning.save_model`` and ``load_model`` still name them, as in afford 0.2.0.
 """
 
+from typing import Any
+
+from afford.learning.config import C_GRID, FEATURE_GRID, LearningConfig, SearchConfig
 from afford.learning.evaluation import (
     behaviour_scores,
     cross_validate,
     evaluate_model,
     evaluate_predictions,
 )
-from afford.learning.model import (
-    BEHAVIOUR_ANGLES_DEG,
-    C_GRID,
-    FEATURE_GRID,
-    AffordanceModel,
-    behaviour_names,
-    behaviour_pipeline,
-    search_behaviour,
-)
-from afford.learning.modelfile import load_model, save_model
+from afford.learning.model import AffordanceModel, default_behaviour_names
+from afford.learning.pipeline import BehaviourClassifier, BehaviourModel, behaviour_pipeline
 from afford.learning.relieff import ReliefF, relieff_weights
-from afford.learning.workflow import evaluate, learn, predict
+from afford.learning.search import grid_search, search_behaviour
+from afford.learning.workflow import LearnResult, evaluate, learn, predict
 
 __all__ = [
+    "LearningConfig",
+    "SearchConfig",
     "ReliefF",
     "relieff_weights",
     "AffordanceModel",
+    "BehaviourClassifier",
+    "BehaviourModel",
+    "behaviour_pipeline",
+    "default_behaviour_names",
     "save_model",
     "load_model",
     "behaviour_scores",
@@ -42,12 +49,21 @@ __all__ = [
     "evaluate_model",
     "evaluate_predictions",
     "search_behaviour",
-    "behaviour_pipeline",
-    "behaviour_names",
-    "BEHAVIOUR_ANGLES_DEG",
+    "grid_search",
     "FEATURE_GRID",
     "C_GRID",
+    "LearnResult",
     "learn",
     "evaluate",
     "predict",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    # The file format lives in afford.io, which imports this package: named here on first use
+    # (not at import) so that either package can be imported first.
+    if name in ("save_model", "load_model"):
+        from afford.io import models
+
+        return getattr(models, name)
+    raise AttributeError(f"module 'afford.learning' has no attribute {name!r}")

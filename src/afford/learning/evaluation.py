@@ -2,8 +2,9 @@
 
 Traversability classes are unbalanced (most scenes let most behaviours through, or the
 opposite), so every accuracy comes with the majority-class baseline (always predicting the
-training data's more frequent outcome) and the balanced accuracy (the mean of the recall of
-successes and of failures; 0.5 for any constant predictor). Pure functions over arrays.
+training data's more frequent outcome, ``DummyClassifier(strategy="most_frequent")``) and the
+balanced accuracy (the mean of the recall of successes and of failures; 0.5 for any constant
+predictor). Pure functions over arrays; outcomes are 0/1 (1 = success) per behaviour.
 """
 
 from __future__ import annotations
@@ -12,23 +13,12 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from sklearn.metrics import accuracy_score, confusion_matrix
 
 from afford.errors import InputError
-from afford.learning.model import (
-    DEFAULT_C,
-    DEFAULT_N_FEATURES,
-    DEFAULT_SOLVER,
-    N_BEHAVIOURS,
-    AffordanceModel,
-    _check_C,
-    _check_n,
-    _cv_summary,
-    behaviour_names,
-    check_features,
-    check_outcomes,
-    cv_grid,
-)
-from afford.learning.relieff import DEFAULT_N_ITERATIONS, DEFAULT_N_NEIGHBORS
+from afford.learning.config import LearningConfig
+from afford.learning.model import AffordanceModel, default_behaviour_names
+from afford.learning.search import balanced_accuracy, cv_grid, cv_summary
 
 __all__ = [
     "behaviour_scores",
@@ -36,7 +26,29 @@ __all__ = [
     "evaluate_model",
     "cross_validate",
     "summarise",
+    "outcome_matrix",
 ]
+
+
+def outcome_matrix(Y: Any, n_samples: int, *, field: str = "outcomes") -> np.ndarray:
+    """Outcomes (n,) or (n, k) of 0/1 (or bool) as an (n, k) int64 matrix.
+
+    Raises
+    ------
+    InputError
+        Wrong number of rows, or values other than 0 and 1.
+    """
+    Y = np.asarray(Y)
+    if Y.ndim == 1:
+        Y = Y.reshape(-1, 1)
+    if Y.ndim != 2 or Y.shape[0] != n_samples:
+        raise InputError(field, Y.shape, f"must have {n_samples} rows (one per sample)")
+    if Y.dtype.kind not in "biuf":
+        raise InputError(field, str(Y.dtype), "must be bool or 0/1 numbers")
+    bad = ~np.isin(Y, (0, 1))
+    if bad.any():
+        raise InputError(field, Y[bad][0].item(), "outcomes must be 0 (fail) or 1 (success)")
+    return Y.astype(np.int64)
 
 
 def behaviour_scores(
@@ -62,17 +74,14 @@ def behaviour_scores(
     y_pred = np.asarray(y_pred).astype(np.int64).reshape(-1)
     if y_true.shape != y_pred.shape or y_true.size == 0:
         raise InputError("y_pred", y_pred.shape, f"must match y_true {y_true.shape}, non-empty")
-    confusion = np.zeros((2, 2), np.int64)
-    np.add.at(confusion, (y_true, y_pred), 1)
-    recalls = [confusion[c, c] / confusion[c].sum() for c in (0, 1) if confusion[c].sum() > 0]
     if majority is None:
         majority = int(np.bincount(y_true, minlength=2).argmax())
     return {
         "n": int(y_true.size),
-        "accuracy": float(np.mean(y_true == y_pred)),
-        "balanced_accuracy": float(np.mean(recalls)),
+        "accuracy": float(accuracy_score(y_true, y_pred)),
+        "balanced_accuracy": balanced_accuracy(y_true, y_pred),
         "baseline": float(np.mean(y_true == majority)),
-        "confusion": confusion.tolist(),
+        "confusion": confusion_matrix(y_true, y_pred, labels=[0, 1]).tolist(),
         "success_rate": float(np.mean(y_true)),
     }
 
@@ -84,27 +93,30 @@ def evaluate_predictions(
     majority: Sequence[int] | None = None,
     names: Sequence[str] | None = None,
 ) -> dict[str, Any]:
-    """Scores of all seven behaviours and their means.
+    """Scores of every behaviour and their means.
 
     Parameters
     ----------
-    Y_true, Y_pred : (n, 7) bool or 0/1
-    majority : sequence of 7 ints, optional
+    Y_true, Y_pred : (n, k) bool or 0/1
+    majority : sequence of k ints, optional
         Training majority outcome per behaviour (for the baseline).
-    names : sequence of 7 str, optional
-        Behaviour names (default :func:`afford.learning.behaviour_names`).
+    names : sequence of k str, optional
+        Behaviour names (default :func:`afford.learning.default_behaviour_names`).
 
     Returns
     -------
     dict
-        ``behaviours``: list of :func:`behaviour_scores` dicts (with ``name``); ``mean``: means of
-        accuracy, balanced accuracy and baseline over the behaviours.
+        ``behaviours``: list of :func:`behaviour_scores` dicts (with ``behaviour`` and
+        ``name``); ``mean``: means of accuracy, balanced accuracy and baseline.
     """
-    Y_true = check_outcomes(Y_true, np.asarray(Y_true).shape[0], field="Y_true")
-    Y_pred = check_outcomes(Y_pred, Y_true.shape[0], field="Y_pred")
-    names = list(names) if names is not None else behaviour_names()
+    Y_true = outcome_matrix(Y_true, np.asarray(Y_true).shape[0], field="Y_true")
+    Y_pred = outcome_matrix(Y_pred, Y_true.shape[0], field="Y_pred")
+    if Y_pred.shape != Y_true.shape:
+        raise InputError("Y_pred", Y_pred.shape, f"must match Y_true {Y_true.shape}")
+    k = Y_true.shape[1]
+    names = list(names) if names is not None else default_behaviour_names(k)
     rows = []
-    for b in range(N_BEHAVIOURS):
+    for b in range(k):
         row = behaviour_scores(
             Y_true[:, b], Y_pred[:, b], majority=None if majority is None else majority[b]
         )
@@ -117,41 +129,36 @@ def summarise(rows: Sequence[dict[str, Any]]) -> dict[str, float | None]:
 
     Rows whose value is None (a constant behaviour) are left out; None if all are.
     """
-    keys = ("accuracy", "balanced_accuracy", "baseline")
     out = {}
-    for key in keys:
+    for key in ("accuracy", "balanced_accuracy", "baseline"):
         values = [r[key] for r in rows if r.get(key) is not None]
         out[key] = float(np.mean(values)) if values else None
     return out
 
 
-def evaluate_model(model: AffordanceModel, X: np.ndarray, Y: np.ndarray) -> dict[str, Any]:
-    """Held-out scores of a fitted model on features ``X`` (n, F) and outcomes ``Y`` (n, 7).
+def evaluate_model(
+    model: AffordanceModel, X: np.ndarray, Y: np.ndarray, *, names: Sequence[str] | None = None
+) -> dict[str, Any]:
+    """Held-out scores of a fitted model on features ``X`` (n, F) and 0/1 outcomes ``Y``.
 
-    The baseline predicts the *training* data's majority outcome per behaviour (recorded in the
-    model), so it is what a model that learned nothing would score here.
+    The baseline predicts the *training* data's majority outcome per behaviour
+    (``model.class_counts_``), so it is what a model that learned nothing would score here.
     """
-    X = check_features(X, n_features=model.n_features_in_)
-    Y = check_outcomes(Y, X.shape[0])
-    metadata = getattr(model, "metadata_", None) or {}
-    counts = (metadata.get("training") or {}).get("class_counts")
-    majority = None if counts is None else [int(np.argmax(c)) for c in counts]
-    names = metadata.get("behaviour_names")
-    return evaluate_predictions(Y, model.predict(X), majority=majority, names=names)
+    margins = np.asarray(model.decision_function(X)).reshape(np.shape(X)[0], -1)
+    Y = outcome_matrix(Y, margins.shape[0])
+    if Y.shape[1] != margins.shape[1]:
+        raise InputError("outcomes", Y.shape, f"must have {margins.shape[1]} behaviours")
+    majority = [int(np.argmax(c)) for c in model.class_counts_]
+    return evaluate_predictions(Y, margins > 0.0, majority=majority, names=names)
 
 
 def cross_validate(
     X: np.ndarray,
     Y: np.ndarray,
     *,
-    n_features: int | Sequence[int | None] | None = DEFAULT_N_FEATURES,
-    C: float | Sequence[float] = DEFAULT_C,
-    threshold: float | None = None,
+    config: LearningConfig | None = None,
     cv: int = 5,
-    solver: str = DEFAULT_SOLVER,
-    n_iterations: int | str | None = DEFAULT_N_ITERATIONS,
-    n_neighbors: int = DEFAULT_N_NEIGHBORS,
-    random_state: int | None = 0,
+    names: Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """Stratified k-fold cross-validated scores per behaviour (the paper's 5-fold protocol).
 
@@ -161,35 +168,33 @@ def cross_validate(
     Parameters
     ----------
     X : (N, F) float
-    Y : (N, 7) bool or 0/1
-    n_features, C : one value or 7 values
-        Per-behaviour settings (see :class:`AffordanceModel`).
+    Y : (N,) or (N, k) bool or 0/1
+    config : LearningConfig, optional
+        The settings of every behaviour (the paper's by default).
     cv : int
         Folds (fewer for a behaviour whose minority class is smaller than ``cv``).
 
     Returns
     -------
     dict
-        ``behaviours``: per behaviour ``name``, ``n_features``, ``C`` and the scores (``accuracy``
-        and its fold std, ``balanced_accuracy``, ``baseline``, per-fold lists) and ``constant``
-        (one outcome only); scores are None when the rarer outcome has fewer than 2 examples;
-        ``mean`` over the scored behaviours.
+        ``behaviours``: per behaviour ``name``, ``n_features`` (ReliefF's n), ``C`` and the
+        scores (``accuracy`` and its fold std, ``balanced_accuracy``, ``baseline``, per-fold
+        lists) and ``constant`` (one outcome only); scores are None when the rarer outcome has
+        fewer than 2 examples; ``mean`` over the scored behaviours.
     """
-    X = check_features(X).astype(np.float64)
-    Y = check_outcomes(Y, X.shape[0])
-    n_list = _seven(n_features, "n_features")
-    C_list = _seven(C, "C")
-    names = behaviour_names()
+    config = config or LearningConfig()
+    X = np.asarray(X, dtype=np.float64)
+    Y = outcome_matrix(Y, X.shape[0])
+    names = list(names) if names is not None else default_behaviour_names(Y.shape[1])
     rows = []
-    for b in range(N_BEHAVIOURS):
-        y = Y[:, b].astype(np.int64)
+    for b in range(Y.shape[1]):
         row: dict[str, Any] = {
             "behaviour": b,
             "name": names[b],
-            "n_features": _check_n(n_list[b]),
-            "C": _check_C(C_list[b]),
+            "n_features": config.n_relevant,
+            "C": config.C,
         }
-        counts = np.bincount(y, minlength=2)
+        counts = np.bincount(Y[:, b], minlength=2)
         if counts.min() < 2:
             # One outcome only (constant), or a single example of one: nothing to validate.
             row.update(
@@ -204,23 +209,12 @@ def cross_validate(
             continue
         scores = cv_grid(
             X,
-            y,
-            selections=[(row["n_features"], threshold)],
-            C_values=[row["C"]],
+            Y[:, b],
+            config=config,
+            selections=[(config.n_relevant, config.threshold)],
+            C_values=[config.C],
             cv=cv,
-            solver=solver,
-            n_iterations=n_iterations,
-            n_neighbors=n_neighbors,
-            random_state=random_state,
         )
-        row.update({"constant": False, **_cv_summary(scores, 0, 0)})
+        row.update({"constant": False, **cv_summary(scores)})
         rows.append(row)
     return {"behaviours": rows, "mean": summarise(rows)}
-
-
-def _seven(value: Any, name: str) -> list[Any]:
-    if isinstance(value, Sequence) and not isinstance(value, str):
-        if len(value) != N_BEHAVIOURS:
-            raise InputError(name, value, f"must be one value or {N_BEHAVIOURS} values")
-        return list(value)
-    return [value] * N_BEHAVIOURS

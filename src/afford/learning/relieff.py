@@ -18,8 +18,8 @@ Choices the paper leaves open, and what this implementation does:
   feature vector"; drawing without replacement is the same thing except that no sample is used
   twice before every sample has been used once, which only lowers the variance.
   ``n_iterations=None`` or ``"all"`` uses every sample exactly once, in order (``m = N``):
-  skrebate's behaviour, and the least noisy estimate (FACTS: at ``N = 5000``, ``m = 1000`` finds
-  17 of 20 planted features in the top 20 where ``m = N`` finds 20 of 20).
+  skrebate's behaviour, and the least noisy estimate (bench/bench_relieff.py reports how many
+  planted features each finds in its top 20).
 * **Fewer than k neighbours.** When a class has fewer than ``k`` other members (or the other
   classes fewer than ``k`` together), all that exist are used and the mean is over those: the
   ``1/k`` becomes ``1/(number found)``, as in skrebate.
@@ -51,7 +51,7 @@ from sklearn.base import BaseEstimator
 from sklearn.feature_selection import SelectorMixin
 from sklearn.utils import check_random_state
 from sklearn.utils.multiclass import check_classification_targets
-from sklearn.utils.validation import check_is_fitted, validate_data
+from sklearn.utils.validation import check_is_fitted, check_memory, validate_data
 
 from afford.errors import InputError
 from afford.learning import _relieff_kernels as kernels
@@ -171,6 +171,10 @@ class ReliefF(SelectorMixin, BaseEstimator):
         Seed of the draw of the ``m`` samples.
     precision : {"float32", "float64"}, default "float32"
         Arithmetic of the neighbour search's distances (weights are always float64).
+    memory : str, joblib.Memory or None, default None
+        Cache the weights on disk, keyed on the data and the settings above (not on
+        ``n_features_to_select`` or ``threshold``): a grid search over ``n`` then computes
+        them once per fold (:func:`afford.learning.search.grid_search`).
 
     Attributes
     ----------
@@ -198,6 +202,7 @@ class ReliefF(SelectorMixin, BaseEstimator):
         threshold: float | None = None,
         random_state: int | np.random.RandomState | None = None,
         precision: str = "float32",
+        memory: str | object | None = None,
     ) -> None:
         self.n_iterations = n_iterations
         self.n_neighbors = n_neighbors
@@ -205,6 +210,7 @@ class ReliefF(SelectorMixin, BaseEstimator):
         self.threshold = threshold
         self.random_state = random_state
         self.precision = precision
+        self.memory = memory
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -234,7 +240,8 @@ class ReliefF(SelectorMixin, BaseEstimator):
         if self.threshold is not None and not np.isfinite(self.threshold):
             raise InputError("threshold", self.threshold, "must be a finite number")
         self.classes_ = np.unique(y)
-        self.feature_importances_ = relieff_weights(
+        weights = check_memory(self.memory).cache(relieff_weights)
+        self.feature_importances_ = weights(
             X,
             y,
             n_iterations=self.n_iterations,

@@ -1,0 +1,108 @@
+"""The learning settings (paper 4.3, 5.1 and the Appendix) as one frozen, validated dataclass.
+
+:class:`LearningConfig` carries the seven hyper-parameters of one behaviour's model (how many
+features ReliefF keeps, the SVM cost, the relevance threshold, the solver, ReliefF's ``m`` and
+``k``, the seed) through the estimators, the search, the cross-validation, the model file and
+the command line, so that none of them spells the seven out again.
+
+Solvers (``solver=``):
+
+* ``"liblinear"`` (default): ``LinearSVC(dual=False)``, squared hinge loss solved in the primal
+  (trust-region Newton). bench/bench_svm.py (docs/benchmarks.md "SVM"): about 80 x faster than
+  libsvm at 4000 x 320, C = 250, with held-out accuracy within 1-2 points; liblinear's dual
+  solver stops at its iteration limit at these costs.
+* ``"libsvm"``: ``SVC(kernel="linear")``, the paper's exact hinge-loss optimum (LIBSVM); minutes
+  per behaviour at the paper's C and sizes.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field
+from sklearn.svm import SVC, LinearSVC
+
+from afford.validation import Float, PositiveFloat, PositiveInt, frozen
+
+__all__ = [
+    "LearningConfig",
+    "FEATURE_GRID",
+    "C_GRID",
+    "SOLVERS",
+    "SearchConfig",
+    "make_svm",
+]
+
+#: The Appendix's grid: number of relevant features n and SVM cost C.
+FEATURE_GRID: tuple[int, ...] = (20, 40, 80, 160, 320, 640)
+C_GRID: tuple[float, ...] = (1.0, 10.0, 100.0, 250.0, 500.0)
+SOLVERS: tuple[str, ...] = ("liblinear", "libsvm")
+
+Seed = Annotated[int, Field(ge=0, strict=True)]
+
+
+@frozen
+class LearningConfig:
+    """The hyper-parameters of one behaviour's model (MinMax -> ReliefF -> linear SVM).
+
+    Parameters
+    ----------
+    n_relevant : int or None, default 320
+        Features ReliefF keeps, the most relevant first (the paper's 5.1: 100-400; Figure 14:
+        87 % at 320). None: keep those above ``threshold``. At most all of them are kept.
+    C : float, default 250
+        SVM cost (the paper: 250-500).
+    threshold : float or None, default None
+        Keep only features whose ReliefF weight is above this (with ``n_relevant``: the top
+        ``n_relevant`` of those). With neither set: weights above 0.
+    solver : {"liblinear", "libsvm"}, default "liblinear"
+        See the module docstring.
+    n_iterations : int, "all" or None, default 1000
+        ReliefF's ``m`` (the paper: 1000); ``"all"`` or None: every sample once.
+    n_neighbors : int, default 10
+        ReliefF's ``k``, nearest hits and misses per sample (the paper: 10).
+    random_state : int >= 0 or None, default 0
+        Seed of ReliefF's draws and of the cross-validation folds.
+    """
+
+    n_relevant: PositiveInt | None = 320
+    C: PositiveFloat = 250.0
+    threshold: Float | None = None
+    solver: Literal["liblinear", "libsvm"] = "liblinear"
+    n_iterations: PositiveInt | Literal["all"] | None = 1000
+    n_neighbors: PositiveInt = 10
+    random_state: Seed | None = 0
+
+
+def make_svm(config: LearningConfig) -> LinearSVC | SVC:
+    """The unfitted linear SVM of ``config`` (its ``solver`` and ``C``)."""
+    if config.solver == "liblinear":
+        # Primal trust-region Newton on the squared hinge: converges where the dual hinge
+        # stops at max_iter, and is ~80 x faster than libsvm at these sizes (bench_svm.py).
+        return LinearSVC(C=config.C, dual=False)
+    return SVC(kernel="linear", C=config.C, cache_size=1000)
+
+
+@frozen
+class SearchConfig:
+    """The hyper-parameter search of ``afford learn --search`` (paper 5.1, Appendix).
+
+    Parameters
+    ----------
+    n_grid : tuple of int, default (20, 40, 80, 160, 320, 640)
+        Numbers of relevant features to try.
+    C_grid : tuple of float, default (1, 10, 100, 250, 500)
+        SVM costs to try.
+    cv : int >= 2, default 5
+        Stratified folds (fewer for a behaviour whose rarer outcome has fewer examples).
+    """
+
+    n_grid: tuple[PositiveInt, ...] = FEATURE_GRID
+    C_grid: tuple[PositiveFloat, ...] = C_GRID
+    cv: Annotated[int, Field(ge=2, strict=True)] = 5
+
+    def __post_init__(self) -> None:
+        from afford.errors import InputError
+
+        if not self.n_grid or not self.C_grid:
+            raise InputError("search", (self.n_grid, self.C_grid), "grids must not be empty")
