@@ -17,7 +17,9 @@ import numpy as np
 
 from afford import versions
 from afford.geometry import ScannerSpec, downscale
+from afford.sim.build import world_spec
 from afford.sim.execution import run_behaviour
+from afford.sim.robot import RobotSpec
 from afford.sim.samplers import sample_scene
 from afford.sim.scanner import (
     _candidates,
@@ -27,6 +29,7 @@ from afford.sim.scanner import (
     add_noise,
     cast_rays,
 )
+from afford.sim.settings import SimConfig
 from afford.sim.world import World
 
 
@@ -85,6 +88,10 @@ def main() -> None:
         noise_t.append(best_of(lambda r=raw, g=rng: add_noise(r, spec, g)))
         down_t.append(best_of(lambda r=raw: downscale(r, spec)))
 
+    # Building the world alone: the spec composed and compiled (no MjData, no settle).
+    robot, sim = RobotSpec(), SimConfig()
+    build_t = [best_of(partial(lambda s: world_spec(s, robot, sim).compile(), s)) for s in scenes]
+
     # Episodes: build + settle, scan, the seven behaviours.
     parts = {"build_settle": [], "scan": [], "behaviours": []}
     behaviour_times, sim_seconds, steps = [], 0.0, 0
@@ -131,6 +138,7 @@ def main() -> None:
         ("scan: 2 x 2 down-scaling", np.mean(down_t) * ms),
         ("one behaviour (mean of 7 x episodes)", np.mean(behaviour_times) * ms),
         ("episode: build + settle", np.mean(parts["build_settle"]) * ms),
+        ("episode: of build + settle, the world spec built and compiled", np.mean(build_t) * ms),
         ("episode: scan (rays + noise + down-scale)", np.mean(parts["scan"]) * ms),
         ("episode: seven behaviours", np.mean(parts["behaviours"]) * ms),
         ("episode: total", episode * ms),
