@@ -30,23 +30,9 @@ def _clock() -> float:
 
 def _clutter_run(n: int, params: dict, seed: int):
     """A clutter run of ``n`` episodes in one block, with the default configs."""
-    from afford.data.episode import RunConfig
-    from afford.data.explore import _config_dict, _feature_cls, _robot_cls, _scanner_cls, _sim_cls
+    from afford.data.runs import make_run_config
 
-    def default(cls, where: str) -> dict:
-        return _config_dict(None, cls, where, True)
-
-    return RunConfig(
-        sampler="clutter",
-        params=params,
-        seed=seed,
-        n_episodes=n,
-        block_size=n,
-        robot=default(_robot_cls, "robot"),
-        scanner=default(_scanner_cls, "scanner"),
-        sim=default(_sim_cls, "sim"),
-        features=default(_feature_cls, "features"),
-    )
+    return make_run_config(sampler="clutter", params=params, seed=seed, episodes=n, block_size=n)
 
 
 def profile(n: int, params: dict) -> list[tuple[str, float]]:
@@ -54,7 +40,7 @@ def profile(n: int, params: dict) -> list[tuple[str, float]]:
     import zarr
 
     from afford.data import store
-    from afford.data.episode import EpisodeRecord, episode_seed, run_configs
+    from afford.data.records import EpisodeRecord, episode_seed, run_configs
     from afford.geometry import downscale
     from afford.perception import extract_features
     from afford.sim.execution import N_BEHAVIOURS, run_behaviour
@@ -123,7 +109,7 @@ def storage(n: int, params: dict) -> list[tuple[str, str, str, str]]:
     """Bytes per episode and precision of range images stored as float16 and float32."""
     import zarr
 
-    from afford.data.episode import explore_episode
+    from afford.data.records import explore_episode
     from afford.perception import extract_features
 
     run = _clutter_run(n, params, seed=1)

@@ -26,7 +26,7 @@ N_FEATURES = 3900
 
 def planted_episode(index, run):
     """Features uniform in [0, 1]; behaviour b succeeds by a planted linear rule, 13 % flipped."""
-    from afford.data.episode import EpisodeRecord, episode_seed
+    from afford.data.records import EpisodeRecord, episode_seed
 
     seed = episode_seed(run.seed, index)
     rng = np.random.default_rng(seed)

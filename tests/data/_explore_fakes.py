@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from afford.data.episode import EpisodeRecord, RunConfig, episode_seed
+from afford.data.records import EpisodeRecord, RunConfig, episode_seed
 
 IMAGE_SHAPE = (6, 10)
 N_FEATURES = 12

@@ -1,4 +1,4 @@
-"""The backends' contract with the exploration: every block reported once, in order, when written."""
+"""The backends report every block once, in order, when it is written."""
 
 from __future__ import annotations
 
@@ -9,7 +9,8 @@ from _explore_fakes import fake_episode
 
 from afford.data import store
 from afford.data.backends import run_serial
-from afford.data.episode import RunConfig
+from afford.data.records import RunConfig
+from afford.io.datasets import open_group
 
 
 def _new_store(path: Path, run: RunConfig) -> None:
@@ -27,7 +28,7 @@ def test_run_serial_reports_every_block_once_after_writing_it(tmp_path):
 
     def on_block(block: int, block_outcomes: np.ndarray) -> None:
         # The block's done marks are on disk when it is reported.
-        group = store.check_store(path, mode="r")
+        group = open_group(path, mode="r")
         assert np.asarray(group["done"][:])[run.block_range(block).start], block
         blocks.append(block)
         outcomes[block] = np.asarray(block_outcomes)

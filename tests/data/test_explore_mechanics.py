@@ -23,8 +23,9 @@ from _explore_fakes import IMAGE_SHAPE, N_FEATURES, fake_episode, swallowing_epi
 from afford.data import explore, open_dataset
 from afford.data import store as store_module
 from afford.data.backends import EpisodeFailed
-from afford.data.episode import episode_seed
+from afford.data.records import episode_seed
 from afford.errors import InputError
+from afford.io.datasets import SCHEMA_VERSION
 
 CONFIGS = {
     "robot": {"mass": 1},
@@ -323,7 +324,7 @@ def _corrupt(path: Path, how: str) -> None:
         shutil.rmtree(path / "features")
     elif how == "newer_schema":
         data = json.loads(meta.read_text())
-        data["attributes"]["schema_version"] = store_module.SCHEMA_VERSION + 1
+        data["attributes"]["schema_version"] = SCHEMA_VERSION + 1
         meta.write_text(json.dumps(data))
     elif how == "wrong_shape":
         data = json.loads((path / "outcomes" / "zarr.json").read_text())
@@ -414,21 +415,54 @@ def test_opens_with_plain_zarr_and_xarray(reference):
     assert via_method.attrs["dataset_id"] == ds.attrs["dataset_id"]
 
 
-def test_info_summary_and_picture(reference, tmp_path):
-    from afford.data import info
+def test_dataset_summary_counts_the_stored_outcomes(reference, tmp_path):
+    from afford.data import summarise_dataset
 
-    png = tmp_path / "info.png"
-    summary = info(reference, png=png)
+    ds = open_dataset(reference)
+    summary = summarise_dataset(ds)
     assert summary["episodes"] == 10 and summary["done"] == 10 and summary["complete"]
-    outcomes = open_dataset(reference).outcomes
-    for i, name in enumerate(open_dataset(reference).behaviour_names):
+    outcomes = ds.outcomes
+    for i, name in enumerate(ds.behaviour_names):
         balance = summary["class_balance"][name]
         assert balance["success"] == int(outcomes[:, i].sum())
         assert balance["success"] + balance["fail"] == 10
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert balance["success_rate"] == round(float(outcomes[:, i].mean()), 4)
+    files = [p for p in Path(reference).rglob("*") if p.is_file()]
+    assert summary["size_bytes"] == sum(p.stat().st_size for p in files)
+    json.dumps(summary, allow_nan=False)
+
+
+def test_dataset_figure_draws_the_stored_images_and_outcomes(reference):
+    from afford.data.plot import OUTCOME_COLOURS, dataset_figure, outcome_order, shown_episodes
+
+    ds = open_dataset(reference)
+    figure = dataset_figure(ds, n_images=4)
+    shown = shown_episodes(ds.done, 4)
+    assert shown.tolist() == [0, 3, 6, 9]
+    order = outcome_order(ds.behaviour_names)
+    images = [ax for ax in figure.axes if ax.get_title().startswith("episode")]
+    assert [ax.get_title() for ax in images] == [f"episode {k}" for k in shown]
+    strips = [ax for ax in figure.axes if len(ax.get_xticklabels()) == 7]
+    assert len(strips) == 4
+    for ax, strip, k in zip(images, strips, shown, strict=True):
+        np.testing.assert_array_equal(ax.get_images()[0].get_array(), ds.range_images[k])
+        colours = strip.get_images()[0].get_array()[0]
+        np.testing.assert_array_equal(colours, OUTCOME_COLOURS[ds.outcomes[k][order]])
+
+
+def test_info_command_saves_the_picture_and_refuses_to_replace_it(reference, tmp_path):
+    import matplotlib.image
+
+    from afford.commands.data import info_command
+
+    png = tmp_path / "info.png"
+    summary = info_command(reference, png=png)
+    assert summary["png"] == str(png) and summary["done"] == 10
+    pixels = matplotlib.image.imread(png)
+    # Not a blank canvas: the range images span many values, the strips are red and green.
+    assert len(np.unique(pixels.reshape(-1, pixels.shape[-1]), axis=0)) > 50
     with pytest.raises(InputError, match="exists"):
-        info(reference, png=png)
-    json.dumps(summary)
+        info_command(reference, png=png)
 
 
 def test_an_unreachable_ray_address_fails_fast(tmp_path):

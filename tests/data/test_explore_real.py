@@ -22,7 +22,7 @@ from _compare import assert_same_arrays
 
 from afford.cli import main
 from afford.data import open_dataset
-from afford.data.episode import episode_seed, explore_episode
+from afford.data.records import episode_seed, explore_episode
 from afford.data.store import run_config_from_attrs
 
 SMALL = [
@@ -73,10 +73,14 @@ def test_reference_summary(reference):
     out, summary = reference
     assert summary["episodes"] == 6 and summary["done"] == 6 and summary["episodes_run"] == 6
     assert set(summary["success_rate"]) == {f"turn{a:+d}" for a in range(-60, 61, 20)}
-    assert all(0.0 <= r <= 1.0 for r in summary["success_rate"].values())
-    assert summary["wall_time_s"] > 0 and summary["episodes_per_s"] > 0
     ds = open_dataset(out)
     assert ds.done.all()
+    # The rates are those of the stored outcomes, behaviour by behaviour.
+    stored = ds.outcomes.mean(axis=0)
+    assert [summary["success_rate"][name] for name in ds.behaviour_names] == stored.tolist()
+    # The rate is the episodes run over the wall time, both as reported (rounded to 1 ms).
+    rate = summary["episodes_run"] / summary["wall_time_s"]
+    assert summary["episodes_per_s"] == pytest.approx(rate, rel=2e-3 / summary["wall_time_s"])
     assert ds.range_images.shape == (6, 360, 360) and ds.features.shape == (6, 3900)
     assert ds.effects.shape[:2] == (6, 7) and ds.effects.shape[2] == len(ds.effect_names)
     assert set(np.unique(ds.outcomes)) <= {0, 1}
@@ -228,6 +232,11 @@ def test_cli_bad_input_exits_2(reference, tmp_path, capsys):
         "max_objets=3",
     )
     assert code == 2 and "max_objets" in text
+    code, text = cli(
+        capsys, "explore", "--sampler", "clutter", "--episodes", "2", "--out", out,
+        "--param", "max_objects=x",
+    )  # fmt: skip
+    assert code == 2 and "--param max_objects" in text and len(text.strip().splitlines()) == 1
     code, text = cli(capsys, "explore", *SMALL, "--out", str(reference[0]))
     assert code == 2 and "--overwrite" in text
     (tmp_path / "foreign").mkdir()
@@ -246,7 +255,17 @@ def test_info_and_xarray_on_a_real_dataset(reference, tmp_path, capsys):
     code, text = cli(capsys, "info", str(out), "--json", "--png", str(png))
     assert code == 0, text
     summary = json.loads(text)
-    assert summary["done"] == 6 and png.stat().st_size > 1000
+    assert summary["done"] == 6 and summary["png"] == str(png)
+    ds = open_dataset(out)
+    for i, name in enumerate(ds.behaviour_names):
+        assert summary["class_balance"][name]["success"] == int(ds.outcomes[:, i].sum())
+    import matplotlib.image
+
+    pixels = matplotlib.image.imread(png)
+    assert len(np.unique(pixels.reshape(-1, pixels.shape[-1]), axis=0)) > 50
+    # The text form says the same.
+    code, text = cli(capsys, "info", str(out))
+    assert code == 0 and "6/6 done" in text and summary["dataset_id"] in text
     xarray = pytest.importorskip("xarray")
     ds = xarray.open_zarr(str(out), consolidated=False)
     assert ds.sizes["episode"] == 6 and ds.sizes["feature"] == 3900

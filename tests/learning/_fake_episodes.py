@@ -10,7 +10,7 @@ import json
 
 import numpy as np
 
-from afford.data.episode import EpisodeRecord, RunConfig, episode_seed
+from afford.data.records import EpisodeRecord, RunConfig, episode_seed
 
 IMAGE_SHAPE = (6, 10)
 N_FEATURES = 40

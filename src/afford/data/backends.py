@@ -20,7 +20,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from pathlib import Path
 from typing import Any
 
-from afford.data.episode import EpisodeRecord, RunConfig
+from afford.data.records import EpisodeRecord, RunConfig
 
 #: An episode function: ``(index, run) -> EpisodeRecord``; module-level, so that it pickles.
 EpisodeFn = Callable[[int, RunConfig], EpisodeRecord]
@@ -82,7 +82,7 @@ def compute_block(
     run: RunConfig, block: int, episode_fn: EpisodeFn, on_episode: Callable[[], None] | None = None
 ) -> dict[str, Any]:
     """Run the episodes of ``block`` and pack them (:func:`afford.data.store.pack_block`)."""
-    from afford.data.episode import episode_seed
+    from afford.data.records import episode_seed
     from afford.data.store import pack_block
 
     records = []
@@ -103,11 +103,11 @@ _GROUPS: dict[str, Any] = {}
 
 
 def _group(path: str) -> Any:
-    """The dataset's zarr group, opened once per process."""
-    import zarr
+    """The dataset's zarr group, opened for (durable) writing once per process."""
+    from afford.data.store import open_for_writing
 
     if path not in _GROUPS:
-        _GROUPS[path] = zarr.open_group(path, mode="r+", zarr_format=3)
+        _GROUPS[path] = open_for_writing(path)
     return _GROUPS[path]
 
 
@@ -206,6 +206,8 @@ def run_pool(
 
     context = multiprocessing.get_context("spawn")
     progress_queue = context.Queue()
+    # The pool's workers are the children this process starts from here on (see _terminate).
+    children_before = set(multiprocessing.active_children())
     pool = ProcessPoolExecutor(
         max_workers=workers,
         mp_context=context,
@@ -225,16 +227,21 @@ def run_pool(
     except BaseException:
         # An episode failed, or Ctrl-C: stop at once rather than finish the queued blocks.
         # Killing a worker mid-block is safe: its block's done marks are written last.
-        _terminate(pool)
+        _terminate(pool, set(multiprocessing.active_children()) - children_before)
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
         progress_queue.close()
 
 
-def _terminate(pool: ProcessPoolExecutor) -> None:
-    """Drop the pool's queued work and terminate its worker processes."""
-    processes = list((getattr(pool, "_processes", None) or {}).values())
+def _terminate(pool: ProcessPoolExecutor, processes: Iterable[Any]) -> None:
+    """Drop the pool's queued work and terminate its worker ``processes``.
+
+    ``shutdown(cancel_futures=True)`` drops the blocks not started yet but lets the running ones
+    finish; the workers, the children started with the pool (``multiprocessing.active_children``
+    before and after), are terminated so that a Ctrl-C stops the run at once.
+    """
+    processes = list(processes)
     pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         if process.is_alive():

@@ -1,10 +1,16 @@
-"""The on-disk layout of an exploration dataset: a zarr v3 group in one directory.
+"""Writing an exploration dataset: the exploration's resumable machinery.
 
-See ``docs/dataset.md``. Every array is chunked along episodes by the run's block size, so one
-block of episodes is one chunk of each array and is written by exactly one writer. A block's
-``done`` marks are written after all its other chunks; zarr's local store writes each chunk
-to a temporary file and renames it into place, so a crash or a kill leaves either a block
-whose ``done`` chunk was never written (it is redone on resume) or a whole block.
+The format (the arrays, their dtypes and fill values, the marker and schema version) belongs
+to :mod:`afford.io.datasets`, which reads it; this module creates datasets in that format and
+fills them block by block, for :func:`afford.data.explore`. See ``docs/dataset.md``.
+
+Every array is chunked along episodes by the run's block size, so one block of episodes is one
+chunk of each array and is written by exactly one writer. A block's ``done`` marks are written
+after all its other chunks. Every file is written durably: to a
+temporary file that is fsynced, renamed into place, and its directory fsynced
+(:mod:`afford.data.durable`). So a crash, a
+kill or a power cut leaves either a block whose ``done`` chunk was never written (it is redone
+on resume) or a whole block.
 """
 
 from __future__ import annotations
@@ -25,30 +31,25 @@ from typing import Any
 
 import numpy as np
 
-from afford.data.episode import EPISODE_SEED_RULE, EpisodeRecord, RunConfig
+from afford.data.records import EPISODE_SEED_RULE, EpisodeRecord, RunConfig
 from afford.errors import InputError
+from afford.io.datasets import (
+    EPISODE_ARRAYS,
+    FORMAT,
+    RANGE_IMAGE_DTYPE,
+    SCHEMA_VERSION,
+    is_afford_dataset,
+    open_group,
+    read_array,
+)
 
-#: Marks a zarr group as an afford exploration dataset (attribute ``afford_format``).
-FORMAT = "afford.exploration"
-#: Version of this layout; bumped on any incompatible change.
-SCHEMA_VERSION = 1
-#: Storage dtype of the range images. float32, as computed: float16 would round returns at
-#: 4-8 m by up to 2 mm, and features recomputed from such images differ from the stored ones
-#: (docs/dataset.md has the measurements); float32 costs ~2.6 x the bytes (~180 kB/episode).
-RANGE_IMAGE_DTYPE = np.dtype("float32")
 
-#: Arrays of one episode each, their dimension names (xarray reads these) and fill values.
-EPISODE_ARRAYS: dict[str, tuple[tuple[str, ...], Any]] = {
-    "range_images": (("episode", "row", "col"), float("nan")),
-    "features": (("episode", "feature"), float("nan")),
-    "outcomes": (("episode", "behaviour"), -1),
-    "effects": (("episode", "behaviour", "effect"), float("nan")),
-    "episode_seed": (("episode",), 0),
-    "scenes": (("episode",), ""),
-    "done": (("episode",), False),
-}
-#: Coordinate arrays: the names along the behaviour and effect axes.
-COORD_ARRAYS = ("behaviour", "effect")
+def open_for_writing(path: str | os.PathLike) -> Any:
+    """The validated dataset group at ``path``, open for writing, every file written durably
+    (:class:`afford.data.durable.DurableLocalStore`)."""
+    from afford.data.durable import DurableLocalStore
+
+    return open_group(path, mode="r+", store=DurableLocalStore(str(path)))
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -151,9 +152,14 @@ def create_store(path: Path, run: RunConfig, layout: Layout, attrs: dict[str, An
     """
     import zarr
 
+    from afford.data.durable import DurableLocalStore, fsync_directory
+
     tmp = path.parent / f".{path.name}.creating-{uuid.uuid4().hex[:8]}"
     try:
-        group = zarr.create_group(store=str(tmp), attributes=attrs, zarr_format=3)
+        tmp.mkdir()
+        group = zarr.create_group(
+            store=DurableLocalStore(str(tmp)), attributes=attrs, zarr_format=3
+        )
         block = run.block_size
         for name, (shape, dtype) in _shapes(run.n_episodes, layout).items():
             dims, fill = EPISODE_ARRAYS[name]
@@ -175,7 +181,9 @@ def create_store(path: Path, run: RunConfig, layout: Layout, attrs: dict[str, An
                 name, shape=(len(values),), dtype=str, dimension_names=(name,)
             )
             coord[:] = np.array(values, dtype=object).astype(str)
+        # Every file and folder of the skeleton is durable (DurableLocalStore); now its name.
         os.rename(tmp, path)
+        fsync_directory(path.parent)
     except OSError as error:
         if error.errno in (errno.EEXIST, errno.ENOTEMPTY):
             raise InputError(
@@ -185,122 +193,6 @@ def create_store(path: Path, run: RunConfig, layout: Layout, attrs: dict[str, An
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
-
-
-def _root_metadata(path: Path) -> dict[str, Any]:
-    """The parsed ``zarr.json`` of ``path``, or an :class:`InputError` saying what it is."""
-    where = "dataset"
-    if not path.exists():
-        raise InputError(where, str(path), "does not exist")
-    if not path.is_dir():
-        raise InputError(where, str(path), "is a file, not an afford dataset directory")
-    meta_path = path / "zarr.json"
-    if not meta_path.is_file():
-        hint = "is empty" if not any(path.iterdir()) else "has no zarr.json"
-        raise InputError(where, str(path), f"is not an afford dataset: the directory {hint}")
-    try:
-        meta = json.loads(meta_path.read_text(encoding="utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise InputError(
-            where, str(path), f"is corrupt: zarr.json is not valid JSON ({error})"
-        ) from None
-    if not isinstance(meta, dict):
-        raise InputError(where, str(path), "is corrupt: zarr.json is not a JSON object")
-    return meta
-
-
-def is_afford_dataset(path: Path) -> bool:
-    """Whether ``path`` carries the afford dataset marker (even if its arrays are damaged)."""
-    try:
-        meta = _root_metadata(path)
-    except InputError:
-        return False
-    attrs = meta.get("attributes")
-    return isinstance(attrs, dict) and attrs.get("afford_format") == FORMAT
-
-
-def check_store(path: str | os.PathLike, *, mode: str = "r") -> Any:
-    """Open and validate a dataset, returning its ``zarr.Group``.
-
-    Raises
-    ------
-    InputError
-        If ``path`` is missing, a file, a foreign directory or zarr group, of a newer schema,
-        or corrupt (an array missing or of the wrong shape or type).
-    """
-    import zarr
-
-    path = Path(path)
-    where = "dataset"
-    meta = _root_metadata(path)
-    if meta.get("zarr_format") != 3 or meta.get("node_type") != "group":
-        raise InputError(
-            where, str(path), "is not an afford dataset: zarr.json is not a zarr v3 group"
-        )
-    attrs = meta.get("attributes")
-    if not isinstance(attrs, dict) or attrs.get("afford_format") != FORMAT:
-        raise InputError(
-            where,
-            str(path),
-            f"is a zarr group but not an afford dataset (no afford_format = {FORMAT!r} attribute)",
-        )
-    version = attrs.get("schema_version")
-    if not isinstance(version, int) or isinstance(version, bool):
-        raise InputError(where, str(path), f"is corrupt: schema_version is {version!r}")
-    if version > SCHEMA_VERSION:
-        raise InputError(
-            where,
-            str(path),
-            f"has schema version {version}; this afford reads "
-            f"up to {SCHEMA_VERSION}: upgrade afford",
-        )
-    if version < SCHEMA_VERSION:
-        raise InputError(
-            where,
-            str(path),
-            f"has the old schema version {version}; this afford "
-            f"reads {SCHEMA_VERSION}: re-run the exploration",
-        )
-    try:
-        group = zarr.open_group(str(path), mode=mode, zarr_format=3)
-    except Exception as error:  # noqa: BLE001 - any zarr failure here means a damaged store
-        raise InputError(where, str(path), f"is corrupt: {type(error).__name__}: {error}") from None
-    n = attrs.get("n_episodes")
-    if not isinstance(n, int) or n < 1:
-        raise InputError(where, str(path), f"is corrupt: n_episodes is {n!r}")
-    block = attrs.get("block_size")
-    for name in (*EPISODE_ARRAYS, *COORD_ARRAYS):
-        try:
-            array = group[name]
-        except Exception as error:  # noqa: BLE001 - KeyError or a damaged zarr.json
-            reason = "missing" if isinstance(error, KeyError) else f"unreadable ({error})"
-            raise InputError(where, str(path), f"is corrupt: array {name!r} is {reason}") from None
-        if not isinstance(array, zarr.Array):
-            raise InputError(where, str(path), f"is corrupt: {name!r} is not an array")
-        if name in EPISODE_ARRAYS:
-            if array.shape[:1] != (n,) or array.chunks[:1] != (block,):
-                raise InputError(
-                    where,
-                    str(path),
-                    f"is corrupt: array {name!r} has shape "
-                    f"{array.shape} and chunks {array.chunks}, expected {n} "
-                    f"episodes in chunks of {block}",
-                )
-    expected = {
-        "outcomes": "int8",
-        "done": "bool",
-        "episode_seed": "uint64",
-        "features": "float32",
-        "effects": "float32",
-    }
-    for name, dtype in expected.items():
-        if group[name].dtype != np.dtype(dtype):
-            raise InputError(
-                where,
-                str(path),
-                f"is corrupt: array {name!r} has dtype {group[name].dtype}, expected {dtype}",
-            )
-    return group
 
 
 def run_config_from_attrs(attrs: dict[str, Any]) -> RunConfig:
@@ -316,19 +208,6 @@ def run_config_from_attrs(attrs: dict[str, Any]) -> RunConfig:
         sim=attrs["sim"],
         features=attrs["feature_config"],
     )
-
-
-def read_array(group: Any, name: str, where: str) -> np.ndarray:
-    """The whole array ``name`` of the dataset group; a damaged chunk is a clear error naming
-    the dataset ``where`` and the array."""
-    try:
-        return np.asarray(group[name][:])
-    except Exception as error:  # noqa: BLE001 - a damaged chunk: say where
-        raise InputError(
-            "dataset",
-            where,
-            f"is corrupt: array {name!r} cannot be read ({type(error).__name__}: {error})",
-        ) from None
 
 
 def block_done(group: Any, run: RunConfig) -> np.ndarray:
@@ -399,9 +278,10 @@ def writer_lock(path: Path) -> Iterator[None]:
 def remove_partial_writes(path: Path) -> int:
     """Delete the temporary files of chunk writes that a killed writer left behind.
 
-    zarr's local store writes a chunk to ``<key>.<hex>.partial`` and renames it into place;
-    a kill in between leaves that file. Only called under :func:`writer_lock`, when no other
-    writer can be in the middle of a write. Returns the number of files removed.
+    A chunk is written to ``<key>.<hex>.partial`` and renamed into place (as
+    :func:`afford.data.durable.durable_write` and zarr's own local store do); a kill in between
+    leaves that file. Only called under :func:`writer_lock`, when no other writer can be in the
+    middle of a write. Returns the number of files removed.
     """
     removed = 0
     for stale in path.rglob("*.partial"):

@@ -103,11 +103,11 @@ def run_demo(
 
     from afford.data import explore
     from afford.experiments.figures import save_accuracy_figure, save_relevance_figure
+    from afford.io.scenes import save_scene
     from afford.learning import evaluate, learn, load_model
-    from afford.sim.commands import save_outcome_view
     from afford.sim.episode import run_episode
+    from afford.sim.plot import save_outcome_view
     from afford.sim.samplers import sample_scene
-    from afford.sim.scene import save_scene
 
     config = config or DemoConfig()
     out = Path(out)
@@ -222,7 +222,8 @@ def _brief(summary: dict[str, Any]) -> dict[str, Any]:
     return {k: summary.get(k) for k in keep}
 
 
-def _pct(value: Any) -> str:
+def percent(value: Any) -> str:
+    """A fraction as a percentage with one decimal (``"-"`` for None)."""
     return "-" if value is None else f"{100 * value:.1f} %"
 
 
@@ -245,16 +246,18 @@ def _markdown(report: dict[str, Any]) -> str:
     ]
     for cv_row, ho_row in zip(learned["behaviours"], evaluated["behaviours"], strict=True):
         lines.append(
-            f"| {cv_row['name']} | {_pct(cv_row['success_rate'])} | {_pct(cv_row['accuracy'])} "
-            f"| {_pct(cv_row['balanced_accuracy'])} | {_pct(cv_row['baseline'])} "
-            f"| {_pct(ho_row['accuracy'])} | {_pct(ho_row['balanced_accuracy'])} "
-            f"| {_pct(ho_row['baseline'])} |"
+            f"| {cv_row['name']} | {percent(cv_row['success_rate'])} "
+            f"| {percent(cv_row['accuracy'])} "
+            f"| {percent(cv_row['balanced_accuracy'])} | {percent(cv_row['baseline'])} "
+            f"| {percent(ho_row['accuracy'])} | {percent(ho_row['balanced_accuracy'])} "
+            f"| {percent(ho_row['baseline'])} |"
         )
     cv_mean, ho_mean = learned["mean"], evaluated["mean"]
     lines += [
-        f"| **mean** | | **{_pct(cv_mean['accuracy'])}** | {_pct(cv_mean['balanced_accuracy'])}"
-        f" | {_pct(cv_mean['baseline'])} | **{_pct(ho_mean['accuracy'])}** "
-        f"| {_pct(ho_mean['balanced_accuracy'])} | {_pct(ho_mean['baseline'])} |",
+        f"| **mean** | | **{percent(cv_mean['accuracy'])}** "
+        f"| {percent(cv_mean['balanced_accuracy'])}"
+        f" | {percent(cv_mean['baseline'])} | **{percent(ho_mean['accuracy'])}** "
+        f"| {percent(ho_mean['balanced_accuracy'])} | {percent(ho_mean['baseline'])} |",
         "",
         f"(The paper reports about 87 % from 5000 episodes; this demo learned from "
         f"{learned['n_samples']}.)",
@@ -288,22 +291,4 @@ def _markdown(report: dict[str, Any]) -> str:
         + ".",
         "",
     ]
-    return "\n".join(lines)
-
-
-def summary_text(report: dict[str, Any]) -> str:
-    """A few lines for the terminal."""
-    cv, held = report["learn"]["mean"], report["evaluate"]["mean"]
-    lines = [
-        f"cross-validated accuracy {_pct(cv['accuracy'])} "
-        f"(balanced {_pct(cv['balanced_accuracy'])}, majority baseline "
-        f"{_pct(cv['baseline'])}) on {report['learn']['n_samples']} episodes",
-        f"held-out accuracy {_pct(held['accuracy'])} "
-        f"(balanced {_pct(held['balanced_accuracy'])}, baseline "
-        f"{_pct(held['baseline'])}) on {report['evaluate']['n_samples']} episodes",
-    ]
-    lines += [
-        f"{s['scene']}: {s['agree']} of 7 behaviours predicted right" for s in report["scenes"]
-    ]
-    lines.append(f"report: {report['out']}/README.md ({report['wall_s']:.0f} s)")
     return "\n".join(lines)

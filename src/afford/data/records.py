@@ -1,8 +1,10 @@
-"""One exploration episode (Algorithm 1, lines 2-9) and the configuration of a whole run.
+"""What an exploration run is made of: its configuration, its episodes' seeds and records.
 
-Episode ``k`` of a run depends on the run's configuration and on ``k`` alone (never on which
-worker runs it, nor in what order), so a dataset is the same whatever the backend, the number
-of workers and the interruptions.
+:class:`RunConfig` is everything the episodes depend on, :func:`episode_seed` the seed of
+episode ``k``, :class:`EpisodeRecord` what one episode stores, and :func:`explore_episode` runs
+one episode (Algorithm 1, lines 2-9). Episode ``k`` of a run depends on the run's configuration
+and on ``k`` alone (never on which worker runs it, nor in what order), so a dataset is the same
+whatever the backend, the number of workers and the interruptions.
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from typing import Any
 import numpy as np
 
 from afford.errors import InputError
+from afford.io.datasets import config_objects
+from afford.io.json import json_ready
 
 #: How the per-episode seed is derived, recorded in every dataset's attributes.
 EPISODE_SEED_RULE = (
@@ -92,10 +96,14 @@ class RunConfig:
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
                 raise InputError(field, value, f"must be an integer >= {low}")
             object.__setattr__(self, name, int(value))
-        try:
-            json.dumps(self.identity(), allow_nan=False)
-        except (TypeError, ValueError) as error:
-            raise InputError("config", self.params, f"must be plain JSON data ({error})") from None
+        # Plain JSON (tuples as lists, NumPy scalars as numbers), as the dataset's attributes
+        # will hold them: a resume then compares like with like.
+        for name in ("params", "robot", "scanner", "sim", "features"):
+            where = "feature_config" if name == "features" else name
+            plain = json_ready(getattr(self, name), where=where, allow_nan=False)
+            if not isinstance(plain, dict):
+                raise InputError(where, getattr(self, name), "must be a dict")
+            object.__setattr__(self, name, plain)
 
     @property
     def n_blocks(self) -> int:
@@ -157,18 +165,7 @@ class EpisodeRecord:
 @functools.lru_cache(maxsize=8)
 def _configs(robot: str, scanner: str, sim: str, features: str) -> tuple[Any, Any, Any, Any]:
     """Config objects from their JSON texts, built once per process."""
-    from afford.config import from_dict
-    from afford.geometry import ScannerSpec
-    from afford.perception import FeatureConfig
-    from afford.sim.episode import SimConfig
-    from afford.sim.robot import RobotSpec
-
-    return (
-        from_dict(RobotSpec, json.loads(robot), where="robot"),
-        from_dict(ScannerSpec, json.loads(scanner), where="scanner"),
-        from_dict(SimConfig, json.loads(sim), where="sim"),
-        from_dict(FeatureConfig, json.loads(features), where="feature_config"),
-    )
+    return config_objects(*(json.loads(text) for text in (robot, scanner, sim, features)))
 
 
 def run_configs(run: RunConfig) -> tuple[Any, Any, Any, Any]:

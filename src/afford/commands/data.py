@@ -1,0 +1,174 @@
+"""``afford explore`` and ``afford info``: glue and text for the exploration datasets.
+
+Glue only: ``--param key=value`` strings are parsed here (by the samplers' parameter types,
+:mod:`afford.commands.params`) before :func:`afford.data.explore` gets a dict; datasets are opened
+through :func:`afford.io.datasets.open_dataset`; the summary is :mod:`afford.data.summary`'s, the
+picture :mod:`afford.data.plot`'s; the text for people is rendered here.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from afford._files import atomic_savefig, check_writable
+from afford.commands.params import parse_sampler_params
+from afford.data import explore, summarise_dataset
+from afford.data.plot import dataset_figure
+from afford.io.datasets import open_dataset
+
+__all__ = [
+    "explore_command",
+    "info_command",
+    "explore_params",
+    "render_explore",
+    "render_info",
+    "with_rate",
+]
+
+#: ``progress(done, total, message)``, as :func:`afford.data.explore` calls it.
+Progress = Callable[[int, int, str], None]
+
+
+def explore_params(items: Sequence[str], sampler: str) -> dict[str, Any]:
+    """``--param`` strings as typed parameters of ``sampler`` (:mod:`afford.commands.params`).
+
+    An unknown sampler gives no parameters here: :func:`afford.data.explore` then refuses the
+    sampler itself, naming the known ones (as 0.2.0 did, before looking at the parameters).
+
+    Raises
+    ------
+    InputError
+        A malformed item, an unknown parameter, or a value that does not convert
+        (``--param max_objects=x``).
+    """
+    from afford.sim.samplers import SAMPLERS
+
+    if sampler not in SAMPLERS:
+        return {}
+    return parse_sampler_params(list(items), sampler)
+
+
+def with_rate(progress: Progress) -> Progress:
+    """``progress`` with the episodes per second of this call appended to the message."""
+    started = time.perf_counter()
+    first: list[int] = []
+
+    def update(done: int, total: int, message: str) -> None:
+        if not first:
+            first.append(done)
+        elapsed = time.perf_counter() - started
+        ran = done - first[0]
+        rate = f"{ran / elapsed:5.1f} ep/s" if ran and elapsed > 0 else "  -- ep/s"
+        progress(done, total, f"{message} {rate}")
+
+    return update
+
+
+def explore_command(
+    *,
+    sampler: str,
+    episodes: int,
+    out: str | os.PathLike,
+    seed: int = 0,
+    workers: int | None = None,
+    backend: str = "local",
+    ray_address: str | None = None,
+    param: Sequence[str] = (),
+    block_size: int | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
+    """``afford explore``: parse ``--param`` and run :func:`afford.data.explore`.
+
+    Returns
+    -------
+    dict
+        :func:`afford.data.explore`'s summary.
+    """
+    return explore(
+        sampler=sampler,
+        episodes=episodes,
+        seed=seed,
+        out=out,
+        workers=workers,
+        backend=backend,
+        ray_address=ray_address,
+        params=explore_params(param, sampler),
+        block_size=block_size,
+        resume=resume,
+        overwrite=overwrite,
+        progress=progress,
+    )
+
+
+def info_command(
+    path: str | os.PathLike, *, png: str | os.PathLike | None = None, overwrite: bool = False
+) -> dict[str, Any]:
+    """``afford info``: summarise the dataset at ``path``; optionally save its picture.
+
+    Parameters
+    ----------
+    path : path
+        An exploration dataset.
+    png : path, optional
+        Where to save :func:`afford.data.plot.dataset_figure` (refused if it exists, unless
+        ``overwrite``).
+    overwrite : bool
+        Replace an existing ``png``.
+
+    Returns
+    -------
+    dict
+        :func:`afford.data.summarise_dataset`'s summary; with ``png``, also ``"png"``: its path.
+    """
+    ds = open_dataset(path)
+    summary = summarise_dataset(ds)
+    if png is not None:
+        target = check_writable(png, overwrite=overwrite, field="--png")
+        atomic_savefig(target, dataset_figure(ds), dpi=110)
+        summary["png"] = str(target)
+    return summary
+
+
+def _balance_lines(rates: dict[str, Any]) -> list[str]:
+    lines = []
+    for name, value in rates.items():
+        if isinstance(value, dict):
+            rate = value["success_rate"]
+            counts = f"  ({value['success']} success / {value['fail']} fail)"
+        else:
+            rate, counts = value, ""
+        shown = "   n/a" if rate is None else f"{100 * rate:5.1f}%"
+        lines.append(f"  {name:>8}: {shown} success{counts}")
+    return lines
+
+
+def render_explore(summary: dict[str, Any]) -> str:
+    """The summary of :func:`afford.data.explore` as text for people."""
+    head = (
+        f"{summary['path']}: {summary['done']}/{summary['episodes']} episodes done "
+        f"({summary['episodes_run']} run now in {summary['wall_time_s']:.1f} s, "
+        f"{summary['episodes_per_s'] or 0:.2f} episodes/s, {summary['backend']} x "
+        f"{summary['workers']}); dataset {summary['dataset_id']}"
+    )
+    return "\n".join([head, *_balance_lines(summary["success_rate"])])
+
+
+def render_info(summary: dict[str, Any]) -> str:
+    """The summary of :func:`info_command` as text for people."""
+    lines = [
+        f"{summary['path']}: afford exploration dataset {summary['dataset_id']}",
+        f"  sampler {summary['sampler']}, seed {summary['seed']}, created {summary['created']}",
+        f"  episodes: {summary['done']}/{summary['episodes']} done"
+        + ("" if summary["complete"] else " (incomplete: continue with --resume)"),
+        f"  size on disk: {summary['size_bytes'] / 1e6:.1f} MB",
+        "  class balance:",
+        *["  " + line for line in _balance_lines(summary["class_balance"])],
+    ]
+    if "png" in summary:
+        lines.append(f"  picture: {summary['png']}")
+    return "\n".join(lines)

@@ -1,0 +1,307 @@
+"""The exploration phase (paper 4.2, Algorithm 1): fill an interaction repository on disk.
+
+:func:`explore` decides what to run (a new dataset, the unfinished blocks of an interrupted one,
+or a replacement), hands the blocks to a backend (:mod:`afford.data.backends`) and returns a
+summary. The work of one episode is :func:`afford.data.records.explore_episode`; the run's
+configuration :mod:`afford.data.runs`; the writer :mod:`afford.data.store`; the format
+:mod:`afford.io.datasets`. It prints nothing: progress goes to a ``progress(done, total,
+message)`` callback, and a Ctrl-C comes out as
+:class:`~afford.data.interrupts.ExplorationInterrupted`.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from afford.data import store
+from afford.data.backends import EpisodeFailed, EpisodeFn, run_pool, run_ray, run_serial
+from afford.data.interrupts import ExplorationInterrupted, check_ctrl_c, stops_on_every_ctrl_c
+from afford.data.records import EpisodeRecord, RunConfig, episode_seed, explore_episode
+from afford.data.runs import check_resumable, make_run_config
+from afford.errors import InputError
+from afford.io.datasets import is_afford_dataset, open_group
+from afford.io.json import json_ready
+
+__all__ = ["BACKENDS", "DEFAULT_BLOCK_SIZE", "Progress", "explore"]
+
+BACKENDS = ("local", "ray")
+DEFAULT_BLOCK_SIZE = 16
+#: ``progress(done, total, message)``: episodes done of the run's total, after each episode.
+Progress = Callable[[int, int, str], None]
+#: The message of :data:`Progress` calls.
+PROGRESS_MESSAGE = "exploring"
+
+
+def _names(episode_fn: EpisodeFn) -> tuple[Any, Any]:
+    """Behaviour and effect names for the dataset's axes."""
+    if episode_fn is explore_episode:
+        from afford.behaviours import BEHAVIOUR_NAMES
+        from afford.sim.execution import EFFECT_NAMES
+
+        return list(BEHAVIOUR_NAMES), list(EFFECT_NAMES)
+    return getattr(episode_fn, "behaviour_names", None), getattr(episode_fn, "effect_names", None)
+
+
+@stops_on_every_ctrl_c
+def explore(
+    *,
+    sampler: str,
+    episodes: int,
+    seed: int,
+    out: str | os.PathLike,
+    workers: int | None = None,
+    backend: str = "local",
+    ray_address: str | None = None,
+    params: Mapping[str, Any] | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    block_size: int | None = None,
+    robot: Any = None,
+    scanner: Any = None,
+    sim: Any = None,
+    features: Any = None,
+    progress: Progress | None = None,
+    episode_fn: EpisodeFn | None = None,
+) -> dict[str, Any]:
+    """Run the exploration phase and store the interaction repository at ``out``.
+
+    Episode ``k`` samples a scene from ``(seed, k)`` alone, scans it, computes its features and
+    runs the seven behaviours from the same start state (Algorithm 1). The dataset written is
+    identical whatever the backend, the number of workers and the interruptions.
+
+    Parameters
+    ----------
+    sampler : str
+        Scene sampler (``afford.sim.samplers.SAMPLERS``), e.g. ``"clutter"``.
+    episodes : int
+        Number of episodes ``m`` (the paper: 5000).
+    seed : int
+        Global seed, >= 0.
+    out : path
+        The dataset directory (a zarr v3 store, e.g. ``runs/clutter.zarr``).
+    workers : int, optional
+        Parallel workers; default: the cores this process may run on.
+    backend : {"local", "ray"}
+        A local process pool, or Ray tasks.
+    ray_address : str, optional
+        A Ray cluster (``"auto"`` or an address); without, a local Ray instance is started.
+    params : dict, optional
+        Sampler parameters with typed values (``{"max_objects": 3}``); the command line parses
+        ``key=value`` strings into this (``afford.commands.data``).
+    resume : bool
+        Continue the dataset at ``out``, redoing only its unfinished blocks; refused if anything
+        it depends on differs. Starts a new dataset when ``out`` does not exist.
+    overwrite : bool
+        Replace an existing dataset at ``out`` (only ever deletes a verified afford dataset).
+    block_size : int, optional
+        Episodes per block and chunk (default 16; on resume, the dataset's own).
+    robot, scanner, sim, features : dataclass or dict, optional
+        ``RobotSpec``, ``ScannerSpec``, ``SimConfig``, ``FeatureConfig``; default configs.
+    progress : callable, optional
+        ``progress(done, total, message)``: called with the episodes done so far (those of an
+        earlier run included) of the run's ``episodes``, once before the first block and then as
+        episodes finish.
+    episode_fn : callable, optional
+        Replaces :func:`explore_episode` (a module-level function, so that it pickles); for
+        tests and extensions.
+
+    Returns
+    -------
+    dict
+        Summary, plain JSON data: path, dataset_id, sampler, params, seed, episodes, done,
+        episodes_run, resumed, backend, workers, success_rate per behaviour (over the done
+        episodes), wall_time_s, episodes_per_s.
+
+    Raises
+    ------
+    InputError
+        Bad arguments; an existing ``out`` without ``resume``/``overwrite``; a refused resume;
+        a foreign or corrupt directory.
+    ExplorationInterrupted
+        On Ctrl-C (a ``KeyboardInterrupt``); the finished blocks are saved.
+    EpisodeFailed
+        An episode raised; the finished blocks are saved.
+    """
+    started = time.perf_counter()
+    if backend not in BACKENDS:
+        raise InputError("--backend", backend, f"must be one of {', '.join(BACKENDS)}")
+    if ray_address and backend != "ray":
+        raise InputError("--ray-address", ray_address, "needs --backend ray")
+    if resume and overwrite:
+        raise InputError("--resume", True, "cannot be combined with --overwrite")
+    workers = _cores() if workers is None else workers
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError("--workers", workers, "must be an integer >= 1")
+    real = episode_fn is None
+    episode_fn = explore_episode if episode_fn is None else episode_fn
+    path = Path(out)
+    existing = path.exists() or path.is_symlink()
+    if existing and resume:
+        attrs = dict(open_group(path, mode="r").attrs)
+        if block_size is None:
+            block_size = attrs["block_size"]
+    run = make_run_config(
+        sampler=sampler,
+        params=params,
+        seed=seed,
+        episodes=episodes,
+        block_size=DEFAULT_BLOCK_SIZE if block_size is None else block_size,
+        configs={"robot": robot, "scanner": scanner, "sim": sim, "features": features},
+        strict=real,
+    )
+
+    probe: dict[int, EpisodeRecord] = {}
+    if existing and resume:
+        check_resumable(path, run, attrs)
+        resumed = True
+    else:
+        resumed = False
+        _check_new_path(path, existing, overwrite)
+        # Run episode 0 before touching anything on disk: it gives the arrays' shapes and
+        # surfaces a bad sampler parameter as an error while the old dataset is still there.
+        record = _probe(episode_fn, run)
+        probe[0] = record
+        behaviours, effects = _names(episode_fn)
+        layout = store.Layout.from_record(record, behaviour_names=behaviours, effect_names=effects)
+        from afford import versions
+
+        attrs = store.make_attrs(run, layout, versions=versions())
+        if existing:
+            store.remove_dataset(path)
+        store.create_store(path, run, layout, attrs)
+
+    with store.writer_lock(path):
+        if resumed:
+            store.remove_partial_writes(path)
+        group = open_group(path, mode="r")
+        todo = [int(b) for b in np.flatnonzero(~store.block_done(group, run))]
+        done = int(np.asarray(group["done"][:]).sum())
+        to_run = sum(len(run.block_range(b)) for b in todo)
+        workers_used = max(1, min(workers, len(todo)))
+        if progress is not None:
+            progress(done, run.n_episodes, PROGRESS_MESSAGE)
+
+        def on_episodes(count: int) -> None:
+            nonlocal done
+            check_ctrl_c()
+            done += count
+            if progress is not None:
+                progress(done, run.n_episodes, PROGRESS_MESSAGE)
+
+        def on_block(block: int, outcomes: Any) -> None:
+            check_ctrl_c()
+
+        try:
+            if not todo:
+                pass
+            elif backend == "ray":
+                run_ray(
+                    path,
+                    run,
+                    todo,
+                    episode_fn,
+                    on_episodes,
+                    on_block,
+                    workers=workers,
+                    address=ray_address,
+                )
+            elif workers_used == 1:
+                run_serial(path, run, todo, episode_fn, on_episodes, on_block, first=probe)
+            else:
+                run_pool(path, run, todo, episode_fn, on_episodes, on_block, workers=workers_used)
+            check_ctrl_c()
+        except KeyboardInterrupt as interrupt:
+            raise ExplorationInterrupted(str(path)) from interrupt
+        return _summary(
+            path,
+            run,
+            group,
+            backend=backend,
+            workers=workers_used,
+            resumed=resumed,
+            episodes_run=to_run,
+            wall_s=time.perf_counter() - started,
+        )
+
+
+def _check_new_path(path: Path, existing: bool, overwrite: bool) -> None:
+    """Refuse a new dataset at ``path`` unless it is free or an afford dataset to replace."""
+    if existing and not overwrite:
+        raise InputError(
+            "--out", str(path), "exists; pass --resume to continue it or --overwrite to replace it"
+        )
+    if existing and not is_afford_dataset(path):
+        raise InputError(
+            "--out",
+            str(path),
+            "exists and is not an afford dataset; refusing to delete it (remove it yourself)",
+        )
+    if not path.parent.is_dir():
+        raise InputError("--out", str(path), "its folder does not exist")
+
+
+def _cores() -> int:
+    """The cores this process may run on (its affinity mask, where the OS has one)."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def _probe(episode_fn: EpisodeFn, run: RunConfig) -> EpisodeRecord:
+    from afford.data.backends import single_threaded
+
+    try:
+        with single_threaded():
+            return episode_fn(0, run)
+    except InputError:
+        raise
+    except Exception as error:
+        raise EpisodeFailed(
+            f"episode 0 (episode_seed {episode_seed(run.seed, 0)}) failed: "
+            f"{type(error).__name__}: {error}"
+        ) from error
+
+
+def _summary(
+    path: Path,
+    run: RunConfig,
+    group: Any,
+    *,
+    backend: str,
+    workers: int,
+    resumed: bool,
+    episodes_run: int,
+    wall_s: float,
+) -> dict[str, Any]:
+    done = np.asarray(group["done"][:], dtype=bool)
+    outcomes = np.asarray(group["outcomes"][:])[done]
+    names = [str(n) for n in group["behaviour"][:]]
+    rates = {
+        name: (float(outcomes[:, i].mean()) if len(outcomes) else None)
+        for i, name in enumerate(names)
+    }
+    summary = {
+        "path": str(path),
+        "dataset_id": group.attrs["dataset_id"],
+        "sampler": run.sampler,
+        "params": run.params,
+        "seed": run.seed,
+        "episodes": run.n_episodes,
+        "done": int(done.sum()),
+        "episodes_run": episodes_run,
+        "resumed": resumed,
+        "backend": backend,
+        "workers": workers,
+        "success_rate": rates,
+        "wall_time_s": round(wall_s, 3),
+        # Over the whole call (probe episode, store creation and start-up included).
+        "episodes_per_s": round(episodes_run / wall_s, 3) if wall_s > 0 else None,
+    }
+    return json_ready(summary, where="summary")

@@ -1,0 +1,200 @@
+"""The configuration of an exploration run, and whether a stored dataset may be continued.
+
+:func:`make_run_config` turns what a caller gives (configs as dataclasses, dicts or nothing,
+sampler parameters as a dict) into the :class:`~afford.data.records.RunConfig` whose JSON form
+the dataset records; :func:`check_resumable` refuses to continue a dataset written with
+anything different.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+from afford.data.records import RunConfig
+from afford.data.store import run_config_from_attrs
+from afford.errors import InputError
+
+__all__ = ["check_resumable", "config_dict", "make_run_config"]
+
+
+def _robot_cls() -> type:
+    from afford.sim.robot import RobotSpec
+
+    return RobotSpec
+
+
+def _scanner_cls() -> type:
+    from afford.geometry import ScannerSpec
+
+    return ScannerSpec
+
+
+def _sim_cls() -> type:
+    from afford.sim.settings import SimConfig
+
+    return SimConfig
+
+
+def _feature_cls() -> type:
+    from afford.perception import FeatureConfig
+
+    return FeatureConfig
+
+
+#: Per config of a run: its name in errors and a function giving its class (imported late:
+#: a worker must be able to limit its threads before NumPy's and Numba's pools start).
+CONFIG_CLASSES: dict[str, tuple[str, Callable[[], type]]] = {
+    "robot": ("robot", _robot_cls),
+    "scanner": ("scanner", _scanner_cls),
+    "sim": ("sim", _sim_cls),
+    "features": ("feature_config", _feature_cls),
+}
+
+
+def config_dict(value: Any, config_class: Callable[[], type], where: str, strict: bool) -> dict:
+    """A config given as None (defaults), a dataclass or a dict, as its full JSON dict.
+
+    With ``strict``, a dict is validated against the config class and completed with its
+    defaults, so that a partial dict and the full one give the same dataset; without (a custom
+    episode function with configs of its own), a dict is kept as it is.
+    """
+    from afford.config import from_dict, to_dict
+
+    if value is None:
+        return to_dict(config_class()())
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return to_dict(value)
+    if isinstance(value, Mapping):
+        if strict:
+            return to_dict(from_dict(config_class(), dict(value), where=where))
+        return dict(value)
+    raise InputError(where, value, "must be a config dataclass or a dict")
+
+
+def make_run_config(
+    *,
+    sampler: str,
+    params: Mapping[str, Any] | None,
+    seed: int,
+    episodes: int,
+    block_size: int,
+    configs: Mapping[str, Any] | None = None,
+    strict: bool = True,
+) -> RunConfig:
+    """The run of ``episodes`` episodes of ``sampler`` with ``seed``, as the dataset records it.
+
+    Parameters
+    ----------
+    sampler : str
+        A scene sampler (``afford.sim.samplers.SAMPLERS``); with ``strict`` it must be known.
+    params : dict, optional
+        Sampler parameters, already parsed (typed values). With ``strict`` they are validated
+        and completed with the sampler's defaults, so that a default spelled out or not gives the
+        same dataset.
+    seed, episodes, block_size : int
+    configs : dict, optional
+        ``robot``, ``scanner``, ``sim``, ``features``: each a dataclass, a dict or None (the
+        defaults).
+    strict : bool
+        False for a custom episode function: the sampler, parameters and configs are its own
+        and are kept as given.
+
+    Raises
+    ------
+    InputError
+        An unknown sampler or parameter, a bad value, params that are not a dict.
+    """
+    configs = dict(configs or {})
+    if params is None:
+        params = {}
+    if not isinstance(params, Mapping):
+        raise InputError(
+            "params",
+            params,
+            "must be a dict of sampler parameters (the command line parses key=value)",
+        )
+    if strict:
+        from afford.config import to_dict
+        from afford.sim.samplers import SAMPLERS, resolve_params
+
+        if sampler not in SAMPLERS:
+            raise InputError("--sampler", sampler, f"must be one of {', '.join(SAMPLERS)}")
+        params = to_dict(resolve_params(sampler, params))
+    return RunConfig(
+        sampler=sampler,
+        params=dict(params),
+        seed=seed,
+        n_episodes=episodes,
+        block_size=block_size,
+        **{
+            name: config_dict(configs.get(name), config_class, where, strict)
+            for name, (where, config_class) in CONFIG_CLASSES.items()
+        },
+    )
+
+
+#: What a refused resume names for each part of the run's identity.
+_IDENTITY_NAMES = {
+    "n_episodes": "number of episodes (--episodes)",
+    "seed": "seed (--seed)",
+    "sampler": "sampler (--sampler)",
+    "params": "sampler parameters (--param)",
+    "robot": "robot spec",
+    "scanner": "scanner spec",
+    "sim": "sim config",
+    "feature_config": "feature config",
+}
+
+
+def _difference(mine: Any, theirs: Any) -> str:
+    """What differs between a stored part of the identity and this run's, for a message."""
+    if isinstance(mine, dict) and isinstance(theirs, dict):
+        keys = sorted(set(mine) | set(theirs))
+        diff = [k for k in keys if mine.get(k) != theirs.get(k)][:3]
+        return (
+            f" ({', '.join(diff)}: {[theirs.get(k) for k in diff]} "
+            f"there, {[mine.get(k) for k in diff]} here)"
+        )
+    return f" ({theirs!r} there, {mine!r} here)"
+
+
+def check_resumable(path: Path, run: RunConfig, attrs: dict[str, Any]) -> None:
+    """Refuse to continue the dataset at ``path`` (attributes ``attrs``) with a different run.
+
+    Raises
+    ------
+    InputError
+        The run's identity (sampler, parameters, seed, episodes, configs), its block size, or the
+        afford or MuJoCo version differs from the dataset's; the message names what differs.
+    """
+    stored = run_config_from_attrs(attrs)
+    mine, theirs = run.identity(), stored.identity()
+    for key in mine:
+        if mine[key] != theirs[key]:
+            raise InputError(
+                "--resume",
+                str(path),
+                f"refused: the dataset was written with a different "
+                f"{_IDENTITY_NAMES.get(key, key)}{_difference(mine[key], theirs[key])}",
+            )
+    if run.block_size != stored.block_size:
+        raise InputError(
+            "--block-size",
+            run.block_size,
+            f"refused: the dataset at {path} is written in blocks of {stored.block_size}",
+        )
+    from afford import versions
+
+    here, there = versions(), attrs.get("versions", {})
+    for package in ("afford", "mujoco"):
+        if there.get(package) != here.get(package):
+            raise InputError(
+                "--resume",
+                str(path),
+                f"refused: the dataset was written with "
+                f"{package} {there.get(package)}, this is {here.get(package)}; "
+                "its episodes would not match",
+            )

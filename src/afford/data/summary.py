@@ -1,0 +1,63 @@
+"""A summary of an exploration dataset: episodes done, class balance, metadata, size on disk."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from afford.io.datasets import Dataset
+from afford.io.json import json_ready
+
+__all__ = ["summarise_dataset"]
+
+
+def _size_bytes(path: Path) -> int:
+    return sum(f.stat().st_size for f in path.rglob("*") if f.is_file())
+
+
+def summarise_dataset(ds: Dataset) -> dict[str, Any]:
+    """Episodes done, class balance per behaviour and the run's metadata, as plain JSON data.
+
+    Parameters
+    ----------
+    ds : afford.io.datasets.Dataset
+        An opened dataset (``afford.data.open_dataset``).
+
+    Returns
+    -------
+    dict
+        ``path``, ``dataset_id``, ``sampler``, ``params``, ``seed``, ``episodes``, ``done``,
+        ``complete``, ``block_size``, ``class_balance`` (per behaviour: ``success``, ``fail``
+        among the done episodes, ``success_rate`` rounded to 4 digits or None),
+        ``range_image_dtype``, ``size_bytes`` (all files), ``created``, ``versions``.
+    """
+    done = ds.done
+    outcomes = ds.outcomes[done]
+    balance = {}
+    for i, name in enumerate(ds.behaviour_names):
+        success = int((outcomes[:, i] == 1).sum())
+        fail = int((outcomes[:, i] == 0).sum())
+        total = success + fail
+        balance[name] = {
+            "success": success,
+            "fail": fail,
+            "success_rate": round(success / total, 4) if total else None,
+        }
+    attrs = ds.attrs
+    summary = {
+        "path": str(ds.path),
+        "dataset_id": attrs["dataset_id"],
+        "sampler": attrs["sampler"],
+        "params": attrs["params"],
+        "seed": attrs["seed"],
+        "episodes": ds.n_episodes,
+        "done": int(done.sum()),
+        "complete": bool(done.all()),
+        "block_size": attrs["block_size"],
+        "class_balance": balance,
+        "range_image_dtype": attrs["range_image_dtype"],
+        "size_bytes": _size_bytes(ds.path),
+        "created": attrs["created"],
+        "versions": attrs["versions"],
+    }
+    return json_ready(summary, where="summary")
