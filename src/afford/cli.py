@@ -152,23 +152,29 @@ def explore(
     as_json: JsonFlag = False,
 ) -> None:
     """Explore (Algorithm 1): run episodes, store the interaction repository (docs/dataset.md)."""
-    from afford.data import explore as run_explore
-    from afford.data.info import render_explore
+    from afford.commands.data import explore_command, render_explore, with_rate
+    from afford.data import ExplorationInterrupted
 
-    result = run_explore(
-        sampler=sampler,
-        episodes=episodes,
-        seed=seed,
-        out=out,
-        workers=workers,
-        backend=backend,
-        ray_address=ray_address,
-        params=param or [],
-        block_size=block_size,
-        resume=resume,
-        overwrite=overwrite,
-        progress=True,
-    )
+    bar, update = progress_bar("exploring")
+    try:
+        with bar:
+            result = explore_command(
+                sampler=sampler,
+                episodes=episodes,
+                seed=seed,
+                out=out,
+                workers=workers,
+                backend=backend,
+                ray_address=ray_address,
+                param=param or (),
+                block_size=block_size,
+                resume=resume,
+                overwrite=overwrite,
+                progress=with_rate(update),
+            )
+    except ExplorationInterrupted as stop:
+        console.print(str(stop), highlight=False, soft_wrap=True)
+        raise
     emit(result, as_json, lambda r: print(render_explore(r)))
 
 
@@ -180,10 +186,9 @@ def info(
     as_json: JsonFlag = False,
 ) -> None:
     """Summarise an exploration dataset: episodes, class balance, a picture."""
-    from afford.data.info import info as dataset_info
-    from afford.data.info import render_info
+    from afford.commands.data import info_command, render_info
 
-    result = dataset_info(path, png=png, overwrite=overwrite)
+    result = info_command(path, png=png, overwrite=overwrite)
     emit(result, as_json, lambda r: print(render_info(r)))
 
 
@@ -315,7 +320,8 @@ def demo(
     as_json: JsonFlag = False,
 ) -> None:
     """The whole loop at small scale: explore, learn, evaluate held-out, predict; a report."""
-    from afford.experiments.demo import DemoConfig, run_demo, summary_text
+    from afford.commands.demo import render_demo
+    from afford.experiments.demo import DemoConfig, run_demo
 
     config = DemoConfig(
         train_episodes=train_episodes,
@@ -327,7 +333,7 @@ def demo(
     bar, update = progress_bar("demo")
     with bar:
         report = run_demo(out, config=config, overwrite=overwrite, progress=update)
-    emit(report, as_json, lambda r: print(summary_text(r)))
+    emit(report, as_json, lambda r: print(render_demo(r)))
 
 
 def _is_click(error: BaseException, name: str) -> bool:
