@@ -1,4 +1,4 @@
-"""Feature extraction speed: fast (numba) vs the plain NumPy reference vs the economy path.
+"""Feature extraction speed: fast (numba) vs the plain NumPy oracle vs the economy path.
 
 Run:  python bench/bench_features.py [--repeats 200]
 
@@ -12,6 +12,10 @@ median and best time per image and the ratio to the full fast path. The economy 
   layers overlap, so 10 cells cover 18 of the 100 fine cells, which bounds the gain at 5.6 x;
 * "10 % random": 390 indices drawn uniformly (they touch nearly every cell: no saving);
 * "distance only": the 300 distance features (no normals at all).
+
+The plain NumPy oracle is the tests' own (``tests/perception/reference_features.py``, imported
+from there, not copied): it is written from the paper's definitions and shares no code with
+``afford.perception``; the bench checks that it gives the same vector before timing it.
 """
 
 from __future__ import annotations
@@ -19,7 +23,9 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import sys
 import time
+from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -27,11 +33,11 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from afford.geometry import ScannerSpec, unit_directions  # noqa: E402
-from afford.perception import (  # noqa: E402
-    FeatureExtractor,
-    _reference,  # noqa: E402
-    feature_table,
-)
+from afford.perception import FeatureExtractor, feature_table  # noqa: E402
+
+# The oracle lives with the tests it serves.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "perception"))
+import reference_features  # noqa: E402
 
 
 def scene(scanner: ScannerSpec, seed: int = 0) -> np.ndarray:
@@ -116,10 +122,10 @@ def main() -> None:
         median, best = timed(extractor, image, args.repeats)
         visited = extractor.fine_cells_visited
         rows.append((name, median, best, f"{visited['distance']} / {visited['normals']}"))
-    reference = _reference.features(image)
-    assert np.array_equal(reference, full)
-    median, best = timed(lambda im: _reference.features(im), image, max(5, args.repeats // 20))
-    rows.insert(1, ("plain NumPy reference", median, best, "all (whole image)"))
+    oracle = reference_features.features(image)
+    assert np.array_equal(oracle, full)
+    median, best = timed(reference_features.features, image, max(5, args.repeats // 20))
+    rows.insert(1, ("plain NumPy oracle (tests)", median, best, "all (whole image)"))
 
     base = rows[0][1]
     print(

@@ -1,28 +1,34 @@
 """Feature values: analytic surfaces (Figure 4), hand-computed distances, conventions, invalid
-pixels, determinism, the NumPy reference, perceptual economy and bad input."""
+pixels, determinism, the plain NumPy oracle (reference_features.py), perceptual economy, 0.2.0's
+stored features and bad input."""
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+import reference_features as reference
+import zarr
 from _range_scenes import SCANNER, cluttered, combine, floor, plane, sphere, wall
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from afford.config import from_dict
 from afford.errors import InputError
 from afford.geometry import ScannerSpec, angles_deg, points, unit_directions, valid_mask
 from afford.perception import (
     FeatureConfig,
     FeatureExtractor,
-    _reference,
+    direction_bins,
     extract_features,
     feature_index,
     feature_table,
-    n_features,
     normal_angles,
 )
+
+V020_DATASET = Path(__file__).resolve().parents[1] / "fixtures" / "v020" / "clutter4.zarr"
 
 MAX = np.float32(SCANNER.max_range_m)
 THETA_90 = 13  # bin [80, 100)
@@ -31,14 +37,16 @@ PHI_MINUS_90 = 4  # bin [-100, -80)
 
 def histograms(features, layer, row, col, config=None):
     config = config or FeatureConfig()
-    start = feature_index(layer=layer, row=row, col=col, group="theta", bin=0, config=config)
+    start = feature_index(
+        layer=layer, row=row, col=col, group="theta", bin=0, feature_config=config
+    )
     n = config.n_bins
     return features[start : start + n], features[start + n : start + 2 * n]
 
 
 def distances(features, layer, row, col, config=None):
     start = feature_index(
-        layer=layer, row=row, col=col, group="distance", stat="min", config=config
+        layer=layer, row=row, col=col, group="distance", stat="min", feature_config=config
     )
     return features[start : start + 3]
 
@@ -96,11 +104,11 @@ def test_sphere_spreads_and_its_normals_point_where_they_should():
     config = FeatureConfig(grid_size=1, overlap=False)
     centre, radius = (1.5, 0.0, 0.0), 0.6
     image = sphere(centre, radius)
-    theta, phi = histograms(extract_features(image, config=config), 0, 0, 0, config)
+    theta, phi = histograms(extract_features(image, feature_config=config), 0, 0, 0, config)
     assert np.count_nonzero(theta > 0.02) >= 5 and np.count_nonzero(phi > 0.02) >= 5
     # Its visible half faces the robot: theta > 0 and phi in (-180, 0).
     assert theta[9:].sum() == pytest.approx(1.0) and phi[:9].sum() == pytest.approx(1.0)
-    flat = histograms(extract_features(wall(1.5), config=config), 0, 0, 0, config)
+    flat = histograms(extract_features(wall(1.5), feature_config=config), 0, 0, 0, config)
     assert flat[0].max() == 1.0 and flat[1].max() == 1.0  # a plane is one bin each
 
     # Per pixel: the computed angles are the analytic normal's, (q - c) / |q - c| at the
@@ -243,52 +251,79 @@ def test_same_input_same_output_and_dtypes(clutter):
     ],
     ids=lambda c: f"g{c.grid_size}{'o' if c.overlap else ''}b{c.n_bins}n{c.neighbour_px}",
 )
-def test_fast_equals_numpy_reference(config, clutter):
+def test_fast_equals_the_plain_numpy_oracle(config, clutter):
     for image in clutter[:2]:
-        fast = extract_features(image, config=config)
-        assert fast.shape == (n_features(config),)
-        assert np.array_equal(fast, _reference.features(image, config=config))
+        fast = extract_features(image, feature_config=config)
+        assert np.array_equal(fast, reference.features(image, config))
 
 
-def test_other_scanner_geometry_matches_reference():
+def test_fast_equals_the_oracle_on_noise_free_surfaces():
+    # Normals here lie within rounding of the bin edges at 0 and 180 deg (floor, ceiling).
+    images = [
+        wall(2.0),
+        floor(0.48),
+        plane((0.0, -1.0, 0.0), (0.0, 1.0, 0.0)),
+        sphere((1.5, 0, 0), 0.6),
+    ]
+    for config in (FeatureConfig(), FeatureConfig(n_bins=12), FeatureConfig(n_bins=36)):
+        for image in images:
+            fast = extract_features(image, feature_config=config)
+            assert np.array_equal(fast, reference.features(image, config))
+
+
+def test_other_scanner_geometry_matches_the_oracle():
     scanner = ScannerSpec(n_rows_raw=160, n_cols_raw=200, max_range_m=6.0)
     config = FeatureConfig(image_shape=scanner.image_shape)
     image = cluttered(3, scanner)
-    fast = extract_features(image, config=config, scanner=scanner)
-    assert np.array_equal(fast, _reference.features(image, config=config, scanner=scanner))
+    fast = extract_features(image, feature_config=config, scanner=scanner)
+    assert np.array_equal(fast, reference.features(image, config, scanner))
     assert np.isfinite(fast).all()
 
 
-def test_angle_bins_kernel_equals_the_literal_rule():
-    from afford.perception import _kernels
-    from afford.perception.features import _split, edge_directions
+def test_features_stored_by_0_2_0_are_recomputed_bit_for_bit():
+    """Simulated scans of a 0.2.0 dataset: the datasets hold features that must not change."""
+    group = zarr.open_group(V020_DATASET, mode="r")
+    config = from_dict(FeatureConfig, group.attrs["feature_config"], where="feature_config")
+    scanner = from_dict(ScannerSpec, group.attrs["scanner"], where="scanner")
+    images, stored = np.asarray(group["range_images"]), np.asarray(group["features"])
+    for image, features in zip(images, stored, strict=True):
+        fast = extract_features(image, feature_config=config, scanner=scanner)
+        assert np.array_equal(fast, features)
+    assert np.array_equal(reference.features(images[0], config, scanner), stored[0])
 
-    rng = np.random.default_rng(0)
-    for n_bins in (6, 7, 9, 12, 18, 36, 359, 360):
-        edges = np.radians(-180 + np.arange(n_bins + 1) * 360 / n_bins)
-        u = np.concatenate(
-            [
-                np.cos(edges),
-                rng.normal(size=3000),
-                [0, 1, -1, 0, 0, -1, 1e-300],
-                np.cos(edges) * 1e-310,
-            ]
-        )
-        v = np.concatenate(
-            [
-                np.sin(edges),
-                rng.normal(size=3000),
-                [0, 0, 0, 1, -1, -0.0, -0.0],
-                np.sin(edges) * 1e-310,
-            ]
-        )
-        cos_edge, sin_edge = edge_directions(n_bins)
-        out = np.empty(u.size, dtype=np.int64)
-        _kernels.angle_bins(
-            u, v, u.size, cos_edge, sin_edge, _split(n_bins), np.empty((3, u.size)), out
-        )
-        assert np.array_equal(out, _reference.angle_bins(u, v, n_bins)), n_bins
-        assert out.min() >= 0 and out.max() < n_bins
+
+@pytest.mark.parametrize("n_bins", [6, 7, 8, 9, 12, 18, 36, 359, 360])
+def test_direction_bins_follow_the_half_open_bins(n_bins):
+    rng = np.random.default_rng(n_bins)
+    u, v = rng.normal(size=3000), rng.normal(size=3000)
+    assert np.array_equal(direction_bins(u, v, n_bins), reference.direction_bin(u, v, n_bins))
+    # Just either side of every edge (1e-9 deg: far beyond rounding, far below a bin): a bin
+    # edge misplaced in the fast path would show here.
+    edges = -180.0 + np.arange(n_bins) * (360.0 / n_bins)
+    for offset, expected in ((1e-9, np.arange(n_bins)), (-1e-9, np.arange(-1, n_bins - 1))):
+        angle = np.radians(edges + offset)
+        bins = direction_bins(np.cos(angle), np.sin(angle), n_bins)
+        assert np.array_equal(bins, expected % n_bins), offset
+    # Exact directions: on an edge at 0, +-90 or 180 deg a direction starts the bin above;
+    # +180 (either sign of zero) is -180, bin 0; no direction (0, 0) counts where 0 deg does.
+    zero_bin = int(np.searchsorted(np.append(edges, 180.0), 0.0, side="right")) - 1
+    exact = [  # (u, v, bin); a list, since (1.0, -0.0) == (1.0, 0.0) as a dict key
+        (1.0, 0.0, zero_bin),
+        (1.0, -0.0, zero_bin),
+        (-1.0, 0.0, 0),
+        (-1.0, -0.0, 0),
+        (0.0, 0.0, zero_bin),
+        (-0.0, 0.0, zero_bin),
+        (-0.0, -0.0, zero_bin),
+        (1e-310, 0.0, zero_bin),
+        (-1e-310, 0.0, 0),
+    ]
+    if n_bins % 4 == 0:  # edges at +-90 deg
+        up, down = 3 * n_bins // 4, n_bins // 4
+        exact += [(0.0, 1.0, up), (0.0, 1e-310, up), (0.0, -1.0, down), (-0.0, -1e-310, down)]
+    u, v, expected = (np.array(column) for column in zip(*exact, strict=True))
+    assert np.array_equal(direction_bins(u, v, n_bins), expected)
+    assert np.array_equal(reference.direction_bin(u, v, n_bins), expected)
 
 
 # -- perceptual economy ---------------------------------------------------------------------------
@@ -302,7 +337,7 @@ def full_vectors(clutter):
         "g10": FeatureConfig(grid_size=10),
     }
     return {
-        name: (config, clutter[2], extract_features(clutter[2], config=config))
+        name: (config, clutter[2], extract_features(clutter[2], feature_config=config))
         for name, config in configs.items()
     }
 
@@ -313,9 +348,9 @@ def full_vectors(clutter):
 @given(data=st.data(), name=st.sampled_from(["paper", "g2", "g10"]))
 def test_economy_path_equals_full_vector(full_vectors, data, name):
     config, image, full = full_vectors[name]
-    n = n_features(config)
+    n = config.vector_length
     select = np.array(data.draw(st.lists(st.integers(0, n - 1), max_size=400)), dtype=np.int64)
-    part = extract_features(image, config=config, select=select)
+    part = extract_features(image, feature_config=config, select=select)
     assert part.dtype == np.float32 and part.shape == select.shape
     assert np.array_equal(part, full[select])  # bit for bit, any order, repeats allowed
 
@@ -377,8 +412,10 @@ def test_bad_setups_and_selections_are_refused():
     image = cluttered(2)
     with pytest.raises(InputError, match="image_shape"):
         extract_features(image, scanner=ScannerSpec(n_rows_raw=200, n_cols_raw=200))
-    with pytest.raises(InputError, match="config"):
-        extract_features(image, config={"grid_size": 5})
+    with pytest.raises(InputError, match="feature_config: must be a FeatureConfig"):
+        extract_features(image, feature_config={"grid_size": 5})
+    with pytest.raises(InputError, match="old name of feature_config"):
+        extract_features(image, feature_config=FeatureConfig(), config=FeatureConfig())
     for select, match in (
         ([3900], "0..3899"),
         ([-1], "0..3899"),
@@ -390,13 +427,23 @@ def test_bad_setups_and_selections_are_refused():
             extract_features(image, select=select)
 
 
-def test_reference_helpers_agree_with_geometry():
+def test_the_old_config_keyword_still_works():
+    image = cluttered(2)
+    config = FeatureConfig(grid_size=2, overlap=False)
+    assert np.array_equal(
+        extract_features(image, config=config), extract_features(image, feature_config=config)
+    )
+
+
+def test_the_oracle_agrees_with_geometry():
     image = cluttered(4)
-    (nx, ny, nz), has, _ = _reference.normals(image, config=FeatureConfig(), scanner=SCANNER)
+    # Its own ray directions are the scanner's, to rounding.
+    np.testing.assert_allclose(
+        reference.ray_directions(SCANNER), unit_directions(SCANNER), rtol=0, atol=1e-15
+    )
+    p, normal, has = reference.normals(image, FeatureConfig(), SCANNER)
+    np.testing.assert_allclose(p, points(image, SCANNER), rtol=0, atol=1e-14)
     assert not has[:5].any() and not has[:, :5].any()  # no neighbours there
-    assert np.array_equal(has & ~valid_mask(image, SCANNER), np.zeros_like(has))
-    p = points(image, SCANNER)
-    facing = (nx * p[..., 0] + ny * p[..., 1] + nz * p[..., 2])[has]
-    assert (facing <= 0).all()  # oriented towards the scanner
-    assert unit_directions(SCANNER).shape == (360, 360, 3)
-    assert combine(image, image).dtype == np.float32
+    assert has.sum() > 50_000 and not (has & ~valid_mask(image, SCANNER)).any()
+    assert (np.sum(normal * p, axis=-1)[has] <= 0).all()  # oriented towards the scanner
+    assert np.array_equal(combine(image, wall(1.0)), np.minimum(image, wall(1.0)))

@@ -2,40 +2,78 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from afford.config import from_dict, to_dict
 from afford.errors import InputError
 from afford.perception import (
+    FEATURE_VECTOR_LENGTH,
     FeatureConfig,
     bin_edges_deg,
+    extract_features,
     feature_index,
     feature_info,
     feature_name,
     feature_table,
+    feature_vector_length,
     grid_layout,
-    n_features,
 )
 
 GRIDS = [(g, overlap) for g in (1, 2, 5, 10, 20) for overlap in (True, False)]
 
 
-def test_paper_default_has_3900_features():
+def test_the_3900_layout_places_a_known_corner_where_the_paper_says():
+    """4 layers x 25 cells x 39 features: the bottom-right 36 x 36 pixels at 1 m, the rest at
+    3 m, and each cell's distance statistics found at ((layer * 5 + row) * 5 + col) * 39."""
+    image = np.full((360, 360), 3.0, dtype=np.float32)
+    image[324:, 324:] = 1.0
+    f = extract_features(image)
+    assert f.size == FEATURE_VECTOR_LENGTH == feature_vector_length() == 3900
+    # The cells r4c4 of the four layers hold the corner: L0 rows/cols 288..360 (a quarter of it
+    # at 1 m: mean (1 + 3 * 3) / 4), L1 cols 324..360 and L2 rows 324..360 (half), L3 all.
+    expected = {
+        936: (1.0, 3.0, 2.5),  # (0 * 25 + 24) * 39
+        1911: (1.0, 3.0, 2.0),  # (1 * 25 + 24) * 39
+        2886: (1.0, 3.0, 2.0),  # (2 * 25 + 24) * 39
+        3861: (1.0, 1.0, 1.0),  # (3 * 25 + 24) * 39
+    }
+    for start, stats in expected.items():
+        assert tuple(f[start : start + 3]) == stats, start
+    minima = f[np.arange(0, 3900, 39)]
+    assert set(np.flatnonzero(minima == 1.0) * 39) == set(expected)
+    assert np.all(np.delete(minima, [i // 39 for i in expected]) == 3.0)
+    # Inside a block: distance min, max, mean, then 18 theta bins, then 18 phi bins, each
+    # histogram summing to 1 in a cell with normals.
+    theta, phi = f[936 + 3 : 936 + 21], f[936 + 21 : 936 + 39]
+    assert theta.sum() == pytest.approx(1.0) and phi.sum() == pytest.approx(1.0)
+
+
+def test_config_fields_and_defaults_are_0_2_0s():
+    """Saved in 0.2.0 datasets and model files: names and defaults must not change."""
+    fields = {f.name: f.default for f in dataclasses.fields(FeatureConfig)}
+    assert fields == {
+        "grid_size": 5,
+        "overlap": True,
+        "neighbour_px": 5,
+        "n_bins": 18,
+        "image_shape": (360, 360),
+    }
+    saved = {"grid_size": 5, "overlap": True, "neighbour_px": 5, "n_bins": 18}
+    assert from_dict(FeatureConfig, {**saved, "image_shape": [360, 360]}) == FeatureConfig()
     config = FeatureConfig()
-    paper = (config.grid_size, config.overlap, config.neighbour_px, config.n_bins)
-    assert paper == (5, True, 5, 18)
-    assert config.n_layers == 4 and config.cell_features == 39
-    assert n_features() == n_features(config) == 3900 == 4 * 25 * 39
+    assert (config.n_layers, config.n_cells, config.cell_features) == (4, 100, 39)
 
 
 @pytest.mark.parametrize(("grid", "overlap"), GRIDS)
 def test_other_grids_sizes_and_tables(grid, overlap):
     config = FeatureConfig(grid_size=grid, overlap=overlap)
     layers = 4 if overlap else 1
-    assert n_features(config) == layers * grid * grid * 39
+    assert feature_vector_length(config) == config.vector_length == layers * grid * grid * 39
     table = feature_table(config)
-    assert table.shape == (n_features(config),)
+    assert table.size == config.vector_length
     assert np.array_equal(table["index"], np.arange(table.size))
     assert len(set(table["name"])) == table.size  # names are unique
     counts = {g: int((table["group"] == g).sum()) for g in ("distance", "theta", "phi")}
@@ -109,7 +147,9 @@ def test_cells_are_unions_of_fine_cells(grid, overlap):
 
 def test_config_round_trips_through_json_dicts():
     config = FeatureConfig(grid_size=10, overlap=False, n_bins=12)
+    assert to_dict(config)["image_shape"] == [360, 360]
     assert from_dict(FeatureConfig, to_dict(config)) == config
+    assert hash(from_dict(FeatureConfig, to_dict(config))) == hash(config)  # a cache key
 
 
 @pytest.mark.parametrize(
@@ -123,12 +163,32 @@ def test_config_round_trips_through_json_dicts():
         ({"n_bins": True}, "n_bins"),
         ({"overlap": "yes"}, "overlap"),
         ({"image_shape": (360,)}, "image_shape"),
+        ({"image_shape": (360, 0)}, "image_shape"),
         ({"grid_size": 200}, "image_shape"),
+        ({"grid_size": np.float64(5)}, "grid_size"),
+        ({"colour": "red"}, "colour"),
     ],
 )
 def test_bad_configs_are_refused(kwargs, field):
     with pytest.raises(InputError, match=field):
         FeatureConfig(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        ({"n_bins": 4}, "feature_config.n_bins: must be >= 6 (got 4)"),
+        ({"n_bins": 361}, "feature_config.n_bins: must be <= 360 (got 361)"),
+        ({"grid_size": "5"}, "feature_config.grid_size: must be an integer (got '5')"),
+        ({"overlap": 1}, "feature_config.overlap: must be true or false (got 1)"),
+        ({"neighbour_px": 360}, "feature_config.neighbour_px: must be smaller than the image"),
+        ({"grid_size": 181}, "feature_config.image_shape: must be at least 362 pixels per side"),
+    ],
+)
+def test_bad_saved_configs_name_the_path(data, message):
+    with pytest.raises(InputError) as error:
+        from_dict(FeatureConfig, data, where="feature_config")
+    assert str(error.value).startswith(message)
 
 
 def test_bad_lookups_are_refused():

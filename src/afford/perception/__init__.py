@@ -6,6 +6,7 @@
 'L0 r0c0 distance min'
 """
 
+from afford.perception.bins import direction_bins
 from afford.perception.features import (
     FeatureExtractor,
     check_range_image,
@@ -14,6 +15,7 @@ from afford.perception.features import (
 )
 from afford.perception.layout import (
     FEATURE_DTYPE,
+    FEATURE_VECTOR_LENGTH,
     GROUPS,
     FeatureConfig,
     FeatureInfo,
@@ -22,24 +24,26 @@ from afford.perception.layout import (
     feature_info,
     feature_name,
     feature_table,
+    feature_vector_length,
     grid_layout,
-    n_features,
 )
 
 __all__ = [
     "FEATURE_DTYPE",
+    "FEATURE_VECTOR_LENGTH",
     "GROUPS",
     "FeatureConfig",
     "FeatureExtractor",
     "FeatureInfo",
     "bin_edges_deg",
     "check_range_image",
+    "direction_bins",
     "extract_features",
     "feature_index",
     "feature_info",
     "feature_name",
     "feature_table",
+    "feature_vector_length",
     "grid_layout",
-    "n_features",
     "normal_angles",
 ]

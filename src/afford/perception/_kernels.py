@@ -1,10 +1,11 @@
 """Numba kernels of the feature extractor (single-threaded, ``cache=True``, no fastmath).
 
-Floating-point operations are written in the same order as the NumPy reference
-(:mod:`afford.perception._reference`), and numba without ``fastmath`` neither reorders them nor
-fuses them into FMAs, so the two agree bit for bit. The histogram bin of an angle is decided by
-exact sign tests against the bin edges (see :func:`angle_bins`), not by a trigonometric function
-whose last bit differs between libraries.
+Floating-point operations follow the formulas of :mod:`afford.perception.features` term by
+term, and numba without ``fastmath`` neither reorders them nor fuses them into FMAs, so results
+are the same on every machine (the plain NumPy oracle in the tests, written separately from the
+paper's definitions, agrees bit for bit). The histogram bin of an angle is decided by exact sign
+tests against the bin edges (see :func:`angle_bins`), not by a trigonometric function whose last
+bit differs between libraries.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ def angle_bins(
 ) -> None:
     """Histogram bin of the direction of each 2D vector ``(u[i], v[i])``, ``i < m``.
 
-    The bin rule (the NumPy reference applies it literally): bin ``k`` is the unique ``k`` with
+    The bin rule: bin ``k`` is the unique ``k`` with
     ``cross(e_k, w) >= 0`` and ``cross(e_{k+1}, w) < 0``, where ``e_k = (cos_edge[k],
     sin_edge[k])`` and ``cross(e, w) = e_u * v - e_v * u`` in float64; ``(0, 0)`` goes to the
     bin of 0 deg. Here it is evaluated without branches, for SIMD: a vector in the upper half
@@ -170,6 +171,23 @@ def normal_row(
         theta_v[i] = h
         phi_u[i] = nz
         phi_v[i] = nx
+
+
+@numba.njit(cache=True, nogil=True)
+def normal_map(
+    image: np.ndarray, dirs: np.ndarray, max_range: np.float32, n: int, out: np.ndarray
+) -> None:
+    """:func:`normal_row` for every pixel that can have a normal (``r >= n``, ``c >= n``).
+
+    Parameters
+    ----------
+    out : ndarray, shape (5, rows * cols), float64
+        Zeroed by the caller; pixel ``(r, c)`` is column ``r * cols + c``, with the values of
+        :func:`normal_row` (row 0: 1.0 where the pixel has a normal).
+    """
+    rows, cols = image.shape
+    for r in range(n, rows):
+        normal_row(image, dirs, max_range, n, r, n, cols - n, out, r * cols + n)
 
 
 @numba.njit(cache=True, nogil=True)

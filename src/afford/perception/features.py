@@ -26,8 +26,8 @@ Angles (scanner frame: x forward, y up, z to the robot's right):
 
 Bins are half-open, ``[-180 + b w, -180 + (b + 1) w)`` with ``w = 360 / n_bins``; +180 falls in
 bin 0 with -180. A direction exactly on an edge is decided by the sign of a float64 cross
-product with the edge direction (edges at multiples of 90 deg are exact), identically in the
-fast and the reference implementation.
+product with the edge direction (edges at multiples of 90 deg are exact), so no trigonometric
+function's last bit decides a bin.
 
 Pixels left out (never NaN or infinite features):
 
@@ -52,7 +52,8 @@ import numpy as np
 from afford.errors import InputError
 from afford.geometry import ScannerSpec, unit_directions
 from afford.perception import _kernels
-from afford.perception.layout import FeatureConfig, grid_layout
+from afford.perception.bins import edge_directions, edge_split
+from afford.perception.layout import FeatureConfig, Grid, grid_layout
 
 #: Bit flags of a fine cell's work in the kernel.
 _DISTANCE, _THETA, _PHI = 1, 2, 4
@@ -66,74 +67,37 @@ def _directions(scanner: ScannerSpec) -> np.ndarray:
     return dirs
 
 
-def _snap(values: np.ndarray) -> np.ndarray:
-    """Components within 1e-12 of 0 or +-1 set to it (and -0.0 to 0.0)."""
-    values = values.copy()
-    values[np.abs(values) < 1e-12] = 0.0
-    near_one = np.abs(np.abs(values) - 1.0) < 1e-12
-    values[near_one] = np.sign(values[near_one])
-    return values + 0.0
+def _setup(
+    feature_config: FeatureConfig | None,
+    scanner: ScannerSpec | None,
+    config: FeatureConfig | None = None,
+) -> tuple[FeatureConfig, ScannerSpec]:
+    """The checked (feature_config, scanner) pair, the paper's where not given.
 
-
-@functools.lru_cache(maxsize=16)
-def edge_directions(n_bins: int) -> tuple[np.ndarray, np.ndarray]:
-    """Unit vectors ``(cos, sin)`` of the ``n_bins + 1`` bin edges, -180 .. 180 deg.
-
-    Components within 1e-12 of 0 or of +-1 are snapped to it, so that the edges at multiples
-    of 90 deg are exact; the last edge repeats the first (+180 is -180). With an even number of
-    bins the upper edges are the exact negatives of the lower ones (``e_{j + n/2} = -e_j``),
-    which lets the kernel count a lower-half vector against the upper edges.
-
-    Returns
-    -------
-    cos_edge, sin_edge : ndarray, shape (n_bins + 1,), float64, read-only
+    ``config`` is 0.2.0's name of ``feature_config``, still accepted from callers of 0.2.0.
     """
-    angles = np.deg2rad(-180.0 + np.arange(n_bins + 1) * (360.0 / n_bins))
-    if n_bins % 2:
-        cos_edge, sin_edge = _snap(np.cos(angles)), _snap(np.sin(angles))
-        cos_edge[-1], sin_edge[-1] = cos_edge[0], sin_edge[0]
-    else:
-        half = n_bins // 2
-        lower_cos, lower_sin = _snap(np.cos(angles[: half + 1])), _snap(np.sin(angles[: half + 1]))
-        cos_edge = np.concatenate([lower_cos, -lower_cos[1:]]) + 0.0
-        sin_edge = np.concatenate([lower_sin, -lower_sin[1:]]) + 0.0
-    for part in (cos_edge, sin_edge):
-        part.setflags(write=False)
-    return cos_edge, sin_edge
-
-
-def zero_bin(n_bins: int) -> int:
-    """The bin holding 0 deg (where an undefined angle, a zero vector, is counted)."""
-    return n_bins // 2
-
-
-@functools.lru_cache(maxsize=16)
-def _split(n_bins: int) -> np.ndarray:
-    """The kernel's edge split: (n_lower, first_upper, upper_base, reflect, zero_bin)."""
-    half = n_bins // 2
-    if n_bins % 2 == 0:  # edges ..., -20 | 0 | 20, ...: 0 deg is edge ``half``
-        split = (half - 1, half + 1, half, 1, half)
-    else:  # no edge at 0 deg: bin ``half`` straddles it
-        split = (half, half + 1, half, 0, half)
-    array = np.array(split, dtype=np.int64)
-    array.setflags(write=False)
-    return array
-
-
-def _check_setup(config: FeatureConfig, scanner: ScannerSpec) -> None:
-    if not isinstance(config, FeatureConfig):
-        raise InputError("config", config, "must be a FeatureConfig")
+    if config is not None:
+        if feature_config is not None:
+            raise InputError("config", config, "is the old name of feature_config: give one")
+        feature_config = config
+    feature_config = FeatureConfig() if feature_config is None else feature_config
+    scanner = ScannerSpec() if scanner is None else scanner
+    if not isinstance(feature_config, FeatureConfig):
+        raise InputError("feature_config", feature_config, "must be a FeatureConfig")
     if not isinstance(scanner, ScannerSpec):
         raise InputError("scanner", scanner, "must be a ScannerSpec")
-    if tuple(config.image_shape) != scanner.image_shape:
+    if tuple(feature_config.image_shape) != scanner.image_shape:
         raise InputError(
             "feature_config.image_shape",
-            config.image_shape,
+            feature_config.image_shape,
             f"must equal the scanner's image_shape {scanner.image_shape}",
         )
+    return feature_config, scanner
 
 
-def check_range_image(image: object, config: FeatureConfig, scanner: ScannerSpec) -> np.ndarray:
+def check_range_image(
+    image: object, feature_config: FeatureConfig, scanner: ScannerSpec
+) -> np.ndarray:
     """The validated range image as a C-contiguous float32 array.
 
     float64 input is accepted and rounded to float32 first (features are the same as for the
@@ -150,12 +114,12 @@ def check_range_image(image: object, config: FeatureConfig, scanner: ScannerSpec
         raise InputError(
             "range image dtype", str(image.dtype), "must be float32 (or float64) metres"
         )
-    if image.shape != tuple(config.image_shape):
+    if image.shape != tuple(feature_config.image_shape):
         hint = ""
         if image.shape == scanner.raw_shape:
             hint = "; this is a raw scan: down-scale it first (afford.geometry.downscale)"
         raise InputError(
-            "range image shape", image.shape, f"must be {tuple(config.image_shape)}{hint}"
+            "range image shape", image.shape, f"must be {tuple(feature_config.image_shape)}{hint}"
         )
     image = np.ascontiguousarray(image, dtype=np.float32)
     max_range = np.float32(scanner.max_range_m)
@@ -198,7 +162,7 @@ def _check_select(select: object, n: int) -> np.ndarray:
     return array.astype(np.int64)
 
 
-def _shape_runs(fine_flags: np.ndarray, grid, config: FeatureConfig) -> np.ndarray:
+def _shape_runs(fine_flags: np.ndarray, grid: Grid, config: FeatureConfig) -> np.ndarray:
     """Runs of adjacent fine cells of one fine row that need normals.
 
     Returns
@@ -236,8 +200,10 @@ class FeatureExtractor:
 
     Parameters
     ----------
-    config : FeatureConfig
-    scanner : ScannerSpec
+    feature_config : FeatureConfig, optional
+        The paper's by default.
+    scanner : ScannerSpec, optional
+        The paper's by default.
     select : array of int, shape (k,), optional
         Feature indices to compute (any order, repeats allowed). Only the cells they belong to
         are visited, distance statistics and normals only where a selected feature needs them
@@ -252,20 +218,18 @@ class FeatureExtractor:
 
     def __init__(
         self,
-        config: FeatureConfig | None = None,
+        feature_config: FeatureConfig | None = None,
         scanner: ScannerSpec | None = None,
         select: np.ndarray | None = None,
     ) -> None:
-        config = FeatureConfig() if config is None else config
-        scanner = ScannerSpec() if scanner is None else scanner
-        _check_setup(config, scanner)
-        self.config = config
+        config, scanner = _setup(feature_config, scanner)
+        self.feature_config = config
         self.scanner = scanner
         grid = grid_layout(config)
         self._grid = grid
         self._dirs = _directions(scanner)
         self._cos_edge, self._sin_edge = edge_directions(config.n_bins)
-        self._split = _split(config.n_bins)
+        self._split = edge_split(config.n_bins)
         self._max_range = np.float32(scanner.max_range_m)
         per_cell, n_bins = config.cell_features, config.n_bins
         n_fine_cols = config.n_fine
@@ -275,7 +239,7 @@ class FeatureExtractor:
             cells = np.arange(config.n_cells, dtype=np.int64)
             cell_flags = np.full(config.n_cells, _DISTANCE | _THETA | _PHI, dtype=np.int8)
         else:
-            select = _check_select(select, config.n_features)
+            select = _check_select(select, config.vector_length)
             select.setflags(write=False)
             self.select = select
             cell_of, k = np.divmod(select, per_cell)
@@ -301,7 +265,7 @@ class FeatureExtractor:
     @property
     def n_out(self) -> int:
         """Length of the returned vector."""
-        return self.config.n_features if self.select is None else int(self.select.size)
+        return self.feature_config.vector_length if self.select is None else int(self.select.size)
 
     @property
     def fine_cells_visited(self) -> dict[str, int]:
@@ -318,7 +282,7 @@ class FeatureExtractor:
 
         Parameters
         ----------
-        image : ndarray, shape config.image_shape, float32
+        image : ndarray, shape feature_config.image_shape, float32
             Ranges in metres; ``max_range_m`` (or 0) where there is no return.
 
         Returns
@@ -326,14 +290,14 @@ class FeatureExtractor:
         ndarray, shape (n_out,), float32
             The full vector, or its values at ``select``.
         """
-        image = check_range_image(image, self.config, self.scanner)
+        image = check_range_image(image, self.feature_config, self.scanner)
         if self._cells.size == 0:
             return np.zeros(0, dtype=np.float32)
         fine = _kernels.accumulate(
             image,
             self._dirs,
             self._max_range,
-            self.config.neighbour_px,
+            self.feature_config.neighbour_px,
             self._grid.fine_row_edges,
             self._grid.fine_col_edges,
             self._fine_flags,
@@ -377,18 +341,19 @@ def _plan(config: FeatureConfig, scanner: ScannerSpec, select: object) -> Featur
 def extract_features(
     image: np.ndarray,
     *,
-    config: FeatureConfig | None = None,
+    feature_config: FeatureConfig | None = None,
     scanner: ScannerSpec | None = None,
     select: np.ndarray | None = None,
+    config: FeatureConfig | None = None,
 ) -> np.ndarray:
     """The paper's feature vector of one range image (3900 values by default).
 
     Parameters
     ----------
     image : ndarray, shape (360, 360), float32
-        Down-scaled range image in metres (``config.image_shape``); ``max_range_m`` or 0 where
-        there is no return. float64 is accepted and rounded to float32.
-    config : FeatureConfig, optional
+        Down-scaled range image in metres (``feature_config.image_shape``); ``max_range_m`` or 0
+        where there is no return. float64 is accepted and rounded to float32.
+    feature_config : FeatureConfig, optional
         Grid, overlap, neighbour distance, bins (the paper's by default).
     scanner : ScannerSpec, optional
         The scanner that made the image (its geometry and ``max_range_m``).
@@ -397,10 +362,12 @@ def extract_features(
         ``extract_features(image)[select]`` bit for bit, at a fraction of the cost when the
         selection touches few cells or needs no normals. For repeated use build a
         :class:`FeatureExtractor` once.
+    config : FeatureConfig, optional
+        0.2.0's name of ``feature_config``, kept for its callers; give one of the two.
 
     Returns
     -------
-    ndarray, shape (n_features,) or (k,), float32
+    ndarray, shape (vector_length,) or (k,), float32
         Layout in :mod:`afford.perception.layout`; names from :func:`feature_name`.
 
     Raises
@@ -409,38 +376,40 @@ def extract_features(
         Bad image (shape, dtype, NaN, infinite or negative ranges, no return), config or
         selection.
     """
-    config = FeatureConfig() if config is None else config
-    scanner = ScannerSpec() if scanner is None else scanner
-    _check_setup(config, scanner)
-    return _plan(config, scanner, select)(image)
+    feature_config, scanner = _setup(feature_config, scanner, config)
+    return _plan(feature_config, scanner, select)(image)
 
 
 def normal_angles(
     image: np.ndarray,
     *,
-    config: FeatureConfig | None = None,
+    feature_config: FeatureConfig | None = None,
     scanner: ScannerSpec | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Per-pixel theta and phi in degrees, for pictures and analysis.
 
-    The angles are computed with ``arctan2`` from the same normals as the features; a pixel
-    without a normal is NaN. (Binning these floats can differ from the features' exact bin rule
-    only for directions within ~1e-13 deg of an edge.)
+    The angles are ``arctan2`` of the very normals the features count (the same kernel); a
+    pixel without a normal is NaN. (Binning these floats can differ from the features' exact
+    bin rule only for directions within ~1e-13 deg of an edge.)
 
     Returns
     -------
     theta_deg, phi_deg : ndarray, shape image_shape, float32
     """
-    from afford.perception import _reference
-
-    config = FeatureConfig() if config is None else config
-    scanner = ScannerSpec() if scanner is None else scanner
-    _check_setup(config, scanner)
-    image = check_range_image(image, config, scanner)
-    normal, has_normal, theta_side = _reference.normals(image, config=config, scanner=scanner)
-    nx, ny, nz = normal
-    theta = np.degrees(np.arctan2(theta_side * np.sqrt(nx * nx + nz * nz), ny))
-    phi = np.degrees(np.arctan2(nx, nz))
-    theta[~has_normal] = np.nan
-    phi[~has_normal] = np.nan
+    feature_config, scanner = _setup(feature_config, scanner)
+    image = check_range_image(image, feature_config, scanner)
+    rows, cols = image.shape
+    normals = np.zeros((5, rows * cols))
+    _kernels.normal_map(
+        image,
+        _directions(scanner),
+        np.float32(scanner.max_range_m),
+        feature_config.neighbour_px,
+        normals,
+    )
+    has_normal, theta_u, theta_v, phi_u, phi_v = normals.reshape(5, rows, cols)
+    theta = np.degrees(np.arctan2(theta_v, theta_u))
+    phi = np.degrees(np.arctan2(phi_v, phi_u))
+    theta[has_normal == 0.0] = np.nan
+    phi[has_normal == 0.0] = np.nan
     return theta.astype(np.float32), phi.astype(np.float32)

@@ -20,29 +20,38 @@ left (top) edge is covered by the unshifted layers only. Every layer has ``grid_
 
 Cell boundaries sit on a *fine grid* of ``2 * grid_size`` half-cells per axis (``grid_size``
 without overlap), with pixel edges ``(k * n_pixels) // n_fine``, so that every layer's cell is
-an exact union of 1, 2 or 4 fine cells (FACTS.md): statistics are computed once per fine cell
-and combined. With the paper's 360 x 360 image and 5 x 5 grid a cell is 72 x 72 pixels and a
-fine cell 36 x 36.
+an exact union of 1, 2 or 4 fine cells: a shifted layer starts one fine cell in, and a clipped
+cell ends on the image edge, which is a fine edge too. Statistics are computed once per fine
+cell and combined (min of mins, max of maxes, sums of sums and of counts). With the paper's
+360 x 360 image and 5 x 5 grid a cell is 72 x 72 pixels and a fine cell 36 x 36.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import functools
+from typing import Annotated
 
 import numpy as np
+from pydantic import Strict
 
 from afford.errors import InputError
+from afford.validation import Bool, Field, PositiveInt, frozen
 
 #: The groups of a cell's features, in block order.
 GROUPS = ("distance", "theta", "phi")
 #: The distance statistics, in block order.
 DISTANCE_STATS = ("min", "max", "mean")
+#: Allowed numbers of histogram bins (bins of 60 down to 1 degree).
+MIN_BINS, MAX_BINS = 6, 360
 
 
-@dataclasses.dataclass(frozen=True, kw_only=True)
+@frozen
 class FeatureConfig:
     """How a range image becomes a feature vector; the defaults are the paper's.
+
+    Frozen and keyword-only; the field types are checked on construction (from Python as from
+    a saved JSON config), the sizes against each other in ``__post_init__``.
 
     Parameters
     ----------
@@ -60,41 +69,26 @@ class FeatureConfig:
         must equal the scanner's ``image_shape``.
     """
 
-    grid_size: int = 5
-    overlap: bool = True
-    neighbour_px: int = 5
-    n_bins: int = 18
-    image_shape: tuple[int, int] = (360, 360)
+    grid_size: PositiveInt = 5
+    overlap: Bool = True
+    neighbour_px: PositiveInt = 5
+    n_bins: Annotated[int, Strict(), Field(ge=MIN_BINS, le=MAX_BINS)] = 18
+    image_shape: tuple[PositiveInt, PositiveInt] = (360, 360)
 
     def __post_init__(self) -> None:
-        for name in ("grid_size", "neighbour_px", "n_bins"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-                raise InputError(f"feature_config.{name}", value, "must be a positive integer")
-        if not isinstance(self.overlap, bool | np.bool_):
-            raise InputError("feature_config.overlap", self.overlap, "must be true or false")
-        if not 6 <= self.n_bins <= 360:
-            raise InputError("feature_config.n_bins", self.n_bins, "must be between 6 and 360")
-        shape = self.image_shape
-        if (
-            not isinstance(shape, tuple)
-            or len(shape) != 2
-            or any(isinstance(s, bool) or not isinstance(s, int | np.integer) for s in shape)
-        ):
-            raise InputError("feature_config.image_shape", shape, "must be a (rows, cols) tuple")
         n_fine = self.n_fine
-        if min(shape) < n_fine:
+        if min(self.image_shape) < n_fine:
             raise InputError(
-                "feature_config.image_shape",
-                shape,
+                "image_shape",
+                self.image_shape,
                 f"must be at least {n_fine} pixels per side for a {self.grid_size} x "
                 f"{self.grid_size} grid{' with overlap' if self.overlap else ''}",
             )
-        if self.neighbour_px >= min(shape):
+        if self.neighbour_px >= min(self.image_shape):
             raise InputError(
-                "feature_config.neighbour_px",
+                "neighbour_px",
                 self.neighbour_px,
-                f"must be smaller than the image ({shape})",
+                f"must be smaller than the image ({self.image_shape})",
             )
 
     @property
@@ -113,7 +107,7 @@ class FeatureConfig:
         return 3 + 2 * self.n_bins
 
     @property
-    def n_features(self) -> int:
+    def vector_length(self) -> int:
         """Length of the feature vector (3900 for the paper's configuration)."""
         return self.n_cells * self.cell_features
 
@@ -123,20 +117,25 @@ class FeatureConfig:
         return 2 * self.grid_size if self.overlap else self.grid_size
 
 
-def n_features(config: FeatureConfig | None = None) -> int:
-    """Length of the feature vector for ``config`` (3900 for the paper's default)."""
-    return (config or FeatureConfig()).n_features
+#: Length of the paper's feature vector: 4 layers x 25 cells x (3 + 2 x 18) features.
+FEATURE_VECTOR_LENGTH = 4 * 5 * 5 * (3 + 2 * 18)
 
 
-def bin_edges_deg(config: FeatureConfig | None = None) -> np.ndarray:
+def feature_vector_length(feature_config: FeatureConfig | None = None) -> int:
+    """Length of the feature vector for ``feature_config`` (:data:`FEATURE_VECTOR_LENGTH`,
+    3900, for the paper's default)."""
+    return (feature_config or FeatureConfig()).vector_length
+
+
+def bin_edges_deg(feature_config: FeatureConfig | None = None) -> np.ndarray:
     """The ``n_bins + 1`` histogram edges in degrees, from -180 to 180.
 
     Returns
     -------
     ndarray, shape (n_bins + 1,), float64
     """
-    config = config or FeatureConfig()
-    return -180.0 + np.arange(config.n_bins + 1) * (360.0 / config.n_bins)
+    feature_config = feature_config or FeatureConfig()
+    return -180.0 + np.arange(feature_config.n_bins + 1) * (360.0 / feature_config.n_bins)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -161,16 +160,16 @@ class Grid:
 
 
 @functools.lru_cache(maxsize=64)
-def grid_layout(config: FeatureConfig) -> Grid:
-    """The fine grid and each layer cell's place on it (cached per config)."""
-    g, n_fine = config.grid_size, config.n_fine
-    rows, cols = config.image_shape
+def grid_layout(feature_config: FeatureConfig) -> Grid:
+    """The fine grid and each layer cell's place on it (cached per feature_config)."""
+    g, n_fine = feature_config.grid_size, feature_config.n_fine
+    rows, cols = feature_config.image_shape
     fine_rows = (np.arange(n_fine + 1) * rows) // n_fine
     fine_cols = (np.arange(n_fine + 1) * cols) // n_fine
-    step = 2 if config.overlap else 1
-    cell_fine = np.empty((config.n_cells, 4), dtype=np.int64)
+    step = 2 if feature_config.overlap else 1
+    cell_fine = np.empty((feature_config.n_cells, 4), dtype=np.int64)
     i = 0
-    for layer in range(config.n_layers):
+    for layer in range(feature_config.n_layers):
         shift_down, shift_right = layer >> 1, layer & 1  # layer 1 right, 2 down, 3 both
         for row in range(g):
             r0 = step * row + shift_down
@@ -256,25 +255,25 @@ def _format_deg(value: float) -> str:
     return f"{value:g}"
 
 
-def _block_labels(config: FeatureConfig) -> list[tuple[str, str, int, float, float, str]]:
+def _block_labels(feature_config: FeatureConfig) -> list[tuple[str, str, int, float, float, str]]:
     """(group, stat, bin, lo, hi, suffix) for each position ``k`` of a cell's block."""
-    edges = bin_edges_deg(config)
+    edges = bin_edges_deg(feature_config)
     labels = [("distance", stat, -1, np.nan, np.nan, f"distance {stat}") for stat in DISTANCE_STATS]
     for group in ("theta", "phi"):
-        for b in range(config.n_bins):
+        for b in range(feature_config.n_bins):
             lo, hi = float(edges[b]), float(edges[b + 1])
             labels.append((group, "", b, lo, hi, f"{group} [{_format_deg(lo)},{_format_deg(hi)})"))
     return labels
 
 
 @functools.lru_cache(maxsize=16)
-def _table(config: FeatureConfig) -> np.ndarray:
-    grid = grid_layout(config)
-    g, per_cell = config.grid_size, config.cell_features
-    labels = _block_labels(config)
-    table = np.empty(config.n_features, dtype=FEATURE_DTYPE)
+def _table(feature_config: FeatureConfig) -> np.ndarray:
+    grid = grid_layout(feature_config)
+    g, per_cell = feature_config.grid_size, feature_config.cell_features
+    labels = _block_labels(feature_config)
+    table = np.empty(feature_config.vector_length, dtype=FEATURE_DTYPE)
     i = 0
-    for cell in range(config.n_cells):
+    for cell in range(feature_config.n_cells):
         layer, rest = divmod(cell, g * g)
         row, col = divmod(rest, g)
         row0, row1, col0, col1 = (int(v) for v in grid.cell_pixels[cell])
@@ -297,51 +296,56 @@ def _table(config: FeatureConfig) -> np.ndarray:
                 f"L{layer} r{row}c{col} {suffix}",
             )
             i += 1
-    assert i == config.n_features and i == len(labels) * config.n_cells == per_cell * config.n_cells
+    assert (
+        i == feature_config.vector_length
+        and i == len(labels) * feature_config.n_cells == per_cell * feature_config.n_cells
+    )
     table.setflags(write=False)
     return table
 
 
-def feature_table(config: FeatureConfig | None = None) -> np.ndarray:
+def feature_table(feature_config: FeatureConfig | None = None) -> np.ndarray:
     """Metadata of every feature, as a structured array (one record per feature, in order).
 
     Parameters
     ----------
-    config : FeatureConfig, optional
+    feature_config : FeatureConfig, optional
         The paper's configuration by default.
 
     Returns
     -------
-    ndarray, shape (n_features,), dtype :data:`FEATURE_DTYPE`, read-only
+    ndarray, shape (vector_length,), dtype :data:`FEATURE_DTYPE`, read-only
         Fields ``index, layer, row, col, cell, group, stat, bin, lo_deg, hi_deg, row0, row1,
         col0, col1, name``; e.g. ``np.flatnonzero(table["group"] == "distance")`` are the
         indices of all distance features.
     """
-    return _table(config or FeatureConfig())
+    return _table(feature_config or FeatureConfig())
 
 
-def _check_index(index: object, config: FeatureConfig) -> int:
+def _check_index(index: object, feature_config: FeatureConfig) -> int:
     if isinstance(index, bool) or not isinstance(index, int | np.integer):
         raise InputError("feature index", index, "must be an integer")
-    if not 0 <= index < config.n_features:
-        raise InputError("feature index", index, f"must be in 0..{config.n_features - 1}")
+    if not 0 <= index < feature_config.vector_length:
+        raise InputError(
+            "feature index", index, f"must be in 0..{feature_config.vector_length - 1}"
+        )
     return int(index)
 
 
-def feature_name(index: int, config: FeatureConfig | None = None) -> str:
+def feature_name(index: int, feature_config: FeatureConfig | None = None) -> str:
     """Human name of feature ``index``, e.g. ``"L0 r2c2 distance min"``.
 
     ``L<layer> r<row>c<col>`` is the grid cell, then ``distance min|max|mean``, or
     ``theta [lo,hi)`` / ``phi [lo,hi)`` for a histogram bin in degrees.
     """
-    config = config or FeatureConfig()
-    return str(feature_table(config)["name"][_check_index(index, config)])
+    feature_config = feature_config or FeatureConfig()
+    return str(feature_table(feature_config)["name"][_check_index(index, feature_config)])
 
 
-def feature_info(index: int, config: FeatureConfig | None = None) -> FeatureInfo:
+def feature_info(index: int, feature_config: FeatureConfig | None = None) -> FeatureInfo:
     """Structured description of feature ``index`` (see :class:`FeatureInfo`)."""
-    config = config or FeatureConfig()
-    rec = feature_table(config)[_check_index(index, config)]
+    feature_config = feature_config or FeatureConfig()
+    rec = feature_table(feature_config)[_check_index(index, feature_config)]
     return FeatureInfo(
         index=int(rec["index"]),
         layer=int(rec["layer"]),
@@ -365,7 +369,7 @@ def feature_index(
     group: str,
     stat: str | None = None,
     bin: int | None = None,
-    config: FeatureConfig | None = None,
+    feature_config: FeatureConfig | None = None,
 ) -> int:
     """Position in the vector of one feature, the inverse of :func:`feature_info`.
 
@@ -379,16 +383,20 @@ def feature_index(
     bin : int, optional
         For ``group="theta"`` or ``"phi"``: the bin, ``0 .. n_bins - 1``.
     """
-    config = config or FeatureConfig()
-    g = config.grid_size
-    for name, value, top in (("layer", layer, config.n_layers), ("row", row, g), ("col", col, g)):
+    feature_config = feature_config or FeatureConfig()
+    g = feature_config.grid_size
+    for name, value, top in (
+        ("layer", layer, feature_config.n_layers),
+        ("row", row, g),
+        ("col", col, g),
+    ):
         if (
             isinstance(value, bool)
             or not isinstance(value, int | np.integer)
             or not (0 <= value < top)
         ):
             raise InputError(name, value, f"must be an integer in 0..{top - 1}")
-    base = ((layer * g + row) * g + col) * config.cell_features
+    base = ((layer * g + row) * g + col) * feature_config.cell_features
     if group == "distance":
         if stat not in DISTANCE_STATS:
             raise InputError("stat", stat, f"must be one of {DISTANCE_STATS}")
@@ -397,8 +405,8 @@ def feature_index(
         if (
             isinstance(bin, bool)
             or not isinstance(bin, int | np.integer)
-            or not (0 <= bin < config.n_bins)
+            or not (0 <= bin < feature_config.n_bins)
         ):
-            raise InputError("bin", bin, f"must be an integer in 0..{config.n_bins - 1}")
-        return base + 3 + (0 if group == "theta" else config.n_bins) + int(bin)
+            raise InputError("bin", bin, f"must be an integer in 0..{feature_config.n_bins - 1}")
+        return base + 3 + (0 if group == "theta" else feature_config.n_bins) + int(bin)
     raise InputError("group", group, f"must be one of {GROUPS}")

@@ -49,7 +49,7 @@ def _label_axes(ax: Axes, scanner: ScannerSpec, image_shape: tuple[int, int]) ->
 
 def draw_grid(
     ax: Axes,
-    config: FeatureConfig,
+    feature_config: FeatureConfig,
     *,
     layers: tuple[int, ...] | None = None,
     linewidth: float = 0.8,
@@ -60,14 +60,14 @@ def draw_grid(
     Parameters
     ----------
     ax : matplotlib Axes
-    config : FeatureConfig
+    feature_config : FeatureConfig
     layers : tuple of int, optional
         Layers to draw (all by default).
     """
-    grid = grid_layout(config)
-    per_layer = config.grid_size**2
+    grid = grid_layout(feature_config)
+    per_layer = feature_config.grid_size**2
     handles = []
-    for layer in layers if layers is not None else range(config.n_layers):
+    for layer in layers if layers is not None else range(feature_config.n_layers):
         colour, style = LAYER_STYLES[layer % len(LAYER_STYLES)]
         cells = grid.cell_pixels[layer * per_layer : (layer + 1) * per_layer]
         boxes = [
@@ -93,8 +93,9 @@ def draw_range_image(
     image: np.ndarray,
     scanner: ScannerSpec | None = None,
     *,
-    config: FeatureConfig | None = None,
+    feature_config: FeatureConfig | None = None,
     cmap: str = "viridis_r",
+    config: FeatureConfig | None = None,
 ) -> AxesImage:
     """Draw a range image (metres) with its no-return pixels in grey, and the grid layers.
 
@@ -105,8 +106,10 @@ def draw_range_image(
         Ranges in metres, down-scaled or raw.
     scanner : ScannerSpec, optional
         For the range limit and the axis labels.
-    config : FeatureConfig, optional
+    feature_config : FeatureConfig, optional
         If given (and its image shape is the image's), its grid layers are drawn over the image.
+    config : FeatureConfig, optional
+        0.2.0's name of ``feature_config``, kept for its callers.
 
     Returns
     -------
@@ -114,14 +117,15 @@ def draw_range_image(
         For a colour bar: ``figure.colorbar(returned, ax=ax)``.
     """
     scanner = ScannerSpec() if scanner is None else scanner
+    feature_config = config if feature_config is None else feature_config
     image = np.asarray(image, dtype=np.float32)
     shown = np.ma.masked_array(image, mask=~valid_mask(image, scanner) | ~np.isfinite(image))
     artist = ax.imshow(
         shown, cmap=_colormap(cmap), vmin=0.0, vmax=scanner.max_range_m, interpolation="nearest"
     )
     _label_axes(ax, scanner, image.shape)
-    if config is not None and tuple(config.image_shape) == image.shape:
-        draw_grid(ax, config)
+    if feature_config is not None and tuple(feature_config.image_shape) == image.shape:
+        draw_grid(ax, feature_config)
     return artist
 
 
@@ -138,7 +142,7 @@ def draw_angle_map(ax: Axes, angles_deg: np.ndarray, *, title: str) -> AxesImage
 def feature_view(
     image: np.ndarray,
     *,
-    config: FeatureConfig | None = None,
+    feature_config: FeatureConfig | None = None,
     scanner: ScannerSpec | None = None,
 ) -> Figure:
     """A figure of the range image with the grid layers, and maps of theta and phi.
@@ -150,18 +154,19 @@ def feature_view(
     """
     from afford.perception.features import check_range_image, normal_angles
 
-    config = FeatureConfig() if config is None else config
+    feature_config = FeatureConfig() if feature_config is None else feature_config
     scanner = ScannerSpec() if scanner is None else scanner
-    image = check_range_image(image, config, scanner)
-    theta, phi = normal_angles(image, config=config, scanner=scanner)
+    image = check_range_image(image, feature_config, scanner)
+    theta, phi = normal_angles(image, feature_config=feature_config, scanner=scanner)
     figure = Figure(figsize=(16.5, 5.2), layout="constrained")
     FigureCanvasAgg(figure)
     axes = figure.subplots(1, 3)
-    ranges = draw_range_image(axes[0], image, scanner, config=config)
-    overlap = "with" if config.overlap else "without"
+    ranges = draw_range_image(axes[0], image, scanner, feature_config=feature_config)
+    overlap = "with" if feature_config.overlap else "without"
+    g, n_layers = feature_config.grid_size, feature_config.n_layers
     axes[0].set_title(
-        f"range image, {config.grid_size} x {config.grid_size} grid {overlap} overlap "
-        f"({config.n_layers} layer{'s' if config.n_layers > 1 else ''})",
+        f"range image, {g} x {g} grid {overlap} overlap "
+        f"({n_layers} layer{'s' if n_layers > 1 else ''})",
         fontsize="small",
     )
     figure.colorbar(ranges, ax=axes[0], label="range [m] (grey: no return)", shrink=0.85)
@@ -171,7 +176,7 @@ def feature_view(
     ):
         artist = draw_angle_map(ax, angles, title=text)
         _label_axes(ax, scanner, image.shape)
-        draw_grid(ax, config, layers=(0,), linewidth=0.5, legend=False)
+        draw_grid(ax, feature_config, layers=(0,), linewidth=0.5, legend=False)
         figure.colorbar(
             artist,
             ax=ax,
@@ -186,7 +191,7 @@ def save_feature_view(
     image: np.ndarray,
     path: str | os.PathLike,
     *,
-    config: FeatureConfig | None = None,
+    feature_config: FeatureConfig | None = None,
     scanner: ScannerSpec | None = None,
     dpi: int = 100,
 ) -> Path:
@@ -197,5 +202,5 @@ def save_feature_view(
     pathlib.Path
         The written file.
     """
-    figure = feature_view(image, config=config, scanner=scanner)
+    figure = feature_view(image, feature_config=feature_config, scanner=scanner)
     return atomic_savefig(path, figure, dpi=dpi)
