@@ -1,4 +1,4 @@
-"""Scene specs: JSON round trips, validation, samplers, top views and ``afford scene``."""
+"""Scene specs: JSON round trips, validation, samplers, ``--param`` and ``afford scene``."""
 
 from __future__ import annotations
 
@@ -10,15 +10,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from matplotlib.image import imread
 
 from afford.cli import main
+from afford.commands.params import parse_sampler_params
 from afford.errors import InputError
+from afford.io.scenes import load_scene, save_scene
 from afford.sim import SAMPLERS, sample_scene
-from afford.sim.samplers import (
-    ClutterParams,
-    parse_params,
-    resolve_params,
-)
+from afford.sim.plot import save_top_view
+from afford.sim.samplers import ClutterParams, resolve_params
 from afford.sim.scene import (
     OBJECT_KINDS,
     Box,
@@ -33,9 +33,6 @@ from afford.sim.scene import (
     Table,
     bounding_radius,
     footprint_corners,
-    load_scene,
-    save_scene,
-    save_top_view,
 )
 
 ROBOT_HALF_LENGTH, ROBOT_HALF_WIDTH = 0.215, 0.19
@@ -161,15 +158,15 @@ BAD_SCENES = [
     ("{}", "objects"),
     ('{"objects": [], "colour": "red"}', "colour"),
     (scene_json(GOOD_BOX, 7), "objects[1]"),
-    (scene_json({"kind": "boat", "center": [0, 0]}), "objects[0].kind"),
-    (scene_json({"center": [0, 0]}), "objects[0].kind"),
+    (scene_json({"kind": "boat", "center": [0, 0]}), "objects[0]"),
+    (scene_json({"center": [0, 0]}), "objects[0]"),
     (scene_json({"kind": "box", "center": [1, 0]}), "objects[0].size"),
     (scene_json({**GOOD_BOX, "colour": "red"}), "objects[0].colour"),
     (scene_json({**GOOD_BOX, "size": "big"}), "objects[0].size"),
-    (scene_json({**GOOD_BOX, "size": [0.3, "a", 0.3]}), "objects[0].size"),
-    (scene_json(GOOD_BOX, {**GOOD_BOX, "size": [0.3, -0.1, 0.3]}), "objects[1].size"),
-    (scene_json({**GOOD_BOX, "size": [0.3, 0.0, 0.3]}), "objects[0].size"),
-    ('{"objects": [{"kind": "box", "center": [1, 0], "size": [NaN, 1, 1]}]}', "objects[0].size"),
+    (scene_json({**GOOD_BOX, "size": [0.3, "a", 0.3]}), "objects[0].size[1]"),
+    (scene_json(GOOD_BOX, {**GOOD_BOX, "size": [0.3, -0.1, 0.3]}), "objects[1].size[1]"),
+    (scene_json({**GOOD_BOX, "size": [0.3, 0.0, 0.3]}), "objects[0].size[1]"),
+    ('{"objects": [{"kind": "box", "center": [1, 0], "size": [NaN, 1, 1]}]}', "objects[0].size[0]"),
     (
         '{"objects": [{"kind": "sphere", "center": [1, 0], "radius": Infinity}]}',
         "objects[0].radius",
@@ -194,7 +191,10 @@ BAD_SCENES = [
         "objects[0].slope_deg",
     ),
     (scene_json({"kind": "gap", "center": [1, 0], "width": 0.2, "depth": -1}), "objects[0].depth"),
-    (scene_json({"kind": "hanging_box", "center": [1, 0], "size": [1, 1, 1]}), "objects[0].center"),
+    (
+        scene_json({"kind": "hanging_box", "center": [1, 0], "size": [1, 1, 1]}),
+        "objects[0].center[2]",
+    ),
     (
         scene_json(
             {
@@ -250,7 +250,10 @@ BAD_SCENES = [
         ),
         "objects[0].leg_thickness",
     ),
-    (scene_json({"kind": "chair", "center": [1, 0], "seat_size": [0.4]}), "objects[0].seat_size"),
+    (
+        scene_json({"kind": "chair", "center": [1, 0], "seat_size": [0.4]}),
+        "objects[0].seat_size[1]",
+    ),
     (
         scene_json(
             {"kind": "gap", "center": [1, 0], "width": 0.3, "depth": 0.3},
@@ -298,9 +301,13 @@ def test_parallel_gaps_that_do_not_overlap_are_fine():
 def test_direct_construction_validates_too():
     with pytest.raises(InputError) as info:
         Box(center=(0, 0), size=(1, 1, -1))
-    assert info.value.field == "size"
-    with pytest.raises(InputError):
+    assert str(info.value) == "size[2]: must be > 0.0 (got -1)"
+    with pytest.raises(InputError) as info:
+        Table(center=(0, 0), height=0.7, top_size=(1, 1), bar_height=0.2)
+    assert str(info.value) == "bar_height: only iron tables have bars (got 0.2)"
+    with pytest.raises(InputError) as info:
         Scene(objects=("box",))
+    assert info.value.field == "objects[0]"
 
 
 def test_load_scene_reports_missing_and_bad_files(tmp_path):
@@ -488,14 +495,16 @@ def test_params_override_and_are_recorded():
     [
         ("nope", None, "sampler"),
         ("clutter", {"bogus": 1}, "params.bogus"),
-        ("clutter", {"types": ["boat"]}, "params.types"),
+        ("clutter", {"types": ["boat"]}, "params.types[0]"),
+        ("clutter", {"types": ["box", "box"]}, "params.types"),
         ("clutter", {"types": []}, "params.types"),
         ("clutter", {"max_objects": 2.5}, "params.max_objects"),
         ("clutter", {"min_objects": 5, "max_objects": 2}, "params.min_objects"),
         ("clutter", {"x_range_m": [2.0, 1.0]}, "params.x_range_m"),
-        ("hanging", {"side_range_m": [-0.1, 0.2]}, "params.side_range_m"),
-        ("ramp", {"slope_range_deg": [0, 95]}, "params.slope_range_deg"),
-        ("gap", {"width_range_m": [0.1]}, "params.width_range_m"),
+        ("hanging", {"side_range_m": [-0.1, 0.2]}, "params.side_range_m[0]"),
+        ("ramp", {"slope_range_deg": [0, 95]}, "params.slope_range_deg[1]"),
+        ("gap", {"width_range_m": [0.1]}, "params.width_range_m[1]"),
+        ("gap", {"yaw_range_deg": [-90, 0]}, "params.yaw_range_deg[0]"),
         ("furniture", {"iron_bar_height_range_m": [0.05, 2.0]}, "params.iron_bar_height_range_m"),
         ("furniture", {"wooden_height_range_m": [0.01, 0.5]}, "params.wooden_height_range_m"),
     ],
@@ -514,7 +523,7 @@ def test_bad_seeds(seed):
 
 
 def test_parse_params_converts_by_field_type():
-    parsed = parse_params(
+    parsed = parse_sampler_params(
         ["max_objects=6", "types=box, sphere", "x_range_m=0.4,1.2", "keep_clear_x_m=0.5"], "clutter"
     )
     assert parsed == {
@@ -523,33 +532,22 @@ def test_parse_params_converts_by_field_type():
         "x_range_m": (0.4, 1.2),
         "keep_clear_x_m": 0.5,
     }
-    assert parse_params(["above_floor=false"], "hanging") == {"above_floor": False}
+    assert parse_sampler_params(["above_floor=false"], "hanging") == {"above_floor": False}
+    # 0.2.0's spellings of true and false keep working.
+    assert parse_sampler_params(["above_floor=no"], "hanging") == {"above_floor": False}
+    assert parse_sampler_params(["above_floor=on"], "hanging") == {"above_floor": True}
+    assert parse_sampler_params(["side_range_m=0.1,0.3"], "hanging") == {"side_range_m": (0.1, 0.3)}
     for items, field in [
         (["max_objects"], "--param"),
         (["colour=red"], "--param"),
         (["max_objects=six"], "--param max_objects"),
-        (["x_range_m=1"], "--param x_range_m"),
+        (["x_range_m=1"], "--param x_range_m[1]"),
+        (["types=box,boat"], "--param types[1]"),
         (["keep_clear_x_m=nan"], "--param keep_clear_x_m"),
     ]:
         with pytest.raises(InputError) as info:
-            parse_params(items, "clutter")
+            parse_sampler_params(items, "clutter")
         assert info.value.field == field
-
-
-# -- top view ---------------------------------------------------------------------------------
-
-
-def test_top_views_write_pngs(tmp_path):
-    trajectories = [np.column_stack([np.linspace(0, 0.7, 5), np.zeros(5)]) for _ in range(7)]
-    outcomes = [True, False, True, False, True, False, True]
-    path = save_top_view(
-        full_scene(), tmp_path / "all.png", trajectories=trajectories, outcomes=outcomes
-    )
-    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    for name in SAMPLERS:
-        assert save_top_view(sample_scene(name, seed=1), tmp_path / f"{name}.png").stat().st_size
-    with pytest.raises(InputError):
-        save_top_view(Scene(), path)
 
 
 # -- the command line -------------------------------------------------------------------------
@@ -576,7 +574,9 @@ def test_cli_scene_writes_json_and_png(tmp_path, capsys):
     assert load_scene(out) == sample_scene(
         "clutter", seed=7, params={"max_objects": 6, "types": ["box", "sphere"]}
     )
-    assert png.read_bytes()[:4] == b"\x89PNG"
+    # The picture is the top view of the scene written (pixel for pixel), not just any PNG.
+    again = save_top_view(load_scene(out), tmp_path / "again.png")
+    assert imread(png).std() > 0.05 and np.array_equal(imread(png), imread(again))
     capsys.readouterr()
     assert main(argv) == 2  # exists
     assert main([*argv, "--overwrite", "--json"]) == 0
@@ -585,21 +585,41 @@ def test_cli_scene_writes_json_and_png(tmp_path, capsys):
 
 
 @pytest.mark.parametrize(
-    "extra",
+    ("extra", "message"),
     [
-        ["--sampler", "nope"],
-        ["--sampler", "clutter", "--param", "bogus=1"],
-        ["--sampler", "clutter", "--param", "max_objects=x"],
-        ["--sampler", "clutter", "--seed", "-4"],
-        ["--sampler", "clutter", "--seed", "seven"],
+        (["--sampler", "nope"], "error: sampler: unknown sampler; expected one of clutter, "),
+        (["--sampler", "clutter", "--param", "bogus=1"], "error: --param: unknown parameter"),
+        (
+            ["--sampler", "clutter", "--param", "max_objects=x"],
+            "error: --param max_objects: must be an integer (got 'x')",
+        ),
+        (
+            ["--sampler", "clutter", "--param", "types=box,boat"],
+            "error: --param types[1]: must be one of box, sphere, cylinder or lying_cylinder",
+        ),
+        (
+            ["--sampler", "clutter", "--param", "x_range_m=2,1"],
+            "error: params.x_range_m: low must not exceed high (got (2.0, 1.0))",
+        ),
+        (["--sampler", "clutter", "--seed", "-4"], "error: seed: must be >= 0 (got -4)"),
+        (["--sampler", "clutter", "--seed", "seven"], "error: "),
     ],
 )
-def test_cli_scene_bad_input_exits_2_with_one_line(tmp_path, capsys, extra):
+def test_cli_scene_bad_input_exits_2_with_one_line(tmp_path, capsys, extra, message):
     out = tmp_path / "s.json"
     assert main(["scene", "--out", str(out), *extra]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and err.startswith("error:")
+    assert len(err.splitlines()) == 1 and err.startswith(message)
     assert not out.exists()
+
+
+def test_cli_scene_checks_both_outputs_before_writing_either(tmp_path, capsys):
+    out, png = tmp_path / "s.json", tmp_path / "top.png"
+    png.write_bytes(b"mine")
+    argv = ["scene", "--sampler", "ramp", "--out", str(out), "--png", str(png)]
+    assert main(argv) == 2
+    assert "--png" in capsys.readouterr().err
+    assert not out.exists() and png.read_bytes() == b"mine"
 
 
 # -- the documentation ------------------------------------------------------------------------

@@ -1,4 +1,8 @@
-"""afford.sim."""
+"""afford.sim: scenes as plain data, random scene samplers, the MuJoCo world, scans, behaviours.
+
+Scene files are read and written by :mod:`afford.io.scenes` (``load_scene``, ``save_scene``);
+pictures of scenes are drawn by :mod:`afford.sim.plot`.
+"""
 
 from afford.sim.samplers import SAMPLERS, sample_scene
 from afford.sim.scene import (  # scene data, no MuJoCo
@@ -12,8 +16,6 @@ from afford.sim.scene import (  # scene data, no MuJoCo
     Scene,
     Sphere,
     Table,
-    load_scene,
-    save_scene,
 )
 
 __all__ = [
@@ -27,8 +29,6 @@ __all__ = [
     "Scene",
     "Sphere",
     "Table",
-    "load_scene",
-    "save_scene",
     "sample_scene",
     "SAMPLERS",
 ]

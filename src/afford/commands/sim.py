@@ -1,22 +1,39 @@
-"""The library side of ``afford simulate`` and ``afford scan``: one function per command."""
+"""``afford scene``, ``afford simulate`` and ``afford scan``: glue between files and the simulator.
+
+Each command checks its outputs before any work (bad input leaves no files), reads scenes
+through :mod:`afford.io.scenes`, calls the domain (:mod:`afford.sim`) and writes its outputs
+through :mod:`afford.io` and the picture modules; it returns plain data for ``--json``.
+"""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from afford import versions
-from afford._files import atomic_save_npy, atomic_savefig, check_writable
-from afford.config import to_dict
+from afford._files import atomic_savefig, check_writable
+from afford._version import versions
+from afford.commands.params import parse_sampler_params
 from afford.geometry import ScannerSpec
-from afford.sim.episode import EpisodeResult, run_episode
-from afford.sim.execution import EFFECT_NAMES
+from afford.io.scenes import load_scene, save_scene
+from afford.sim.episode import EFFECT_NAMES, EpisodeResult, run_episode
+from afford.sim.plot import save_outcome_view, save_top_view
 from afford.sim.robot import RobotSpec
-from afford.sim.scene import Scene, load_scene
+from afford.sim.samplers import sample_scene
+from afford.sim.scene import Scene
 from afford.sim.world import SimConfig
+from afford.validation import to_dict
+
+__all__ = [
+    "scene_command",
+    "simulate_command",
+    "scan_command",
+    "episode_summary",
+    "save_range_view",
+]
 
 
 def _outputs_free(paths: dict[str, Any], overwrite: bool) -> None:
@@ -24,6 +41,31 @@ def _outputs_free(paths: dict[str, Any], overwrite: bool) -> None:
     for field, path in paths.items():
         if path is not None:
             check_writable(path, overwrite=overwrite, field=field)
+
+
+def scene_command(
+    *,
+    sampler: str,
+    seed: int,
+    out: str | os.PathLike,
+    png: str | os.PathLike | None = None,
+    param: Sequence[str] = (),
+    overwrite: bool = False,
+) -> dict[str, Any]:
+    """Sample a scene, write it as JSON (and optionally a top view PNG); return its dict.
+
+    Raises
+    ------
+    InputError
+        For a bad sampler, parameter or seed, or an output that exists without ``overwrite``.
+    """
+    overrides = parse_sampler_params(list(param), sampler)
+    scene = sample_scene(sampler, seed=seed, params=overrides)
+    _outputs_free({"--out": out, "--png": png}, overwrite)
+    save_scene(scene, out, overwrite=overwrite)
+    if png is not None:
+        save_top_view(scene, png, overwrite=overwrite)
+    return scene.to_dict()
 
 
 def episode_summary(scene: Scene, result: EpisodeResult, seed: int) -> dict[str, Any]:
@@ -36,23 +78,6 @@ def episode_summary(scene: Scene, result: EpisodeResult, seed: int) -> dict[str,
         "effect_names": list(EFFECT_NAMES),
         "versions": versions(),
     }
-
-
-def save_outcome_view(scene: Scene, result: EpisodeResult, path: str | os.PathLike) -> Path:
-    """Draw the scene from above with the seven trajectories coloured by outcome."""
-    from matplotlib.figure import Figure
-
-    from afford.sim.scene import draw_top_view
-
-    figure = Figure(figsize=(6.5, 6.0))
-    ax = figure.add_subplot()
-    trajectories = [b.trajectory[:, :2] for b in result.behaviours]
-    outcomes = [bool(b.success) for b in result.behaviours]
-    draw_top_view(ax, scene, trajectories=trajectories, outcomes=outcomes)
-    n_ok = sum(outcomes)
-    ax.set_title(f"{n_ok} of {len(outcomes)} behaviours succeeded (green) / failed (red)")
-    figure.tight_layout()
-    return atomic_savefig(path, figure, dpi=130)
 
 
 def simulate_command(
@@ -69,7 +94,7 @@ def simulate_command(
     Returns
     -------
     dict
-        Per behaviour: success, reason and the effect (see ``EFFECT_NAMES``).
+        :func:`episode_summary`: per behaviour success, reason and the effect.
     """
     scene = load_scene(scene_path)
     _outputs_free({"--png": png}, overwrite)
@@ -85,23 +110,18 @@ def save_range_view(
     """Picture of a range image (with the feature grid drawn over a down-scaled one)."""
     from matplotlib.figure import Figure
 
+    from afford.perception import FeatureConfig
     from afford.perception.plot import draw_range_image
 
     figure = Figure(figsize=(6.0, 5.2))
     ax = figure.add_subplot()
-    grid = image.shape == scanner.image_shape
-    artist = draw_range_image(ax, image, scanner, config=None if not grid else _default_features())
+    grid = FeatureConfig() if image.shape == scanner.image_shape else None
+    artist = draw_range_image(ax, image, scanner, config=grid)
     figure.colorbar(artist, ax=ax, shrink=0.8, label="range (m); grey: no return")
     if title:
         ax.set_title(title)
     figure.tight_layout()
     return atomic_savefig(path, figure, dpi=130)
-
-
-def _default_features():
-    from afford.perception import FeatureConfig
-
-    return FeatureConfig()
 
 
 def scan_command(
@@ -121,6 +141,7 @@ def scan_command(
     Writes ``out`` (``.npy``, float32 metres: 360 x 360, or 720 x 720 with ``raw``) and,
     optionally, a picture.
     """
+    from afford.io.range_images import save_range_image
     from afford.sim.scanner import scan
     from afford.sim.world import World
 
@@ -135,7 +156,7 @@ def scan_command(
         save_range_view(
             image, png, scanner, title=f"range image ({image.shape[0]} x {image.shape[1]}, m)"
         )
-    atomic_save_npy(out, image)
+    save_range_image(out, image, overwrite=overwrite)
     valid = image < scanner.max_range_m
     return {
         "out": str(out),
@@ -148,12 +169,3 @@ def scan_command(
         "seed": int(seed),
         "versions": versions(),
     }
-
-
-__all__ = [
-    "simulate_command",
-    "scan_command",
-    "episode_summary",
-    "save_outcome_view",
-    "save_range_view",
-]

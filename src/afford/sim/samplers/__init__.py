@@ -1,0 +1,38 @@
+"""Named random scene samplers (paper sections 5.1, 5.2.1-5.2.3, 5.4.2).
+
+- :mod:`~afford.sim.samplers.params`: each sampler's frozen, validated parameters;
+- :mod:`~afford.sim.samplers.draws`: the draws (all randomness from the seed given);
+- :mod:`~afford.sim.samplers.registry`: the names, :func:`sample_scene`, :func:`resolve_params`.
+"""
+
+from afford.sim.samplers.params import (
+    CLUTTER_TYPES,
+    FURNITURE_TYPES,
+    ClutterParams,
+    FurnitureParams,
+    GapParams,
+    HangingParams,
+    RampParams,
+)
+from afford.sim.samplers.registry import (
+    SAMPLERS,
+    Sampler,
+    get_sampler,
+    resolve_params,
+    sample_scene,
+)
+
+__all__ = [
+    "ClutterParams",
+    "HangingParams",
+    "RampParams",
+    "GapParams",
+    "FurnitureParams",
+    "CLUTTER_TYPES",
+    "FURNITURE_TYPES",
+    "Sampler",
+    "SAMPLERS",
+    "get_sampler",
+    "resolve_params",
+    "sample_scene",
+]

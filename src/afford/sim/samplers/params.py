@@ -1,0 +1,279 @@
+"""The parameters of each scene sampler: frozen, validated dataclasses (paper 5.1, 5.2, 5.4.2).
+
+Every field is overridable and typed (SI units in the names); pydantic checks each on
+construction and names it, e.g. ``params.max_objects: must be >= 0``. Checks across fields are
+in ``__post_init__``: a ``*_range_*`` field is a pair ``(low, high)`` with ``low <= high``
+(:func:`check_ranges`), ``types`` names no kind twice, and the furniture's iron table can be
+built at both ends of its bar-height range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Annotated, Any, Literal
+
+from pydantic import Strict
+
+from afford.errors import InputError
+from afford.sim.scene import Table
+from afford.validation import (
+    Bool,
+    Field,
+    Float,
+    NonNegativeFloat,
+    NonNegativeInt,
+    PositiveFloat,
+    PositiveInt,
+    frozen,
+)
+
+__all__ = [
+    "ClutterParams",
+    "HangingParams",
+    "RampParams",
+    "GapParams",
+    "FurnitureParams",
+    "CLUTTER_TYPES",
+    "FURNITURE_TYPES",
+    "ROBOT_HALF_LENGTH_M",
+    "ROBOT_HALF_WIDTH_M",
+    "ROBOT_HEIGHT_M",
+    "check_ranges",
+]
+
+# KURT3D-like body used for keep-clear checks (metres): half length and half width including the
+# wheels, and the height of the scanner's top. Mirrors RobotSpec's defaults; the samplers take
+# them as parameters so a changed body can be passed in.
+ROBOT_HALF_LENGTH_M = 0.215
+ROBOT_HALF_WIDTH_M = 0.19
+ROBOT_HEIGHT_M = 0.48
+
+CLUTTER_TYPES = ("box", "sphere", "cylinder", "lying_cylinder")
+FURNITURE_TYPES = ("wooden_table", "iron_table", "chair")
+
+
+def _within(low: float, high: float, *, open_low: bool = False) -> Any:
+    """A finite number in ``[low, high]`` (``(low, high]`` with ``open_low``)."""
+    bound = {"gt": low} if open_low else {"ge": low}
+    return Annotated[float, Strict(), Field(le=high, allow_inf_nan=False, **bound)]
+
+
+#: ``(low, high)``: any finite numbers (``low <= high`` is checked across the pair).
+Range = tuple[Float, Float]
+#: A range of sizes: a non-negative low and a positive high (drawn from ``(low, high]``).
+SizeRange = tuple[NonNegativeFloat, PositiveFloat]
+#: Slopes of a ramp: a size range within [0, 89] degrees.
+SlopeRange = tuple[_within(0.0, 89.0), _within(0.0, 89.0, open_low=True)]
+#: Directions of a trench's normal within [-89, 89] degrees (a trench along x is never met).
+GapYawRange = tuple[_within(-89.0, 89.0), _within(-89.0, 89.0)]
+
+
+def _types(kinds: tuple[str, ...]) -> Any:
+    """At least one of ``kinds``, as a tuple."""
+    return Annotated[tuple[Literal[kinds], ...], Field(min_length=1)]  # type: ignore[valid-type]
+
+
+ClutterTypes = _types(CLUTTER_TYPES)
+FurnitureTypes = _types(FURNITURE_TYPES)
+HangingTypes = _types(("hanging_box",))
+RampTypes = _types(("ramp",))
+GapTypes = _types(("gap",))
+
+
+def check_ranges(params: Any) -> None:
+    """Refuse a ``*_range_*`` field whose low exceeds its high, and ``types`` naming a kind twice.
+
+    Raises
+    ------
+    InputError
+        Naming the field (``x_range_m``, ``types``).
+    """
+    for field in dataclasses.fields(params):
+        value = getattr(params, field.name)
+        if "_range_" in field.name and value[0] > value[1]:
+            raise InputError(field.name, value, "low must not exceed high")
+    types = getattr(params, "types", ())
+    if len(set(types)) != len(types):
+        raise InputError("types", types, "names a type twice")
+
+
+def _check_counts(params: Any) -> None:
+    if params.min_objects > params.max_objects:
+        raise InputError("min_objects", params.min_objects, "must not exceed max_objects")
+
+
+@frozen
+class ClutterParams:
+    """Parameters of ``clutter`` (paper 5.1): up to 12 simple objects in front of the robot.
+
+    The number of objects is uniform in ``[min_objects, max_objects]``; each is of a kind drawn
+    uniformly from ``types`` ("cylinder" is upright, "lying_cylinder" lies with its axis at a
+    uniform direction), with sizes uniform in the ranges below and a uniform yaw. Its centre is
+    uniform in ``x_range_m`` x ``y_range_m``; a position is redrawn (up to
+    ``max_tries_per_object`` times, then the object is dropped) while its footprint reaches
+    behind ``keep_clear_x_m`` or its bounding circle comes within ``min_spacing_m`` of another's.
+    """
+
+    min_objects: NonNegativeInt = 0
+    max_objects: NonNegativeInt = 12
+    types: ClutterTypes = CLUTTER_TYPES
+    x_range_m: Range = (0.35, 1.6)
+    y_range_m: Range = (-0.9, 0.9)
+    keep_clear_x_m: Float = 0.30
+    min_spacing_m: NonNegativeFloat = 0.0
+    box_side_range_m: SizeRange = (0.10, 0.40)
+    box_height_range_m: SizeRange = (0.10, 0.60)
+    sphere_radius_range_m: SizeRange = (0.05, 0.20)
+    cylinder_radius_range_m: SizeRange = (0.05, 0.20)
+    cylinder_height_range_m: SizeRange = (0.10, 0.60)
+    lying_radius_range_m: SizeRange = (0.03, 0.15)
+    lying_length_range_m: SizeRange = (0.20, 0.80)
+    max_tries_per_object: PositiveInt = 100
+
+    def __post_init__(self) -> None:
+        _check_counts(self)
+        check_ranges(self)
+
+
+@frozen
+class HangingParams:
+    """Parameters of ``hanging`` (paper 5.2.1): boxes fixed in the 1 m^3 in front of the robot.
+
+    The number of boxes is uniform in ``[min_objects, max_objects]``; each side uniform in
+    ``side_range_m``, yaw uniform in [-90, 90) deg, centre uniform in the x, y, z ranges (with
+    ``above_floor`` the lowest centre height is raised to half the box's height, so no box sinks
+    into the floor). A position is redrawn (then the box is dropped) while the box's bounding box
+    comes within ``robot_clearance_m`` of the robot's body: x in +-robot_half_length_m, y in
+    +-robot_half_width_m, z in [0, robot_height_m]. Boxes may intersect one another.
+    """
+
+    min_objects: NonNegativeInt = 0
+    max_objects: NonNegativeInt = 12
+    types: HangingTypes = ("hanging_box",)
+    side_range_m: SizeRange = (0.05, 0.20)
+    x_range_m: Range = (0.3, 1.3)
+    y_range_m: Range = (-0.5, 0.5)
+    z_range_m: Range = (0.0, 1.0)
+    above_floor: Bool = True
+    robot_half_length_m: PositiveFloat = ROBOT_HALF_LENGTH_M
+    robot_half_width_m: PositiveFloat = ROBOT_HALF_WIDTH_M
+    robot_height_m: PositiveFloat = ROBOT_HEIGHT_M
+    robot_clearance_m: NonNegativeFloat = 0.02
+    max_tries_per_object: PositiveInt = 100
+
+    def __post_init__(self) -> None:
+        _check_counts(self)
+        check_ranges(self)
+
+
+@frozen
+class RampParams:
+    """Parameters of ``ramp`` (paper 5.2.2): one ramp ahead at a random pose, size and slope.
+
+    Yaw uniform in ``yaw_range_deg`` (0 = rising straight ahead); width, length, slope uniform in
+    their ranges (slope drawn from (low, high], so never flat). The ramp is shifted along x so
+    the nearest point of its footprint lies ``near_edge_x_range_m`` ahead of the robot's centre,
+    and its centre's y is uniform in ``y_range_m``.
+    """
+
+    types: RampTypes = ("ramp",)
+    near_edge_x_range_m: Range = (0.3, 1.0)
+    y_range_m: Range = (-0.3, 0.3)
+    yaw_range_deg: Range = (-45.0, 45.0)
+    width_range_m: SizeRange = (0.4, 1.5)
+    length_range_m: SizeRange = (0.4, 1.5)
+    slope_range_deg: SlopeRange = (0.0, 40.0)
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+
+
+@frozen
+class GapParams:
+    """Parameters of ``gap`` (paper 5.2.3): one trench across the floor ahead.
+
+    Yaw uniform in ``yaw_range_deg`` (0 = trench met head-on); width (drawn from (low, high], so
+    never zero) and depth uniform in their ranges. The trench's near edge lies ``distance_range_m``
+    ahead of the robot's front, measured along the trench's normal from the body's farthest
+    corner (x in +-robot_half_length_m, y in +-robot_half_width_m), so it never starts under the
+    robot. Its centre point is on the normal through the origin.
+    """
+
+    types: GapTypes = ("gap",)
+    distance_range_m: SizeRange = (0.10, 1.00)
+    width_range_m: SizeRange = (0.0, 0.45)
+    depth_range_m: SizeRange = (0.2, 0.5)
+    yaw_range_deg: GapYawRange = (-45.0, 45.0)
+    robot_half_length_m: PositiveFloat = ROBOT_HALF_LENGTH_M
+    robot_half_width_m: PositiveFloat = ROBOT_HALF_WIDTH_M
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+
+
+@frozen
+class FurnitureParams:
+    """Parameters of ``furniture`` (paper 5.4.2): one wooden table, iron table or chair.
+
+    The kind is uniform among ``types``. Its centre is uniform in ``x_range_m`` x ``y_range_m``
+    and its yaw in ``yaw_range_deg``; the position is redrawn while the footprint reaches behind
+    ``keep_clear_x_m``. Wooden tables vary in height (sometimes the 0.48 m robot fits under,
+    sometimes not) and top size; iron tables keep their build but vary the bars' height; the
+    chair's build is fixed (:class:`afford.sim.scene.Chair` defaults).
+    """
+
+    types: FurnitureTypes = FURNITURE_TYPES
+    x_range_m: Range = (0.7, 1.5)
+    y_range_m: Range = (-0.4, 0.4)
+    yaw_range_deg: Range = (-180.0, 180.0)
+    keep_clear_x_m: Float = 0.30
+    wooden_height_range_m: SizeRange = (0.2, 0.8)
+    wooden_top_side_range_m: SizeRange = (0.6, 1.2)
+    wooden_top_thickness_m: PositiveFloat = 0.03
+    wooden_leg_thickness_m: PositiveFloat = 0.05
+    iron_height_m: PositiveFloat = 0.72
+    iron_top_size_m: tuple[PositiveFloat, PositiveFloat] = (1.0, 0.6)
+    iron_top_thickness_m: PositiveFloat = 0.02
+    iron_leg_thickness_m: PositiveFloat = 0.025
+    iron_bar_thickness_m: PositiveFloat = 0.02
+    iron_bar_height_range_m: SizeRange = (0.05, 0.65)
+    max_tries: PositiveInt = 100
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+        if self.wooden_height_range_m[0] < self.wooden_top_thickness_m:
+            raise InputError(
+                "wooden_height_range_m",
+                self.wooden_height_range_m,
+                "low must be at least wooden_top_thickness_m",
+            )
+        if self.wooden_top_side_range_m[0] < 2 * self.wooden_leg_thickness_m:
+            raise InputError(
+                "wooden_top_side_range_m",
+                self.wooden_top_side_range_m,
+                "low must fit two legs (2 * wooden_leg_thickness_m)",
+            )
+        # The iron table's build is fixed: build it at both bar heights so that an impossible
+        # combination fails here, by name, rather than while sampling.
+        for bar in self.iron_bar_height_range_m:
+            try:
+                Table(
+                    center=(0.0, 0.0),
+                    height=self.iron_height_m,
+                    top_size=self.iron_top_size_m,
+                    top_thickness=self.iron_top_thickness_m,
+                    leg_thickness=self.iron_leg_thickness_m,
+                    variant="iron",
+                    bar_height=bar,
+                    bar_thickness=self.iron_bar_thickness_m,
+                )
+            except InputError as error:
+                table_field = error.field.split("[")[0]
+                name = {
+                    "bar_height": "iron_bar_height_range_m",
+                    "height": "iron_height_m",
+                    "top_size": "iron_top_size_m",
+                }.get(table_field, f"iron_{table_field}_m")
+                raise InputError(
+                    name, error.value, f"impossible iron table: {error.reason}"
+                ) from None
