@@ -65,7 +65,7 @@ def scene(
     as_json: JsonFlag = False,
 ) -> None:
     """Sample a random scene and write it as JSON (docs/scenes.md)."""
-    from afford.sim.samplers import scene_command
+    from afford.commands.sim import scene_command
 
     result = scene_command(
         sampler=sampler, seed=seed, out=out, png=png, param=param or (), overwrite=overwrite
@@ -100,7 +100,7 @@ def simulate(
     as_json: JsonFlag = False,
 ) -> None:
     """Run the seven move behaviours in a scene; print success, displacement and rotation."""
-    from afford.sim.commands import simulate_command
+    from afford.commands.sim import simulate_command
 
     result = simulate_command(scene_path, seed=seed, png=png, overwrite=overwrite)
     emit(result, as_json, _print_outcomes)
@@ -117,7 +117,7 @@ def scan(
     as_json: JsonFlag = False,
 ) -> None:
     """Take a 3D range scan of a scene from the robot's start pose."""
-    from afford.sim.commands import scan_command
+    from afford.commands.sim import scan_command
 
     result = scan_command(scene_path, out=out, png=png, raw=raw, seed=seed, overwrite=overwrite)
     emit(
