@@ -110,7 +110,9 @@ def test_stored_range_images_reproduce_the_stored_features(reference):
     configs = ds.configs()
     for k in (0, 5):
         again = extract_features(
-            np.asarray(ds.range_images[k]), config=configs["features"], scanner=configs["scanner"]
+            np.asarray(ds.range_images[k]),
+            feature_config=configs["features"],
+            scanner=configs["scanner"],
         )
         np.testing.assert_array_equal(again, ds.features[k])
 

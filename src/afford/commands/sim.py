@@ -116,7 +116,7 @@ def save_range_view(
     figure = Figure(figsize=(6.0, 5.2))
     ax = figure.add_subplot()
     grid = FeatureConfig() if image.shape == scanner.image_shape else None
-    artist = draw_range_image(ax, image, scanner, config=grid)
+    artist = draw_range_image(ax, image, scanner, feature_config=grid)
     figure.colorbar(artist, ax=ax, shrink=0.8, label="range (m); grey: no return")
     if title:
         ax.set_title(title)

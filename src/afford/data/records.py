@@ -203,7 +203,7 @@ def explore_episode(index: int, run: RunConfig) -> EpisodeRecord:
     scene = sample_scene(run.sampler, seed=seed, params=run.params)
     result = run_episode(scene, seed=seed, robot=robot, scanner=scanner, sim=sim)
     image = np.asarray(result.range_image, dtype=np.float32)
-    features = extract_features(image, config=feature_config, scanner=scanner)
+    features = extract_features(image, feature_config=feature_config, scanner=scanner)
     return EpisodeRecord(
         index=index,
         episode_seed=seed,
