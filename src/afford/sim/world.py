@@ -65,8 +65,14 @@ class World:
         self._root_dof = int(root.dofadr[0])
         self.wheel_qpos = np.array([model.joint(n).qposadr[0] for n in WHEEL_NAMES])
         self.wheel_actuators = np.array([model.actuator(n).id for n in WHEEL_NAMES])
-        self._left_actuators = [int(a) for a in self.wheel_actuators[:3]]
-        self._right_actuators = [int(a) for a in self.wheel_actuators[3:]]
+        # The wheel commands run at every control tick: plain floats and a view of ctrl per
+        # side (MuJoCo restores states into the same arrays, so the views stay valid).
+        self._top_speed = float(self.robot.max_speed_m_s)
+        self._wheel_radius = float(self.robot.wheel_radius_m)
+        self._side_ctrl = [
+            _ctrl_view(self.data.ctrl, self.wheel_actuators[:3]),
+            _ctrl_view(self.data.ctrl, self.wheel_actuators[3:]),
+        ]
         mujoco.mj_forward(model, self.data)
         self.start_state = self.save_state()
 
@@ -120,15 +126,10 @@ class World:
 
     def set_wheel_speeds(self, left_m_s: float, right_m_s: float) -> None:
         """Command the rim speed of each side (m/s), clipped to the robot's top speed."""
-        top = self.robot.max_speed_m_s
-        left = max(-top, min(top, left_m_s)) / self.robot.wheel_radius_m
-        right = max(-top, min(top, right_m_s)) / self.robot.wheel_radius_m
-        ctrl = self.data.ctrl
-        # Scalar stores: this runs at every control tick, and fancy indexing costs more.
-        for actuator in self._left_actuators:
-            ctrl[actuator] = left
-        for actuator in self._right_actuators:
-            ctrl[actuator] = right
+        top, radius = self._top_speed, self._wheel_radius
+        left_ctrl, right_ctrl = self._side_ctrl
+        left_ctrl.fill(max(-top, min(top, left_m_s)) / radius)
+        right_ctrl.fill(max(-top, min(top, right_m_s)) / radius)
 
     def scan_frame(self) -> tuple[np.ndarray, np.ndarray]:
         """Scan origin (3,) and the rotation (3, 3) taking scanner-frame vectors to the world."""
@@ -161,3 +162,23 @@ class World:
             if name.startswith("obj"):
                 out[name] = self.data.xpos[body].copy()
         return out
+
+
+class _Scatter:
+    """``fill`` of scattered entries of an array (where a side's actuators are not adjacent)."""
+
+    def __init__(self, array: np.ndarray, indices: list[int]) -> None:
+        self.array, self.indices = array, indices
+
+    def fill(self, value: float) -> None:
+        for index in self.indices:
+            self.array[index] = value
+
+
+def _ctrl_view(ctrl: np.ndarray, actuators: np.ndarray) -> Any:
+    """Something with ``fill(value)`` that writes ``ctrl`` at ``actuators``: a view (fastest)
+    when they are adjacent and ascending."""
+    ids = [int(a) for a in actuators]
+    if ids == list(range(ids[0], ids[0] + len(ids))):
+        return ctrl[ids[0] : ids[0] + len(ids)]
+    return _Scatter(ctrl, ids)
