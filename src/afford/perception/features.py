@@ -57,6 +57,7 @@ from afford.perception.layout import FeatureConfig, Grid, grid_layout
 
 #: Bit flags of a fine cell's work in the kernel.
 _DISTANCE, _THETA, _PHI = 1, 2, 4
+_PAPER_CONFIG, _PAPER_SCANNER = FeatureConfig(), ScannerSpec()
 
 
 @functools.lru_cache(maxsize=8)
@@ -80,8 +81,9 @@ def _setup(
         if feature_config is not None:
             raise InputError("config", config, "is the old name of feature_config: give one")
         feature_config = config
-    feature_config = FeatureConfig() if feature_config is None else feature_config
-    scanner = ScannerSpec() if scanner is None else scanner
+    # The paper's settings built once: validating a config costs a few microseconds a call.
+    feature_config = _PAPER_CONFIG if feature_config is None else feature_config
+    scanner = _PAPER_SCANNER if scanner is None else scanner
     if not isinstance(feature_config, FeatureConfig):
         raise InputError("feature_config", feature_config, "must be a FeatureConfig")
     if not isinstance(scanner, ScannerSpec):
