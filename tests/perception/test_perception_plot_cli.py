@@ -152,12 +152,17 @@ def test_cli_downscales_a_raw_scan(tmp_path, capsys):
         (np.full((360, 360), np.nan, dtype=np.float32), "NaN"),
         (np.full((720, 720), np.nan, dtype=np.float32), "finite"),
         (np.full((360, 360), 8.0, dtype=np.float32), "no return"),
+        (np.ones((1, 360, 360), dtype=np.float32), "2-D"),
+        ({"range": np.ones((360, 360), dtype=np.float32)}, ".npz archive"),
     ],
 )
 def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys, content, match):
     path = tmp_path / "range.npy"
     if isinstance(content, bytes):
         path.write_bytes(content)
+    elif isinstance(content, dict):
+        with path.open("wb") as file:  # an archive under a .npy name
+            np.savez(file, **content)
     elif content is not None:
         np.save(path, content)
     assert main(["features", str(path)]) == 2
