@@ -213,19 +213,17 @@ def learn(
     as_json: JsonFlag = False,
 ) -> None:
     """Learn the seven behaviours' models (Algorithm 2); print cross-validated accuracy."""
-    from afford.learning.workflow import learn as run_learn
-    from afford.learning.workflow import render_learn
+    from afford.commands.learning import config_from_flags, learn_command, render_learn
 
-    result = run_learn(
+    config = config_from_flags(
+        features=features, C=cost, solver=solver, iterations=iterations, seed=seed
+    )
+    result = learn_command(
         data,
         out,
-        n_features=features,
-        C=cost,
+        config=config,
         search=search,
         cv=cv,
-        solver=solver,
-        n_iterations=iterations,
-        random_state=seed,
         overwrite=overwrite,
         progress=lambda message: console.print(message, highlight=False),
     )
@@ -239,10 +237,9 @@ def evaluate(
     as_json: JsonFlag = False,
 ) -> None:
     """Accuracy, balanced accuracy and confusion per behaviour of a model on a dataset."""
-    from afford.learning.workflow import evaluate as run_evaluate
-    from afford.learning.workflow import render_evaluate
+    from afford.commands.learning import evaluate_command, render_evaluate
 
-    emit(run_evaluate(model, data), as_json, lambda r: print(render_evaluate(r)))
+    emit(evaluate_command(model, data), as_json, lambda r: print(render_evaluate(r)))
 
 
 @app.command()
@@ -254,10 +251,9 @@ def predict(
     as_json: JsonFlag = False,
 ) -> None:
     """Predict, per behaviour, whether a range image affords traversal (and the margin)."""
-    from afford.learning.workflow import predict as run_predict
-    from afford.learning.workflow import render_predict
+    from afford.commands.learning import predict_command, render_predict
 
-    result = run_predict(model, range_path, png=png, overwrite=overwrite)
+    result = predict_command(model, range_path, png=png, overwrite=overwrite)
     emit(result, as_json, lambda r: print(render_predict(r)))
 
 

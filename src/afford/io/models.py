@@ -63,7 +63,15 @@ from afford.learning.model import (
 from afford.learning.pipeline import BehaviourModel
 from afford.validation import from_dict, to_dict
 
-__all__ = ["FORMAT", "SCHEMA_VERSION", "READS", "SavedModel", "save_model", "read_model", "load_model"]
+__all__ = [
+    "FORMAT",
+    "SCHEMA_VERSION",
+    "READS",
+    "SavedModel",
+    "save_model",
+    "read_model",
+    "load_model",
+]
 
 FORMAT = "afford-model"
 SCHEMA_VERSION = 2

@@ -27,9 +27,14 @@ from afford.learning.evaluation import (
     evaluate_predictions,
 )
 from afford.learning.model import AffordanceModel, default_behaviour_names
-from afford.learning.pipeline import BehaviourClassifier, BehaviourModel, behaviour_pipeline
+from afford.learning.pipeline import (
+    BehaviourClassifier,
+    BehaviourModel,
+    behaviour_pipeline,
+    grid_search,
+)
 from afford.learning.relieff import ReliefF, relieff_weights
-from afford.learning.search import grid_search, search_behaviour
+from afford.learning.search import search_behaviour
 from afford.learning.workflow import LearnResult, evaluate, learn, predict
 
 __all__ = [

@@ -46,7 +46,10 @@ def as_input_error(error: ValueError, field: str, value: Any) -> InputError:
     """
     if isinstance(error, InputError):
         return error
-    return InputError(field, value, str(error).strip().splitlines()[0])
+    lines = str(error).strip().splitlines()
+    # The first line says what is wrong; a last line saying how to fix it stays too.
+    reason = lines[0] if len(lines) == 1 else f"{lines[0]} {lines[-1]}"
+    return InputError(field, value, reason)
 
 
 class AffordanceModel(ClassifierMixin, BaseEstimator):
@@ -69,8 +72,11 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
     ----------
     behaviours_ : list of BehaviourModel
         One per behaviour, in column order.
-    classes_ : array, or list of arrays (one per behaviour) when fitted on a 2-D ``Y``
-        Outcomes 0/1 have the classes ``[0, 1]`` (fail, success) per behaviour.
+    classes_ : array, or a list of k arrays when the behaviours' classes differ
+        Outcomes 0/1 have the classes ``[0, 1]`` (fail, success), shared by every behaviour
+        (as scikit-learn's multi-label classifiers report them).
+    single_output_ : bool
+        Fitted on a 1-D ``Y``: predictions and margins are then 1-D too.
     behaviour_configs_ : tuple of LearningConfig
         The settings each behaviour used (the search's choice, if any).
     searches_ : list of dict or None
@@ -140,7 +146,8 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
             ):
                 raise RuntimeError("per-behaviour scalers differ on the same features")
         self.behaviours_ = [e.model_ for e in fitted]
-        self.classes_ = fitted[0].classes_ if single else [e.classes_ for e in fitted]
+        self.classes_ = shared_classes([e.classes_ for e in fitted], single_output=single)
+        self.single_output_ = single
         self.behaviour_configs_ = tuple(e.config_ for e in fitted)
         self.searches_ = [e.search_ for e in fitted]
         self.class_counts_ = np.stack([e.class_counts_ for e in fitted])
@@ -152,15 +159,12 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
     # -- what the model uses --------------------------------------------------------------------
 
     @property
-    def single_output_(self) -> bool:
-        """True when fitted on a 1-D ``Y``: predictions are then 1-D too."""
-        check_is_fitted(self, "behaviours_")
-        return not isinstance(self.classes_, list)
-
-    @property
     def classes_per_behaviour_(self) -> list[np.ndarray]:
-        """``classes_`` as a list of k arrays, whether fitted on a 1-D or a 2-D ``Y``."""
-        return [self.classes_] if self.single_output_ else list(self.classes_)
+        """``classes_`` as a list of k arrays, however ``classes_`` is shared."""
+        check_is_fitted(self, "behaviours_")
+        if isinstance(self.classes_, list):
+            return list(self.classes_)
+        return [self.classes_] * len(self.behaviours_)
 
     @property
     def selected_features_(self) -> list[np.ndarray]:
@@ -219,7 +223,7 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
         if self.single_output_:
             return predict_labels(self.classes_, margins)
         return np.column_stack(
-            [predict_labels(c, margins[:, b]) for b, c in enumerate(self.classes_)]
+            [predict_labels(c, margins[:, b]) for b, c in enumerate(self.classes_per_behaviour_)]
         )
 
     def score(self, X: np.ndarray, y: np.ndarray, sample_weight: Any = None) -> float:
@@ -227,7 +231,9 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
         predicted = self.predict(X)
         y = np.asarray(y)
         if predicted.ndim == 1:
-            return float(accuracy_score(y.reshape(predicted.shape), predicted, sample_weight=sample_weight))
+            return float(
+                accuracy_score(y.reshape(predicted.shape), predicted, sample_weight=sample_weight)
+            )
         y = y.reshape(predicted.shape)
         return float(
             np.mean(
@@ -243,7 +249,7 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
     ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
         """Afforded or not from a range image, computing only the features the model uses.
 
-        Calls ``afford.perception.extract_features(image, config=..., scanner=...,
+        Calls ``afford.perception.extract_features(image, feature_config=..., scanner=...,
         select=union_features_)`` with :attr:`feature_config` and :attr:`scanner` (paper 5.3).
 
         Parameters
@@ -264,7 +270,9 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
         check_is_fitted(self, "behaviours_")
         config, scanner = self.perception_configs()
         union = self.union_features_
-        values = np.asarray(extract_features(range_image, config=config, scanner=scanner, select=union))
+        values = np.asarray(
+            extract_features(range_image, feature_config=config, scanner=scanner, select=union)
+        )
         if values.shape != union.shape:
             raise RuntimeError(f"extract_features returned {values.shape}, not {union.shape}")
         # A full-length row, so that prediction runs exactly the code of decision_function().
@@ -288,6 +296,17 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
         return config, scanner
 
 
+def shared_classes(classes: Sequence[np.ndarray], *, single_output: bool) -> Any:
+    """``classes_`` of k behaviours: one array when they all have the same (outcomes 0/1:
+    ``[0, 1]``, as scikit-learn's multi-label classifiers report), else a list of k arrays."""
+    first = classes[0]
+    if single_output or all(
+        c.dtype == first.dtype and np.array_equal(c, first) for c in classes[1:]
+    ):
+        return first
+    return list(classes)
+
+
 def from_arrays(
     behaviours: Sequence[BehaviourModel],
     *,
@@ -304,7 +323,8 @@ def from_arrays(
     """A fitted :class:`AffordanceModel` from its arrays (what a model file holds)."""
     model = AffordanceModel(config=config, feature_config=feature_config, scanner=scanner)
     model.behaviours_ = list(behaviours)
-    model.classes_ = classes[0] if single_output else list(classes)
+    model.classes_ = shared_classes(classes, single_output=single_output)
+    model.single_output_ = single_output
     model.behaviour_configs_ = tuple(configs)
     model.searches_ = [None] * len(behaviours)
     model.class_counts_ = np.asarray(class_counts, dtype=np.int64)

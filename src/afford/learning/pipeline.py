@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.model_selection import GridSearchCV
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import MinMaxScaler
 from sklearn.utils.multiclass import check_classification_targets
@@ -23,9 +24,15 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 from afford.errors import InputError
 from afford.learning.config import LearningConfig, SearchConfig, make_svm
 from afford.learning.relieff import ReliefF
-from afford.learning.search import search_behaviour
+from afford.learning.search import best_index, search_behaviour, stratified_folds
 
-__all__ = ["BehaviourModel", "BehaviourClassifier", "behaviour_pipeline", "binary_labels"]
+__all__ = [
+    "BehaviourModel",
+    "BehaviourClassifier",
+    "behaviour_pipeline",
+    "binary_labels",
+    "grid_search",
+]
 
 
 def behaviour_pipeline(config: LearningConfig | None = None, *, memory: Any = None) -> Pipeline:
@@ -120,7 +127,11 @@ def binary_labels(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     values = np.unique(y)
     if values.size > 2:
-        raise InputError("outcomes", values[:5].tolist(), "must take at most 2 values per output")
+        raise InputError(
+            "outcomes",
+            values[:5].tolist(),
+            "Only binary classification is supported: at most 2 outcomes per behaviour",
+        )
     if y.dtype.kind in "biuf" and np.isin(values, (0, 1)).all():
         classes = np.array([0, 1], dtype=y.dtype)
     else:
@@ -170,9 +181,7 @@ class BehaviourClassifier(ClassifierMixin, BaseEstimator):
     def fit(self, X: np.ndarray, y: np.ndarray) -> BehaviourClassifier:
         """Fit on features ``X`` (N, F) and one behaviour's outcomes ``y`` (N,)."""
         config = self.config or LearningConfig()
-        X, y = validate_data(
-            self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2
-        )
+        X, y = validate_data(self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2)
         check_classification_targets(y)
         self.classes_, codes = binary_labels(y)
         self.class_counts_ = np.bincount(codes, minlength=2).astype(np.int64)
@@ -232,3 +241,49 @@ def predict_labels(classes: np.ndarray, margins: np.ndarray) -> np.ndarray:
     if classes.size == 1:
         return np.full(margins.shape, classes[0], dtype=classes.dtype)
     return classes[(margins > 0.0).astype(np.intp)]
+
+
+def grid_search(
+    y: np.ndarray,
+    *,
+    config: LearningConfig | None = None,
+    search: SearchConfig | None = None,
+    memory: Any = None,
+) -> GridSearchCV:
+    """The search of :func:`~afford.learning.search.search_behaviour` as a ``GridSearchCV``.
+
+    Over :func:`behaviour_pipeline` with ``n_relevant`` x ``C``, the folds of
+    :func:`~afford.learning.search.stratified_folds` for ``y``, the scores ``accuracy`` and
+    ``balanced_accuracy``, and the tie-breaking of ``search_behaviour`` as its ``refit`` rule.
+    With ``memory`` (a directory or ``joblib.Memory``) ReliefF's weights are computed once per
+    fold.
+
+    Parameters
+    ----------
+    y : (N,) int 0/1
+        The behaviour's outcomes (the folds depend on its class counts).
+    config, search : LearningConfig, SearchConfig, optional
+    memory : str, joblib.Memory or None
+
+    Returns
+    -------
+    GridSearchCV
+        Unfitted; ``fit(X, y)`` it. ``cv_results_["mean_test_accuracy"]``, reshaped to
+        (len(n_grid), len(C_grid)), equals ``search_behaviour``'s ``grid``.
+    """
+    config = config or LearningConfig()
+    search = search or SearchConfig()
+    n_grid, C_grid = list(search.n_grid), list(search.C_grid)
+
+    def refit(results: dict[str, Any]) -> int:
+        mean = np.asarray(results["mean_test_accuracy"]).reshape(len(n_grid), len(C_grid))
+        return best_index(mean, n_grid, C_grid)
+
+    return GridSearchCV(
+        behaviour_pipeline(config, memory=memory),
+        # n outer, C inner: cv_results_ then run in search_behaviour's [n][C] order.
+        {"select__n_features_to_select": n_grid, "svm__C": C_grid},
+        scoring={"accuracy": "accuracy", "balanced_accuracy": "balanced_accuracy"},
+        cv=stratified_folds(y, search.cv, config.random_state),
+        refit=refit,
+    )

@@ -5,7 +5,8 @@ Two ways to run the same search, with the same folds and the same scores:
 * :func:`cv_grid` / :func:`search_behaviour` (what ``afford learn --search`` runs): per fold, one
   MinMaxScaler and one ReliefF on the training part; its ranking serves every ``n``, then the
   ``len(n_grid) * len(C_grid)`` SVMs.
-* :func:`grid_search`: scikit-learn's ``GridSearchCV`` over :func:`behaviour_pipeline` with a
+* :func:`afford.learning.pipeline.grid_search`: scikit-learn's ``GridSearchCV`` over
+  :func:`~afford.learning.pipeline.behaviour_pipeline` with a
   ReliefF that caches its weights (``memory``), so ReliefF also runs once per fold; but every grid
   point refits and reapplies the scaler and hashes the fold's data for the cache.
   bench/bench_learn.py times both side by side (docs/benchmarks.md "afford learn"); the first is
@@ -21,7 +22,7 @@ from typing import Any
 import numpy as np
 from sklearn.dummy import DummyClassifier
 from sklearn.metrics import balanced_accuracy_score
-from sklearn.model_selection import GridSearchCV, StratifiedKFold
+from sklearn.model_selection import StratifiedKFold
 from sklearn.preprocessing import MinMaxScaler
 
 from afford.errors import InputError
@@ -33,7 +34,6 @@ __all__ = [
     "cv_grid",
     "cv_summary",
     "search_behaviour",
-    "grid_search",
     "best_index",
 ]
 
@@ -221,48 +221,3 @@ def search_behaviour(
         "cv": cv_summary(scores, s, c),
         "grid": {"n_features": n_grid, "C": C_grid, "mean_accuracy": mean.tolist()},
     }
-
-
-def grid_search(
-    y: np.ndarray,
-    *,
-    config: LearningConfig | None = None,
-    search: SearchConfig | None = None,
-    memory: Any = None,
-) -> GridSearchCV:
-    """The same search as :func:`search_behaviour` as a scikit-learn ``GridSearchCV``.
-
-    Over :func:`afford.learning.pipeline.behaviour_pipeline` with ``n_relevant`` x ``C``, the
-    folds of :func:`stratified_folds` for ``y``, scores ``accuracy`` and ``balanced_accuracy``,
-    and the tie-breaking of :func:`search_behaviour` as its ``refit`` rule. With ``memory`` (a
-    directory or ``joblib.Memory``) ReliefF's weights are computed once per fold.
-
-    Parameters
-    ----------
-    y : (N,) int 0/1
-        The behaviour's outcomes (the folds depend on its class counts).
-
-    Returns
-    -------
-    GridSearchCV
-        Unfitted; ``fit(X, y)`` it. ``cv_results_["mean_test_accuracy"]``, reshaped to
-        (len(n_grid), len(C_grid)), equals :func:`search_behaviour`'s ``grid``.
-    """
-    from afford.learning.pipeline import behaviour_pipeline
-
-    config = config or LearningConfig()
-    search = search or SearchConfig()
-    n_grid, C_grid = list(search.n_grid), list(search.C_grid)
-
-    def refit(results: dict[str, Any]) -> int:
-        mean = np.asarray(results["mean_test_accuracy"]).reshape(len(n_grid), len(C_grid))
-        return best_index(mean, n_grid, C_grid)
-
-    return GridSearchCV(
-        behaviour_pipeline(config, memory=memory),
-        # n outer, C inner: cv_results_ then run in search_behaviour's [n][C] order.
-        {"select__n_features_to_select": n_grid, "svm__C": C_grid},
-        scoring={"accuracy": "accuracy", "balanced_accuracy": "balanced_accuracy"},
-        cv=stratified_folds(y, search.cv, config.random_state),
-        refit=refit,
-    )

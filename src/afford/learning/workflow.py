@@ -142,7 +142,9 @@ def learn(
             "n_samples": int(X.shape[0]),
             "class_counts": model.class_counts_.tolist(),  # per behaviour: [fails, successes]
         },
-        "cv": [None if r is None else {key: r[key] for key in CV_KEYS if key in r} for r in cv_rows],
+        "cv": [
+            None if r is None else {key: r[key] for key in CV_KEYS if key in r} for r in cv_rows
+        ],
         "search": [None if s is None else {"grid": s["grid"]} for s in model.searches_],
     }
     rows = []

@@ -1,42 +1,52 @@
-"""Model files: bit-identical round trip; corrupt, truncated, tampered and foreign files refused."""
+"""Model files: bit-identical round trip; corrupt, truncated, tampered and foreign files refused;
+afford 0.2.0's files (schema version 1) still read."""
 
 from __future__ import annotations
 
 import io
 import json
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
-from _synthetic import planted_problem
 
 from afford.errors import InputError
-from afford.learning import AffordanceModel, load_model, save_model
-from afford.learning import modelfile as modelfile_module
+from afford.io import models as models_module
+from afford.io.models import load_model, read_model, save_model
+from afford.learning import AffordanceModel, LearningConfig
+
+V020 = Path(__file__).parents[1] / "fixtures" / "v020"
+PROVENANCE = {
+    "behaviour_names": [f"turn{a:+d}" for a in range(-60, 61, 20)],
+    "rotation_deg": [float(a) for a in range(-60, 61, 20)],
+    "robot": {"mass_kg": 22.0},
+    "training": {"dataset_id": "synthetic-21", "n_samples": 300},
+    "cv": [{"accuracy": 0.9}] + [None] * 6,
+    "search": [None] * 7,
+}
 
 
 @pytest.fixture(scope="module")
 def data():
-    return planted_problem(n_samples=300, n_features=50, seed=21)
+    rng = np.random.default_rng(21)
+    X = rng.random((300, 50)).astype(np.float32)
+    Y = (X[:, :7] + 0.3 * rng.standard_normal((300, 7)) > 0.5).astype(np.int8)
+    return X, Y
 
 
 @pytest.fixture(scope="module")
 def saved(data, tmp_path_factory):
-    X, Y, _ = data
+    X, Y = data
     Y = Y.copy()
     Y[:, 6] = 1  # one constant behaviour travels too
-    model = AffordanceModel(n_features=8, C=[1, 10, 100, 250, 500, 1, 1], n_iterations=100)
-    model.fit(
-        X,
-        Y,
+    model = AffordanceModel(
+        LearningConfig(n_relevant=8, C=10.0, n_iterations=100),
         feature_config={"grid_size": 5, "overlap": True},
-        robot={"mass_kg": 22.0},
         scanner={"max_range_m": 8.0},
-        dataset_id="synthetic-21",
-        cv_scores=[{"accuracy": 0.9}] + [None] * 6,
-    )
+    ).fit(X, Y)
     path = tmp_path_factory.mktemp("model") / "model.npz"
-    save_model(model, path)
+    save_model(model, path, provenance=PROVENANCE)
     return model, path
 
 
@@ -63,21 +73,25 @@ def metadata_of(path) -> dict:
 
 
 def test_round_trip_is_bit_identical(data, saved, tmp_path):
-    X, _, _ = data
+    X, _ = data
     model, path = saved
-    loaded = load_model(path)
-    assert np.array_equal(model.decision_function(X), loaded.decision_function(X))
-    assert np.array_equal(model.predict(X), loaded.predict(X))
-    for a, b in zip(model.behaviours_, loaded.behaviours_, strict=True):
+    loaded = read_model(path)
+    assert np.array_equal(model.decision_function(X), loaded.model.decision_function(X))
+    assert np.array_equal(model.predict(X), loaded.model.predict(X))
+    for a, b in zip(model.behaviours_, loaded.model.behaviours_, strict=True):
         assert np.array_equal(a.selected, b.selected) and np.array_equal(a.coef, b.coef)
         assert a.intercept == b.intercept and np.array_equal(a.relevance, b.relevance)
-    assert loaded.metadata_["training"] == model.metadata_["training"]
-    assert loaded.metadata_["robot"] == {"mass_kg": 22.0}
-    assert loaded.metadata_["cv"][0] == {"accuracy": 0.9}
-    assert loaded.params_ == model.params_
+    assert loaded.model.behaviour_configs_ == model.behaviour_configs_
+    assert loaded.model.config == model.config
+    np.testing.assert_array_equal(loaded.model.class_counts_, model.class_counts_)
+    np.testing.assert_array_equal(loaded.model.classes_, [0, 1])
+    assert loaded.provenance["robot"] == {"mass_kg": 22.0}
+    assert loaded.provenance["cv"][0] == {"accuracy": 0.9}
+    assert loaded.provenance["behaviour_names"] == PROVENANCE["behaviour_names"]
+    assert loaded.model.feature_config == {"grid_size": 5, "overlap": True}
     # Saving the loaded model again gives the same arrays and the same checksum-covered content.
     again = tmp_path / "again.npz"
-    save_model(loaded, again)
+    save_model(loaded.model, again, provenance=loaded.provenance)
     first, second = metadata_of(path), metadata_of(again)
     for meta in (first, second):
         meta.pop("created_utc")
@@ -86,16 +100,41 @@ def test_round_trip_is_bit_identical(data, saved, tmp_path):
     assert np.array_equal(load_model(again).decision_function(X), model.decision_function(X))
 
 
+def test_any_number_of_behaviours_and_labels_round_trip(data, tmp_path):
+    X, Y = data
+    config = LearningConfig(n_relevant=5, C=1.0, n_iterations=50)
+    for target in (Y[:, 2], Y[:, :3], np.where(Y[:, 0] == 1, "ok", "blocked")):
+        model = AffordanceModel(config).fit(X, target)
+        path = tmp_path / f"model{np.ndim(target)}{target.dtype.kind}.npz"
+        save_model(model, path)
+        loaded = load_model(path)
+        np.testing.assert_array_equal(loaded.predict(X), model.predict(X))
+        np.testing.assert_array_equal(loaded.decision_function(X), model.decision_function(X))
+
+
 def test_metadata_records_what_the_issue_asks(saved):
     _, path = saved
     meta = metadata_of(path)
-    assert meta["format"] == "afford-model" and meta["schema_version"] == 1
+    assert meta["format"] == "afford-model" and meta["schema_version"] == 2
     assert {"afford", "numpy", "scikit-learn"} <= set(meta["versions"])
     assert meta["training"]["dataset_id"] == "synthetic-21"
     assert meta["training"]["n_samples"] == 300
-    assert [b["C"] for b in meta["behaviours"]] == [1, 10, 100, 250, 500, 1, 1]
+    assert meta["training"]["class_counts"][6] == [0, 300]
+    assert [b["config"]["C"] for b in meta["behaviours"]] == [10.0] * 7
+    assert [b["constant"] for b in meta["behaviours"]] == [False] * 6 + [True]
+    assert meta["behaviours"][0]["classes"] == [0, 1]
     assert meta["checksum"]["algorithm"] == "sha256" and len(meta["checksum"]["hex"]) == 64
     assert meta["feature_config"] == {"grid_size": 5, "overlap": True}
+
+
+def test_a_020_file_reads_with_its_settings_and_provenance():
+    saved = read_model(V020 / "model20.npz")
+    assert saved.metadata["schema_version"] == 1
+    assert [c.n_relevant for c in saved.model.behaviour_configs_] == [20] * 7
+    assert saved.model.behaviour_configs_[0].solver == "liblinear"
+    assert saved.provenance["behaviour_names"][0] == "turn-60"
+    assert saved.provenance["rotation_deg"][6] == 60.0
+    assert saved.model.scanner is not None and saved.model.feature_config is not None
 
 
 def test_refuses_to_overwrite_without_asking(saved):
@@ -170,12 +209,12 @@ def test_tampered_metadata_refused_by_checksum(saved, tmp_path):
         load_model(bad)
 
 
-def test_other_schema_version_refused(saved, tmp_path):
+def test_other_schema_version_refused_in_one_line(saved, tmp_path):
     _, path = saved
     meta = metadata_of(path)
-    meta["schema_version"] = 2
-    bad = with_metadata(path, tmp_path / "v2.npz", meta)
-    with pytest.raises(InputError, match="schema version 2; this afford reads version 1"):
+    meta["schema_version"] = 3
+    bad = with_metadata(path, tmp_path / "v3.npz", meta)
+    with pytest.raises(InputError, match="schema version 3; this afford reads versions 1 and 2"):
         load_model(bad)
 
 
@@ -207,10 +246,10 @@ def test_extra_or_missing_member_refused(saved, tmp_path):
 def test_consistent_checksum_but_bad_content_refused(saved, tmp_path, monkeypatch):
     """Someone who recomputes the checksum still cannot smuggle in out-of-range indices."""
     model, path = saved
-    arrays = modelfile_module._arrays(model)
+    arrays = models_module.model_arrays(model)
     arrays["selected"] = arrays["selected"].copy()
     arrays["selected"][0] = 10_000
-    monkeypatch.setattr(modelfile_module, "_arrays", lambda m: arrays)
+    monkeypatch.setattr(models_module, "model_arrays", lambda m: arrays)
     bad = tmp_path / "indices.npz"
     save_model(model, bad)
     with pytest.raises(InputError, match="out of range"):

@@ -1,0 +1,320 @@
+"""``afford learn``, ``afford evaluate``, ``afford predict``: files in, the domain, text out.
+
+Glue only: datasets open through :func:`afford.io.datasets.open_dataset`, model files through
+:mod:`afford.io.models`, range images through :func:`afford.io.range_images.load_range_image`
+(a raw 720 x 720 scan is down-scaled there); what is computed is :mod:`afford.learning`'s, the
+picture :mod:`afford.learning.plot`'s; the text for people is rendered here.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from afford._files import check_writable
+from afford.errors import InputError
+from afford.geometry import ScannerSpec
+from afford.io.datasets import open_dataset
+from afford.io.models import read_model, save_model
+from afford.io.range_images import load_range_image
+from afford.learning import LearningConfig, evaluate, learn, predict
+from afford.validation import from_dict
+
+__all__ = [
+    "MIN_EPISODES",
+    "parse_iterations",
+    "config_from_flags",
+    "load_training_data",
+    "learn_command",
+    "evaluate_command",
+    "predict_command",
+    "render_learn",
+    "render_evaluate",
+    "render_predict",
+]
+
+#: Fewest done episodes ``learn`` accepts (5-fold cross-validation needs a few per class).
+MIN_EPISODES = 10
+
+
+def parse_iterations(value: int | str | None) -> int | str | None:
+    """ReliefF's m from the command line: a positive integer, or "all"."""
+    if isinstance(value, str) and value != "all":
+        try:
+            value = int(value)
+        except ValueError:
+            raise InputError("--iterations", value, "must be a positive integer or 'all'") from None
+    if isinstance(value, int) and (isinstance(value, bool) or value < 1):
+        raise InputError("--iterations", value, "must be a positive integer or 'all'")
+    return value
+
+
+#: The flag of each LearningConfig field, to name it in errors as the user typed it.
+FLAGS = {
+    "n_relevant": "--features",
+    "C": "--C",
+    "solver": "--solver",
+    "n_iterations": "--iterations",
+    "random_state": "--seed",
+}
+
+
+def config_from_flags(
+    *, features: int, C: float, solver: str, iterations: str, seed: int
+) -> LearningConfig:
+    """The :class:`LearningConfig` of ``afford learn``'s flags; errors name the flag."""
+    try:
+        return LearningConfig(
+            n_relevant=features,
+            C=C,
+            solver=solver,
+            n_iterations=parse_iterations(iterations),
+            random_state=seed,
+        )
+    except InputError as error:
+        field = error.field.split(".")[0]
+        raise InputError(FLAGS.get(field, field), error.value, error.reason) from None
+
+
+def load_training_data(dataset_path: str | os.PathLike) -> dict[str, Any]:
+    """Features, outcomes and attributes of a dataset's done episodes.
+
+    Returns
+    -------
+    dict
+        ``X`` (n, F) float32, ``Y`` (n, k) int8 0/1, ``attrs`` (the dataset's attributes),
+        ``n_total`` (episodes the dataset holds room for).
+
+    Raises
+    ------
+    InputError
+        If the dataset cannot be opened, or its done episodes hold outcomes other than 0/1 or
+        non-finite features.
+    """
+    dataset = open_dataset(dataset_path)
+    done = np.asarray(dataset.done, dtype=bool)
+    X = np.asarray(dataset.features)[done]
+    Y = np.asarray(dataset.outcomes)[done]
+    if Y.ndim != 2:
+        raise InputError("dataset", str(dataset_path), f"outcomes of shape {Y.shape}")
+    if Y.size and not np.isin(Y, (0, 1)).all():
+        raise InputError("dataset", str(dataset_path), "done episodes hold outcomes other than 0/1")
+    if X.size and not np.isfinite(X).all():
+        raise InputError("dataset", str(dataset_path), "done episodes hold non-finite features")
+    return {"X": X, "Y": Y.astype(np.int8), "attrs": dict(dataset.attrs), "n_total": done.size}
+
+
+def learn_command(
+    dataset_path: str | os.PathLike,
+    out_path: str | os.PathLike,
+    *,
+    config: LearningConfig | None = None,
+    search: bool = False,
+    cv: int = 5,
+    overwrite: bool = False,
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Learn every behaviour's model from a dataset and write the model file.
+
+    Parameters
+    ----------
+    dataset_path : path
+        An exploration dataset.
+    out_path : path
+        The model file to write (``.npz``, :mod:`afford.io.models`).
+    config, search, cv, progress
+        See :func:`afford.learning.learn`.
+    overwrite : bool
+        Replace an existing model file.
+
+    Returns
+    -------
+    dict (JSON-ready)
+        ``model``, ``dataset``, ``dataset_id``, ``n_samples``, ``search``, ``cv``,
+        ``behaviours`` (see :class:`afford.learning.LearnResult`), ``mean``, ``seconds``.
+    """
+    started = time.perf_counter()
+    check_writable(out_path, overwrite=overwrite, field="--out")
+    if isinstance(cv, bool) or not isinstance(cv, int) or cv < 0 or cv == 1:
+        raise InputError("--cv", cv, "must be 0 (no cross-validation) or at least 2")
+    if search and cv < 2:
+        raise InputError("--cv", cv, "--search needs cross-validation: at least 2 folds")
+    data = load_training_data(dataset_path)
+    X, Y, attrs = data["X"], data["Y"], data["attrs"]
+    if X.shape[0] < MIN_EPISODES:
+        raise InputError(
+            "dataset", str(dataset_path), f"has {X.shape[0]} done episodes; need {MIN_EPISODES}"
+        )
+    result = learn(
+        X,
+        Y,
+        config=config,
+        search=search,
+        cv=cv,
+        names=attrs.get("behaviour_names"),
+        feature_config=attrs.get("feature_config"),
+        scanner=attrs.get("scanner"),
+        robot=attrs.get("robot"),
+        dataset_id=attrs.get("dataset_id"),
+        progress=progress,
+    )
+    save_model(result.model, out_path, provenance=result.provenance, overwrite=overwrite)
+    return {
+        "model": str(out_path),
+        "dataset": str(dataset_path),
+        "dataset_id": attrs.get("dataset_id"),
+        "n_samples": int(X.shape[0]),
+        "search": bool(search),
+        "cv": cv,
+        "behaviours": result.behaviours,
+        "mean": result.mean,
+        "seconds": round(time.perf_counter() - started, 3),
+    }
+
+
+def evaluate_command(
+    model_path: str | os.PathLike, dataset_path: str | os.PathLike
+) -> dict[str, Any]:
+    """Held-out accuracy, balanced accuracy and confusion per behaviour of a model file.
+
+    Returns
+    -------
+    dict (JSON-ready)
+        ``model``, ``dataset``, ``dataset_id``, ``training_dataset_id``, ``same_as_training``
+        (the figures are then not held-out), ``n_samples``, ``behaviours``, ``mean``.
+    """
+    saved = read_model(model_path)
+    data = load_training_data(dataset_path)
+    attrs = data["attrs"]
+    try:
+        result = evaluate(
+            saved.model,
+            data["X"],
+            data["Y"],
+            feature_config=attrs.get("feature_config"),
+            names=saved.provenance["behaviour_names"],
+        )
+    except InputError as error:
+        # The domain names the data by its shape; the user knows it by its path.
+        raise InputError(error.field, str(dataset_path), error.reason) from None
+    training_id = (saved.provenance.get("training") or {}).get("dataset_id")
+    return {
+        "model": str(model_path),
+        "dataset": str(dataset_path),
+        "dataset_id": attrs.get("dataset_id"),
+        "training_dataset_id": training_id,
+        "same_as_training": training_id is not None and training_id == attrs.get("dataset_id"),
+        **result,
+    }
+
+
+def predict_command(
+    model_path: str | os.PathLike,
+    range_path: str | os.PathLike,
+    *,
+    png: str | os.PathLike | None = None,
+    overwrite: bool = False,
+) -> dict[str, Any]:
+    """Afforded or not, and the margin, per behaviour, for one range image file.
+
+    Parameters
+    ----------
+    model_path : path
+        A model file.
+    range_path : path
+        A ``.npy`` range image in metres: down-scaled (360 x 360) or a raw scan (720 x 720).
+    png : path, optional
+        Also draw the image with the behaviours' headings (green afforded, red not).
+    overwrite : bool
+        Replace an existing ``png``.
+
+    Returns
+    -------
+    dict (JSON-ready)
+        ``model``, ``image``, ``behaviours`` (``name``, ``rotation_deg``, ``afforded``,
+        ``margin``), ``n_features_computed``, ``png``.
+    """
+    if png is not None:
+        check_writable(png, overwrite=overwrite, field="--png")
+    saved = read_model(model_path)
+    scanner_dict = saved.model.scanner
+    scanner = ScannerSpec() if scanner_dict is None else from_dict(ScannerSpec, scanner_dict)
+    image = load_range_image(range_path, scanner, field="RANGE").image
+    result = predict(
+        saved.model,
+        image,
+        names=saved.provenance["behaviour_names"],
+        rotations_deg=saved.provenance["rotation_deg"],
+    )
+    out = {"model": str(model_path), "image": str(range_path), **result, "png": None}
+    if png is not None:
+        from afford.learning.plot import save_prediction_figure
+
+        save_prediction_figure(png, image, result["behaviours"], scanner)
+        out["png"] = str(png)
+    return out
+
+
+def _fmt(value: float | None, digits: int = 3) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def render_learn(result: dict[str, Any]) -> str:
+    """``afford learn``'s result as a table for people."""
+    head = "search" if result["search"] else "fixed n and C"
+    lines = [
+        f"{result['model']}: {result['n_samples']} episodes of {result['dataset_id']}, {head}, "
+        f"{result['cv']}-fold cross-validated accuracy",
+        f"{'behaviour':<16}{'n':>5}{'C':>7}{'success':>9}{'accuracy':>10}{'balanced':>10}"
+        f"{'baseline':>10}",
+    ]
+    for row in result["behaviours"]:
+        lines.append(
+            f"{row['name']:<16}{row['n_selected']:>5}{row['C']:>7g}{row['success_rate']:>9.3f}"
+            f"{_fmt(row['accuracy']):>10}{_fmt(row['balanced_accuracy']):>10}"
+            f"{_fmt(row['baseline']):>10}" + ("  (one outcome only)" if row["constant"] else "")
+        )
+    mean = result["mean"]
+    lines.append(
+        f"{'mean':<37}{_fmt(mean['accuracy']):>10}{_fmt(mean['balanced_accuracy']):>10}"
+        f"{_fmt(mean['baseline']):>10}"
+    )
+    lines.append(f"{result['seconds']:.1f} s")
+    return "\n".join(lines)
+
+
+def render_evaluate(result: dict[str, Any]) -> str:
+    """``afford evaluate``'s result as a table for people."""
+    lines = [f"{result['model']} on {result['n_samples']} episodes of {result['dataset_id']}"]
+    if result["same_as_training"]:
+        lines.append("warning: this is the training dataset; the figures are not held-out")
+    lines.append(
+        f"{'behaviour':<16}{'accuracy':>10}{'balanced':>10}{'baseline':>10}   confusion "
+        "[[fail->fail, fail->ok], [ok->fail, ok->ok]]"
+    )
+    for row in result["behaviours"]:
+        lines.append(
+            f"{row['name']:<16}{row['accuracy']:>10.3f}{row['balanced_accuracy']:>10.3f}"
+            f"{row['baseline']:>10.3f}   {row['confusion']}"
+        )
+    mean = result["mean"]
+    lines.append(
+        f"{'mean':<16}{_fmt(mean['accuracy']):>10}{_fmt(mean['balanced_accuracy']):>10}"
+        f"{_fmt(mean['baseline']):>10}"
+    )
+    return "\n".join(lines)
+
+
+def render_predict(result: dict[str, Any]) -> str:
+    """``afford predict``'s result for people."""
+    lines = [f"{result['image']} ({result['n_features_computed']} features computed)"]
+    for row in result["behaviours"]:
+        verdict = "afforded" if row["afforded"] else "not afforded"
+        lines.append(f"{row['name']:<16}{verdict:>14}   margin {row['margin']:+.3f}")
+    if result["png"]:
+        lines.append(f"picture: {result['png']}")
+    return "\n".join(lines)
