@@ -37,8 +37,6 @@ def _clutter_run(n: int, params: dict, seed: int):
 
 def profile(n: int, params: dict) -> list[tuple[str, float]]:
     """Median milliseconds of each step of an episode, over ``n`` clutter episodes."""
-    import zarr
-
     from afford.data import store
     from afford.data.records import EpisodeRecord, episode_seed, run_configs
     from afford.geometry import downscale
@@ -92,14 +90,23 @@ def profile(n: int, params: dict) -> list[tuple[str, float]]:
             )
         )
         add("episode total (without writing)", t0)
-    # Writing: one block of all n episodes, as a worker does, per episode.
-    tmp = Path(tempfile.mkdtemp())
+    # Writing: one block of all n episodes, as a worker does, per episode; durably (fsync of
+    # each file and its folder, as the workers write) and, beside it, with zarr's own store
+    # (rename without fsync, as afford 0.2.0 wrote).
+    import zarr
+
+    tmp = Path(tempfile.mkdtemp(dir=Path.cwd()))  # the disk the datasets go to, not a tmpfs
     layout = store.Layout.from_record(records[0])
-    store.create_store(tmp / "p.zarr", run, layout, store.make_attrs(run, layout, versions={}))
-    group = zarr.open_group(str(tmp / "p.zarr"), mode="r+")
-    t = _clock()
-    store.write_block(group, run, store.pack_block(run, 0, records))
-    steps["pack + write (per episode)"] = [1e3 * (_clock() - t) / n]
+    for name, open_group in (
+        ("pack + write, durable (per episode)", store.open_for_writing),
+        ("pack + write, no fsync (0.2.0; per episode)", lambda p: zarr.open_group(p, mode="r+")),
+    ):
+        path = tmp / f"{len(steps)}.zarr"
+        store.create_store(path, run, layout, store.make_attrs(run, layout, versions={}))
+        group = open_group(str(path))
+        t = _clock()
+        store.write_block(group, run, store.pack_block(run, 0, records))
+        steps[name] = [1e3 * (_clock() - t) / n]
     shutil.rmtree(tmp)
     # Skip the first episode's numbers (imports, JIT cache loading) where there are enough.
     return [(name, statistics.median(v[1:] if len(v) > 2 else v)) for name, v in steps.items()]

@@ -1,37 +1,61 @@
-"""The demo runs the whole loop at tiny scale and writes its report."""
+"""The demo runs the whole loop at tiny scale and writes its report; its numbers are checked
+against values recomputed here from the files it wrote."""
 
 from __future__ import annotations
 
 import json
 
+import matplotlib.image
 import numpy as np
+import pytest
 
 from afford.cli import main
-from afford.experiments.figures import relevance_maps
-from afford.learning import load_model
+from afford.experiments.figures import (
+    ACCURACY_SERIES,
+    accuracy_figure,
+    relevance_figure,
+    relevance_maps,
+)
+from afford.io.datasets import open_dataset
+from afford.io.models import read_model
+
+ARGV = [
+    "--train-episodes",
+    "24",
+    "--test-episodes",
+    "6",
+    "--scenes",
+    "1",
+    "--workers",
+    "1",
+    "--json",
+]
 
 
-def test_demo_end_to_end(tmp_path, capsys):
-    out = tmp_path / "demo"
-    argv = [
-        "demo",
-        "--out",
-        str(out),
-        "--train-episodes",
-        "24",
-        "--test-episodes",
-        "6",
-        "--scenes",
-        "1",
-        "--workers",
-        "1",
-        "--json",
-    ]
-    assert main(argv) == 0
-    report = json.loads(capsys.readouterr().out)
-    assert report["train"]["done"] == 24 and report["heldout"]["done"] == 6
-    assert len(report["learn"]["behaviours"]) == 7
-    assert 0.0 <= report["evaluate"]["mean"]["accuracy"] <= 1.0
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo") / "demo"
+    capture = pytest.MonkeyPatch()
+    import io
+    import sys
+
+    stdout = io.StringIO()
+    capture.setattr(sys, "stdout", stdout)
+    try:
+        code = main(["demo", "--out", str(out), *ARGV])
+    finally:
+        capture.undo()
+    assert code == 0, stdout.getvalue()
+    return out, json.loads(stdout.getvalue())
+
+
+def _distinct_colours(path) -> int:
+    pixels = matplotlib.image.imread(path)
+    return len(np.unique(pixels.reshape(-1, pixels.shape[-1]), axis=0))
+
+
+def test_demo_writes_its_report(demo):
+    out, report = demo
     for name in (
         "README.md",
         "summary.json",
@@ -43,20 +67,101 @@ def test_demo_end_to_end(tmp_path, capsys):
         "scene00_outcomes.png",
     ):
         assert (out / name).is_file(), name
+    assert json.loads((out / "summary.json").read_text()) == report
     text = (out / "README.md").read_text()
     assert "held-out" in text and "relevance.png" in text
-    # The new scene's prediction is compared with what the physics then gave.
+    # Pictures, not blank canvases.
+    for name in ("accuracy_cv.png", "relevance.png", "scene00_predicted.png"):
+        assert _distinct_colours(out / name) > 8, name
+
+
+def test_demo_scores_are_those_of_its_model_on_its_data(demo):
+    out, report = demo
+    train, heldout = open_dataset(out / "train.zarr"), open_dataset(out / "heldout.zarr")
+    assert report["train"]["done"] == 24 and report["heldout"]["done"] == 6
+    # The exploration's success rates are the stored outcomes'.
+    rates = train.outcomes.mean(axis=0)
+    assert [report["train"]["success_rate"][n] for n in train.behaviour_names] == rates.tolist()
+    # Held-out accuracy per behaviour: the saved model's predictions on the held-out episodes.
+    model = read_model(out / "model.npz").model
+    predicted = model.predict(heldout.features[heldout.done])
+    truth = heldout.outcomes[heldout.done]
+    accuracy = (predicted == truth).mean(axis=0)
+    rows = report["evaluate"]["behaviours"]
+    assert len(rows) == 7
+    np.testing.assert_allclose([r["accuracy"] for r in rows], accuracy, rtol=1e-12)
+    assert report["evaluate"]["mean"]["accuracy"] == pytest.approx(accuracy.mean(), rel=1e-12)
+    assert [r["success_rate"] for r in report["learn"]["behaviours"]] == pytest.approx(rates)
+
+
+def test_demo_text_for_the_terminal_says_the_report_numbers(demo):
+    from afford.commands.demo import render_demo
+
+    _, report = demo
+    held = 100 * report["evaluate"]["mean"]["accuracy"]
+    lines = render_demo(report).splitlines()
+    assert lines[1].startswith(f"held-out accuracy {held:.1f} %")
+    assert lines[2] == f"scene00: {report['scenes'][0]['agree']} of 7 behaviours predicted right"
+    assert lines[-1].startswith(f"report: {report['out']}/README.md")
+
+
+def test_demo_compares_the_new_scene_with_the_physics(demo):
+    from afford.io.scenes import load_scene
+    from afford.sim.episode import run_episode
+
+    out, report = demo
     scene = report["scenes"][0]
     assert len(scene["predicted"]) == len(scene["actual"]) == 7
     assert scene["agree"] == sum(
         p == a for p, a in zip(scene["predicted"], scene["actual"], strict=True)
     )
-    # Relevance maps: one per behaviour, scaled to a peak of 1 where any feature is selected.
-    maps = relevance_maps(load_model(out / "model.npz"))
+    # The prediction is the saved model's on the saved range image.
+    model = read_model(out / "model.npz").model
+    image = np.load(out / "scene00_range.npy")
+    assert model.predict_image(image).tolist() == scene["predicted"]
+    # "actual" is what the physics gives in the saved scene, run with the scene's seed.
+    seed = np.random.SeedSequence(0 + 2, spawn_key=(0,)).generate_state(1, np.uint64)[0]
+    again = run_episode(load_scene(out / "scene00.json"), seed=int(seed))
+    np.testing.assert_array_equal(again.range_image, image)
+    assert [bool(s) for s in again.success] == scene["actual"]
+
+
+def test_demo_figures_show_the_report_numbers(demo):
+    out, report = demo
+    rows = report["evaluate"]["behaviours"]
+    figure = accuracy_figure(rows, title="held-out")
+    (ax,) = figure.axes
+    assert len(ax.containers) == len(ACCURACY_SERIES)
+    for container, (key, _, _) in zip(ax.containers, ACCURACY_SERIES, strict=True):
+        heights = [bar.get_height() for bar in container]
+        np.testing.assert_allclose(heights, [100 * r[key] for r in rows])
+    model = read_model(out / "model.npz").model
+    maps = relevance_maps(model)
+    drawn = [ax.get_images()[0].get_array() for ax in relevance_figure(model).axes]
+    np.testing.assert_array_equal(np.stack(drawn), maps)
+
+
+def test_relevance_maps_cover_exactly_the_selected_features_cells(demo):
+    from afford.perception import feature_table
+
+    out, _ = demo
+    model = read_model(out / "model.npz").model
+    maps = relevance_maps(model)
+    table = feature_table(model.perception_configs()[0])
     assert maps.shape == (7, 360, 360)
-    assert np.all((maps >= 0) & (maps <= 1))
-    # An existing report is never replaced silently.
-    assert main(argv) == 2
+    for b in range(7):
+        covered = np.zeros((360, 360), bool)
+        for index in model.selected_features_[b]:
+            if model.relevance_[b, index] > 0:
+                rec = table[index]
+                covered[rec["row0"] : rec["row1"], rec["col0"] : rec["col1"]] = True
+        np.testing.assert_array_equal(maps[b] > 0, covered)
+        assert maps[b].max() == (1.0 if covered.any() else 0.0)
+
+
+def test_an_existing_report_is_never_replaced_silently(demo, capsys):
+    out, _ = demo
+    assert main(["demo", "--out", str(out), *ARGV]) == 2
     assert "exists" in capsys.readouterr().err
 
 

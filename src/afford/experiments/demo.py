@@ -21,6 +21,7 @@ from afford import versions
 from afford._files import atomic_save_npy, atomic_write_json, atomic_write_text
 from afford.config import to_dict
 from afford.errors import InputError
+from afford.io.json import json_ready
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -104,7 +105,8 @@ def run_demo(
     from afford.data import explore
     from afford.experiments.figures import save_accuracy_figure, save_relevance_figure
     from afford.io.scenes import save_scene
-    from afford.learning import evaluate, learn, load_model
+    from afford.learning import predict
+    from afford.learning.plot import save_prediction_figure
     from afford.sim.episode import run_episode
     from afford.sim.plot import save_outcome_view
     from afford.sim.samplers import sample_scene
@@ -147,13 +149,11 @@ def run_demo(
     timings["explore_heldout_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     stage(2, "learning (5-fold cross-validation)")
-    learned = learn(
-        out / "train.zarr", out / "model.npz", n_features=config.n_features, C=config.C, cv=5
-    )
+    learned, result = _learn(out / "train.zarr", out / "model.npz", config)
     timings["learn_s"] = time.perf_counter() - t0
     stage(3, "evaluating on the held-out run")
-    evaluated = evaluate(out / "model.npz", out / "heldout.zarr")
-    model = load_model(out / "model.npz")
+    model, provenance = result.model, result.provenance
+    evaluated = _evaluate(model, provenance, out / "model.npz", out / "heldout.zarr")
     save_accuracy_figure(
         learned["behaviours"],
         out / "accuracy_cv.png",
@@ -164,9 +164,8 @@ def run_demo(
         out / "accuracy_heldout.png",
         title=f"held-out run of {evaluated['n_samples']} episodes",
     )
-    save_relevance_figure(model, out / "relevance.png")
-
-    from afford.learning.workflow import predict
+    save_relevance_figure(model, out / "relevance.png", provenance["behaviour_names"])
+    _, scanner = model.perception_configs()
 
     scenes = []
     t0 = time.perf_counter()
@@ -181,7 +180,13 @@ def run_demo(
         save_scene(scene, out / f"{stem}.json")
         atomic_save_npy(out / f"{stem}_range.npy", episode.range_image)
         predicted = predict(
-            out / "model.npz", out / f"{stem}_range.npy", png=out / f"{stem}_predicted.png"
+            model,
+            episode.range_image,
+            names=provenance["behaviour_names"],
+            rotations_deg=provenance["rotation_deg"],
+        )
+        save_prediction_figure(
+            out / f"{stem}_predicted.png", episode.range_image, predicted["behaviours"], scanner
         )
         save_outcome_view(scene, episode, out / f"{stem}_outcomes.png")
         afforded = [b["afforded"] for b in predicted["behaviours"]]
@@ -212,9 +217,76 @@ def run_demo(
         "versions": versions(),
     }
     atomic_write_text(out / "README.md", _markdown(report))
-    atomic_write_json(out / "summary.json", report)
+    atomic_write_json(out / "summary.json", json_ready(report, where="report"))
     stage(stages, "done")
     return report
+
+
+def _done_episodes(dataset_path: Path) -> tuple[Any, Any, dict[str, Any]]:
+    """Features (n, F) and outcomes (n, k) of a dataset's done episodes, and its attributes."""
+    from afford.io.datasets import open_dataset
+
+    dataset = open_dataset(dataset_path)
+    done = dataset.done
+    return dataset.features[done], dataset.outcomes[done], dataset.attrs
+
+
+def _learn(dataset_path: Path, model_path: Path, config: DemoConfig) -> tuple[dict, Any]:
+    """Learn from a dataset with 5-fold cross-validation and write the model file.
+
+    Returns the report's ``learn`` part and the :class:`afford.learning.LearnResult`.
+    """
+    from afford.io.models import save_model
+    from afford.learning import LearningConfig, learn
+
+    started = time.perf_counter()
+    X, Y, attrs = _done_episodes(dataset_path)
+    result = learn(
+        X,
+        Y,
+        config=LearningConfig(n_relevant=config.n_features, C=config.C),
+        cv=5,
+        names=attrs["behaviour_names"],
+        feature_config=attrs["feature_config"],
+        scanner=attrs["scanner"],
+        robot=attrs["robot"],
+        dataset_id=attrs["dataset_id"],
+    )
+    save_model(result.model, model_path, provenance=result.provenance)
+    learned = {
+        "model": str(model_path),
+        "dataset": str(dataset_path),
+        "dataset_id": attrs["dataset_id"],
+        "n_samples": int(X.shape[0]),
+        "search": False,
+        "cv": 5,
+        "behaviours": result.behaviours,
+        "mean": result.mean,
+        "seconds": round(time.perf_counter() - started, 3),
+    }
+    return json_ready(learned, where="learn"), result
+
+
+def _evaluate(
+    model: Any, provenance: dict[str, Any], model_path: Path, dataset_path: Path
+) -> dict[str, Any]:
+    """The report's ``evaluate`` part: the model's scores on a held-out dataset."""
+    from afford.learning import evaluate
+
+    X, Y, attrs = _done_episodes(dataset_path)
+    scores = evaluate(
+        model, X, Y, feature_config=attrs["feature_config"], names=provenance["behaviour_names"]
+    )
+    training_id = provenance["training"]["dataset_id"]
+    evaluated = {
+        "model": str(model_path),
+        "dataset": str(dataset_path),
+        "dataset_id": attrs["dataset_id"],
+        "training_dataset_id": training_id,
+        "same_as_training": training_id == attrs["dataset_id"],
+        **scores,
+    }
+    return json_ready(evaluated, where="evaluate")
 
 
 def _brief(summary: dict[str, Any]) -> dict[str, Any]:

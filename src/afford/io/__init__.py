@@ -1,6 +1,8 @@
 """Every file format of afford, one loader (and writer) per format.
 
 - :mod:`afford.io.range_images`: range images (``.npy``, raw 720 x 720 or down-scaled 360 x 360).
+- :mod:`afford.io.datasets`: exploration datasets (a zarr v3 directory; ``open_dataset``).
+- :mod:`afford.io.json`: ``json_ready``, the one normaliser of data written as JSON.
 
 Each loader refuses bad input with one :class:`afford.errors.InputError` naming the field and
 the value; each writer writes atomically and never replaces a file unless told to.
