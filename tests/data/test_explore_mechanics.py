@@ -20,7 +20,7 @@ import zarr
 from _compare import ARRAYS, arrays, assert_same_arrays, attrs
 from _explore_fakes import IMAGE_SHAPE, N_FEATURES, fake_episode, swallowing_episode
 
-from afford.data import explore, open_dataset
+from afford.data import ExplorationInterrupted, explore, open_dataset
 from afford.data import store as store_module
 from afford.data.backends import EpisodeFailed
 from afford.data.records import episode_seed
@@ -114,6 +114,24 @@ def test_reference_holds_every_episode(reference):
     ):
         assert key in ds.attrs
     assert ds.attrs["versions"]["mujoco"]
+
+
+def test_progress_counts_the_episodes_done_of_the_run(tmp_path, monkeypatch):
+    calls: list[tuple[int, int, str]] = []
+
+    def progress(done: int, total: int, message: str) -> None:
+        calls.append((done, total, message))
+
+    run_fake(tmp_path / "p.zarr", progress=progress)
+    assert calls == [(k, 10, "exploring") for k in range(11)]
+    # A resumed run starts from the episodes already done.
+    monkeypatch.setenv("AFFORD_FAKE_FAIL_AT", "7")
+    with pytest.raises(EpisodeFailed):
+        run_fake(tmp_path / "q.zarr")
+    monkeypatch.delenv("AFFORD_FAKE_FAIL_AT")
+    calls.clear()
+    run_fake(tmp_path / "q.zarr", resume=True, progress=progress)
+    assert calls == [(k, 10, "exploring") for k in range(6, 11)]
 
 
 def test_chunks_are_blocks(reference):
@@ -287,6 +305,7 @@ def test_resume_and_overwrite_together_refused(tmp_path):
         ({"backend": "dask"}, "--backend"),
         ({"block_size": 0}, "--block-size"),
         ({"ray_address": "auto"}, "--ray-address"),
+        ({"params": ["scale=2"]}, "params"),  # key=value strings are the command line's to parse
     ],
 )
 def test_bad_arguments(tmp_path, kwargs, field):
@@ -544,8 +563,9 @@ def test_a_ctrl_c_whose_exception_is_swallowed_still_stops_the_run(reference, tm
     # The handler an interactive run has (pytest may run with SIGINT ignored, see above).
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
-        with pytest.raises(KeyboardInterrupt):
+        with pytest.raises(ExplorationInterrupted, match="continue with --resume") as stopped:
             run_fake(out, episode_fn=swallowing_episode)
+        assert stopped.value.path == str(out) and isinstance(stopped.value, KeyboardInterrupt)
         assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     finally:
         signal.signal(signal.SIGINT, previous)

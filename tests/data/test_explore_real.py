@@ -272,3 +272,19 @@ def test_info_and_xarray_on_a_real_dataset(reference, tmp_path, capsys):
     ds = xarray.open_zarr(str(out), consolidated=False)
     assert ds.sizes["episode"] == 6 and ds.sizes["feature"] == 3900
     np.testing.assert_array_equal(ds["features"].values, open_dataset(out).features)
+
+
+def test_the_run_of_020s_fixture_gives_020s_dataset(tmp_path, capsys):
+    """The dataset afford 0.2.0 wrote (tests/fixtures/v020) comes out again, bit for bit."""
+    v020 = Path(__file__).parents[1] / "fixtures" / "v020" / "clutter4.zarr"
+    out = tmp_path / "again.zarr"
+    code, text = cli(
+        capsys, "explore", "--sampler", "clutter", "--episodes", "4", "--seed", "3",
+        "--block-size", "2", "--out", str(out), "--workers", "1", "--json",
+    )  # fmt: skip
+    assert code == 0, text
+    assert_same_arrays(v020, out)
+    before, after = dict(open_dataset(v020).attrs), dict(open_dataset(out).attrs)
+    for changing in ("created", "versions"):
+        before.pop(changing), after.pop(changing)
+    assert after == before  # dataset_id, configs, sampler parameters, names
