@@ -114,6 +114,8 @@ def _path(loc: tuple[Any, ...], where: str, data: Any = None) -> str:
             continue  # the tag of a discriminated union
         if isinstance(part, str) and (part.startswith("function-") or part == "dataclass-args"):
             continue
+        if isinstance(node, list | tuple | str | int | float | bool):
+            continue  # the name of a union member tried on this value, not a key
         out += f".{part}" if out else str(part)
         node = node.get(part) if isinstance(node, dict) else None
     return out or "value"
@@ -139,6 +141,7 @@ def _reason(error: dict[str, Any]) -> str:
         "tuple_type": "must be a list",
         "list_type": "must be a list",
         "dict_type": "must be a JSON object",
+        "model_attributes_type": "must be a JSON object",
         "dataclass_type": "must be a JSON object",
         "dataclass_exact_type": "must be a JSON object",
         "model_type": "must be a JSON object",
@@ -154,9 +157,12 @@ def _reason(error: dict[str, Any]) -> str:
         return f"must be < {ctx['lt']}"
     if kind == "less_than_equal":
         return f"must be <= {ctx['le']}"
-    if kind in ("too_short", "too_long"):
-        expected = ctx.get("max_length") if kind == "too_long" else ctx.get("min_length")
-        return f"must have {expected} elements" if expected is not None else error["msg"]
+    if kind == "too_short" and "min_length" in ctx:
+        count = ctx["min_length"]
+        return f"must have at least {count} element{'s' if count != 1 else ''}"
+    if kind == "too_long" and "max_length" in ctx:
+        count = ctx["max_length"]
+        return f"must have at most {count} element{'s' if count != 1 else ''}"
     if kind == "literal_error":
         return f"must be one of {ctx.get('expected', '')}".replace("'", "")
     if kind == "union_tag_not_found":
@@ -182,9 +188,12 @@ def as_input_error(error: ValidationError, where: str = "", value: Any = None) -
         field = f"{prefix}.{inner.field}" if prefix and prefix != "value" else inner.field
         return InputError(field, inner.value, inner.reason)
     shown = first.get("input", value)
+    reason = _reason(first)
     if first["type"] in ("missing", "missing_keyword_only_argument"):
         shown = None
-    return InputError(_path(loc, where, value), shown, _reason(first))
+        if loc and isinstance(loc[-1], int):
+            reason = "missing element"  # a tuple shorter than its fixed length
+    return InputError(_path(loc, where, value), shown, reason)
 
 
 _ADAPTERS: dict[Any, TypeAdapter] = {}
