@@ -87,10 +87,10 @@ def svm_table(args) -> None:
 
 
 def latency_table(args) -> None:
-    from afford.config import to_dict
     from afford.geometry import ScannerSpec
-    from afford.learning import AffordanceModel
+    from afford.learning import AffordanceModel, LearningConfig
     from afford.perception import FeatureConfig, extract_features
+    from afford.validation import to_dict
 
     rng = np.random.default_rng(1)
     X = rng.random((600, 3900)).astype(np.float32)
@@ -101,13 +101,16 @@ def latency_table(args) -> None:
         columns = np.arange(b * 39, 3900, 39 * 7)[:20]
         score = X[:, columns].sum(axis=1) + rng.normal(0, 0.5, 600)
         Y[:, b] = score > np.median(score)
-    model = AffordanceModel(n_features=320, C=250.0, n_iterations=300)
-    model.fit(X, Y, feature_config=to_dict(FeatureConfig()), scanner=to_dict(ScannerSpec()))
+    model = AffordanceModel(
+        LearningConfig(n_relevant=320, C=250.0, n_iterations=300),
+        feature_config=to_dict(FeatureConfig()),
+        scanner=to_dict(ScannerSpec()),
+    ).fit(X, Y)
     image = np.linspace(0.8, 6.0, 360)[:, None] + 0.05 * rng.standard_normal((360, 360))
     image = image.astype(np.float32)
 
     def full() -> np.ndarray:
-        return model.predict(extract_features(image)[None, :])[0]
+        return model.predict(extract_features(image)[None, :])[0] == 1
 
     def economy() -> np.ndarray:
         return model.predict_image(image)

@@ -22,6 +22,7 @@ from typing import Annotated, Literal
 from pydantic import Field
 from sklearn.svm import SVC, LinearSVC
 
+from afford.errors import InputError
 from afford.validation import Float, PositiveFloat, PositiveInt, frozen
 
 __all__ = [
@@ -102,7 +103,5 @@ class SearchConfig:
     cv: Annotated[int, Field(ge=2, strict=True)] = 5
 
     def __post_init__(self) -> None:
-        from afford.errors import InputError
-
         if not self.n_grid or not self.C_grid:
             raise InputError("search", (self.n_grid, self.C_grid), "grids must not be empty")

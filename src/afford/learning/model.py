@@ -39,7 +39,7 @@ def default_rotations_deg(k: int) -> list[float | None]:
     return list(BEHAVIOUR_ANGLES_DEG) if k == len(BEHAVIOUR_ANGLES_DEG) else [None] * k
 
 
-def as_input_error(error: ValueError, field: str, value: Any) -> InputError:
+def data_error(error: ValueError, field: str, value: Any) -> InputError:
     """scikit-learn's ``ValueError`` about input data as one :class:`InputError` line.
 
     InputError is a ValueError, and the first line of scikit-learn's message stays in it.
@@ -131,7 +131,7 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
                 self, X, Y, multi_output=True, dtype=[np.float64, np.float32], ensure_min_samples=2
             )
         except ValueError as error:
-            raise as_input_error(error, "features", np.shape(X)) from None
+            raise data_error(error, "features", np.shape(X)) from None
         check_classification_targets(Y)
         single = Y.ndim == 1
         columns = Y.reshape(-1, 1) if single else Y
@@ -191,7 +191,7 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
         try:
             return validate_data(self, X, reset=False, dtype=[np.float64, np.float32])
         except ValueError as error:
-            raise as_input_error(error, "features", np.shape(X)) from None
+            raise data_error(error, "features", np.shape(X)) from None
 
     def decision_function(self, X: np.ndarray) -> np.ndarray:
         """SVM margins per behaviour.

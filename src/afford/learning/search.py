@@ -15,6 +15,7 @@ Two ways to run the same search, with the same folds and the same scores:
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -125,7 +126,9 @@ def cv_grid(
                 if columns.size == 0:
                     predicted = majority.predict(X_test[:, :1])
                 else:
-                    svm = make_svm(_with(config, C=C)).fit(X_train[:, columns], y[train])
+                    svm = make_svm(dataclasses.replace(config, C=C)).fit(
+                        X_train[:, columns], y[train]
+                    )
                     predicted = svm.predict(X_test[:, columns])
                 accuracy[f, s, c] = np.mean(predicted == y[test])
                 balanced[f, s, c] = balanced_accuracy(y[test], predicted)
@@ -136,12 +139,6 @@ def cv_grid(
         "n_selected": n_selected,
         "n_splits": len(folds),
     }
-
-
-def _with(config: LearningConfig, **changes: Any) -> LearningConfig:
-    import dataclasses
-
-    return dataclasses.replace(config, **changes)
 
 
 def cv_summary(scores: dict[str, Any], s: int = 0, c: int = 0) -> dict[str, Any]:
