@@ -9,7 +9,7 @@ import pytest
 from pydantic import Field
 
 from afford.errors import InputError
-from afford.validation import Float, PositiveFloat, Str, frozen, from_dict, to_dict
+from afford.validation import Float, PositiveFloat, Str, from_dict, frozen, to_dict
 
 
 @frozen
