@@ -159,13 +159,35 @@ def test_no_module_anywhere_switches_the_backend():
 def test_perception_learning_control_and_io_import_no_mujoco():
     code = (
         "import sys, afford.perception, afford.learning, afford.control, afford.io; "
-        "import afford.io.range_images; "
+        "import afford.io.range_images, afford.io.models, afford.io.datasets, afford.io.scenes; "
+        "import afford.control.move, afford.sim.robot, afford.sim.settings; "
         "print('mujoco' in sys.modules, 'matplotlib.pyplot' in sys.modules)"
     )
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout.split()
     assert out == ["False", "False"]
+
+
+def test_a_dataset_and_a_model_are_read_and_used_with_no_mujoco():
+    # What a real robot does with no simulator installed: read a dataset (with its recorded
+    # configs), load a model, predict on a range image.
+    fixtures = ROOT / "tests" / "fixtures" / "v020"
+    code = f"""
+import sys, numpy as np
+from afford.io.datasets import open_dataset
+from afford.io.models import load_model
+data = open_dataset({str(fixtures / "clutter4.zarr")!r})
+configs = data.configs()
+model = load_model({str(fixtures / "model20.npz")!r})
+image = np.asarray(data.range_images[0])
+assert model.predict_image(image).shape == (7,)
+print('mujoco' in sys.modules, sorted(configs))
+"""
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.split(maxsplit=1)
+    assert out[0] == "False", out
 
 
 @pytest.mark.parametrize("name", sorted(MODULES))

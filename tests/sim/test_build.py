@@ -20,7 +20,8 @@ from afford.sim.build import (
     set_physics_options,
     world_spec,
 )
-from afford.sim.robot import WHEEL_NAMES, RobotSpec, add_robot, robot_model_spec
+from afford.sim.robot import WHEEL_NAMES, RobotSpec
+from afford.sim.robot_body import add_robot, robot_model_spec
 from afford.sim.scene import Box, Cylinder, Gap, HangingBox, Ramp, Scene, Sphere, Table
 from afford.sim.settings import SimConfig
 from afford.sim.world import World

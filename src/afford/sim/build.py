@@ -1,7 +1,7 @@
 """A scene spec (plain data) composed into a MuJoCo model spec (``mujoco.MjSpec``).
 
 A world is a composition: :func:`world_spec` sets the physics options and the scene's default
-classes, adds the robot (:func:`afford.sim.robot.add_robot`), the floor (:func:`add_floor`) and
+classes, adds the robot (:func:`afford.sim.robot_body.add_robot`), the floor (:func:`add_floor`) and
 each object through the function of its kind (:data:`OBJECT_BUILDERS`). The static copy the
 scanner casts its rays in (:func:`static_scene_spec`: no robot, every free object frozen where
 it stands) is built by the same functions, told the free objects' poses.
@@ -28,7 +28,8 @@ import mujoco
 import numpy as np
 
 from afford.errors import InputError
-from afford.sim.robot import RobotSpec, add_robot
+from afford.sim.robot import RobotSpec
+from afford.sim.robot_body import add_robot
 from afford.sim.settings import SimConfig
 
 __all__ = [
