@@ -21,9 +21,7 @@ Conventions
 
 from __future__ import annotations
 
-import dataclasses
 import inspect
-from collections.abc import Callable
 from typing import Annotated, Any, TypeVar
 
 import pydantic
@@ -240,28 +238,6 @@ def from_dict(cls: type[T], data: Any, *, where: str = "config") -> T:
 
 def to_dict(config: Any) -> dict[str, Any]:
     """A config dataclass as a JSON-serialisable dict (tuples become lists, nested ones dicts)."""
+    from afford.io.json import json_ready
 
-    def plain(value: Any) -> Any:
-        if dataclasses.is_dataclass(value) and not isinstance(value, type):
-            return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
-        if isinstance(value, tuple | list):
-            return [plain(v) for v in value]
-        if isinstance(value, dict):
-            return {k: plain(v) for k, v in value.items()}
-        return value
-
-    return plain(config)
-
-
-def checked(function: Callable[..., T]) -> Callable[..., T]:
-    """Call ``function`` turning a pydantic ``ValidationError`` into an :class:`InputError`."""
-
-    def call(*args: Any, **kwargs: Any) -> T:
-        try:
-            return function(*args, **kwargs)
-        except ValidationError as error:
-            raise as_input_error(error) from None
-
-    call.__name__ = getattr(function, "__name__", "call")
-    call.__doc__ = function.__doc__
-    return call
+    return json_ready(config, where=type(config).__name__)

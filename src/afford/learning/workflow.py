@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from afford.errors import InputError
+from afford.io.json import json_ready
 from afford.learning.config import LearningConfig, SearchConfig
 from afford.learning.evaluation import cross_validate, evaluate_model, outcome_matrix, summarise
 from afford.learning.model import AffordanceModel, default_behaviour_names, default_rotations_deg
@@ -168,15 +169,6 @@ def learn(
     return LearnResult(model=model, provenance=provenance, behaviours=rows, mean=summarise(rows))
 
 
-def _plain(value: Any) -> Any:
-    """Tuples as lists, so a dict from JSON compares equal to one from a dataclass."""
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    return value
-
-
 def evaluate(
     model: AffordanceModel,
     X: np.ndarray,
@@ -221,7 +213,7 @@ def evaluate(
     if trained is not None and not isinstance(trained, dict):
         trained = dataclasses.asdict(trained)
     if trained is not None and feature_config is not None:
-        if _plain(trained) != _plain(feature_config):
+        if json_ready(trained) != json_ready(feature_config):
             raise InputError("dataset", "feature_config", "was made with another feature config")
     return {"n_samples": int(X.shape[0]), **evaluate_model(model, X, Y, names=names)}
 
