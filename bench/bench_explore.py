@@ -62,7 +62,7 @@ def profile(n: int, params: dict) -> list[tuple[str, float]]:
         scene = sample_scene("clutter", seed=seed, params=params)
         t = add("sample scene", t)
         world = World(scene, robot=robot, sim=sim)
-        t = add("build world (MJCF compile)", t)
+        t = add("build world (MjSpec, compile)", t)
         world.settle()
         t = add("settle", t)
         raw = cast_rays(world, scanner)

@@ -22,12 +22,12 @@ from afford.sim.execution import run_behaviour
 from afford.sim.robot import RobotSpec
 from afford.sim.samplers import sample_scene
 from afford.sim.scanner import (
-    _candidates,
-    _cast_candidates,
-    _floor,
-    _FrozenScene,
+    StaticScene,
     add_noise,
+    cast_candidates,
     cast_rays,
+    culled_candidates,
+    floor_ranges,
 )
 from afford.sim.settings import SimConfig
 from afford.sim.world import World
@@ -73,16 +73,16 @@ def main() -> None:
         scan_plain.append(best_of(lambda w=world: cast_rays(w, spec, method="plain")))
         # The culled caster's parts, one by one (functools.partial binds this world's values).
         origin, rotation = world.scan_frame()
-        frozen_t.append(best_of(partial(_FrozenScene, world)))
-        frozen = _FrozenScene(world)
+        frozen_t.append(best_of(partial(StaticScene, world)))
+        frozen = StaticScene(world)
         frame = (frozen, origin, rotation, spec)
-        cull_t.append(best_of(partial(_candidates, *frame)))
-        culled = _candidates(*frame)
-        floor_t.append(best_of(lambda f=frame, m=culled: _floor(*f, m.copy())))
+        cull_t.append(best_of(partial(culled_candidates, *frame)))
+        culled = culled_candidates(*frame)
+        floor_t.append(best_of(lambda f=frame, m=culled: floor_ranges(*f, m.copy())))
         mask = culled.copy()
-        ranges = _floor(*frame, mask)
+        ranges = floor_ranges(*frame, mask)
         cast_share.append(mask.mean())
-        cast_t.append(best_of(lambda f=frame, m=mask, r=ranges: _cast_candidates(*f, m, r.copy())))
+        cast_t.append(best_of(lambda f=frame, m=mask, r=ranges: cast_candidates(*f, m, r.copy())))
         raw = cast_rays(world, spec)
         rng = np.random.default_rng(0)
         noise_t.append(best_of(lambda r=raw, g=rng: add_noise(r, spec, g)))

@@ -414,8 +414,8 @@ def test_bad_setups_and_selections_are_refused():
         extract_features(image, scanner=ScannerSpec(n_rows_raw=200, n_cols_raw=200))
     with pytest.raises(InputError, match="feature_config: must be a FeatureConfig"):
         extract_features(image, feature_config={"grid_size": 5})
-    with pytest.raises(InputError, match="old name of feature_config"):
-        extract_features(image, feature_config=FeatureConfig(), config=FeatureConfig())
+    with pytest.raises(TypeError, match="config"):  # 0.2.0's name of feature_config is gone
+        extract_features(image, config=FeatureConfig())
     for select, match in (
         ([3900], "0..3899"),
         ([-1], "0..3899"),
@@ -425,14 +425,6 @@ def test_bad_setups_and_selections_are_refused():
     ):
         with pytest.raises(InputError, match=match):
             extract_features(image, select=select)
-
-
-def test_the_old_config_keyword_still_works():
-    image = cluttered(2)
-    config = FeatureConfig(grid_size=2, overlap=False)
-    assert np.array_equal(
-        extract_features(image, config=config), extract_features(image, feature_config=config)
-    )
 
 
 def test_the_oracle_agrees_with_geometry():

@@ -76,7 +76,9 @@ def test_draw_range_image_takes_raw_scans_too():
     assert not ax.collections  # no grid: the config is for the down-scaled image
     # 0.2.0's keyword draws the grid as well.
     ax = Figure().add_subplot()
-    draw_range_image(ax, cluttered(0), SCANNER, config=FeatureConfig(grid_size=2, overlap=False))
+    draw_range_image(
+        ax, cluttered(0), SCANNER, feature_config=FeatureConfig(grid_size=2, overlap=False)
+    )
     assert sum(len(c.get_paths()) for c in ax.collections) == 4
 
 

@@ -69,18 +69,9 @@ def _directions(scanner: ScannerSpec) -> np.ndarray:
 
 
 def _setup(
-    feature_config: FeatureConfig | None,
-    scanner: ScannerSpec | None,
-    config: FeatureConfig | None = None,
+    feature_config: FeatureConfig | None, scanner: ScannerSpec | None
 ) -> tuple[FeatureConfig, ScannerSpec]:
-    """The checked (feature_config, scanner) pair, the paper's where not given.
-
-    ``config`` is 0.2.0's name of ``feature_config``, still accepted from callers of 0.2.0.
-    """
-    if config is not None:
-        if feature_config is not None:
-            raise InputError("config", config, "is the old name of feature_config: give one")
-        feature_config = config
+    """The checked (feature_config, scanner) pair, the paper's where not given."""
     # The paper's settings built once: validating a config costs a few microseconds a call.
     feature_config = _PAPER_CONFIG if feature_config is None else feature_config
     scanner = _PAPER_SCANNER if scanner is None else scanner
@@ -346,7 +337,6 @@ def extract_features(
     feature_config: FeatureConfig | None = None,
     scanner: ScannerSpec | None = None,
     select: np.ndarray | None = None,
-    config: FeatureConfig | None = None,
 ) -> np.ndarray:
     """The paper's feature vector of one range image (3900 values by default).
 
@@ -364,8 +354,6 @@ def extract_features(
         ``extract_features(image)[select]`` bit for bit, at a fraction of the cost when the
         selection touches few cells or needs no normals. For repeated use build a
         :class:`FeatureExtractor` once.
-    config : FeatureConfig, optional
-        0.2.0's name of ``feature_config``, kept for its callers; give one of the two.
 
     Returns
     -------
@@ -378,7 +366,7 @@ def extract_features(
         Bad image (shape, dtype, NaN, infinite or negative ranges, no return), config or
         selection.
     """
-    feature_config, scanner = _setup(feature_config, scanner, config)
+    feature_config, scanner = _setup(feature_config, scanner)
     return _plan(feature_config, scanner, select)(image)
 
 

@@ -95,7 +95,6 @@ def draw_range_image(
     *,
     feature_config: FeatureConfig | None = None,
     cmap: str = "viridis_r",
-    config: FeatureConfig | None = None,
 ) -> AxesImage:
     """Draw a range image (metres) with its no-return pixels in grey, and the grid layers.
 
@@ -108,8 +107,6 @@ def draw_range_image(
         For the range limit and the axis labels.
     feature_config : FeatureConfig, optional
         If given (and its image shape is the image's), its grid layers are drawn over the image.
-    config : FeatureConfig, optional
-        0.2.0's name of ``feature_config``, kept for its callers.
 
     Returns
     -------
@@ -117,7 +114,6 @@ def draw_range_image(
         For a colour bar: ``figure.colorbar(returned, ax=ax)``.
     """
     scanner = ScannerSpec() if scanner is None else scanner
-    feature_config = config if feature_config is None else feature_config
     image = np.asarray(image, dtype=np.float32)
     shown = np.ma.masked_array(image, mask=~valid_mask(image, scanner) | ~np.isfinite(image))
     artist = ax.imshow(

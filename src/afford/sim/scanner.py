@@ -27,7 +27,7 @@ class _SelfView:
 
     The chassis and the wheels are rigid relative to the scanner (wheels are symmetric about
     their axles), so these distances do not depend on the robot's pose and are computed once
-    per robot and scanner; each scan then casts only at the world (``_FrozenScene``, which has
+    per robot and scanner; each scan then casts only at the world (``StaticScene``, which has
     no robot) and takes the nearer of the two for these rays.
     """
 
@@ -103,7 +103,7 @@ def _multi_ray(
     return dist, geom_ids
 
 
-class _FrozenScene:
+class StaticScene:
     """The scene as it stands at the scan, for ray casting: a static copy without the robot.
 
     MuJoCo tests a ray against each body's bounding sphere before its geoms, so in the physics
@@ -181,8 +181,8 @@ def _grid(spec: ScannerSpec) -> tuple[np.ndarray, np.ndarray, float, float]:
     return np.sin(beta), np.cos(beta), float(alpha[0]), float(step)
 
 
-def _candidates(
-    frozen: _FrozenScene, origin: np.ndarray, rotation: np.ndarray, spec: ScannerSpec
+def culled_candidates(
+    frozen: StaticScene, origin: np.ndarray, rotation: np.ndarray, spec: ScannerSpec
 ) -> np.ndarray:
     """Rays that could meet an object, (n_rays,) bool (see ``_raykernels.candidate_mask``)."""
     mask = np.zeros(spec.raw_shape, dtype=bool)
@@ -204,8 +204,8 @@ def _candidates(
     return mask.reshape(-1)
 
 
-def _floor(
-    frozen: _FrozenScene,
+def floor_ranges(
+    frozen: StaticScene,
     origin: np.ndarray,
     rotation: np.ndarray,
     spec: ScannerSpec,
@@ -233,8 +233,8 @@ def _floor(
     return ranges
 
 
-def _cast_candidates(
-    frozen: _FrozenScene,
+def cast_candidates(
+    frozen: StaticScene,
     origin: np.ndarray,
     rotation: np.ndarray,
     spec: ScannerSpec,
@@ -286,10 +286,10 @@ def cast_rays(world, spec: ScannerSpec, *, method: str = "culled") -> np.ndarray
         ranges[hit] = dist[hit]
         return ranges.reshape(spec.raw_shape)
     view = _self_view(world, spec)
-    frozen = _FrozenScene(world)
-    mask = _candidates(frozen, origin, rotation, spec)
-    ranges = _floor(frozen, origin, rotation, spec, mask)
-    _cast_candidates(frozen, origin, rotation, spec, mask, ranges)
+    frozen = StaticScene(world)
+    mask = culled_candidates(frozen, origin, rotation, spec)
+    ranges = floor_ranges(frozen, origin, rotation, spec, mask)
+    cast_candidates(frozen, origin, rotation, spec, mask, ranges)
     # Rays that meet the robot's own body: the nearer of the body and the world.
     ranges[view.body_rays] = np.minimum(ranges[view.body_rays], view.body_dist)
     return ranges.reshape(spec.raw_shape)
