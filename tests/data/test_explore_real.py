@@ -78,9 +78,11 @@ def test_reference_summary(reference):
     # The rates are those of the stored outcomes, behaviour by behaviour.
     stored = ds.outcomes.mean(axis=0)
     assert [summary["success_rate"][name] for name in ds.behaviour_names] == stored.tolist()
-    # The rate is the episodes run over the wall time, both as reported (rounded to 1 ms).
+    # The rate is the episodes run over the wall time. Both are reported to 3 decimals: the
+    # rate within its own rounding (5e-4) plus what the wall time's (5e-4 s) moves it.
     rate = summary["episodes_run"] / summary["wall_time_s"]
-    assert summary["episodes_per_s"] == pytest.approx(rate, rel=2e-3 / summary["wall_time_s"])
+    slack = 5e-4 + rate * 5e-4 / summary["wall_time_s"]
+    assert summary["episodes_per_s"] == pytest.approx(rate, rel=0, abs=slack)
     assert ds.range_images.shape == (6, 360, 360) and ds.features.shape == (6, 3900)
     assert ds.effects.shape[:2] == (6, 7) and ds.effects.shape[2] == len(ds.effect_names)
     assert set(np.unique(ds.outcomes)) <= {0, 1}
