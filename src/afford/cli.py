@@ -183,12 +183,15 @@ def info(
     path: Annotated[str, typer.Argument(help="An exploration dataset directory.")],
     png: Annotated[str | None, typer.Option(help="Save a few range images with outcomes.")] = None,
     overwrite: Annotated[bool, typer.Option(help="Replace an existing --png.")] = False,
+    verify: Annotated[
+        bool, typer.Option(help="Read every chunk and check its checksum first.")
+    ] = False,
     as_json: JsonFlag = False,
 ) -> None:
     """Summarise an exploration dataset: episodes, class balance, a picture."""
     from afford.commands.data import info_command, render_info
 
-    result = info_command(path, png=png, overwrite=overwrite)
+    result = info_command(path, png=png, overwrite=overwrite, verify=verify)
     emit(result, as_json, lambda r: print(render_info(r)))
 
 

@@ -17,7 +17,8 @@ from afford._files import atomic_savefig, check_writable
 from afford.commands.params import parse_sampler_params
 from afford.data import explore, summarise_dataset
 from afford.data.plot import dataset_figure
-from afford.io.datasets import open_dataset
+from afford.errors import InputError
+from afford.io.datasets import describe_episodes, open_dataset
 
 __all__ = [
     "explore_command",
@@ -106,9 +107,13 @@ def explore_command(
 
 
 def info_command(
-    path: str | os.PathLike, *, png: str | os.PathLike | None = None, overwrite: bool = False
+    path: str | os.PathLike,
+    *,
+    png: str | os.PathLike | None = None,
+    overwrite: bool = False,
+    verify: bool = False,
 ) -> dict[str, Any]:
-    """``afford info``: summarise the dataset at ``path``; optionally save its picture.
+    """``afford info``: summarise the dataset at ``path``; optionally verify it, save its picture.
 
     Parameters
     ----------
@@ -119,14 +124,30 @@ def info_command(
         ``overwrite``).
     overwrite : bool
         Replace an existing ``png``.
+    verify : bool
+        Read every chunk first (:meth:`afford.io.datasets.Dataset.verify`); damaged chunks are
+        an :class:`InputError` listing every array and episode affected.
 
     Returns
     -------
     dict
-        :func:`afford.data.summarise_dataset`'s summary; with ``png``, also ``"png"``: its path.
+        :func:`afford.data.summarise_dataset`'s summary; with ``png``, also ``"png"``: its path;
+        with ``verify``, also ``"integrity"``: ``checksummed`` and ``chunks_read``.
     """
     ds = open_dataset(path)
+    integrity = ds.verify() if verify else None
+    if integrity is not None and integrity["corrupt"]:
+        damaged = "; ".join(
+            f"{name!r} in {describe_episodes(episodes)}"
+            for name, episodes in integrity["corrupt"].items()
+        )
+        raise InputError("dataset", str(path), f"is corrupt: damaged chunks of {damaged}")
     summary = summarise_dataset(ds)
+    if integrity is not None:
+        summary["integrity"] = {
+            "checksummed": integrity["checksummed"],
+            "chunks_read": integrity["chunks_read"],
+        }
     if png is not None:
         target = check_writable(png, overwrite=overwrite, field="--png")
         atomic_savefig(target, dataset_figure(ds), dpi=110)
@@ -169,6 +190,16 @@ def render_info(summary: dict[str, Any]) -> str:
         "  class balance:",
         *["  " + line for line in _balance_lines(summary["class_balance"])],
     ]
+    if "integrity" in summary:
+        checked = summary["integrity"]
+        lines.append(
+            f"  integrity: {checked['chunks_read']} chunks read, "
+            + (
+                "every checksum matches"
+                if checked["checksummed"]
+                else "all decode; not checkable: no checksums (written by afford 0.2.0)"
+            )
+        )
     if "png" in summary:
         lines.append(f"  picture: {summary['png']}")
     return "\n".join(lines)

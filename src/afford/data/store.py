@@ -108,15 +108,23 @@ def _shapes(n: int, layout: Layout) -> dict[str, tuple[tuple[int, ...], Any]]:
     }
 
 
-def _compressors(name: str) -> Any:
+def _compressors(name: str) -> tuple[Any, ...]:
+    """The bytes-to-bytes codecs of array ``name``: its compressor, then a CRC32C checksum.
+
+    The checksum (zarr v3's ``crc32c`` codec, 4 bytes a chunk) is computed over the compressed
+    bytes, so a flipped bit anywhere in a chunk file fails the read instead of decoding into
+    wrong values; the values themselves are stored exactly as without it.
+    """
     import zarr
 
     if name == "range_images":
         # Bit shuffle groups the exponent and high mantissa bits of neighbouring ranges: ~175 kB
         # an episode against ~210 kB with zarr's default zstd (docs/benchmarks.md).
-        return zarr.codecs.BloscCodec(cname="zstd", clevel=3, shuffle="bitshuffle")
-    # Features, effects and the rest: zarr's default zstd does best on them.
-    return "auto"
+        compressor = zarr.codecs.BloscCodec(cname="zstd", clevel=3, shuffle="bitshuffle")
+    else:
+        # Features, effects and the rest: zarr's default (zstd level 0) does best on them.
+        compressor = zarr.codecs.ZstdCodec(level=0, checksum=False)
+    return (compressor, zarr.codecs.Crc32cCodec())
 
 
 def make_attrs(run: RunConfig, layout: Layout, *, versions: dict[str, str]) -> dict[str, Any]:
@@ -178,7 +186,11 @@ def create_store(path: Path, run: RunConfig, layout: Layout, attrs: dict[str, An
             ("effect", layout.effect_names),
         ):
             coord = group.create_array(
-                name, shape=(len(values),), dtype=str, dimension_names=(name,)
+                name,
+                shape=(len(values),),
+                dtype=str,
+                compressors=_compressors(name),
+                dimension_names=(name,),
             )
             coord[:] = np.array(values, dtype=object).astype(str)
         # Every file and folder of the skeleton is durable (DurableLocalStore); now its name.

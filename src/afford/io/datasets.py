@@ -20,6 +20,15 @@ from typing import Any
 import numpy as np
 
 from afford.errors import InputError
+from afford.io.integrity import (
+    CHECKSUM_CODEC,
+    CheckedArray,
+    CorruptChunks,
+    describe_episodes,
+    is_checksummed,
+    read_checked,
+    verify_arrays,
+)
 
 __all__ = [
     "COORD_ARRAYS",
@@ -27,13 +36,18 @@ __all__ = [
     "FORMAT",
     "RANGE_IMAGE_DTYPE",
     "SCHEMA_VERSION",
+    "CHECKSUM_CODEC",
+    "CheckedArray",
+    "CorruptChunks",
     "Dataset",
     "SceneList",
     "config_objects",
+    "describe_episodes",
     "is_afford_dataset",
     "open_dataset",
     "open_group",
     "read_array",
+    "read_checked",
 ]
 
 #: Marks a zarr group as an afford exploration dataset (attribute ``afford_format``).
@@ -200,16 +214,11 @@ def open_group(path: str | os.PathLike, *, mode: str = "r", store: Any = None) -
 def read_array(group: Any, name: str, where: str) -> np.ndarray:
     """The whole array ``name`` of the dataset group.
 
-    A damaged chunk is an :class:`InputError` naming the dataset ``where`` and the array.
+    A damaged chunk is a :class:`CorruptChunks` (an :class:`InputError`) naming the dataset
+    ``where``, the array and the episodes of the damaged chunks.
     """
-    try:
-        return np.asarray(group[name][:])
-    except Exception as error:  # noqa: BLE001 - a damaged chunk: say where
-        raise InputError(
-            _WHERE,
-            where,
-            f"is corrupt: array {name!r} cannot be read ({type(error).__name__}: {error})",
-        ) from None
+    per_episode = name not in COORD_ARRAYS
+    return np.asarray(read_checked(group[name], slice(None), name, where, per_episode=per_episode))
 
 
 def config_objects(
@@ -334,19 +343,39 @@ class Dataset:
         return self._array("episode_seed")
 
     @property
-    def range_images(self) -> Any:
-        """Range images in metres, on disk; a ``zarr.Array`` of shape (N, rows, cols), float32."""
-        return self.group["range_images"]
+    def range_images(self) -> CheckedArray:
+        """Range images in metres, on disk, shape (N, rows, cols), float32: index it to read.
+
+        A :class:`CheckedArray` (its ``array`` is the ``zarr.Array``): a damaged chunk raises
+        :class:`CorruptChunks` naming its episodes.
+        """
+        return CheckedArray(self.group["range_images"], "range_images", str(self.path))
 
     @property
-    def scenes(self) -> SceneList:
-        """The scene of each episode, parsed on access (``None`` for an episode not done)."""
-        return SceneList(self)
+    def checksummed(self) -> bool:
+        """Whether every array checksums its chunks (False for datasets of afford 0.2.0)."""
+        return all(is_checksummed(self.group[name]) for name in (*EPISODE_ARRAYS, *COORD_ARRAYS))
+
+    def verify(self) -> dict[str, Any]:
+        """Read every chunk of every array, one at a time, and report the damaged ones.
+
+        A chunk is damaged if it fails its CRC32C checksum or cannot be decoded. Without
+        checksums (:attr:`checksummed` False: a dataset of afford 0.2.0) only chunks that no
+        longer decode are found; a flipped bit inside compressed values may pass unseen.
+
+        Returns
+        -------
+        dict
+            ``checksummed`` (bool), ``chunks_read`` (int), ``corrupt`` (array name -> sorted
+            episodes of its damaged chunks; ``None`` for the ``behaviour``/``effect`` names),
+            ``episodes`` (sorted episodes affected in any array). Plain JSON data.
+        """
+        return verify_arrays(self.group, EPISODE_ARRAYS, COORD_ARRAYS)
 
     def scene_json(self, k: int) -> str:
         """The scene of episode ``k`` as stored (``Scene.to_json()`` text)."""
         self._check_done(k)
-        return str(self.group["scenes"][k])
+        return str(read_checked(self.group["scenes"], k, "scenes", str(self.path)))
 
     def scene(self, k: int) -> Any:
         """The scene of episode ``k`` as an ``afford.sim.scene.Scene``."""
