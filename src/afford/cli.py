@@ -320,7 +320,7 @@ def demo(
 ) -> None:
     """The whole loop at small scale: explore, learn, evaluate held-out, predict; a report."""
     from afford.commands.demo import render_demo
-    from afford.experiments.demo import DemoConfig, run_demo
+    from afford.experiments.demo import DemoConfig, DemoInterrupted, run_demo
 
     config = DemoConfig(
         train_episodes=train_episodes,
@@ -330,8 +330,12 @@ def demo(
         workers=workers,
     )
     bar, update = progress_bar("demo")
-    with bar:
-        report = run_demo(out, config=config, overwrite=overwrite, progress=update)
+    try:
+        with bar:
+            report = run_demo(out, config=config, overwrite=overwrite, progress=update)
+    except DemoInterrupted as stop:
+        console.print(str(stop), markup=False, highlight=False, soft_wrap=True)
+        raise
     emit(report, as_json, lambda r: print(render_demo(r)))
 
 

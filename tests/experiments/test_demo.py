@@ -169,3 +169,153 @@ def test_demo_refuses_bad_sizes(tmp_path, capsys):
     assert main(["demo", "--out", str(tmp_path / "d"), "--train-episodes", "3"]) == 2
     assert "--train-episodes" in capsys.readouterr().err
     assert not (tmp_path / "d").exists()
+
+
+# -- replacing a report: only afford's, built beside the old one, swapped in at the end ------------
+
+
+def _tree(folder):
+    """Every file under ``folder`` with its bytes, to compare before and after."""
+    return {
+        str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()
+    }
+
+
+@pytest.fixture
+def old_report(demo, tmp_path):
+    """A copy of the demo's report in a folder of its own."""
+    import shutil
+
+    out = tmp_path / "report"
+    shutil.copytree(demo[0], out, symlinks=True)
+    return out
+
+
+def _fake_build(work, out, config, progress):
+    (work / "README.md").write_text("new report\n")
+    return {"out": str(out), "fake": True}
+
+
+def test_the_report_marks_itself_as_afford_s_last(demo):
+    from afford._files import current_umask
+    from afford.experiments.demo import REPORT_FORMAT, REPORT_MARKER, foreign_report
+
+    out, _ = demo
+    marker = json.loads((out / REPORT_MARKER).read_text())
+    assert marker["format"] == REPORT_FORMAT and marker["version"] == 1
+    assert sorted(marker["files"]) == sorted(
+        p.name for p in out.iterdir() if p.name != REPORT_MARKER
+    )
+    assert foreign_report(out) is None
+    # No hidden building or replaced folder is left beside the report.
+    assert [p.name for p in out.parent.iterdir()] == [out.name]
+    # Files and the folder get the umask's modes (mkstemp's 0600, mkdtemp's 0700 are not kept).
+    mask = current_umask()
+    assert (out / "README.md").stat().st_mode & 0o777 == 0o666 & ~mask
+    assert out.stat().st_mode & 0o777 == 0o777 & ~mask
+
+
+def test_overwrite_never_deletes_a_folder_afford_did_not_write(tmp_path, capsys):
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "summary.json").write_text("{}")
+    (folder / "thesis.tex").write_text("years of work")
+    before = _tree(folder)
+    assert main(["demo", "--out", str(folder), "--overwrite", *ARGV]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "is not an afford demo report" in err
+    assert _tree(folder) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
+
+
+def test_overwrite_never_deletes_a_file_added_to_a_report(old_report, capsys):
+    (old_report / "notes.txt").write_text("mine")
+    before = _tree(old_report)
+    assert main(["demo", "--out", str(old_report), "--overwrite", *ARGV]) == 2
+    assert "holds notes.txt, which afford did not write" in capsys.readouterr().err
+    assert _tree(old_report) == before
+
+
+def test_overwrite_refuses_a_file_a_link_and_dot(old_report, tmp_path, monkeypatch, capsys):
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    link = tmp_path / "link"
+    link.symlink_to(old_report)
+    before = _tree(old_report)
+    monkeypatch.chdir(old_report)
+    for out, words in (
+        (afile, "is a regular file, not an afford demo report"),
+        (link, "symbolic link"),
+        (".", "names no folder of its own"),
+    ):
+        assert main(["demo", "--out", str(out), "--overwrite", *ARGV]) == 2
+        err = capsys.readouterr().err.strip()
+        assert "\n" not in err and words in err, err
+    assert afile.read_text() == "x" and link.is_symlink() and _tree(old_report) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile", "link", "report"]
+
+
+def test_an_interrupted_demo_keeps_the_old_report_and_a_rerun_replaces_it(
+    old_report, monkeypatch, capsys
+):
+    import afford.data
+    from afford.experiments import demo as demo_module
+
+    def interrupted(**kwargs):
+        assert not str(kwargs["out"]).startswith(str(old_report) + "/")  # built beside
+        raise KeyboardInterrupt
+
+    before = _tree(old_report)
+    monkeypatch.setattr(afford.data, "explore", interrupted)
+    assert main(["demo", "--out", str(old_report), "--overwrite", *ARGV]) == 130
+    err = capsys.readouterr().err
+    assert f"the earlier report in {old_report} is unchanged" in err and "--resume" not in err
+    assert _tree(old_report) == before
+    assert [p.name for p in old_report.parent.iterdir()] == ["report"]
+    # The rerun the message suggests is not refused, and swaps the new report in.
+    monkeypatch.setattr(demo_module, "_build", _fake_build)
+    assert main(["demo", "--out", str(old_report), "--overwrite", *ARGV]) == 0
+    assert json.loads(capsys.readouterr().out) == {"out": str(old_report), "fake": True}
+    assert sorted(p.name for p in old_report.iterdir()) == [".afford-report.json", "README.md"]
+    assert (old_report / "README.md").read_text() == "new report\n"
+    assert [p.name for p in old_report.parent.iterdir()] == ["report"]
+
+
+def test_an_interrupted_new_demo_leaves_nothing(tmp_path, monkeypatch, capsys):
+    import afford.data
+
+    def interrupted(**kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(afford.data, "explore", interrupted)
+    assert main(["demo", "--out", str(tmp_path / "new"), *ARGV]) == 130
+    assert "nothing was kept" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_swap_puts_the_old_report_back(old_report, monkeypatch):
+    import os
+
+    from afford.errors import InputError
+    from afford.experiments import demo as demo_module
+
+    before = _tree(old_report)
+    real_rename = os.rename
+    calls = []
+
+    def rename(src, dst):
+        calls.append((src, dst))
+        if len(calls) == 2:  # the new report's rename into place
+            raise KeyboardInterrupt
+        real_rename(src, dst)
+
+    monkeypatch.setattr(demo_module, "_build", _fake_build)
+    monkeypatch.setattr(os, "rename", rename)
+    with pytest.raises(demo_module.DemoInterrupted, match="earlier report .* is unchanged"):
+        demo_module.run_demo(old_report, overwrite=True)
+    monkeypatch.setattr(os, "rename", real_rename)
+    assert _tree(old_report) == before
+    assert [p.name for p in old_report.parent.iterdir()] == ["report"]
+    # Without --overwrite an existing report is refused before any work.
+    with pytest.raises(InputError, match="exists; pass --overwrite"):
+        demo_module.run_demo(old_report)

@@ -12,13 +12,21 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import os
 import time
+import uuid
 from pathlib import Path
 from typing import Any
 
 from afford import versions
-from afford._files import atomic_save_npy, atomic_write_json, atomic_write_text
+from afford._files import (
+    atomic_save_npy,
+    atomic_write_json,
+    atomic_write_text,
+    check_folder_writable,
+    path_kind,
+)
 from afford.config import to_dict
 from afford.errors import InputError
 from afford.io.json import json_ready
@@ -67,11 +75,89 @@ class DemoConfig:
             raise InputError("--seed", self.seed, "must be a non-negative integer")
 
 
-def _check_out(out: Path, overwrite: bool) -> None:
-    if out.exists() and not overwrite:
-        raise InputError("--out", str(out), "exists; pass --overwrite to replace it")
-    if not out.parent.is_dir():
-        raise InputError("--out", str(out), "its folder does not exist")
+#: The file that marks a folder as an afford demo report. Written last, it lists the report's
+#: files, so ``--overwrite`` replaces a folder only if afford wrote all of it.
+REPORT_MARKER = ".afford-report.json"
+REPORT_FORMAT = "afford-demo-report"
+REPORT_FORMAT_VERSION = 1
+_WHAT = "an afford demo report"
+
+
+class DemoInterrupted(KeyboardInterrupt):
+    """A Ctrl-C stopped the demo; the message says what is left at ``out`` and what to run.
+
+    A ``KeyboardInterrupt``, so that it stops whatever called the demo.
+    """
+
+
+def foreign_report(path: Path) -> str | None:
+    """None if the folder ``path`` is a demo report afford wrote, all of it; else why not.
+
+    A report is recognised by its :data:`REPORT_MARKER` (a regular file naming
+    :data:`REPORT_FORMAT`), and must hold nothing but the files the marker lists: a file the
+    user added is never deleted.
+    """
+    marker = path / REPORT_MARKER
+    if path_kind(marker) != "regular file":
+        return f"exists and is not {_WHAT} (it has no {REPORT_MARKER})"
+    try:
+        data = json.loads(marker.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return f"exists and its {REPORT_MARKER} is unreadable"
+    files = data.get("files") if isinstance(data, dict) else None
+    if (
+        not isinstance(files, list)
+        or data.get("format") != REPORT_FORMAT
+        or not all(isinstance(f, str) for f in files)
+    ):
+        return f"exists and is not {_WHAT} (its {REPORT_MARKER} is not afford's)"
+    extra = sorted(set(os.listdir(path)) - set(files) - {REPORT_MARKER})
+    if extra:
+        shown = ", ".join(extra[:3]) + (", ..." if len(extra) > 3 else "")
+        return f"holds {shown}, which afford did not write"
+    return None
+
+
+def _write_marker(folder: Path) -> None:
+    """Mark ``folder`` as a complete report of the files now in it (the last file written)."""
+    from afford import __version__
+
+    files = sorted(os.listdir(folder))
+    atomic_write_json(
+        folder / REPORT_MARKER,
+        {
+            "format": REPORT_FORMAT,
+            "version": REPORT_FORMAT_VERSION,
+            "afford": __version__,
+            "files": files,
+        },
+    )
+
+
+def _swap_in(work: Path, out: Path) -> Path | None:
+    """Rename the finished report ``work`` to ``out``, replacing an old report there.
+
+    The old report is renamed away first and deleted only once the new one is in place; if the
+    second rename fails, the old one is put back. Returns the old report's hidden name (deleted
+    by the caller), or None.
+    """
+    from afford.data.durable import fsync_directory
+
+    if path_kind(out) is None:
+        os.rename(work, out)  # refused by the OS if a non-empty folder appeared meanwhile
+        fsync_directory(out.parent)
+        return None
+    # Checked again: files may have been added to the old report while the demo ran.
+    check_folder_writable(out, overwrite=True, foreign=foreign_report, what=_WHAT)
+    old = out.parent / f".{out.name}.replaced-{uuid.uuid4().hex[:8]}"
+    os.rename(out, old)
+    try:
+        os.rename(work, out)
+    except BaseException:
+        os.rename(old, out)
+        raise
+    fsync_directory(out.parent)
+    return old
 
 
 def run_demo(
@@ -83,12 +169,19 @@ def run_demo(
 ) -> dict[str, Any]:
     """Run the demo and write its report folder ``out``.
 
+    The report is built in a hidden folder beside ``out`` and renamed into place when complete,
+    so ``out`` holds either the old report (or nothing) or the whole new one, whatever stops the
+    run.
+
     Parameters
     ----------
     out : path
-        Report folder (refused if it exists, unless ``overwrite``). The datasets and the model
-        are written inside it, so a rerun with ``--overwrite`` starts afresh.
+        Report folder. If it exists it is refused, unless ``overwrite`` and it is a report afford
+        wrote and nothing else (:func:`foreign_report`). The datasets and the model are written
+        inside it.
     config : DemoConfig
+    overwrite : bool
+        Replace an earlier demo report at ``out``.
     progress : callable, optional
         ``progress(done, total, message)``, called as stages advance (the CLI draws a bar).
 
@@ -97,9 +190,50 @@ def run_demo(
     dict
         Summary: cross-validated and held-out scores, the new scenes' predictions and outcomes,
         the files written, wall time and versions.
+
+    Raises
+    ------
+    InputError
+        Bad sizes; ``out`` a link, a file, ``.``, a folder afford did not write, or a report
+        without ``overwrite``.
+    DemoInterrupted
+        On Ctrl-C; its message says what is left at ``out``.
     """
     import shutil
 
+    config = config or DemoConfig()
+    out = check_folder_writable(out, overwrite=overwrite, foreign=foreign_report, what=_WHAT)
+    had_report = path_kind(out) is not None
+    work = out.parent / f".{out.name}.building-{uuid.uuid4().hex[:8]}"
+    work.mkdir()
+    old: Path | None = None
+    swapped = False
+    try:
+        report = _build(work, out, config, progress)
+        _write_marker(work)
+        old = _swap_in(work, out)
+        swapped = True
+        if old is not None:
+            shutil.rmtree(old)
+    except KeyboardInterrupt as interrupt:
+        if swapped:
+            message = f"interrupted: the new report is complete in {out}; remove {old} yourself"
+        elif had_report:
+            message = (
+                f"interrupted: the earlier report in {out} is unchanged; run the same command "
+                "with --overwrite to replace it"
+            )
+        else:
+            message = f"interrupted: nothing was kept ({out} was not created); run it again"
+        raise DemoInterrupted(message) from interrupt
+    finally:
+        if work.exists():
+            shutil.rmtree(work, ignore_errors=True)
+    return report
+
+
+def _build(work: Path, out: Path, config: DemoConfig, progress: Any) -> dict[str, Any]:
+    """Explore, learn, evaluate and draw into the folder ``work``; the report names ``out``."""
     import numpy as np
 
     from afford.data import explore
@@ -111,14 +245,6 @@ def run_demo(
     from afford.sim.plot import save_outcome_view
     from afford.sim.samplers import sample_scene
 
-    config = config or DemoConfig()
-    out = Path(out)
-    _check_out(out, overwrite)
-    if out.exists():
-        if not (out / "summary.json").exists() and any(out.iterdir()):
-            raise InputError("--out", str(out), "is not an afford demo report; not replacing it")
-        shutil.rmtree(out)
-    out.mkdir()
     stages = 5 + config.n_scenes
     say = progress or (lambda done, total, message: None)
     started = time.perf_counter()
@@ -133,7 +259,7 @@ def run_demo(
         sampler=config.sampler,
         episodes=config.train_episodes,
         seed=config.seed,
-        out=out / "train.zarr",
+        out=work / "train.zarr",
         workers=config.workers,
     )
     timings["explore_train_s"] = time.perf_counter() - t0
@@ -143,28 +269,28 @@ def run_demo(
         sampler=config.sampler,
         episodes=config.test_episodes,
         seed=config.seed + 1,
-        out=out / "heldout.zarr",
+        out=work / "heldout.zarr",
         workers=config.workers,
     )
     timings["explore_heldout_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     stage(2, "learning (5-fold cross-validation)")
-    learned, result = _learn(out / "train.zarr", out / "model.npz", config)
+    learned, result = _learn(work / "train.zarr", work / "model.npz", config, shown=out)
     timings["learn_s"] = time.perf_counter() - t0
     stage(3, "evaluating on the held-out run")
     model, provenance = result.model, result.provenance
-    evaluated = _evaluate(model, provenance, out / "model.npz", out / "heldout.zarr")
+    evaluated = _evaluate(model, provenance, work / "model.npz", work / "heldout.zarr", shown=out)
     save_accuracy_figure(
         learned["behaviours"],
-        out / "accuracy_cv.png",
+        work / "accuracy_cv.png",
         title=f"5-fold cross-validation on {learned['n_samples']} episodes",
     )
     save_accuracy_figure(
         evaluated["behaviours"],
-        out / "accuracy_heldout.png",
+        work / "accuracy_heldout.png",
         title=f"held-out run of {evaluated['n_samples']} episodes",
     )
-    save_relevance_figure(model, out / "relevance.png", provenance["behaviour_names"])
+    save_relevance_figure(model, work / "relevance.png", provenance["behaviour_names"])
     _, scanner = model.perception_configs()
 
     scenes = []
@@ -177,8 +303,8 @@ def run_demo(
         scene = sample_scene(config.sampler, seed=scene_seed)
         episode = run_episode(scene, seed=scene_seed)
         stem = f"scene{k:02d}"
-        save_scene(scene, out / f"{stem}.json")
-        atomic_save_npy(out / f"{stem}_range.npy", episode.range_image)
+        save_scene(scene, work / f"{stem}.json")
+        atomic_save_npy(work / f"{stem}_range.npy", episode.range_image)
         predicted = predict(
             model,
             episode.range_image,
@@ -186,9 +312,9 @@ def run_demo(
             rotations_deg=provenance["rotation_deg"],
         )
         save_prediction_figure(
-            out / f"{stem}_predicted.png", episode.range_image, predicted["behaviours"], scanner
+            work / f"{stem}_predicted.png", episode.range_image, predicted["behaviours"], scanner
         )
-        save_outcome_view(scene, episode, out / f"{stem}_outcomes.png")
+        save_outcome_view(scene, episode, work / f"{stem}_outcomes.png")
         afforded = [b["afforded"] for b in predicted["behaviours"]]
         actual = [bool(s) for s in episode.success]
         scenes.append(
@@ -216,8 +342,8 @@ def run_demo(
         "wall_s": round(wall, 2),
         "versions": versions(),
     }
-    atomic_write_text(out / "README.md", _markdown(report))
-    atomic_write_json(out / "summary.json", json_ready(report, where="report"))
+    atomic_write_text(work / "README.md", _markdown(report))
+    atomic_write_json(work / "summary.json", json_ready(report, where="report"))
     stage(stages, "done")
     return report
 
@@ -231,10 +357,13 @@ def _done_episodes(dataset_path: Path) -> tuple[Any, Any, dict[str, Any]]:
     return dataset.features[done], dataset.outcomes[done], dataset.attrs
 
 
-def _learn(dataset_path: Path, model_path: Path, config: DemoConfig) -> tuple[dict, Any]:
+def _learn(
+    dataset_path: Path, model_path: Path, config: DemoConfig, *, shown: Path
+) -> tuple[dict, Any]:
     """Learn from a dataset with 5-fold cross-validation and write the model file.
 
-    Returns the report's ``learn`` part and the :class:`afford.learning.LearnResult`.
+    Returns the report's ``learn`` part (naming the files as in the folder ``shown``, where the
+    report will be) and the :class:`afford.learning.LearnResult`.
     """
     from afford.io.models import save_model
     from afford.learning import LearningConfig, learn
@@ -254,8 +383,8 @@ def _learn(dataset_path: Path, model_path: Path, config: DemoConfig) -> tuple[di
     )
     save_model(result.model, model_path, provenance=result.provenance)
     learned = {
-        "model": str(model_path),
-        "dataset": str(dataset_path),
+        "model": str(shown / model_path.name),
+        "dataset": str(shown / dataset_path.name),
         "dataset_id": attrs["dataset_id"],
         "n_samples": int(X.shape[0]),
         "search": False,
@@ -268,9 +397,10 @@ def _learn(dataset_path: Path, model_path: Path, config: DemoConfig) -> tuple[di
 
 
 def _evaluate(
-    model: Any, provenance: dict[str, Any], model_path: Path, dataset_path: Path
+    model: Any, provenance: dict[str, Any], model_path: Path, dataset_path: Path, *, shown: Path
 ) -> dict[str, Any]:
-    """The report's ``evaluate`` part: the model's scores on a held-out dataset."""
+    """The report's ``evaluate`` part: the model's scores on a held-out dataset (files named as
+    in the folder ``shown``)."""
     from afford.learning import evaluate
 
     X, Y, attrs = _done_episodes(dataset_path)
@@ -279,8 +409,8 @@ def _evaluate(
     )
     training_id = provenance["training"]["dataset_id"]
     evaluated = {
-        "model": str(model_path),
-        "dataset": str(dataset_path),
+        "model": str(shown / model_path.name),
+        "dataset": str(shown / dataset_path.name),
         "dataset_id": attrs["dataset_id"],
         "training_dataset_id": training_id,
         "same_as_training": training_id == attrs["dataset_id"],
