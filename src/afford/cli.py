@@ -320,7 +320,8 @@ def demo(
 ) -> None:
     """The whole loop at small scale: explore, learn, evaluate held-out, predict; a report."""
     from afford.commands.demo import render_demo
-    from afford.experiments.demo import DemoConfig, DemoInterrupted, run_demo
+    from afford.experiments.demo import DemoConfig, run_demo
+    from afford.experiments.report import ReportInterrupted
 
     config = DemoConfig(
         train_episodes=train_episodes,
@@ -333,7 +334,7 @@ def demo(
     try:
         with bar:
             report = run_demo(out, config=config, overwrite=overwrite, progress=update)
-    except DemoInterrupted as stop:
+    except ReportInterrupted as stop:
         console.print(str(stop), markup=False, highlight=False, soft_wrap=True)
         raise
     emit(report, as_json, lambda r: print(render_demo(r)))

@@ -198,11 +198,12 @@ def _fake_build(work, out, config, progress):
 
 def test_the_report_marks_itself_as_afford_s_last(demo):
     from afford._files import current_umask
-    from afford.experiments.demo import REPORT_FORMAT, REPORT_MARKER, foreign_report
+    from afford.experiments.report import REPORT_FORMAT, REPORT_MARKER, foreign_report
 
     out, _ = demo
     marker = json.loads((out / REPORT_MARKER).read_text())
     assert marker["format"] == REPORT_FORMAT and marker["version"] == 1
+    assert marker["experiment"] == "demo"
     assert sorted(marker["files"]) == sorted(
         p.name for p in out.iterdir() if p.name != REPORT_MARKER
     )
@@ -223,7 +224,7 @@ def test_overwrite_never_deletes_a_folder_afford_did_not_write(tmp_path, capsys)
     before = _tree(folder)
     assert main(["demo", "--out", str(folder), "--overwrite", *ARGV]) == 2
     err = capsys.readouterr().err.strip()
-    assert "\n" not in err and "is not an afford demo report" in err
+    assert "\n" not in err and "is not an afford report" in err
     assert _tree(folder) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
 
@@ -298,6 +299,7 @@ def test_a_failed_swap_puts_the_old_report_back(old_report, monkeypatch):
 
     from afford.errors import InputError
     from afford.experiments import demo as demo_module
+    from afford.experiments.report import ReportInterrupted
 
     before = _tree(old_report)
     real_rename = os.rename
@@ -311,7 +313,7 @@ def test_a_failed_swap_puts_the_old_report_back(old_report, monkeypatch):
 
     monkeypatch.setattr(demo_module, "_build", _fake_build)
     monkeypatch.setattr(os, "rename", rename)
-    with pytest.raises(demo_module.DemoInterrupted, match="earlier report .* is unchanged"):
+    with pytest.raises(ReportInterrupted, match="earlier report .* is unchanged"):
         demo_module.run_demo(old_report, overwrite=True)
     monkeypatch.setattr(os, "rename", real_rename)
     assert _tree(old_report) == before

@@ -12,23 +12,16 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 import time
-import uuid
 from pathlib import Path
 from typing import Any
 
 from afford import versions
-from afford._files import (
-    atomic_save_npy,
-    atomic_write_json,
-    atomic_write_text,
-    check_folder_writable,
-    path_kind,
-)
+from afford._files import atomic_save_npy, atomic_write_json, atomic_write_text
 from afford.config import to_dict
 from afford.errors import InputError
+from afford.experiments.report import write_report
 from afford.io.json import json_ready
 
 
@@ -75,89 +68,7 @@ class DemoConfig:
             raise InputError("--seed", self.seed, "must be a non-negative integer")
 
 
-#: The file that marks a folder as an afford demo report. Written last, it lists the report's
-#: files, so ``--overwrite`` replaces a folder only if afford wrote all of it.
-REPORT_MARKER = ".afford-report.json"
-REPORT_FORMAT = "afford-demo-report"
-REPORT_FORMAT_VERSION = 1
 _WHAT = "an afford demo report"
-
-
-class DemoInterrupted(KeyboardInterrupt):
-    """A Ctrl-C stopped the demo; the message says what is left at ``out`` and what to run.
-
-    A ``KeyboardInterrupt``, so that it stops whatever called the demo.
-    """
-
-
-def foreign_report(path: Path) -> str | None:
-    """None if the folder ``path`` is a demo report afford wrote, all of it; else why not.
-
-    A report is recognised by its :data:`REPORT_MARKER` (a regular file naming
-    :data:`REPORT_FORMAT`), and must hold nothing but the files the marker lists: a file the
-    user added is never deleted.
-    """
-    marker = path / REPORT_MARKER
-    if path_kind(marker) != "regular file":
-        return f"exists and is not {_WHAT} (it has no {REPORT_MARKER})"
-    try:
-        data = json.loads(marker.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError):
-        return f"exists and its {REPORT_MARKER} is unreadable"
-    files = data.get("files") if isinstance(data, dict) else None
-    if (
-        not isinstance(files, list)
-        or data.get("format") != REPORT_FORMAT
-        or not all(isinstance(f, str) for f in files)
-    ):
-        return f"exists and is not {_WHAT} (its {REPORT_MARKER} is not afford's)"
-    extra = sorted(set(os.listdir(path)) - set(files) - {REPORT_MARKER})
-    if extra:
-        shown = ", ".join(extra[:3]) + (", ..." if len(extra) > 3 else "")
-        return f"holds {shown}, which afford did not write"
-    return None
-
-
-def _write_marker(folder: Path) -> None:
-    """Mark ``folder`` as a complete report of the files now in it (the last file written)."""
-    from afford import __version__
-
-    files = sorted(os.listdir(folder))
-    atomic_write_json(
-        folder / REPORT_MARKER,
-        {
-            "format": REPORT_FORMAT,
-            "version": REPORT_FORMAT_VERSION,
-            "afford": __version__,
-            "files": files,
-        },
-    )
-
-
-def _swap_in(work: Path, out: Path) -> Path | None:
-    """Rename the finished report ``work`` to ``out``, replacing an old report there.
-
-    The old report is renamed away first and deleted only once the new one is in place; if the
-    second rename fails, the old one is put back. Returns the old report's hidden name (deleted
-    by the caller), or None.
-    """
-    from afford.data.durable import fsync_directory
-
-    if path_kind(out) is None:
-        os.rename(work, out)  # refused by the OS if a non-empty folder appeared meanwhile
-        fsync_directory(out.parent)
-        return None
-    # Checked again: files may have been added to the old report while the demo ran.
-    check_folder_writable(out, overwrite=True, foreign=foreign_report, what=_WHAT)
-    old = out.parent / f".{out.name}.replaced-{uuid.uuid4().hex[:8]}"
-    os.rename(out, old)
-    try:
-        os.rename(work, out)
-    except BaseException:
-        os.rename(old, out)
-        raise
-    fsync_directory(out.parent)
-    return old
 
 
 def run_demo(
@@ -177,8 +88,9 @@ def run_demo(
     ----------
     out : path
         Report folder. If it exists it is refused, unless ``overwrite`` and it is a report afford
-        wrote and nothing else (:func:`foreign_report`). The datasets and the model are written
-        inside it.
+        wrote and nothing else (:func:`afford.experiments.report.foreign_report`). The datasets
+        and the model are written inside it. The report is built beside it and swapped in whole
+        (:func:`afford.experiments.report.write_report`).
     config : DemoConfig
     overwrite : bool
         Replace an earlier demo report at ``out``.
@@ -196,40 +108,14 @@ def run_demo(
     InputError
         Bad sizes; ``out`` a link, a file, ``.``, a folder afford did not write, or a report
         without ``overwrite``.
-    DemoInterrupted
+    ReportInterrupted
         On Ctrl-C; its message says what is left at ``out``.
     """
-    import shutil
-
     config = config or DemoConfig()
-    out = check_folder_writable(out, overwrite=overwrite, foreign=foreign_report, what=_WHAT)
-    had_report = path_kind(out) is not None
-    work = out.parent / f".{out.name}.building-{uuid.uuid4().hex[:8]}"
-    work.mkdir()
-    old: Path | None = None
-    swapped = False
-    try:
-        report = _build(work, out, config, progress)
-        _write_marker(work)
-        old = _swap_in(work, out)
-        swapped = True
-        if old is not None:
-            shutil.rmtree(old)
-    except KeyboardInterrupt as interrupt:
-        if swapped:
-            message = f"interrupted: the new report is complete in {out}; remove {old} yourself"
-        elif had_report:
-            message = (
-                f"interrupted: the earlier report in {out} is unchanged; run the same command "
-                "with --overwrite to replace it"
-            )
-        else:
-            message = f"interrupted: nothing was kept ({out} was not created); run it again"
-        raise DemoInterrupted(message) from interrupt
-    finally:
-        if work.exists():
-            shutil.rmtree(work, ignore_errors=True)
-    return report
+    out = Path(out)
+    return write_report(
+        out, lambda work: _build(work, out, config, progress), overwrite=overwrite, what=_WHAT
+    )
 
 
 def _build(work: Path, out: Path, config: DemoConfig, progress: Any) -> dict[str, Any]:
