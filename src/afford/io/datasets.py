@@ -372,6 +372,11 @@ class Dataset:
         """
         return verify_arrays(self.group, EPISODE_ARRAYS, COORD_ARRAYS)
 
+    @property
+    def scenes(self) -> SceneList:
+        """The scene of each episode, parsed on access (``None`` for an episode not done)."""
+        return SceneList(self)
+
     def scene_json(self, k: int) -> str:
         """The scene of episode ``k`` as stored (``Scene.to_json()`` text)."""
         self._check_done(k)
