@@ -87,7 +87,7 @@ def test_a_flipped_byte_is_one_line_naming_the_array_and_its_episodes(
         np.asarray(ds.range_images[:] if array == "range_images" else getattr(ds, array))
     assert caught.value.array == array and caught.value.episodes == (2, 3)
     message = str(caught.value)
-    assert f"array {array!r} fails its CRC32C checksum in episodes 2-3" in message
+    assert f"array {array!r} cannot be read in episodes 2-3: a chunk fails its CRC32C" in message
     assert "\n" not in message
     # The episodes of the other block still read, and equal the fixture's.
     if array == "range_images":
@@ -108,7 +108,7 @@ def test_info_png_refuses_a_damaged_range_image_and_draws_nothing(fresh, tmp_pat
     png = tmp_path / "episodes.png"
     code, lines = cli(capsys, "info", str(path), "--png", str(png))
     assert code == 2 and len(lines) == 1, lines
-    assert "'range_images' fails its CRC32C checksum in episodes 2-3" in lines[0]
+    assert "'range_images' cannot be read in episodes 2-3: a chunk fails its CRC32C" in lines[0]
     assert not png.exists()
 
 
@@ -133,7 +133,7 @@ def test_learn_and_evaluate_refuse_damaged_features_naming_the_episode(
     ):
         code, lines = cli(capsys, *args)
         assert code == 2 and len(lines) == 1, (args, lines)
-        assert "array 'features' fails its CRC32C checksum in episode 5 " in lines[0]
+        assert "array 'features' cannot be read in episode 5: a chunk fails its" in lines[0]
     assert not model.exists()
 
 

@@ -68,15 +68,15 @@ class CorruptChunks(InputError):
         super().__init__(
             _WHERE,
             where,
-            f"is corrupt: array {array!r} {why} in {describe_episodes(episodes)} "
-            "(afford info --verify lists every damaged episode)",
+            f"is corrupt: array {array!r} cannot be read in {describe_episodes(episodes)}: "
+            f"{why} (afford info --verify lists every damaged episode)",
         )
 
 
 def _why(error: BaseException) -> str:
     if isinstance(error, ValueError) and "checksum" in str(error):
-        return "fails its CRC32C checksum"
-    return f"cannot be read ({type(error).__name__}: {error})"
+        return "a chunk fails its CRC32C checksum"
+    return f"a chunk does not decode ({type(error).__name__}: {error})"
 
 
 def _episode_blocks(array: Any, blocks: Sequence[int]) -> Iterator[tuple[range, Any]]:
