@@ -81,3 +81,38 @@ def test_a_foreign_directory_is_not_a_dataset(tmp_path):
     assert not is_afford_dataset(tmp_path)
     with pytest.raises(InputError, match="has no zarr.json"):
         open_dataset(tmp_path)
+
+
+def test_episode_lists_are_short_ranges():
+    from afford.io.integrity import describe_episodes
+
+    assert describe_episodes([5]) == "episode 5"
+    assert describe_episodes([9, 2, 3, 8, 15]) == "episodes 2-3, 8-9, 15"
+    many = describe_episodes(range(0, 40, 2), most=3)
+    assert many == "episodes 0, 2, 4, ... (20 episodes in all)"
+
+
+def test_range_images_read_like_the_zarr_array_they_check():
+    ds = open_dataset(V020)
+    plain = zarr.open_group(str(V020), mode="r")["range_images"]
+    assert ds.range_images.shape == plain.shape and ds.range_images.dtype == plain.dtype
+    assert ds.range_images.chunks == plain.chunks
+    np.testing.assert_array_equal(np.asarray(ds.range_images), plain[:])
+    np.testing.assert_array_equal(ds.range_images[-1, 10:20], plain[3, 10:20])
+
+
+def test_a_truncated_chunk_of_an_020_dataset_is_named_with_its_episodes(tmp_path):
+    """0.2.0 wrote no checksums, but a chunk that no longer decodes is still one clear line."""
+    from afford.io.integrity import CorruptChunks
+
+    path = tmp_path / "old.zarr"
+    shutil.copytree(V020, path)
+    chunk = path / "range_images" / "c" / "0" / "0" / "0"
+    chunk.write_bytes(chunk.read_bytes()[:100])
+    ds = open_dataset(path)
+    with pytest.raises(
+        CorruptChunks, match=r"'range_images' cannot be read in episodes 0-1: a chunk"
+    ):
+        ds.range_images[1]
+    np.testing.assert_array_equal(ds.range_images[2], open_dataset(V020).range_images[2])
+    assert ds.verify()["corrupt"] == {"range_images": [0, 1]}
