@@ -25,7 +25,7 @@ from afford.data.interrupts import ExplorationInterrupted, check_ctrl_c, stops_o
 from afford.data.records import EpisodeRecord, RunConfig, episode_seed, explore_episode
 from afford.data.runs import check_resumable, make_run_config
 from afford.errors import InputError
-from afford.io.datasets import is_afford_dataset, open_group
+from afford.io.datasets import open_group
 from afford.io.json import json_ready
 
 __all__ = ["BACKENDS", "DEFAULT_BLOCK_SIZE", "Progress", "explore"]
@@ -232,18 +232,7 @@ def explore(
 
 def _check_new_path(path: Path, existing: bool, overwrite: bool) -> None:
     """Refuse a new dataset at ``path`` unless it is free or an afford dataset to replace."""
-    if existing and not overwrite:
-        raise InputError(
-            "--out", str(path), "exists; pass --resume to continue it or --overwrite to replace it"
-        )
-    if existing and not is_afford_dataset(path):
-        raise InputError(
-            "--out",
-            str(path),
-            "exists and is not an afford dataset; refusing to delete it (remove it yourself)",
-        )
-    if not path.parent.is_dir():
-        raise InputError("--out", str(path), "its folder does not exist")
+    store.check_new_dataset_path(path, overwrite=overwrite)
 
 
 def _cores() -> int:

@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from afford._files import check_folder_writable
 from afford.data.records import EPISODE_SEED_RULE, EpisodeRecord, RunConfig
 from afford.errors import InputError
 from afford.io.datasets import (
@@ -303,18 +304,60 @@ def remove_partial_writes(path: Path) -> int:
     return removed
 
 
-def remove_dataset(path: Path) -> None:
-    """Delete a dataset directory that is verifiably an afford dataset.
+def foreign_dataset(path: Path) -> str | None:
+    """None if the folder ``path`` is an afford dataset and holds nothing else; else why not.
 
-    It is first renamed to a hidden name beside itself (atomic), so a kill during the deletion
-    never leaves a half-deleted directory at ``path``.
+    An afford dataset carries the marker attribute (:func:`afford.io.datasets.is_afford_dataset`)
+    and holds only its root ``zarr.json``, zarr nodes (folders with their own ``zarr.json``) and
+    the ``.partial`` files of interrupted writes: a file or folder the user put in it is never
+    deleted.
     """
+    from afford.data.durable import PARTIAL_SUFFIX
+
     if not is_afford_dataset(path):
-        raise InputError(
-            "--out",
-            str(path),
-            "exists and is not an afford dataset; refusing to delete it (remove it yourself)",
+        return "exists and is not an afford dataset"
+    extra = sorted(
+        entry.name
+        for entry in os.scandir(path)
+        if not (
+            entry.name == "zarr.json"
+            or entry.name.endswith(PARTIAL_SUFFIX)
+            or (entry.is_dir(follow_symlinks=False) and Path(entry.path, "zarr.json").is_file())
         )
+    )
+    if extra:
+        shown = ", ".join(extra[:3]) + (", ..." if len(extra) > 3 else "")
+        return f"holds {shown}, which afford did not write"
+    return None
+
+
+def check_new_dataset_path(path: Path, *, overwrite: bool) -> None:
+    """Refuse a new dataset at ``path`` unless it is free, or an afford dataset to replace.
+
+    Raises
+    ------
+    InputError
+        ``path`` is a symbolic link (never followed nor renamed), ``.``, a file, FIFO or device;
+        it exists and ``overwrite`` is false; it is a folder that is not an afford dataset or
+        holds files afford did not write; or its folder does not exist.
+    """
+    check_folder_writable(
+        path,
+        overwrite=overwrite,
+        foreign=foreign_dataset,
+        what="an afford dataset",
+        exists_hint="pass --resume to continue it or --overwrite to replace it",
+    )
+
+
+def remove_dataset(path: Path) -> None:
+    """Delete a dataset directory that is verifiably an afford dataset, and only that.
+
+    Checked again here (:func:`check_new_dataset_path`): the run's first episode ran since the
+    first check. It is first renamed to a hidden name beside itself (atomic), so a kill during
+    the deletion never leaves a half-deleted directory at ``path``.
+    """
+    check_new_dataset_path(path, overwrite=True)
     trash = path.parent / f".{path.name}.deleting-{uuid.uuid4().hex[:8]}"
     with writer_lock(path):  # not while a run is writing it
         os.rename(path, trash)
