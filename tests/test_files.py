@@ -185,3 +185,56 @@ def test_scene_files_get_the_umask_mode(tmp_path, umask, capsys):
     assert main(["scene", "--sampler", "clutter", "--out", str(out), "--png", str(png)]) == 0
     for path in (out, png):
         assert stat.S_IMODE(os.stat(path).st_mode) == 0o644, path
+
+
+# -- every command that writes goes through the checks ----------------------------------------
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory):
+    """A scene, a range image, a 0.2.0 dataset and model, and a FIFO and a link to refuse."""
+    import shutil
+    from pathlib import Path
+
+    folder = tmp_path_factory.mktemp("inputs")
+    fixtures = Path(__file__).parent / "fixtures" / "v020"
+    shutil.copytree(fixtures / "clutter4.zarr", folder / "ds.zarr")
+    shutil.copy(fixtures / "model20.npz", folder / "m.npz")
+    assert main(["scene", "--sampler", "clutter", "--out", str(folder / "s.json")]) == 0
+    assert main(["scan", str(folder / "s.json"), "--out", str(folder / "r.npy")]) == 0
+    os.mkfifo(folder / "fifo")
+    (folder / "real.png").write_bytes(b"mine")
+    (folder / "link").symlink_to(folder / "real.png")
+    return folder
+
+
+COMMANDS = {
+    "scene --out": ["scene", "--sampler", "clutter", "--out", "{T}"],
+    "scene --png": ["scene", "--sampler", "clutter", "--out", "{D}/s2.json", "--png", "{T}"],
+    "scan --out": ["scan", "{D}/s.json", "--out", "{T}"],
+    "scan --png": ["scan", "{D}/s.json", "--out", "{D}/r2.npy", "--png", "{T}"],
+    "simulate --png": ["simulate", "{D}/s.json", "--png", "{T}"],
+    "features --out": ["features", "{D}/r.npy", "--out", "{T}"],
+    "features --png": ["features", "{D}/r.npy", "--png", "{T}"],
+    "explore --out": ["explore", "--sampler", "clutter", "--episodes", "2", "--out", "{T}"],
+    "info --png": ["info", "{D}/ds.zarr", "--png", "{T}"],
+    "learn --out": ["learn", "{D}/ds.zarr", "--out", "{T}"],
+    "predict --png": ["predict", "{D}/m.npz", "{D}/r.npy", "--png", "{T}"],
+    "demo --out": ["demo", "--train-episodes", "20", "--scenes", "0", "--out", "{T}"],
+}
+
+
+@pytest.mark.parametrize("target", ["fifo", "link", "."])
+@pytest.mark.parametrize("command", list(COMMANDS))
+def test_no_command_replaces_a_fifo_a_link_or_dot(inputs, command, target, monkeypatch, capsys):
+    monkeypatch.chdir(inputs)
+    before = sorted(p.name for p in inputs.iterdir())
+    path = "." if target == "." else str(inputs / target)
+    argv = [a.replace("{T}", path).replace("{D}", str(inputs)) for a in COMMANDS[command]]
+    assert main([*argv, "--overwrite"]) == 2
+    flag = command.split()[1]
+    err = _one_error_line(capsys)
+    assert err.startswith(f"error: {flag}: "), err
+    assert stat.S_ISFIFO(os.lstat(inputs / "fifo").st_mode)
+    assert (inputs / "link").is_symlink() and (inputs / "real.png").read_bytes() == b"mine"
+    assert sorted(p.name for p in inputs.iterdir()) == before
