@@ -22,7 +22,9 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-console = Console(stderr=True)
+# Markup, emoji codes and highlighting off: every message carries user data (paths, values) that
+# must print literally; styles are applied to rich.text.Text pieces only.
+console = Console(stderr=True, markup=False, emoji=False, highlight=False)
 
 JsonFlag = Annotated[bool, typer.Option("--json", help="Print the result as JSON on stdout.")]
 
@@ -75,20 +77,21 @@ def scene(
 
 def _print_outcomes(result: dict) -> None:
     from rich.table import Table
+    from rich.text import Text
 
-    table = Table(title=f"seven behaviours (seed {result['seed']})")
+    table = Table(title=Text(f"seven behaviours (seed {result['seed']})"))
     for column in ("behaviour", "rotate (deg)", "outcome", "forward (m)", "rotation (deg)", "why"):
         table.add_column(column, justify="right")
     for b in result["behaviours"]:
         table.add_row(
-            str(b["behaviour"]),
-            f"{b['rotate_deg']:+.0f}",
-            "[green]success[/green]" if b["success"] else "[red]fail[/red]",
-            f"{b['forward_m']:.3f}",
-            f"{b['rotation_deg']:+.1f}",
-            b["reason"],
+            Text(str(b["behaviour"])),
+            Text(f"{b['rotate_deg']:+.0f}"),
+            Text("success", style="green") if b["success"] else Text("fail", style="red"),
+            Text(f"{b['forward_m']:.3f}"),
+            Text(f"{b['rotation_deg']:+.1f}"),
+            Text(literal(str(b["reason"]))),
         )
-    Console().print(table)
+    Console(markup=False, emoji=False, highlight=False).print(table)
 
 
 @app.command()
@@ -173,7 +176,7 @@ def explore(
                 progress=with_rate(update),
             )
     except ExplorationInterrupted as stop:
-        console.print(str(stop), highlight=False, soft_wrap=True)
+        console.print(literal(str(stop)), soft_wrap=True)
         raise
     emit(result, as_json, lambda r: print(render_explore(r)))
 
@@ -228,7 +231,7 @@ def learn(
         search=search,
         cv=cv,
         overwrite=overwrite,
-        progress=lambda message: console.print(message, highlight=False),
+        progress=lambda message: console.print(literal(message), soft_wrap=True),
     )
     emit(result, as_json, lambda r: print(render_learn(r)))
 
@@ -291,13 +294,15 @@ def progress_bar(total_label: str = "working"):
     )
 
     bar = Progress(
-        TextColumn("{task.description}"),
+        TextColumn("{task.description}", markup=False),
         BarColumn(),
         MofNCompleteColumn(),
         TimeElapsedColumn(),
         TimeRemainingColumn(),
         console=console,
         transient=True,
+        # Off where stderr is not a terminal: it would only add an empty line before a message.
+        disable=not console.is_terminal,
     )
     task = bar.add_task(total_label, total=None)
 
@@ -319,14 +324,14 @@ def demo(
     as_json: JsonFlag = False,
 ) -> None:
     """The whole loop at small scale: explore, learn, evaluate held-out, predict; a report."""
-    from afford.commands.demo import render_demo
-    from afford.experiments.demo import DemoConfig, run_demo
+    from afford.commands.demo import config_from_flags, render_demo
+    from afford.experiments.demo import run_demo
     from afford.experiments.report import ReportInterrupted
 
-    config = DemoConfig(
+    config = config_from_flags(
         train_episodes=train_episodes,
         test_episodes=test_episodes,
-        n_scenes=scenes,
+        scenes=scenes,
         seed=seed,
         workers=workers,
     )
@@ -335,7 +340,7 @@ def demo(
         with bar:
             report = run_demo(out, config=config, overwrite=overwrite, progress=update)
     except ReportInterrupted as stop:
-        console.print(str(stop), markup=False, highlight=False, soft_wrap=True)
+        console.print(literal(str(stop)), soft_wrap=True)
         raise
     emit(report, as_json, lambda r: print(render_demo(r)))
 
@@ -345,32 +350,48 @@ def _is_click(error: BaseException, name: str) -> bool:
     return any(cls.__name__ == name for cls in type(error).__mro__)
 
 
+def literal(text: str) -> str:
+    """``text`` on one line with its control characters shown as escapes (``\\n``, ``\\x1b``).
+
+    A path or value in a message then cannot break the line or send the terminal an escape
+    sequence (a hyperlink, a colour, a title).
+    """
+    return "".join(ch if ch.isprintable() else ascii(ch)[1:-1] for ch in str(text))
+
+
+def print_error(label: str, message: str) -> None:
+    """Print one line ``label: message`` on stderr, ``message`` exactly as given (no markup)."""
+    from rich.text import Text
+
+    console.print(Text.assemble((f"{label}:", "red"), " ", literal(message)), soft_wrap=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point: run the app, mapping bad input to exit 2 and internal errors to exit 1."""
     try:
         # Without standalone mode typer *returns* the code of an Exit (Ctrl-C gives 130).
         code = app(args=argv, standalone_mode=False)
     except InputError as error:
-        console.print(f"[red]error:[/red] {error}", highlight=False, soft_wrap=True)
+        print_error("error", str(error))
         return 2
     except (typer.Exit, SystemExit) as done:
         code = getattr(done, "exit_code", getattr(done, "code", 0))
         return int(code or 0)
     except Exception as error:  # noqa: BLE001 - the CLI's last line of defence
+        if _is_click(error, "NoArgsIsHelpError"):
+            # A bare ``afford``: the help is the whole answer (typer has printed it already
+            # when it renders help with rich; click puts it in the message), exit 2 as click's.
+            if error.format_message().strip():
+                sys.stderr.write(error.format_message() + "\n")
+            return 2
         if _is_click(error, "ClickException"):
             # Usage errors (unknown option, bad type) are bad input: one line, exit 2.
-            console.print(
-                f"[red]error:[/red] {error.format_message()}", highlight=False, soft_wrap=True
-            )
+            print_error("error", error.format_message())
             return 2
         if _is_click(error, "Abort"):
             console.print("aborted")
             return 130
-        console.print(
-            f"[red]internal error:[/red] {type(error).__name__}: {error}",
-            highlight=False,
-            soft_wrap=True,
-        )
+        print_error("internal error", f"{type(error).__name__}: {error}")
         return 1
     return code if isinstance(code, int) and not isinstance(code, bool) else 0
 

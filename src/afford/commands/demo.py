@@ -8,9 +8,43 @@ from __future__ import annotations
 
 from typing import Any
 
-from afford.experiments.demo import percent
+from afford.errors import InputError
+from afford.experiments.demo import DemoConfig, percent
 
-__all__ = ["render_demo"]
+__all__ = ["FLAGS", "config_from_flags", "render_demo"]
+
+#: The flag of each DemoConfig field, to name it in errors as the user typed it.
+FLAGS = {
+    "train_episodes": "--train-episodes",
+    "test_episodes": "--test-episodes",
+    "n_scenes": "--scenes",
+    "seed": "--seed",
+    "workers": "--workers",
+}
+
+
+def config_from_flags(
+    *, train_episodes: int, test_episodes: int, scenes: int, seed: int, workers: int | None
+) -> DemoConfig:
+    """The :class:`DemoConfig` of ``afford demo``'s flags; errors name the flag.
+
+    Raises
+    ------
+    InputError
+        Naming the flag (``--scenes``, not the field ``n_scenes``) and the value.
+    """
+    try:
+        return DemoConfig(
+            train_episodes=train_episodes,
+            test_episodes=test_episodes,
+            n_scenes=scenes,
+            seed=seed,
+            workers=workers,
+        )
+    except InputError as error:
+        # The field may come as ``n_scenes`` or already spelled ``--n-scenes``.
+        field = error.field.split(".")[0].removeprefix("--").replace("-", "_")
+        raise InputError(FLAGS.get(field, error.field), error.value, error.reason) from None
 
 
 def render_demo(report: dict[str, Any]) -> str:
