@@ -2,7 +2,8 @@
 
 Frozen, validated dataclasses like the simple kinds (:mod:`afford.sim.objects`); checks across
 fields (legs fit across the top, bars fit between floor and top) are in ``__post_init__``.
-Import them from :mod:`afford.sim.scene`, which gathers every kind.
+Import them from :mod:`afford.sim.scene`, which gathers every kind. Their bounds are the simple
+kinds' (:mod:`afford.sim.objects`): heights (top, seat, backrest, bars) <= 5 m, sizes <= 10 m.
 """
 
 from __future__ import annotations
@@ -10,8 +11,8 @@ from __future__ import annotations
 from typing import ClassVar, Literal
 
 from afford.errors import InputError
-from afford.sim.objects import XY, Extents2, Part, part_at
-from afford.validation import Float, PositiveFloat, frozen
+from afford.sim.objects import XY, Extents2, Height, Part, Size, part_at
+from afford.validation import Float, frozen
 
 __all__ = ["Table", "Chair", "TABLE_VARIANTS"]
 
@@ -48,14 +49,14 @@ class Table:
 
     kind: Literal["table"] = "table"
     center: XY
-    height: PositiveFloat
+    height: Height
     top_size: Extents2
-    top_thickness: PositiveFloat = 0.03
-    leg_thickness: PositiveFloat = 0.05
+    top_thickness: Size = 0.03
+    leg_thickness: Size = 0.05
     yaw_deg: Float = 0.0
     variant: Literal["wooden", "iron"] = "wooden"
-    bar_height: PositiveFloat | None = None
-    bar_thickness: PositiveFloat = 0.02
+    bar_height: Height | None = None
+    bar_thickness: Size = 0.02
 
     def __post_init__(self) -> None:
         height, top_t, leg, bar_t = (
@@ -151,10 +152,10 @@ class Chair:
 
     kind: Literal["chair"] = "chair"
     center: XY
-    seat_height: PositiveFloat = 0.45
+    seat_height: Height = 0.45
     seat_size: Extents2 = (0.42, 0.42)
-    back_height: PositiveFloat = 0.45
-    leg_thickness: PositiveFloat = 0.03
+    back_height: Height = 0.45
+    leg_thickness: Size = 0.03
     yaw_deg: Float = 0.0
 
     def __post_init__(self) -> None:

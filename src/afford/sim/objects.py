@@ -6,6 +6,10 @@ field on construction (from Python as from JSON) and raises :class:`afford.error
 with the path to the value. Import them from :mod:`afford.sim.scene`, which gathers every kind.
 
 Frame (REP-103): x forward, y left, z up; metres; yaw in degrees, counter-clockwise from above.
+
+Bounds (checked on construction, docs/scenes.md): centres within |x|, |y| <= ``ARENA_HALF_M``
+(50 m) and |z| <= ``MAX_HEIGHT_M`` (5 m); sizes in (0, ``MAX_SIZE_M``] (10 m); heights and
+depths in (0, 5 m]; masses in [``MIN_MASS_KG``, ``MAX_MASS_KG``] = [1e-3, 1e4] kg; angles finite.
 """
 
 from __future__ import annotations
@@ -15,18 +19,61 @@ from typing import Annotated, Literal
 
 from pydantic import Strict
 
+from afford.errors import InputError
 from afford.sim.footprint import rotate
-from afford.validation import Bool, Field, Float, NonNegativeFloat, PositiveFloat, Str, frozen
+from afford.validation import Bool, Field, Float, Str, frozen
 
-__all__ = ["Part", "part_at", "Box", "Sphere", "Cylinder", "Ramp", "Gap", "HangingBox"]
+__all__ = [
+    "Part",
+    "part_at",
+    "Box",
+    "Sphere",
+    "Cylinder",
+    "Ramp",
+    "Gap",
+    "HangingBox",
+    "ARENA_HALF_M",
+    "MAX_SIZE_M",
+    "MAX_HEIGHT_M",
+    "MIN_MASS_KG",
+    "MAX_MASS_KG",
+]
 
-XY = tuple[Float, Float]
-XYZ = tuple[Float, Float, Float]
-Extents2 = tuple[PositiveFloat, PositiveFloat]
-Extents3 = tuple[PositiveFloat, PositiveFloat, PositiveFloat]
-Mass = PositiveFloat | None
+# Physical bounds of every scene object (docs/scenes.md, "Bounds"). Finite but absurd values
+# (a 1e308 m box, a 1e-300 kg ball) overflow the simulator or make it unstable; these bounds are
+# far beyond anything the samplers draw (the robot is 0.43 m long) and refuse them by name.
+#: Every centre lies within |x|, |y| <= ARENA_HALF_M of the robot's start, metres.
+ARENA_HALF_M = 50.0
+#: Every extent, radius, length, width and thickness is at most this, metres.
+MAX_SIZE_M = 10.0
+#: Every height above (or depth below) the floor is at most this, metres.
+MAX_HEIGHT_M = 5.0
+#: Masses lie in [MIN_MASS_KG, MAX_MASS_KG].
+MIN_MASS_KG = 1e-3
+MAX_MASS_KG = 1e4
+
+#: A coordinate within the arena, metres.
+Coordinate = Annotated[
+    float, Strict(), Field(ge=-ARENA_HALF_M, le=ARENA_HALF_M, allow_inf_nan=False)
+]
+#: A height above the floor (a centre's z may be below it, down to -MAX_HEIGHT_M), metres.
+Elevation = Annotated[
+    float, Strict(), Field(ge=-MAX_HEIGHT_M, le=MAX_HEIGHT_M, allow_inf_nan=False)
+]
+#: A positive size (extent, radius, length, width, thickness), metres.
+Size = Annotated[float, Strict(), Field(gt=0, le=MAX_SIZE_M, allow_inf_nan=False)]
+#: A positive height above the floor (or depth below it), metres.
+Height = Annotated[float, Strict(), Field(gt=0, le=MAX_HEIGHT_M, allow_inf_nan=False)]
+
+XY = tuple[Coordinate, Coordinate]
+XYZ = tuple[Coordinate, Coordinate, Elevation]
+Extents2 = tuple[Size, Size]
+Extents3 = tuple[Size, Size, Size]
+Mass = Annotated[float, Strict(), Field(ge=MIN_MASS_KG, le=MAX_MASS_KG, allow_inf_nan=False)] | None
 #: A slope strictly between flat and vertical, degrees.
 Slope = Annotated[float, Strict(), Field(gt=0, lt=90, allow_inf_nan=False)]
+#: A part's extent: derived from its object's sizes (a bar may be 0 long), metres.
+PartSize = Annotated[float, Strict(), Field(ge=0, le=MAX_SIZE_M, allow_inf_nan=False)]
 
 
 # -- parts of composite objects ----------------------------------------------------------------
@@ -43,14 +90,15 @@ class Part:
     center : tuple of 3 float
         Centre of the box, metres, world frame.
     size : tuple of 3 float
-        Full extents along the part's own x, y, z axes, metres.
+        Full extents along the part's own x, y, z axes, metres, each in [0, MAX_SIZE_M].
     yaw_deg : float
         Rotation about world z, degrees.
     """
 
     name: Str
-    center: XYZ
-    size: tuple[NonNegativeFloat, NonNegativeFloat, NonNegativeFloat]
+    # A part of an object at the arena's edge may reach past it: its centre is only finite.
+    center: tuple[Float, Float, Float]
+    size: tuple[PartSize, PartSize, PartSize]
     yaw_deg: Float
 
 
@@ -110,7 +158,7 @@ class Sphere:
 
     kind: Literal["sphere"] = "sphere"
     center: XY
-    radius: PositiveFloat
+    radius: Size
     mass_kg: Mass = None
 
 
@@ -136,8 +184,8 @@ class Cylinder:
 
     kind: Literal["cylinder"] = "cylinder"
     center: XY
-    radius: PositiveFloat
-    length: PositiveFloat
+    radius: Size
+    length: Size
     lying: Bool = False
     axis_yaw_deg: Float = 0.0
     mass_kg: Mass = None
@@ -163,10 +211,19 @@ class Ramp:
 
     kind: Literal["ramp"] = "ramp"
     center: XY
-    width: PositiveFloat
-    length: PositiveFloat
+    width: Size
+    length: Size
     slope_deg: Slope
     yaw_deg: Float = 0.0
+
+    def __post_init__(self) -> None:
+        if not self.height <= MAX_HEIGHT_M:
+            raise InputError(
+                "slope_deg",
+                self.slope_deg,
+                f"the high edge length * tan(slope) = {self.height:.4g} m must be <= "
+                f"{MAX_HEIGHT_M} m",
+            )
 
     @property
     def height(self) -> float:
@@ -193,8 +250,8 @@ class Gap:
 
     kind: Literal["gap"] = "gap"
     center: XY
-    width: PositiveFloat
-    depth: PositiveFloat
+    width: Size
+    depth: Height
     yaw_deg: Float = 0.0
 
     def offset_interval(self, yaw_deg: float | None = None) -> tuple[float, float]:

@@ -45,6 +45,9 @@ __all__ = [
     "TABLE_VARIANTS",
     "SCENE_FORMAT",
     "SCENE_FORMAT_VERSION",
+    "MAX_OBJECTS",
+    "MAX_JSON_DEPTH",
+    "json_depth",
     "footprint_corners",
     "bounding_radius",
     "object_to_dict",
@@ -53,6 +56,13 @@ __all__ = [
 
 SCENE_FORMAT = "afford.scene"
 SCENE_FORMAT_VERSION = 1
+
+#: The most objects a scene holds: the samplers draw at most 12; a scene of thousands of objects
+#: takes the simulator minutes and then fails in MuJoCo, so it is refused up front.
+MAX_OBJECTS = 100
+#: The deepest nesting of lists and objects a scene document may have (a scene needs 4; its
+#: ``params`` a few more): deeper JSON is refused before Python's recursion limit is reached.
+MAX_JSON_DEPTH = 32
 
 # Tolerance (degrees) within which two gaps count as parallel.
 PARALLEL_TOLERANCE_DEG = 1e-6
@@ -93,8 +103,8 @@ class Scene:
     ----------
     objects : tuple of scene objects
         :class:`Box`, :class:`Sphere`, :class:`Cylinder`, :class:`Ramp`, :class:`Gap`,
-        :class:`HangingBox`, :class:`Table`, :class:`Chair`. Gaps must be parallel (same yaw,
-        modulo 180 deg) and must not overlap.
+        :class:`HangingBox`, :class:`Table`, :class:`Chair`; at most :data:`MAX_OBJECTS` (100).
+        Gaps must be parallel (same yaw, modulo 180 deg) and must not overlap.
     name : str
         Free text.
     sampler : str or None
@@ -103,7 +113,7 @@ class Scene:
         The sampler's resolved parameters (plain JSON data: lists, not tuples).
     """
 
-    objects: tuple[AnySceneObject, ...] = ()
+    objects: Annotated[tuple[AnySceneObject, ...], Field(max_length=MAX_OBJECTS)] = ()
     name: Str = ""
     sampler: Str | None = None
     params: dict[str, JsonValue] | None = None
@@ -187,12 +197,37 @@ class Scene:
         Raises
         ------
         InputError
-            If the text is not JSON (field ``scene``) or does not describe a valid scene.
+            If the text is not JSON or nests deeper than :data:`MAX_JSON_DEPTH` (field
+            ``scene``), or does not describe a valid scene.
         """
+        shown = text[:40] if isinstance(text, str) else text
         try:
             # NaN and Infinity are let through so the field check names them.
             data = json.loads(text)
         except (json.JSONDecodeError, ValueError) as error:
-            shown = text[:40] if isinstance(text, str) else text
             raise InputError("scene", shown, f"not JSON: {error}") from None
+        except RecursionError:
+            raise InputError("scene", shown, f"nests deeper than {MAX_JSON_DEPTH} levels") from None
+        if json_depth(data, MAX_JSON_DEPTH) > MAX_JSON_DEPTH:
+            raise InputError("scene", shown, f"nests deeper than {MAX_JSON_DEPTH} levels")
         return cls.from_dict(data)
+
+
+def json_depth(data: Any, limit: int) -> int:
+    """How deeply lists and dicts nest in ``data`` (a scalar is 0), counted up to ``limit + 1``.
+
+    Iterative, so a document nested far beyond Python's recursion limit is measured safely.
+    """
+    deepest = 0
+    stack = [(data, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, dict):
+            node = list(node.values())
+        if not isinstance(node, list | tuple):
+            continue
+        deepest = max(deepest, depth)
+        if deepest > limit:
+            return deepest
+        stack.extend((child, depth + 1) for child in node)
+    return deepest

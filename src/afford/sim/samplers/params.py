@@ -5,27 +5,26 @@ construction and names it, e.g. ``params.max_objects: must be >= 0``. Checks acr
 in ``__post_init__``: a ``*_range_*`` field is a pair ``(low, high)`` with ``low <= high``
 (:func:`check_ranges`), ``types`` names no kind twice, and the furniture's iron table can be
 built at both ends of its bar-height range.
+
+Bounds (docs/scenes.md): every parameter is bounded so that a sampler does bounded work and every
+object it can draw passes the scene objects' own bounds (:mod:`afford.sim.objects`): at most
+``MAX_OBJECTS`` (100) objects and ``MAX_TRIES`` (1000) tries per object; positions within
+|x|, |y| <= ``SAMPLING_HALF_M`` (40 m: the 50 m arena less the largest object); sizes <= 10 m;
+heights, depths and z <= 5 m; the robot's half sizes <= ``MAX_ROBOT_HALF_M`` (2.5 m).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Annotated, Any, Literal
 
 from pydantic import Strict
 
 from afford.errors import InputError
-from afford.sim.scene import Table
-from afford.validation import (
-    Bool,
-    Field,
-    Float,
-    NonNegativeFloat,
-    NonNegativeInt,
-    PositiveFloat,
-    PositiveInt,
-    frozen,
-)
+from afford.sim.objects import ARENA_HALF_M, MAX_HEIGHT_M, MAX_SIZE_M
+from afford.sim.scene import MAX_OBJECTS, Table
+from afford.validation import Bool, Field, Float, frozen
 
 __all__ = [
     "ClutterParams",
@@ -39,6 +38,9 @@ __all__ = [
     "ROBOT_HALF_WIDTH_M",
     "ROBOT_HEIGHT_M",
     "check_ranges",
+    "SAMPLING_HALF_M",
+    "MAX_TRIES",
+    "MAX_ROBOT_HALF_M",
 ]
 
 # KURT3D-like body used for keep-clear checks (metres): half length and half width including the
@@ -47,6 +49,14 @@ __all__ = [
 ROBOT_HALF_LENGTH_M = 0.215
 ROBOT_HALF_WIDTH_M = 0.19
 ROBOT_HEIGHT_M = 0.48
+
+#: Sampled positions lie within |x|, |y| <= this (metres): the arena less the largest object, so
+#: every object drawn (its centre shifted by at most half its size) stays within the arena.
+SAMPLING_HALF_M = ARENA_HALF_M - MAX_SIZE_M
+#: The most positions tried per object (a scene's work is bounded by MAX_OBJECTS * MAX_TRIES).
+MAX_TRIES = 1000
+#: The robot's half length and half width for keep-clear checks are at most this (metres).
+MAX_ROBOT_HALF_M = 2.5
 
 CLUTTER_TYPES = ("box", "sphere", "cylinder", "lying_cylinder")
 FURNITURE_TYPES = ("wooden_table", "iron_table", "chair")
@@ -58,10 +68,28 @@ def _within(low: float, high: float, *, open_low: bool = False) -> Any:
     return Annotated[float, Strict(), Field(le=high, allow_inf_nan=False, **bound)]
 
 
-#: ``(low, high)``: any finite numbers (``low <= high`` is checked across the pair).
+#: ``(low, high)``: any finite numbers (``low <= high`` is checked across the pair); angles.
 Range = tuple[Float, Float]
+#: A position within the sampling area, metres.
+Position = _within(-SAMPLING_HALF_M, SAMPLING_HALF_M)
+#: A range of positions within the sampling area, metres.
+PositionRange = tuple[Position, Position]
+#: A range of heights of a centre, metres.
+ZRange = tuple[_within(-MAX_HEIGHT_M, MAX_HEIGHT_M), _within(-MAX_HEIGHT_M, MAX_HEIGHT_M)]
 #: A range of sizes: a non-negative low and a positive high (drawn from ``(low, high]``).
-SizeRange = tuple[NonNegativeFloat, PositiveFloat]
+SizeRange = tuple[_within(0.0, MAX_SIZE_M), _within(0.0, MAX_SIZE_M, open_low=True)]
+#: A range of heights (or depths), drawn from ``(low, high]``.
+HeightRange = tuple[_within(0.0, MAX_HEIGHT_M), _within(0.0, MAX_HEIGHT_M, open_low=True)]
+#: A range of distances ahead of the robot, metres.
+DistanceRange = tuple[_within(0.0, SAMPLING_HALF_M), _within(0.0, SAMPLING_HALF_M, open_low=True)]
+#: One size, one height, one margin, metres.
+Size = _within(0.0, MAX_SIZE_M, open_low=True)
+Height = _within(0.0, MAX_HEIGHT_M, open_low=True)
+Margin = _within(0.0, MAX_SIZE_M)
+RobotHalf = _within(0.0, MAX_ROBOT_HALF_M, open_low=True)
+#: How many objects, how many tries.
+Count = Annotated[int, Strict(), Field(ge=0, le=MAX_OBJECTS)]
+Tries = Annotated[int, Strict(), Field(gt=0, le=MAX_TRIES)]
 #: Slopes of a ramp: a size range within [0, 89] degrees.
 SlopeRange = tuple[_within(0.0, 89.0), _within(0.0, 89.0, open_low=True)]
 #: Directions of a trench's normal within [-89, 89] degrees (a trench along x is never met).
@@ -114,13 +142,13 @@ class ClutterParams:
     behind ``keep_clear_x_m`` or its bounding circle comes within ``min_spacing_m`` of another's.
     """
 
-    min_objects: NonNegativeInt = 0
-    max_objects: NonNegativeInt = 12
+    min_objects: Count = 0
+    max_objects: Count = 12
     types: ClutterTypes = CLUTTER_TYPES
-    x_range_m: Range = (0.35, 1.6)
-    y_range_m: Range = (-0.9, 0.9)
-    keep_clear_x_m: Float = 0.30
-    min_spacing_m: NonNegativeFloat = 0.0
+    x_range_m: PositionRange = (0.35, 1.6)
+    y_range_m: PositionRange = (-0.9, 0.9)
+    keep_clear_x_m: Position = 0.30
+    min_spacing_m: Margin = 0.0
     box_side_range_m: SizeRange = (0.10, 0.40)
     box_height_range_m: SizeRange = (0.10, 0.60)
     sphere_radius_range_m: SizeRange = (0.05, 0.20)
@@ -128,7 +156,7 @@ class ClutterParams:
     cylinder_height_range_m: SizeRange = (0.10, 0.60)
     lying_radius_range_m: SizeRange = (0.03, 0.15)
     lying_length_range_m: SizeRange = (0.20, 0.80)
-    max_tries_per_object: PositiveInt = 100
+    max_tries_per_object: Tries = 100
 
     def __post_init__(self) -> None:
         _check_counts(self)
@@ -147,19 +175,19 @@ class HangingParams:
     +-robot_half_width_m, z in [0, robot_height_m]. Boxes may intersect one another.
     """
 
-    min_objects: NonNegativeInt = 0
-    max_objects: NonNegativeInt = 12
+    min_objects: Count = 0
+    max_objects: Count = 12
     types: HangingTypes = ("hanging_box",)
     side_range_m: SizeRange = (0.05, 0.20)
-    x_range_m: Range = (0.3, 1.3)
-    y_range_m: Range = (-0.5, 0.5)
-    z_range_m: Range = (0.0, 1.0)
+    x_range_m: PositionRange = (0.3, 1.3)
+    y_range_m: PositionRange = (-0.5, 0.5)
+    z_range_m: ZRange = (0.0, 1.0)
     above_floor: Bool = True
-    robot_half_length_m: PositiveFloat = ROBOT_HALF_LENGTH_M
-    robot_half_width_m: PositiveFloat = ROBOT_HALF_WIDTH_M
-    robot_height_m: PositiveFloat = ROBOT_HEIGHT_M
-    robot_clearance_m: NonNegativeFloat = 0.02
-    max_tries_per_object: PositiveInt = 100
+    robot_half_length_m: RobotHalf = ROBOT_HALF_LENGTH_M
+    robot_half_width_m: RobotHalf = ROBOT_HALF_WIDTH_M
+    robot_height_m: Height = ROBOT_HEIGHT_M
+    robot_clearance_m: Margin = 0.02
+    max_tries_per_object: Tries = 100
 
     def __post_init__(self) -> None:
         _check_counts(self)
@@ -177,8 +205,8 @@ class RampParams:
     """
 
     types: RampTypes = ("ramp",)
-    near_edge_x_range_m: Range = (0.3, 1.0)
-    y_range_m: Range = (-0.3, 0.3)
+    near_edge_x_range_m: PositionRange = (0.3, 1.0)
+    y_range_m: PositionRange = (-0.3, 0.3)
     yaw_range_deg: Range = (-45.0, 45.0)
     width_range_m: SizeRange = (0.4, 1.5)
     length_range_m: SizeRange = (0.4, 1.5)
@@ -186,6 +214,15 @@ class RampParams:
 
     def __post_init__(self) -> None:
         check_ranges(self)
+        # The steepest, longest ramp drawn must stay within the objects' height bound.
+        highest = self.length_range_m[1] * math.tan(math.radians(self.slope_range_deg[1]))
+        if not highest <= MAX_HEIGHT_M:
+            raise InputError(
+                "slope_range_deg",
+                self.slope_range_deg,
+                f"the highest ramp drawn, length_range_m[1] * tan(slope_range_deg[1]) = "
+                f"{highest:.4g} m, must be <= {MAX_HEIGHT_M} m",
+            )
 
 
 @frozen
@@ -200,12 +237,12 @@ class GapParams:
     """
 
     types: GapTypes = ("gap",)
-    distance_range_m: SizeRange = (0.10, 1.00)
+    distance_range_m: DistanceRange = (0.10, 1.00)
     width_range_m: SizeRange = (0.0, 0.45)
-    depth_range_m: SizeRange = (0.2, 0.5)
+    depth_range_m: HeightRange = (0.2, 0.5)
     yaw_range_deg: GapYawRange = (-45.0, 45.0)
-    robot_half_length_m: PositiveFloat = ROBOT_HALF_LENGTH_M
-    robot_half_width_m: PositiveFloat = ROBOT_HALF_WIDTH_M
+    robot_half_length_m: RobotHalf = ROBOT_HALF_LENGTH_M
+    robot_half_width_m: RobotHalf = ROBOT_HALF_WIDTH_M
 
     def __post_init__(self) -> None:
         check_ranges(self)
@@ -223,21 +260,21 @@ class FurnitureParams:
     """
 
     types: FurnitureTypes = FURNITURE_TYPES
-    x_range_m: Range = (0.7, 1.5)
-    y_range_m: Range = (-0.4, 0.4)
+    x_range_m: PositionRange = (0.7, 1.5)
+    y_range_m: PositionRange = (-0.4, 0.4)
     yaw_range_deg: Range = (-180.0, 180.0)
-    keep_clear_x_m: Float = 0.30
-    wooden_height_range_m: SizeRange = (0.2, 0.8)
+    keep_clear_x_m: Position = 0.30
+    wooden_height_range_m: HeightRange = (0.2, 0.8)
     wooden_top_side_range_m: SizeRange = (0.6, 1.2)
-    wooden_top_thickness_m: PositiveFloat = 0.03
-    wooden_leg_thickness_m: PositiveFloat = 0.05
-    iron_height_m: PositiveFloat = 0.72
-    iron_top_size_m: tuple[PositiveFloat, PositiveFloat] = (1.0, 0.6)
-    iron_top_thickness_m: PositiveFloat = 0.02
-    iron_leg_thickness_m: PositiveFloat = 0.025
-    iron_bar_thickness_m: PositiveFloat = 0.02
-    iron_bar_height_range_m: SizeRange = (0.05, 0.65)
-    max_tries: PositiveInt = 100
+    wooden_top_thickness_m: Size = 0.03
+    wooden_leg_thickness_m: Size = 0.05
+    iron_height_m: Height = 0.72
+    iron_top_size_m: tuple[Size, Size] = (1.0, 0.6)
+    iron_top_thickness_m: Size = 0.02
+    iron_leg_thickness_m: Size = 0.025
+    iron_bar_thickness_m: Size = 0.02
+    iron_bar_height_range_m: HeightRange = (0.05, 0.65)
+    max_tries: Tries = 100
 
     def __post_init__(self) -> None:
         check_ranges(self)
