@@ -63,7 +63,7 @@ def test_another_scanner_decides_what_is_raw(tmp_path):
     assert np.all(loaded.image == np.float32(2.25))
 
 
-def test_an_npz_is_refused_in_one_line_and_closed(tmp_path, monkeypatch):
+def test_an_npz_is_refused_in_one_line_without_being_opened_as_an_archive(tmp_path, monkeypatch):
     path = tmp_path / "scan.npz"
     np.savez(path, range=raw_scan())
     opened = []
@@ -78,9 +78,8 @@ def test_an_npz_is_refused_in_one_line_and_closed(tmp_path, monkeypatch):
     with pytest.raises(InputError, match="not an .npz archive") as error:
         load_range_image(path)
     assert one_line(error).startswith("RANGE: ")
-    (archive,) = opened
-    # Closed by the loader, not later by the garbage collector: the spy still holds it.
-    assert archive.fid is None and archive.zip is None
+    # Told apart by its first bytes: NumPy never opens it, so no archive is left open.
+    assert opened == []
 
 
 @pytest.mark.parametrize(
@@ -136,3 +135,62 @@ def test_save_round_trips_as_float32_and_refuses_to_overwrite(tmp_path):
         save_range_image(path, image)
     save_range_image(path, np.zeros_like(image), overwrite=True)
     assert np.all(np.load(path) == 0)
+
+
+def write_header_only(path, shape, descr="<f4", data=b"\0" * 64):
+    """A small ``.npy`` file whose header claims ``shape``, followed by a few bytes."""
+    with open(path, "wb") as handle:
+        np.lib.format.write_array_header_1_0(
+            handle, {"descr": descr, "fortran_order": False, "shape": shape}
+        )
+        handle.write(data)
+
+
+@pytest.mark.parametrize(
+    ("shape", "match"),
+    [
+        ((10**6, 10**6), "claims shape (1000000, 1000000), larger than the scanner's raw scan"),
+        ((721, 720), "claims shape (721, 720)"),
+        ((10**9, 10**9, 10**9), "2-D range image, got shape (1000000000, 1000000000, 1000000000)"),
+    ],
+)
+def test_a_header_claiming_a_huge_shape_is_refused_before_allocating(
+    tmp_path, monkeypatch, shape, match
+):
+    path = tmp_path / "huge.npy"
+    write_header_only(path, shape)
+    monkeypatch.setattr(range_images.np, "load", lambda *a, **k: pytest.fail("np.load called"))
+    with pytest.raises(InputError) as error:
+        load_range_image(path)
+    assert match in one_line(error)
+
+
+def test_a_truncated_array_of_a_plausible_shape_is_refused_in_one_line(tmp_path):
+    path = tmp_path / "short.npy"
+    write_header_only(path, (720, 720))
+    with pytest.raises(InputError, match="not a readable .npy array") as error:
+        load_range_image(path)
+    one_line(error)
+
+
+@pytest.mark.parametrize(
+    ("content", "match"),
+    [
+        (b"0.5, 0.7, 1.2\n0.4, 0.8, 1.1\n", "not a NumPy .npy file"),
+        (b"", "not a NumPy .npy file"),
+    ],
+)
+def test_a_text_file_named_npy_gets_no_pickle_advice(tmp_path, content, match):
+    path = tmp_path / "ranges.npy"
+    path.write_bytes(content)
+    with pytest.raises(InputError, match=match) as error:
+        load_range_image(path)
+    assert "pickle" not in one_line(error)
+
+
+def test_an_object_array_is_refused_without_pickle_advice(tmp_path):
+    path = tmp_path / "objects.npy"
+    np.save(path, np.array([[1.0, None]], dtype=object), allow_pickle=True)
+    with pytest.raises(InputError, match="Python objects") as error:
+        load_range_image(path)
+    assert "pickle" not in one_line(error)

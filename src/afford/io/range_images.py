@@ -9,6 +9,7 @@ are metres; ``scanner.max_range_m`` means no return.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from pathlib import Path
 
@@ -17,8 +18,9 @@ import numpy as np
 from afford._files import atomic_save_npy, check_writable
 from afford.errors import InputError
 from afford.geometry import ScannerSpec, downscale
+from afford.io.npy import ZIP_MAGIC, read_npy_header
 
-__all__ = ["LoadedRangeImage", "load_range_image", "save_range_image"]
+__all__ = ["LoadedRangeImage", "load_range_image", "check_npy_shape", "save_range_image"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -77,28 +79,63 @@ def load_range_image(
     Raises
     ------
     InputError
-        Missing or unreadable file, an ``.npz`` archive, not one 2-D float array, a raw scan
-        with non-finite or negative ranges.
+        Missing or unreadable file, an ``.npz`` archive, not one 2-D float array (checked on the
+        header, before the array is read), more pixels than a raw scan, a raw scan with
+        non-finite or negative ranges.
     """
     scanner = scanner or ScannerSpec()
     path = Path(path)
     if not path.is_file():
         raise InputError(field, str(path), "does not exist or is not a file")
+    check_npy_shape(path, scanner, field=field)
     try:
         data = np.load(path, allow_pickle=False)
     except (OSError, ValueError, EOFError) as error:
         raise InputError(field, str(path), f"is not a readable .npy array ({error})") from None
-    if not isinstance(data, np.ndarray):
-        data.close()  # an NpzFile holds its file open
-        raise InputError(field, str(path), "must hold one array (.npy), not an .npz archive")
-    if data.ndim != 2:
-        raise InputError(field, str(path), f"must hold one 2-D range image, got shape {data.shape}")
     shape = tuple(int(n) for n in data.shape)
     if shape == scanner.raw_shape and scanner.raw_shape != scanner.image_shape:
         _check_ranges(data, field)
         image = downscale(data, scanner)
         return LoadedRangeImage(image=image, downscaled=True, input_shape=shape)
     return LoadedRangeImage(image=data, downscaled=False, input_shape=shape)
+
+
+def check_npy_shape(path: Path, scanner: ScannerSpec, *, field: str = "RANGE") -> None:
+    """Read the file's ``.npy`` header and refuse it before any array is allocated.
+
+    Refused: an ``.npz`` archive, a file that is not ``.npy`` (e.g. text), a header that is not
+    one 2-D array, or one of more pixels than the scanner's raw scan (``scanner.raw_shape``),
+    so a small file claiming a huge shape never reaches ``numpy.load``.
+
+    Raises
+    ------
+    InputError
+        Naming ``field`` and the file.
+    """
+    try:
+        with path.open("rb") as handle:
+            if handle.read(len(ZIP_MAGIC)) == ZIP_MAGIC:
+                raise InputError(
+                    field, str(path), "must hold one array (.npy), not an .npz archive"
+                )
+            handle.seek(0)
+            header = read_npy_header(handle)
+    except (OSError, ValueError, EOFError) as error:
+        raise InputError(field, str(path), f"is not a readable .npy array ({error})") from None
+    if header.dtype.hasobject:
+        raise InputError(field, str(path), "holds Python objects, not float metres")
+    if len(header.shape) != 2:
+        raise InputError(
+            field, str(path), f"must hold one 2-D range image, got shape {header.shape}"
+        )
+    largest = max(math.prod(scanner.raw_shape), math.prod(scanner.image_shape))
+    if math.prod(header.shape) > largest:
+        raise InputError(
+            field,
+            str(path),
+            f"claims shape {header.shape}, larger than the scanner's raw scan "
+            f"{tuple(scanner.raw_shape)}",
+        )
 
 
 def save_range_image(
