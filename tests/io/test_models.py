@@ -254,3 +254,71 @@ def test_consistent_checksum_but_bad_content_refused(saved, tmp_path, monkeypatc
     save_model(model, bad)
     with pytest.raises(InputError, match="out of range"):
         load_model(bad)
+
+
+def npy_header_only(shape, descr="<f8") -> bytes:
+    """The bytes of a ``.npy`` member whose header claims ``shape`` and holds 64 bytes."""
+    buffer = io.BytesIO()
+    np.lib.format.write_array_header_1_0(
+        buffer, {"descr": descr, "fortran_order": False, "shape": shape}
+    )
+    return buffer.getvalue() + b"\0" * 64
+
+
+@pytest.mark.parametrize("member", ["coef", "relevance", "metadata"])
+def test_a_member_claiming_a_huge_shape_is_refused_before_allocating(
+    saved, tmp_path, monkeypatch, member
+):
+    _, path = saved
+    contents = members(path)
+    descr = "|u1" if member == "metadata" else "<f8"
+    contents[f"{member}.npy"] = npy_header_only((10**6, 10**6), descr)
+    bad = tmp_path / "huge.npz"
+    write_members(bad, contents)
+    monkeypatch.setattr(models_module.np, "load", lambda *a, **k: pytest.fail("np.load called"))
+    with pytest.raises(InputError, match=rf"member '{member}' claims shape \(1000000, 1000000\)"):
+        load_model(bad)
+
+
+def test_a_member_larger_than_the_metadata_allows_is_refused_before_it_is_read(saved, tmp_path):
+    _, path = saved
+    contents = members(path)
+    contents["coef.npy"] = npy(np.zeros(7 * 50 + 1))  # k = 7 behaviours on F = 50 features
+    bad = tmp_path / "big.npz"
+    write_members(bad, contents)
+    with pytest.raises(InputError, match="more than 350 elements for 7 behaviours on 50 features"):
+        load_model(bad)
+
+
+@pytest.mark.parametrize("constant", ["NaN", "Infinity", "-Infinity"])
+def test_nan_in_the_metadata_is_refused_in_one_line_exit_2(saved, tmp_path, capsys, constant):
+    from afford.cli import main
+
+    _, path = saved
+    text = json.dumps(metadata_of(path)).replace('"n_samples": 300', f'"n_samples": {constant}')
+    assert constant in text
+    contents = members(path)
+    contents["metadata.npy"] = npy(np.frombuffer(text.encode(), np.uint8))
+    bad = tmp_path / "nan.npz"
+    write_members(bad, contents)
+    with pytest.raises(InputError, match=f"holds {constant}"):
+        load_model(bad)
+    image = tmp_path / "image.npy"
+    np.save(image, np.full((360, 360), 2.0, np.float32))
+    assert main(["predict", str(bad), str(image)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and constant in err
+
+
+def test_deeply_nested_metadata_is_refused_in_one_line(saved, tmp_path):
+    _, path = saved
+    meta = metadata_of(path)
+    for depth, reason in ((900, "checksum mismatch"), (100_000, "nested too deeply")):
+        text = json.dumps(meta)[:-1] + ', "deep": ' + "[" * depth + "]" * depth + "}"
+        contents = members(path)
+        contents["metadata.npy"] = npy(np.frombuffer(text.encode(), np.uint8))
+        bad = tmp_path / f"deep{depth}.npz"
+        write_members(bad, contents)
+        with pytest.raises(InputError, match=reason) as error:
+            load_model(bad)
+        assert "\n" not in str(error.value)

@@ -44,6 +44,7 @@ import datetime
 import hashlib
 import io
 import json
+import math
 import os
 import zipfile
 from pathlib import Path
@@ -53,6 +54,7 @@ import numpy as np
 
 from afford._files import atomic_write_bytes, check_writable
 from afford.errors import InputError
+from afford.io.npy import NpyHeader, read_npy_header
 from afford.learning.config import LearningConfig
 from afford.learning.model import (
     AffordanceModel,
@@ -254,8 +256,14 @@ def read_model(path: str | os.PathLike) -> SavedModel:
             infos = archive.infolist()
             total = sum(info.file_size for info in infos)
             names = {info.filename for info in infos}
-        if total > MAX_BYTES:
-            raise _refuse(path, f"archive expands to {total} bytes: not a model file")
+            if total > MAX_BYTES:
+                raise _refuse(path, f"archive expands to {total} bytes: not a model file")
+            # Every header is read before any array: numpy allocates what a header claims.
+            headers = {
+                info.filename.removesuffix(".npy"): _member_header(path, archive, info)
+                for info in infos
+                if info.filename.endswith(".npy")
+            }
         expected = {f"{name}.npy" for name in MEMBERS}
         if "metadata.npy" not in names:
             raise _refuse(path, "not an afford model file (no metadata member)")
@@ -265,6 +273,7 @@ def read_model(path: str | os.PathLike) -> SavedModel:
                 missing = sorted(expected - names)
                 extra = sorted(names - expected)
                 raise _refuse(path, f"unexpected members: missing {missing}, extra {extra}")
+            _check_sizes_against_metadata(path, metadata, headers)
             arrays = {
                 name: _read_member(path, archive, name) for name in MEMBERS if name != "metadata"
             }
@@ -283,6 +292,55 @@ def read_model(path: str | os.PathLike) -> SavedModel:
     return _build(path, metadata, arrays)
 
 
+def _member_header(path: Path, archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> NpyHeader:
+    """The ``.npy`` header of one member, refused unless its data fills the member exactly."""
+    name = info.filename.removesuffix(".npy")
+    try:
+        with archive.open(info) as handle:
+            header = read_npy_header(handle)
+    except ValueError as error:
+        raise _refuse(path, f"member {name!r} is not a .npy array ({error})") from None
+    if header.dtype.hasobject:
+        raise _refuse(path, f"member {name!r} holds Python objects")
+    if header.offset + header.nbytes != info.file_size:
+        raise _refuse(
+            path,
+            f"member {name!r} claims shape {header.shape} ({header.nbytes} bytes) but holds "
+            f"{max(info.file_size - header.offset, 0)} bytes",
+        )
+    return header
+
+
+def _check_sizes_against_metadata(
+    path: Path, metadata: dict[str, Any], headers: dict[str, NpyHeader]
+) -> None:
+    """Refuse an array member larger than the metadata's model of ``k`` behaviours on ``F``
+    features allows, before it is read (the exact shapes are checked after the checksum)."""
+    n_features, behaviours = metadata.get("n_features_in"), metadata.get("behaviours")
+    if isinstance(n_features, bool) or not isinstance(n_features, int) or n_features < 1:
+        return  # refused by name after the checksum
+    if not isinstance(behaviours, list):
+        return
+    k = len(behaviours)
+    most = {
+        "scaler_min": n_features,
+        "scaler_scale": n_features,
+        "selected": k * n_features,
+        "coef": k * n_features,
+        "selected_offsets": k + 1,
+        "intercept": k,
+        "relevance": k * n_features,
+    }
+    for name, limit in most.items():
+        header = headers.get(name)
+        if header is not None and math.prod(header.shape) > limit:
+            raise _refuse(
+                path,
+                f"member {name!r} has shape {header.shape}: more than {limit} elements for "
+                f"{k} behaviours on {n_features} features",
+            )
+
+
 def _read_member(path: Path, archive: Any, name: str) -> np.ndarray:
     array = archive[name]
     if array.dtype != np.dtype(MEMBERS[name]) or array.dtype.byteorder not in ("=", "|", "<"):
@@ -290,15 +348,27 @@ def _read_member(path: Path, archive: Any, name: str) -> np.ndarray:
     return array
 
 
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"holds {name}, which is not a JSON number")
+
+
 def _parse_metadata(path: Path, raw: np.ndarray) -> dict[str, Any]:
     if raw.ndim != 1:
         raise _refuse(path, "metadata member is not a byte string")
     try:
-        metadata = json.loads(raw.tobytes().decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as error:
+        metadata = json.loads(raw.tobytes().decode("utf-8"), parse_constant=_no_constant)
+    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise _refuse(path, f"metadata is not valid JSON: {error}") from None
+    except RecursionError:
+        raise _refuse(path, "metadata is not valid JSON: nested too deeply") from None
+    except ValueError as error:  # NaN or Infinity, which afford never writes
         raise _refuse(path, f"metadata is not valid JSON: {error}") from None
     if not isinstance(metadata, dict) or metadata.get("format") != FORMAT:
         raise _refuse(path, "not an afford model file (format tag missing)")
+    try:
+        _canonical(metadata)  # what the checksum hashes: it must be writable back as JSON
+    except (RecursionError, ValueError, TypeError):
+        raise _refuse(path, "metadata is not valid JSON: nested too deeply") from None
     version = metadata.get("schema_version")
     if isinstance(version, bool) or version not in READS:
         reads = " and ".join(str(v) for v in READS)
