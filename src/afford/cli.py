@@ -13,7 +13,7 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 
-from afford.errors import InputError
+from afford.errors import InputError, shorten
 
 app = typer.Typer(
     name="afford",
@@ -366,6 +366,18 @@ def print_error(label: str, message: str) -> None:
     console.print(Text.assemble((f"{label}:", "red"), " ", literal(message)), soft_wrap=True)
 
 
+def usage_message(error: Exception) -> str:
+    """A usage error's message, with the value typer could not convert (its text omits it)."""
+    message = error.format_message()  # type: ignore[attr-defined]
+    # typer converts values with pydantic and drops the ValidationError's input from its text.
+    problems = getattr(error.__cause__, "errors", None)
+    if callable(problems):
+        found = [p["input"] for p in problems() if isinstance(p, dict) and "input" in p]
+        if found:
+            message += f" (got {shorten(repr(found[0]))})"
+    return message
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point: run the app, mapping bad input to exit 2 and internal errors to exit 1."""
     try:
@@ -386,7 +398,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         if _is_click(error, "ClickException"):
             # Usage errors (unknown option, bad type) are bad input: one line, exit 2.
-            print_error("error", error.format_message())
+            print_error("error", usage_message(error))
             return 2
         if _is_click(error, "Abort"):
             console.print("aborted")

@@ -2,6 +2,20 @@
 
 from __future__ import annotations
 
+__all__ = ["InputError", "MAX_SHOWN", "shorten"]
+
+
+#: The most characters of a value an error message shows.
+MAX_SHOWN = 160
+
+
+def shorten(shown: str, limit: int = MAX_SHOWN) -> str:
+    """``shown`` cut in the middle to ``limit`` characters (``...`` marks the cut)."""
+    if len(shown) <= limit:
+        return shown
+    head = (limit - 3) // 3
+    return shown[:head] + "..." + shown[len(shown) - (limit - 3 - head) :]
+
 
 class InputError(ValueError):
     """Bad input from a user: a file, a parameter, an array.
@@ -14,7 +28,9 @@ class InputError(ValueError):
     field : str
         Where the bad value sits, e.g. ``"objects[2].size"`` or ``"--episodes"``.
     value : object
-        The offending value (shown with ``repr``, shortened).
+        The offending value (shown with ``repr``; one longer than :data:`MAX_SHOWN` characters
+        is shortened in its middle, so that both ends of a long path, the file's name among
+        them, stay in the message).
     reason : str
         What is wrong with it, e.g. ``"must be positive"``.
     """
@@ -23,7 +39,4 @@ class InputError(ValueError):
         self.field = field
         self.value = value
         self.reason = reason
-        shown = repr(value)
-        if len(shown) > 80:
-            shown = shown[:77] + "..."
-        super().__init__(f"{field}: {reason} (got {shown})")
+        super().__init__(f"{field}: {reason} (got {shorten(repr(value))})")

@@ -587,7 +587,7 @@ def test_cli_scene_writes_json_and_png(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["--sampler", "nope"], "error: sampler: unknown sampler; expected one of clutter, "),
+        (["--sampler", "nope"], "error: --sampler: unknown sampler; expected one of clutter, "),
         (["--sampler", "clutter", "--param", "bogus=1"], "error: --param: unknown parameter"),
         (
             ["--sampler", "clutter", "--param", "max_objects=x"],
@@ -599,9 +599,9 @@ def test_cli_scene_writes_json_and_png(tmp_path, capsys):
         ),
         (
             ["--sampler", "clutter", "--param", "x_range_m=2,1"],
-            "error: params.x_range_m: low must not exceed high (got (2.0, 1.0))",
+            "error: --param x_range_m: low must not exceed high (got (2.0, 1.0))",
         ),
-        (["--sampler", "clutter", "--seed", "-4"], "error: seed: must be >= 0 (got -4)"),
+        (["--sampler", "clutter", "--seed", "-4"], "error: --seed: must be >= 0 (got -4)"),
         (["--sampler", "clutter", "--seed", "seven"], "error: "),
     ],
 )

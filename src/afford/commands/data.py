@@ -14,6 +14,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from afford._files import atomic_savefig, check_writable
+from afford.commands.flags import named_as_flags
 from afford.commands.params import parse_sampler_params
 from afford.data import explore, summarise_dataset
 from afford.data.plot import dataset_figure
@@ -21,6 +22,7 @@ from afford.errors import InputError
 from afford.io.datasets import describe_episodes, open_dataset
 
 __all__ = [
+    "EXPLORE_FLAGS",
     "explore_command",
     "info_command",
     "explore_params",
@@ -68,6 +70,19 @@ def with_rate(progress: Progress) -> Progress:
     return update
 
 
+#: The flag of each field :func:`afford.data.explore` may name in an error.
+EXPLORE_FLAGS = {
+    "sampler": "--sampler",
+    "seed": "--seed",
+    "episodes": "--episodes",
+    "n_episodes": "--episodes",
+    "workers": "--workers",
+    "backend": "--backend",
+    "block_size": "--block-size",
+    "params": "--param",
+}
+
+
 def explore_command(
     *,
     sampler: str,
@@ -90,20 +105,21 @@ def explore_command(
     dict
         :func:`afford.data.explore`'s summary.
     """
-    return explore(
-        sampler=sampler,
-        episodes=episodes,
-        seed=seed,
-        out=out,
-        workers=workers,
-        backend=backend,
-        ray_address=ray_address,
-        params=explore_params(param, sampler),
-        block_size=block_size,
-        resume=resume,
-        overwrite=overwrite,
-        progress=progress,
-    )
+    with named_as_flags(EXPLORE_FLAGS):
+        return explore(
+            sampler=sampler,
+            episodes=episodes,
+            seed=seed,
+            out=out,
+            workers=workers,
+            backend=backend,
+            ray_address=ray_address,
+            params=explore_params(param, sampler),
+            block_size=block_size,
+            resume=resume,
+            overwrite=overwrite,
+            progress=progress,
+        )
 
 
 def info_command(

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from afford.errors import InputError
+from afford.commands.flags import named_as_flags
 from afford.experiments.demo import DemoConfig, percent
 
 __all__ = ["FLAGS", "config_from_flags", "render_demo"]
@@ -33,7 +33,8 @@ def config_from_flags(
     InputError
         Naming the flag (``--scenes``, not the field ``n_scenes``) and the value.
     """
-    try:
+    # The field may come as ``n_scenes`` or already spelled ``--n-scenes``: both are renamed.
+    with named_as_flags(FLAGS):
         return DemoConfig(
             train_episodes=train_episodes,
             test_episodes=test_episodes,
@@ -41,10 +42,6 @@ def config_from_flags(
             seed=seed,
             workers=workers,
         )
-    except InputError as error:
-        # The field may come as ``n_scenes`` or already spelled ``--n-scenes``.
-        field = error.field.split(".")[0].removeprefix("--").replace("-", "_")
-        raise InputError(FLAGS.get(field, error.field), error.value, error.reason) from None
 
 
 def render_demo(report: dict[str, Any]) -> str:

@@ -16,6 +16,7 @@ import numpy as np
 
 from afford._files import atomic_savefig, check_writable
 from afford._version import versions
+from afford.commands.flags import named_as_flags
 from afford.commands.params import parse_sampler_params
 from afford.geometry import ScannerSpec
 from afford.io.scenes import load_scene, save_scene
@@ -28,12 +29,17 @@ from afford.sim.world import SimConfig
 from afford.validation import to_dict
 
 __all__ = [
+    "SCENE_FLAGS",
     "scene_command",
     "simulate_command",
     "scan_command",
     "episode_summary",
     "save_range_view",
 ]
+
+
+#: The flag of each field the scene samplers may name in an error.
+SCENE_FLAGS = {"sampler": "--sampler", "seed": "--seed", "params": "--param"}
 
 
 def _outputs_free(paths: dict[str, Any], overwrite: bool) -> None:
@@ -59,8 +65,9 @@ def scene_command(
     InputError
         For a bad sampler, parameter or seed, or an output that exists without ``overwrite``.
     """
-    overrides = parse_sampler_params(list(param), sampler)
-    scene = sample_scene(sampler, seed=seed, params=overrides)
+    with named_as_flags(SCENE_FLAGS):
+        overrides = parse_sampler_params(list(param), sampler)
+        scene = sample_scene(sampler, seed=seed, params=overrides)
     _outputs_free({"--out": out, "--png": png}, overwrite)
     save_scene(scene, out, overwrite=overwrite)
     if png is not None:

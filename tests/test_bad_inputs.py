@@ -1,0 +1,295 @@
+"""Bad input across every command: exit 2, one line naming the flag and the value, no output.
+
+One table, run in-process through :func:`afford.cli.main`. Each row is an argv (``{in}`` is a
+folder of prepared inputs, ``{out}`` an empty folder for outputs), and substrings the one-line
+message must hold (the field or flag, and the offending value). Every row also checks that the
+message is a single ``error: ...`` line with no traceback, nothing on stdout, and that no file
+anywhere under the test's folder was created, changed or removed.
+
+The inputs are small copies (the 0.2.0 fixture dataset of 4 episodes and its 20-feature model),
+so nothing here runs an episode or a fit: every refusal comes before any work.
+
+Other engineers append rows below the marked line at the end of ``ROWS``.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import pytest
+
+from afford.cli import main
+
+FIXTURES = Path(__file__).parent / "fixtures" / "v020"
+VALID_SCENE = '{"objects": [{"kind": "box", "center": [0.7, 0.0], "size": [0.3, 0.4, 0.4]}]}'
+
+
+class Row(NamedTuple):
+    """One bad invocation: its argv and the substrings its one-line message must hold."""
+
+    argv: tuple[str, ...]
+    needles: tuple[str, ...]
+
+
+def prepare_inputs(folder: Path) -> None:
+    """Write the inputs the rows refer to as ``{in}/NAME``."""
+    folder.mkdir()
+    shutil.copytree(FIXTURES / "clutter4.zarr", folder / "clutter4.zarr")
+    shutil.copy(FIXTURES / "model20.npz", folder / "model20.npz")
+    (folder / "scene.json").write_text(VALID_SCENE)
+    (folder / "existing.json").write_text(VALID_SCENE)
+    (folder / "garbage.json").write_bytes(bytes(range(256)) * 4)
+    (folder / "garbage.npz").write_bytes(b"PK\x03\x04" + bytes(range(256)))
+    (folder / "a folder").mkdir()
+    (folder / "not-afford").mkdir()
+    (folder / "not-afford" / "notes.txt").write_text("the user's own notes\n")
+    (folder / "nan.json").write_text(
+        '{"objects": [{"kind": "box", "center": [NaN, 0], "size": [0.3, 0.3, 0.3]}]}'
+    )
+    (folder / "link-kind.json").write_text(
+        '{"objects": [{"kind": "[link=http://e]x[/link]", "center": [1, 0]}]}'
+    )
+    image = np.full((360, 360), 3.0, np.float32)
+    np.save(folder / "range.npy", image)
+    np.savez(folder / "range.npz", image=image)
+    np.save(folder / "range3d.npy", np.zeros((2, 360, 360), np.float32))
+    np.save(folder / "range_text.npy", np.array(["a", "b"]))
+    (folder / "existing.png").write_bytes(b"not really a picture")
+    (folder / "existing.npy").write_bytes(b"not really an array")
+
+
+def snapshot(root: Path) -> dict[str, tuple[bool, int, int]]:
+    """Every path under ``root`` with (is a folder, size, modification time in ns)."""
+    return {
+        str(p.relative_to(root)): (p.is_dir(), p.stat().st_size, p.stat().st_mtime_ns)
+        for p in sorted(root.rglob("*"))
+    }
+
+
+S = "{in}/scene.json"
+DATA = "{in}/clutter4.zarr"
+MODEL = "{in}/model20.npz"
+RANGE = "{in}/range.npy"
+
+ROWS: dict[str, Row] = {
+    # -- scene --------------------------------------------------------------------------------
+    "scene unknown sampler": Row(
+        ("scene", "--sampler", "pyramids", "--out", "{out}/s.json"), ("--sampler", "pyramids")
+    ),
+    "scene unknown param": Row(
+        ("scene", "--sampler", "clutter", "--out", "{out}/s.json", "--param", "bogus=1"),
+        ("bogus",),
+    ),
+    "scene param without =": Row(
+        ("scene", "--sampler", "clutter", "--out", "{out}/s.json", "--param", "max_objects"),
+        ("--param", "max_objects"),
+    ),
+    "scene param wrong type": Row(
+        ("scene", "--sampler", "clutter", "--out", "{out}/s.json", "--param", "max_objects=lots"),
+        ("max_objects", "lots"),
+    ),
+    "scene seed not an int": Row(
+        ("scene", "--sampler", "clutter", "--out", "{out}/s.json", "--seed", "x1"),
+        ("--seed", "x1"),
+    ),
+    "scene existing out": Row(
+        ("scene", "--sampler", "clutter", "--out", "{in}/existing.json"),
+        ("--out", "existing.json", "--overwrite"),
+    ),
+    "scene out is a folder": Row(
+        ("scene", "--sampler", "clutter", "--out", "{in}/a folder"), ("--out", "a folder")
+    ),
+    "scene unknown option": Row(
+        ("scene", "--sampler", "clutter", "--out", "{out}/s.json", "--colour", "red"),
+        ("--colour",),
+    ),
+    # -- simulate -----------------------------------------------------------------------------
+    "simulate missing scene": Row(("simulate", "{in}/nope.json"), ("scene", "nope.json")),
+    "simulate garbage scene": Row(("simulate", "{in}/garbage.json"), ("scene", "garbage.json")),
+    "simulate folder as scene": Row(("simulate", "{in}/a folder"), ("scene", "a folder")),
+    "simulate NaN in scene": Row(
+        ("simulate", "{in}/nan.json"), ("objects[0].center[0]", "must be finite", "(got nan)")
+    ),
+    "simulate markup in path": Row(("simulate", "{in}/nope[/x].json"), ("nope[/x].json",)),
+    "simulate hyperlink markup in scene": Row(
+        ("simulate", "{in}/link-kind.json"), ("objects[0]", "'[link=http://e]x[/link]'")
+    ),
+    "simulate existing png": Row(
+        ("simulate", S, "--png", "{in}/existing.png"), ("--png", "existing.png", "--overwrite")
+    ),
+    "simulate seed not an int": Row(("simulate", S, "--seed", "1.5"), ("--seed", "1.5")),
+    # -- scan ---------------------------------------------------------------------------------
+    "scan missing scene": Row(("scan", "{in}/nope.json", "--out", "{out}/r.npy"), ("nope.json",)),
+    "scan garbage scene": Row(
+        ("scan", "{in}/garbage.json", "--out", "{out}/r.npy"), ("scene", "garbage.json")
+    ),
+    "scan no --out": Row(("scan", S), ("--out",)),
+    "scan existing out": Row(
+        ("scan", S, "--out", "{in}/existing.npy"), ("--out", "existing.npy", "--overwrite")
+    ),
+    "scan out is a folder": Row(("scan", S, "--out", "{in}/a folder"), ("--out", "a folder")),
+    "scan markup in scene path": Row(
+        ("scan", "{in}/[link=http://e]x[/link].json", "--out", "{out}/r.npy"),
+        ("[link=http:", "]x[/link].json"),
+    ),
+    # -- features -----------------------------------------------------------------------------
+    "features missing range": Row(("features", "{in}/nope.npy"), ("RANGE", "nope.npy")),
+    "features npz as range": Row(("features", "{in}/range.npz"), ("range.npz",)),
+    "features garbage as range": Row(("features", "{in}/garbage.json"), ("garbage.json",)),
+    "features 3-D array": Row(("features", "{in}/range3d.npy"), ("(2, 360, 360)",)),
+    "features folder as range": Row(("features", "{in}/a folder"), ("a folder",)),
+    "features zero grid": Row(("features", RANGE, "--grid", "0"), ("grid", "0")),
+    "features negative grid": Row(("features", RANGE, "--grid", "-3"), ("grid", "-3")),
+    "features existing out": Row(
+        ("features", RANGE, "--out", "{in}/existing.npy"), ("--out", "existing.npy", "--overwrite")
+    ),
+    "features out is a folder": Row(
+        ("features", RANGE, "--out", "{in}/a folder"), ("--out", "a folder")
+    ),
+    # -- explore ------------------------------------------------------------------------------
+    "explore zero episodes": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "0", "--out", "{out}/d.zarr"),
+        ("--episodes", "0"),
+    ),
+    "explore negative episodes": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "-4", "--out", "{out}/d.zarr"),
+        ("--episodes", "-4"),
+    ),
+    "explore episodes not an int": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "two", "--out", "{out}/d.zarr"),
+        ("--episodes", "two"),
+    ),
+    "explore unknown sampler": Row(
+        ("explore", "--sampler", "pyramids", "--episodes", "2", "--out", "{out}/d.zarr"),
+        ("--sampler", "pyramids"),
+    ),
+    "explore unknown backend": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "2", "--out", "{out}/d.zarr")
+        + ("--backend", "slurm"),
+        ("--backend", "slurm"),
+    ),
+    "explore zero workers": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "2", "--out", "{out}/d.zarr")
+        + ("--workers", "0"),
+        ("--workers", "0"),
+    ),
+    "explore zero block size": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "2", "--out", "{out}/d.zarr")
+        + ("--block-size", "0"),
+        ("--block-size", "0"),
+    ),
+    "explore unknown param": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "2", "--out", "{out}/d.zarr")
+        + ("--param", "bogus=1"),
+        ("bogus",),
+    ),
+    "explore existing dataset": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "2", "--out", DATA),
+        ("clutter4.zarr", "--overwrite"),
+    ),
+    "explore out is a file": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "2", "--out", "{in}/existing.json"),
+        ("--out", "existing.json"),
+    ),
+    # -- info ---------------------------------------------------------------------------------
+    "info missing dataset": Row(("info", "{in}/nope.zarr"), ("nope.zarr",)),
+    "info a file": Row(("info", "{in}/scene.json"), ("scene.json",)),
+    "info a plain folder": Row(("info", "{in}/not-afford"), ("not-afford",)),
+    "info existing png": Row(
+        ("info", DATA, "--png", "{in}/existing.png"), ("--png", "existing.png", "--overwrite")
+    ),
+    # -- learn --------------------------------------------------------------------------------
+    "learn zero features": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--features", "0"), ("--features", "0")
+    ),
+    "learn negative features": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--features", "-5"), ("--features", "-5")
+    ),
+    "learn zero C": Row(("learn", DATA, "--out", "{out}/m.npz", "--C", "0"), ("--C", "0")),
+    "learn NaN C": Row(("learn", DATA, "--out", "{out}/m.npz", "--C", "nan"), ("--C", "nan")),
+    "learn unknown solver": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--solver", "sgd"), ("--solver", "sgd")
+    ),
+    "learn zero iterations": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--iterations", "0"), ("--iterations", "0")
+    ),
+    "learn iterations not a number": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--iterations", "many"), ("--iterations", "many")
+    ),
+    "learn one fold": Row(("learn", DATA, "--out", "{out}/m.npz", "--cv", "1"), ("--cv", "1")),
+    "learn search without folds": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--search", "--cv", "0"), ("--cv", "0")
+    ),
+    "learn too few episodes": Row(
+        ("learn", DATA, "--out", "{out}/m.npz"), ("dataset", "4 done episodes", "clutter4.zarr")
+    ),
+    "learn missing dataset": Row(("learn", "{in}/nope.zarr", "--out", "{out}/m.npz"), ("nope",)),
+    "learn model file as dataset": Row(
+        ("learn", MODEL, "--out", "{out}/m.npz"), ("model20.npz",)
+    ),
+    "learn existing out": Row(
+        ("learn", DATA, "--out", MODEL), ("--out", "model20.npz", "--overwrite")
+    ),
+    "learn out is a folder": Row(
+        ("learn", DATA, "--out", "{in}/a folder"), ("--out", "a folder")
+    ),
+    # -- evaluate -----------------------------------------------------------------------------
+    "evaluate missing model": Row(("evaluate", "{in}/nope.npz", DATA), ("nope.npz",)),
+    "evaluate garbage model": Row(("evaluate", "{in}/garbage.npz", DATA), ("garbage.npz",)),
+    "evaluate range image as model": Row(("evaluate", RANGE, DATA), ("range.npy",)),
+    "evaluate folder as model": Row(("evaluate", "{in}/a folder", DATA), ("a folder",)),
+    "evaluate missing dataset": Row(("evaluate", MODEL, "{in}/nope.zarr"), ("nope.zarr",)),
+    "evaluate model as dataset": Row(("evaluate", MODEL, MODEL), ("model20.npz",)),
+    # -- predict ------------------------------------------------------------------------------
+    "predict missing range": Row(("predict", MODEL, "{in}/nope.npy"), ("nope.npy",)),
+    "predict npz as range": Row(("predict", MODEL, "{in}/range.npz"), ("range.npz",)),
+    "predict 3-D range": Row(("predict", MODEL, "{in}/range3d.npy"), ("(2, 360, 360)",)),
+    "predict garbage model": Row(("predict", "{in}/garbage.npz", RANGE), ("garbage.npz",)),
+    "predict dataset as model": Row(("predict", DATA, RANGE), ("clutter4.zarr",)),
+    "predict existing png": Row(
+        ("predict", MODEL, RANGE, "--png", "{in}/existing.png"),
+        ("--png", "existing.png", "--overwrite"),
+    ),
+    # -- demo ---------------------------------------------------------------------------------
+    "demo negative scenes": Row(
+        ("demo", "--out", "{out}/demo", "--scenes", "-1"), ("--scenes", "-1")
+    ),
+    "demo too few training episodes": Row(
+        ("demo", "--out", "{out}/demo", "--train-episodes", "5"), ("--train-episodes", "5")
+    ),
+    "demo zero test episodes": Row(
+        ("demo", "--out", "{out}/demo", "--test-episodes", "0"), ("--test-episodes", "0")
+    ),
+    "demo negative seed": Row(("demo", "--out", "{out}/demo", "--seed", "-1"), ("--seed", "-1")),
+    "demo a user's folder": Row(("demo", "--out", "{in}/not-afford"), ("not-afford",)),
+    "demo a user's folder, overwrite": Row(
+        ("demo", "--out", "{in}/not-afford", "--overwrite"), ("not-afford",)
+    ),
+    # -- no command ---------------------------------------------------------------------------
+    "unknown command": Row(("fly",), ("fly",)),
+    # --- rows added by other engineers below ---
+}
+
+
+@pytest.mark.parametrize("row", ROWS.values(), ids=ROWS.keys())
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(row, tmp_path, capsys):
+    inputs, outputs = tmp_path / "in", tmp_path / "out"
+    prepare_inputs(inputs)
+    outputs.mkdir()
+    before = snapshot(tmp_path)
+    argv = [arg.replace("{in}", str(inputs)).replace("{out}", str(outputs)) for arg in row.argv]
+
+    code = main(argv)
+
+    captured = capsys.readouterr()
+    lines = captured.err.splitlines()
+    assert code == 2, captured.err
+    assert len(lines) == 1 and lines[0].startswith("error: "), captured.err
+    assert "Traceback" not in captured.err and "\x1b" not in captured.err
+    for needle in row.needles:
+        assert needle in lines[0], (needle, lines[0])
+    assert captured.out == ""
+    assert snapshot(tmp_path) == before
