@@ -116,3 +116,12 @@ def test_a_truncated_chunk_of_an_020_dataset_is_named_with_its_episodes(tmp_path
         ds.range_images[1]
     np.testing.assert_array_equal(ds.range_images[2], open_dataset(V020).range_images[2])
     assert ds.verify()["corrupt"] == {"range_images": [0, 1]}
+
+
+def test_a_deeply_nested_zarr_json_is_refused_in_one_line(tmp_path):
+    folder = tmp_path / "deep.zarr"
+    folder.mkdir()
+    (folder / "zarr.json").write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(InputError, match="nested too deeply") as error:
+        open_dataset(folder)
+    assert "\n" not in str(error.value)

@@ -99,6 +99,8 @@ def _root_metadata(path: Path) -> dict[str, Any]:
         raise InputError(
             _WHERE, str(path), f"is corrupt: zarr.json is not valid JSON ({error})"
         ) from None
+    except RecursionError:
+        raise InputError(_WHERE, str(path), "is corrupt: zarr.json is nested too deeply") from None
     if not isinstance(meta, dict):
         raise InputError(_WHERE, str(path), "is corrupt: zarr.json is not a JSON object")
     return meta
