@@ -227,15 +227,11 @@ ROWS: dict[str, Row] = {
         ("learn", DATA, "--out", "{out}/m.npz"), ("dataset", "4 done episodes", "clutter4.zarr")
     ),
     "learn missing dataset": Row(("learn", "{in}/nope.zarr", "--out", "{out}/m.npz"), ("nope",)),
-    "learn model file as dataset": Row(
-        ("learn", MODEL, "--out", "{out}/m.npz"), ("model20.npz",)
-    ),
+    "learn model file as dataset": Row(("learn", MODEL, "--out", "{out}/m.npz"), ("model20.npz",)),
     "learn existing out": Row(
         ("learn", DATA, "--out", MODEL), ("--out", "model20.npz", "--overwrite")
     ),
-    "learn out is a folder": Row(
-        ("learn", DATA, "--out", "{in}/a folder"), ("--out", "a folder")
-    ),
+    "learn out is a folder": Row(("learn", DATA, "--out", "{in}/a folder"), ("--out", "a folder")),
     # -- evaluate -----------------------------------------------------------------------------
     "evaluate missing model": Row(("evaluate", "{in}/nope.npz", DATA), ("nope.npz",)),
     "evaluate garbage model": Row(("evaluate", "{in}/garbage.npz", DATA), ("garbage.npz",)),

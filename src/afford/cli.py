@@ -22,9 +22,18 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-# Markup, emoji codes and highlighting off: every message carries user data (paths, values) that
-# must print literally; styles are applied to rich.text.Text pieces only.
-console = Console(stderr=True, markup=False, emoji=False, highlight=False)
+
+
+def make_console(**options: Any) -> Console:
+    """The CLI's rich console on stderr (``options``: more of :class:`rich.console.Console`'s).
+
+    Markup, emoji codes and highlighting are off: every message carries user data (paths,
+    values) that must print literally; styles are applied to :class:`rich.text.Text` pieces.
+    """
+    return Console(stderr=True, markup=False, emoji=False, highlight=False, **options)
+
+
+console = make_console()
 
 JsonFlag = Annotated[bool, typer.Option("--json", help="Print the result as JSON on stdout.")]
 
