@@ -25,7 +25,7 @@ CONFIGS = {
     "robot": {"mass": 1},
     "scanner": {"max_range_m": 8.0},
     "sim": {"dt": 0.005},
-    "features": {"grid": 5},
+    "features": {"grid_size": 5},
 }
 SMALL = LearningConfig(n_relevant=6, C=10.0, n_iterations=100)
 

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from afford._files import check_writable
+from afford.commands.outputs import check_outputs
 from afford.errors import InputError
 from afford.geometry import ScannerSpec
 from afford.io.datasets import open_dataset
@@ -29,6 +29,7 @@ __all__ = [
     "parse_iterations",
     "config_from_flags",
     "load_training_data",
+    "check_perception_attrs",
     "learn_command",
     "evaluate_command",
     "predict_command",
@@ -108,6 +109,33 @@ def load_training_data(dataset_path: str | os.PathLike) -> dict[str, Any]:
     return {"X": X, "Y": Y.astype(np.int8), "attrs": dict(dataset.attrs), "n_total": done.size}
 
 
+def check_perception_attrs(dataset_path: str | os.PathLike, attrs: dict[str, Any]) -> None:
+    """Refuse a dataset whose ``feature_config`` or ``scanner`` attribute is malformed.
+
+    The model records both, and ``predict`` rebuilds them from it: a malformed one would give a
+    model that every prediction refuses, so it is refused before the fit.
+
+    Raises
+    ------
+    InputError
+        Field ``dataset``, the dataset's path, and the attribute's path in the reason.
+    """
+    from afford.perception import FeatureConfig
+
+    for name, kind in (("feature_config", FeatureConfig), ("scanner", ScannerSpec)):
+        value = attrs.get(name)
+        if value is None:
+            continue
+        try:
+            from_dict(kind, value, where=name)
+        except InputError as error:
+            raise InputError(
+                "dataset",
+                str(dataset_path),
+                f"has a malformed attribute {error.field}: {error.reason}",
+            ) from None
+
+
 def learn_command(
     dataset_path: str | os.PathLike,
     out_path: str | os.PathLike,
@@ -138,13 +166,15 @@ def learn_command(
         ``behaviours`` (see :class:`afford.learning.LearnResult`), ``mean``, ``seconds``.
     """
     started = time.perf_counter()
-    check_writable(out_path, overwrite=overwrite, field="--out")
+    # The output (its folder writable too) before the fit: a fit can take minutes.
+    check_outputs({"--out": out_path}, overwrite=overwrite)
     if isinstance(cv, bool) or not isinstance(cv, int) or cv < 0 or cv == 1:
         raise InputError("--cv", cv, "must be 0 (no cross-validation) or at least 2")
     if search and cv < 2:
         raise InputError("--cv", cv, "--search needs cross-validation: at least 2 folds")
     data = load_training_data(dataset_path)
     X, Y, attrs = data["X"], data["Y"], data["attrs"]
+    check_perception_attrs(dataset_path, attrs)
     if X.shape[0] < MIN_EPISODES:
         raise InputError(
             "dataset", str(dataset_path), f"has {X.shape[0]} done episodes; need {MIN_EPISODES}"
@@ -238,8 +268,7 @@ def predict_command(
         ``model``, ``image``, ``behaviours`` (``name``, ``rotation_deg``, ``afforded``,
         ``margin``), ``n_features_computed``, ``png``.
     """
-    if png is not None:
-        check_writable(png, overwrite=overwrite, field="--png")
+    check_outputs({"--png": png}, overwrite=overwrite)
     saved = read_model(model_path)
     scanner_dict = saved.model.scanner
     scanner = ScannerSpec() if scanner_dict is None else from_dict(ScannerSpec, scanner_dict)

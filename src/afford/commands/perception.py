@@ -8,14 +8,13 @@ for people is rendered here.
 from __future__ import annotations
 
 import os
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from afford._files import atomic_save_npy, check_writable
+from afford._files import atomic_save_npy
 from afford._version import versions
-from afford.errors import InputError
+from afford.commands.outputs import check_outputs
 from afford.geometry import ScannerSpec, valid_mask
 from afford.io.range_images import load_range_image
 from afford.perception import FeatureConfig, check_range_image, extract_features
@@ -62,11 +61,7 @@ def features_command(
     feature_config = FeatureConfig(
         grid_size=grid_size, overlap=overlap, image_shape=scanner.image_shape
     )
-    for field, target in {"--out": out, "--png": png}.items():
-        if target is not None:
-            check_writable(target, overwrite=overwrite, field=field)
-    if out is not None and png is not None and Path(out).resolve() == Path(png).resolve():
-        raise InputError("--png", str(png), "must differ from --out")
+    check_outputs({"--out": out, "--png": png}, overwrite=overwrite)
 
     loaded = load_range_image(range_path, scanner)
     image = check_range_image(loaded.image, feature_config, scanner)

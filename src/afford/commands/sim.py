@@ -14,9 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from afford._files import atomic_savefig, check_writable
+from afford._files import atomic_savefig
 from afford._version import versions
 from afford.commands.flags import named_as_flags
+from afford.commands.outputs import check_outputs, check_seed
 from afford.commands.params import parse_sampler_params
 from afford.geometry import ScannerSpec
 from afford.io.scenes import load_scene, save_scene
@@ -44,9 +45,7 @@ SCENE_FLAGS = {"sampler": "--sampler", "seed": "--seed", "params": "--param"}
 
 def _outputs_free(paths: dict[str, Any], overwrite: bool) -> None:
     """Check every output before anything is written, so bad input leaves no files."""
-    for field, path in paths.items():
-        if path is not None:
-            check_writable(path, overwrite=overwrite, field=field)
+    check_outputs(paths, overwrite=overwrite)
 
 
 def scene_command(
@@ -68,6 +67,7 @@ def scene_command(
     with named_as_flags(SCENE_FLAGS):
         overrides = parse_sampler_params(list(param), sampler)
         scene = sample_scene(sampler, seed=seed, params=overrides)
+    # Both outputs (a picture's extension too) before either is written.
     _outputs_free({"--out": out, "--png": png}, overwrite)
     save_scene(scene, out, overwrite=overwrite)
     if png is not None:
@@ -103,6 +103,7 @@ def simulate_command(
     dict
         :func:`episode_summary`: per behaviour success, reason and the effect.
     """
+    check_seed(seed)
     scene = load_scene(scene_path)
     _outputs_free({"--png": png}, overwrite)
     result = run_episode(scene, seed=seed, robot=robot, sim=sim)
@@ -152,6 +153,7 @@ def scan_command(
     from afford.sim.scanner import scan
     from afford.sim.world import World
 
+    check_seed(seed)
     scene = load_scene(scene_path)
     _outputs_free({"--out": out, "--png": png}, overwrite)
     scanner = scanner or ScannerSpec()

@@ -39,7 +39,8 @@ FEATURE_GRID: tuple[int, ...] = (20, 40, 80, 160, 320, 640)
 C_GRID: tuple[float, ...] = (1.0, 10.0, 100.0, 250.0, 500.0)
 SOLVERS: tuple[str, ...] = ("liblinear", "libsvm")
 
-Seed = Annotated[int, Field(ge=0, strict=True)]
+#: scikit-learn's seeds are 32-bit: a larger one would fail only after the fit.
+Seed = Annotated[int, Field(ge=0, lt=2**32, strict=True)]
 
 
 @frozen
@@ -62,7 +63,7 @@ class LearningConfig:
         ReliefF's ``m`` (the paper: 1000); ``"all"`` or None: every sample once.
     n_neighbors : int, default 10
         ReliefF's ``k``, nearest hits and misses per sample (the paper: 10).
-    random_state : int >= 0 or None, default 0
+    random_state : int in [0, 2**32) or None, default 0
         Seed of ReliefF's draws and of the cross-validation folds.
     """
 

@@ -1,0 +1,120 @@
+"""Every output of a command checked before any work and any write, and the seed flags.
+
+A command that fails after its work (a fit of minutes, an episode) or after writing one of its
+outputs leaves the user with nothing or with half a result. :func:`check_outputs` refuses, up
+front, an output that exists (without ``--overwrite``), whose folder is missing or not writable,
+a picture whose extension matplotlib cannot write, and two outputs at one path.
+:func:`check_seed` refuses a seed out of range naming its flag.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Collection, Mapping
+from pathlib import Path
+
+from afford._files import check_writable
+from afford.errors import InputError
+
+__all__ = [
+    "PICTURE_FLAGS",
+    "check_outputs",
+    "check_writable_folder",
+    "picture_formats",
+    "check_seed",
+]
+
+#: The flags whose files are pictures (saved with matplotlib, format from the extension).
+PICTURE_FLAGS = frozenset({"--png"})
+
+
+def picture_formats() -> list[str]:
+    """The extensions matplotlib's ``savefig`` writes (``png``, ``pdf``, ``svg``, ...)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return sorted(FigureCanvasBase.get_supported_filetypes())
+
+
+def check_writable_folder(path: str | os.PathLike, *, field: str) -> None:
+    """Refuse ``path`` if no file can be created in its folder (read-only, no permission).
+
+    ``os.access`` answers for the user's permissions and a read-only file system without
+    touching anything; it says yes to root everywhere, so a probe file is then created and
+    removed at once (some file systems, like sysfs, refuse files to root too). The folder's
+    times are put back, so the probe leaves no trace.
+    """
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(field, str(path), "its folder is not writable")
+    try:
+        times = os.stat(folder)
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".probe")
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+        raise InputError(field, str(path), f"its folder is not writable ({reason})") from None
+    os.close(fd)
+    os.unlink(probe)
+    try:
+        os.utime(folder, ns=(times.st_atime_ns, times.st_mtime_ns))
+    except OSError:
+        pass  # the probe is gone; only the folder's modification time moved
+
+
+def check_outputs(
+    outputs: Mapping[str, str | os.PathLike | None],
+    *,
+    overwrite: bool = False,
+    pictures: Collection[str] = PICTURE_FLAGS,
+) -> None:
+    """Check every output of a command before it works or writes anything.
+
+    Parameters
+    ----------
+    outputs : mapping of flag to path or None
+        E.g. ``{"--out": "scene.json", "--png": None}``; ``None`` is an output not asked for.
+    overwrite : bool
+        Whether existing files may be replaced.
+    pictures : collection of str
+        The flags whose files are pictures: their extension must be one matplotlib writes.
+
+    Raises
+    ------
+    InputError
+        Naming the flag and the path: it exists (without ``overwrite``), its folder does not
+        exist or is not writable, its extension is not a picture format, or two outputs are one
+        file.
+    """
+    seen: dict[Path, str] = {}
+    for field, target in outputs.items():
+        if target is None:
+            continue
+        path = check_writable(target, overwrite=overwrite, field=field)
+        if field in pictures:
+            suffix = path.suffix.lstrip(".").lower()
+            formats = picture_formats()
+            if suffix and suffix not in formats:
+                raise InputError(
+                    field, str(path), f"is not a picture format; use one of {', '.join(formats)}"
+                )
+        check_writable_folder(path, field=field)
+        resolved = path.resolve()
+        if resolved in seen:
+            raise InputError(field, str(path), f"must differ from {seen[resolved]}")
+        seen[resolved] = field
+
+
+def check_seed(seed: object, *, field: str = "--seed", below: int | None = None) -> int:
+    """A seed as an int in ``[0, below)`` (no upper bound when ``below`` is None).
+
+    Raises
+    ------
+    InputError
+        Naming ``field``.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise InputError(field, seed, "must be an integer >= 0")
+    if below is not None and seed >= below:
+        raise InputError(field, seed, f"must be < {below}")
+    return seed
