@@ -275,12 +275,11 @@ def run_ray(
     cluster, whose nodes need afford installed; without, a local Ray instance with ``workers``
     CPUs is started and stopped again.
     """
+    from afford.data.preflight import check_backend_available
     from afford.errors import InputError
 
-    try:
-        import ray
-    except ImportError:
-        raise InputError("--backend", "ray", "needs Ray: pip install 'afford[ray]'") from None
+    check_backend_available("ray")  # explore checked before creating anything; kept for callers
+    import ray
 
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     started_here = not ray.is_initialized()
@@ -295,7 +294,7 @@ def run_ray(
             "logging_level": logging.WARNING,
         }
         if address:
-            _check_reachable(address)
+            check_reachable(address)
             try:
                 ray.init(address=address, **options)
             except (ConnectionError, ValueError, RuntimeError) as error:
@@ -336,7 +335,7 @@ def run_ray(
             ray.shutdown()
 
 
-def _check_reachable(address: str) -> None:
+def check_reachable(address: str) -> None:
     """Fail fast on a ``host:port`` where nothing listens (``ray.init`` retries for minutes)."""
     import socket
 

@@ -19,8 +19,15 @@ from typing import Any
 
 import numpy as np
 
-from afford.data import store
-from afford.data.backends import EpisodeFailed, EpisodeFn, run_pool, run_ray, run_serial
+from afford.data import preflight, store
+from afford.data.backends import (
+    EpisodeFailed,
+    EpisodeFn,
+    check_reachable,
+    run_pool,
+    run_ray,
+    run_serial,
+)
 from afford.data.interrupts import ExplorationInterrupted, check_ctrl_c, stops_on_every_ctrl_c
 from afford.data.records import EpisodeRecord, RunConfig, episode_seed, explore_episode
 from afford.data.runs import check_resumable, make_run_config
@@ -135,14 +142,14 @@ def explore(
         raise InputError("--ray-address", ray_address, "needs --backend ray")
     if resume and overwrite:
         raise InputError("--resume", True, "cannot be combined with --overwrite")
-    workers = _cores() if workers is None else workers
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise InputError("--workers", workers, "must be an integer >= 1")
+    # Before any work (docs/dataset.md, "Limits"): the workers' cap, then the run's limits.
+    workers = preflight.plan_workers(workers, backend=backend, address=ray_address)
     real = episode_fn is None
     episode_fn = explore_episode if episode_fn is None else episode_fn
     path = Path(out)
     existing = path.exists() or path.is_symlink()
-    if existing and resume:
+    resuming = existing and resume
+    if resuming:
         attrs = dict(open_group(path, mode="r").attrs)
         if block_size is None:
             block_size = attrs["block_size"]
@@ -155,14 +162,34 @@ def explore(
         configs={"robot": robot, "scanner": scanner, "sim": sim, "features": features},
         strict=real,
     )
+    if resuming and "block_size" in attrs:
+        # A stored block size over the limit can never be finished: say so now, not at the end.
+        preflight.check_run_limits(
+            episodes=run.n_episodes,
+            seed=run.seed,
+            block_size=attrs["block_size"],
+            scanner=run.scanner,
+            stored_at=str(path),
+        )
+    preflight.check_run_limits(
+        episodes=run.n_episodes, seed=run.seed, block_size=run.block_size, scanner=run.scanner
+    )
+    if not resuming:
+        _check_new_path(path, existing, overwrite)
+    preflight.check_out_writable(path, existing=existing, resume=resume)
+    preflight.check_backend_available(backend)
+    if backend == "ray" and ray_address:
+        check_reachable(ray_address)
+    # A creation killed midway (kill -9) leaves a hidden folder beside the dataset; clear those
+    # of dead processes of this host (preflight.creating_name).
+    preflight.remove_stale_creating(path)
 
     probe: dict[int, EpisodeRecord] = {}
-    if existing and resume:
+    if resuming:
         check_resumable(path, run, attrs)
         resumed = True
     else:
         resumed = False
-        _check_new_path(path, existing, overwrite)
         # Run episode 0 before touching anything on disk: it gives the arrays' shapes and
         # surfaces a bad sampler parameter as an error while the old dataset is still there.
         record = _probe(episode_fn, run)
@@ -176,6 +203,31 @@ def explore(
             store.remove_dataset(path)
         store.create_store(path, run, layout, attrs)
 
+    options = {"backend": backend, "ray_address": ray_address, "workers": workers}
+    try:
+        return _run(path, run, episode_fn, probe, resumed, progress, started, **options)
+    except InputError:
+        if not resumed:
+            # A start that failed before any block was written (Ray's start-up, say) leaves no
+            # empty dataset behind to refuse the same command again.
+            _discard_if_empty(path)
+        raise
+
+
+def _run(
+    path: Path,
+    run: RunConfig,
+    episode_fn: EpisodeFn,
+    probe: dict[int, EpisodeRecord],
+    resumed: bool,
+    progress: Progress | None,
+    started: float,
+    *,
+    backend: str,
+    ray_address: str | None,
+    workers: int,
+) -> dict[str, Any]:
+    """Run the unfinished blocks of the dataset at ``path`` and return the summary."""
     with store.writer_lock(path):
         if resumed:
             store.remove_partial_writes(path)
@@ -183,7 +235,9 @@ def explore(
         todo = [int(b) for b in np.flatnonzero(~store.block_done(group, run))]
         done = int(np.asarray(group["done"][:]).sum())
         to_run = sum(len(run.block_range(b)) for b in todo)
-        workers_used = max(1, min(workers, len(todo)))
+        workers_used = preflight.plan_workers(
+            workers, len(todo), backend=backend, address=ray_address
+        )
         if progress is not None:
             progress(done, run.n_episodes, PROGRESS_MESSAGE)
 
@@ -230,17 +284,22 @@ def explore(
         )
 
 
+def _discard_if_empty(path: Path) -> None:
+    """Delete the dataset this call created at ``path`` if none of its episodes is done.
+
+    Left alone if another afford process holds it (its writer lock) or anything fails.
+    """
+    try:
+        done = np.asarray(open_group(path, mode="r")["done"][:])
+        if not done.any():
+            store.remove_dataset(path)
+    except (InputError, OSError, KeyError, ValueError):
+        pass
+
+
 def _check_new_path(path: Path, existing: bool, overwrite: bool) -> None:
     """Refuse a new dataset at ``path`` unless it is free or an afford dataset to replace."""
     store.check_new_dataset_path(path, overwrite=overwrite)
-
-
-def _cores() -> int:
-    """The cores this process may run on (its affinity mask, where the OS has one)."""
-    try:
-        return len(os.sched_getaffinity(0)) or 1
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
 
 
 def _probe(episode_fn: EpisodeFn, run: RunConfig) -> EpisodeRecord:

@@ -162,8 +162,10 @@ def create_store(path: Path, run: RunConfig, layout: Layout, attrs: dict[str, An
     import zarr
 
     from afford.data.durable import DurableLocalStore, fsync_directory
+    from afford.data.preflight import creating_name
 
-    tmp = path.parent / f".{path.name}.creating-{uuid.uuid4().hex[:8]}"
+    # Its name holds this host and process: a rerun clears it if a kill -9 leaves it behind.
+    tmp = path.parent / creating_name(path)
     try:
         tmp.mkdir()
         group = zarr.create_group(

@@ -1,0 +1,319 @@
+"""What an exploration checks before any work, and what it clears that a failed start left.
+
+:func:`afford.data.explore` calls these before it runs its first episode or creates anything,
+so that a request it cannot finish is refused at once, with one line naming the flag, the value
+and the limit (an :class:`~afford.errors.InputError`, exit 2 on the command line), instead of
+failing after hours of work or leaving something that blocks a rerun:
+
+- the limits of a run (:func:`check_run_limits`): episodes, seed, block size;
+- the number of workers (:func:`plan_workers`);
+- an output folder it can write (:func:`check_out_writable`);
+- Ray installed, for ``--backend ray`` (:func:`check_backend_available`);
+- the hidden folders that a creation killed midway left beside the dataset
+  (:func:`creating_name`, :func:`remove_stale_creating`).
+
+The limits and their reasons are stated in ``docs/dataset.md`` ("Limits").
+"""
+
+from __future__ import annotations
+
+import numbers
+import os
+import re
+import shutil
+import socket
+import uuid
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from afford.errors import InputError
+
+__all__ = [
+    "MAX_BLOCK_IMAGE_BYTES",
+    "MAX_BLOCK_SIZE",
+    "MAX_EPISODES",
+    "SEED_BOUND",
+    "WORKERS_PER_CORE",
+    "available_cores",
+    "check_backend_available",
+    "check_out_writable",
+    "check_run_limits",
+    "creating_name",
+    "max_block_size",
+    "max_workers",
+    "plan_workers",
+    "remove_stale_creating",
+]
+
+#: Episodes of one run, at most: 200 times the paper's 5000. Every array has one chunk file
+#: per block (62,500 per array at the default block of 16), and every start and resume reads
+#: the whole ``done`` array; the range images alone take ~175 GB on disk.
+MAX_EPISODES = 1_000_000
+#: Seeds are 64-bit: ``0 <= seed < 2**64`` (the episode seeds are uint64 too).
+SEED_BOUND = 2**64
+#: Episodes per block, at most. A block is one chunk of every array; its worker holds the
+#: block's records and their stacked chunk in memory at once (the driver too, on Ray), so the
+#: block is bounded in episodes and in bytes (:data:`MAX_BLOCK_IMAGE_BYTES`).
+MAX_BLOCK_SIZE = 1024
+#: The bytes of one block's range images, at most (float32, ``rows x cols`` each): 512 MiB,
+#: 1035 episodes of the default 360 x 360 image, well below Blosc's 2 GiB buffer limit.
+MAX_BLOCK_IMAGE_BYTES = 512 * 2**20
+#: Local workers, at most, per core this process may run on. A worker is one single-threaded,
+#: CPU-bound process of ~250 MB (MuJoCo, Numba's kernels, a block): beyond the cores, more only
+#: share them and cost memory; up to 4 per core leaves room for cores the affinity mask hides.
+WORKERS_PER_CORE = 4
+
+#: The bytes of one range-image pixel (float32, ``afford.io.datasets.RANGE_IMAGE_DTYPE``).
+_PIXEL_BYTES = 4
+
+
+def available_cores() -> int:
+    """The cores this process may run on (its affinity mask, where the OS has one)."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def _integer(field: str, value: Any, low: int, high: int, why: str = "") -> int:
+    """``value`` if it is an integer in ``low..high``; else an InputError naming the limit."""
+    # NumPy integers are integers too (numbers.Integral); bools and floats are not.
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise InputError(field, value, f"must be an integer in {low}..{high}")
+    value = int(value)
+    if not low <= value <= high:
+        raise InputError(field, value, f"must be an integer in {low}..{high}{why}")
+    return value
+
+
+def _image_bytes(scanner: Mapping[str, Any] | None) -> int | None:
+    """The bytes of one processed range image of ``scanner`` (a ScannerSpec dict), if known."""
+    if not isinstance(scanner, Mapping):
+        return None
+    try:
+        rows = int(scanner["n_rows_raw"]) // int(scanner["downscale"])
+        cols = int(scanner["n_cols_raw"]) // int(scanner["downscale"])
+    except (KeyError, TypeError, ValueError, ZeroDivisionError):
+        return None  # a custom episode function's own scanner config
+    return rows * cols * _PIXEL_BYTES
+
+
+def max_block_size(scanner: Mapping[str, Any] | None = None) -> int:
+    """The largest block size allowed for range images of ``scanner`` (a ScannerSpec dict).
+
+    ``min(MAX_BLOCK_SIZE, MAX_BLOCK_IMAGE_BYTES // image_bytes)``: 1024 for the default
+    360 x 360 image, 258 for a 720 x 720 one; :data:`MAX_BLOCK_SIZE` where the image size is
+    not known (a custom episode function).
+    """
+    image = _image_bytes(scanner)
+    if not image:
+        return MAX_BLOCK_SIZE
+    return max(1, min(MAX_BLOCK_SIZE, MAX_BLOCK_IMAGE_BYTES // image))
+
+
+def check_run_limits(
+    *,
+    episodes: Any,
+    seed: Any,
+    block_size: Any,
+    scanner: Mapping[str, Any] | None = None,
+    stored_at: str | None = None,
+) -> None:
+    """Refuse a run beyond the stated limits, before any work.
+
+    Parameters
+    ----------
+    episodes, seed, block_size : int
+        ``--episodes`` (1..:data:`MAX_EPISODES`), ``--seed`` (0..2**64 - 1), ``--block-size``
+        (1..:func:`max_block_size`).
+    scanner : dict, optional
+        The run's ScannerSpec as a dict: its image size bounds the block's bytes.
+    stored_at : str, optional
+        The dataset being resumed, whose own block size ``block_size`` is: a block size over the
+        limit there cannot be finished, and the message says to replace the dataset.
+
+    Raises
+    ------
+    InputError
+        One line naming the flag, the value and the limit.
+    """
+    _integer("--episodes", episodes, 1, MAX_EPISODES)
+    _integer("--seed", seed, 0, SEED_BOUND - 1, " (seeds are 64-bit)")
+    limit = max_block_size(scanner)
+    why = (
+        f" (a block is one chunk of every array, held in memory whole: at most {MAX_BLOCK_SIZE} "
+        f"episodes and {MAX_BLOCK_IMAGE_BYTES // 2**20} MiB of range images)"
+    )
+    if stored_at is not None:
+        why += f"; the dataset at {stored_at} is written in such blocks: replace it (--overwrite)"
+    _integer("--block-size", block_size, 1, limit, why)
+
+
+def max_workers(*, backend: str = "local", address: str | None = None, cores: int) -> int | None:
+    """The most workers a run may ask for: :data:`WORKERS_PER_CORE` x ``cores`` on this machine.
+
+    None (no cap here) for a Ray cluster given by ``address``: its own CPUs bound its tasks.
+    """
+    if backend == "ray" and address:
+        return None
+    return WORKERS_PER_CORE * max(1, cores)
+
+
+def plan_workers(
+    requested: Any,
+    pending_blocks: int | None = None,
+    *,
+    backend: str = "local",
+    address: str | None = None,
+    cores: int | None = None,
+) -> int:
+    """The workers a run uses: ``requested`` (default: the cores), at most one per pending block.
+
+    Parameters
+    ----------
+    requested : int or None
+        ``--workers``; None for the cores this process may run on.
+    pending_blocks : int, optional
+        Blocks still to run; more workers than blocks would have nothing to do. None: not
+        known yet (the check before any work).
+    backend, address : str
+        ``--backend`` and ``--ray-address`` (a Ray cluster has no cap here).
+    cores : int, optional
+        The cores to count with (default :func:`available_cores`).
+
+    Returns
+    -------
+    int
+        ``min(requested, pending_blocks)``, at least 1.
+
+    Raises
+    ------
+    InputError
+        ``requested`` is not an integer >= 1, or above :func:`max_workers`.
+    """
+    cores = available_cores() if cores is None else cores
+    if requested is None:
+        requested = cores
+    limit = max_workers(backend=backend, address=address, cores=cores)
+    if isinstance(requested, bool) or not isinstance(requested, int) or requested < 1:
+        raise InputError("--workers", requested, "must be an integer >= 1")
+    if limit is not None and requested > limit:
+        raise InputError(
+            "--workers",
+            requested,
+            f"must be at most {limit} ({WORKERS_PER_CORE} per core, {cores} cores here: "
+            "each worker is one single-threaded process)",
+        )
+    if pending_blocks is None:
+        return requested
+    return max(1, min(requested, pending_blocks))
+
+
+def _writable(folder: Path) -> bool:
+    return os.access(folder, os.W_OK | os.X_OK)
+
+
+def check_out_writable(path: Path, *, existing: bool, resume: bool) -> None:
+    """Refuse an ``--out`` that the run could not write, before any work.
+
+    A new or replaced dataset is built beside ``path`` and renamed into place, so its folder must
+    be writable; a resumed one is written inside, so the dataset's own folders must be.
+
+    Raises
+    ------
+    InputError
+        The folder (or, on resume, the dataset) is not writable.
+    """
+    parent = path.parent if str(path.parent) else Path(".")
+    if existing and resume:
+        folders = [path]
+        for array in sorted(path.iterdir()) if path.is_dir() else []:
+            if array.is_dir():
+                folders += [array, *([array / "c"] if (array / "c").is_dir() else [])]
+        for folder in folders:
+            if not _writable(folder):
+                raise InputError("--out", str(path), f"cannot be written: {folder} is read-only")
+    elif parent.is_dir() and not _writable(parent):
+        raise InputError("--out", str(path), f"its folder {parent} is not writable")
+
+
+def check_backend_available(backend: str) -> None:
+    """Refuse ``--backend ray`` where Ray cannot be imported, before anything is created.
+
+    Raises
+    ------
+    InputError
+        With the install hint.
+    """
+    if backend != "ray":
+        return
+    try:
+        import ray  # noqa: F401 - only whether it imports
+    except ImportError:
+        raise InputError("--backend", "ray", "needs Ray: pip install 'afford[ray]'") from None
+
+
+# -- the hidden folders of a creation ---------------------------------------------------------
+
+_CREATING = ".creating-"
+
+
+def _host() -> str:
+    """This machine's name, as it may stand in a file name."""
+    return re.sub(r"[^A-Za-z0-9.]", "_", socket.gethostname()) or "host"
+
+
+def creating_name(path: Path) -> str:
+    """The hidden name beside ``path`` that a new dataset is built under, before its rename.
+
+    ``.<name>.creating-<host>-<pid>-<random>``: the host and process that own it, so that a later
+    run can tell a folder left by a killed process (:func:`remove_stale_creating`) from one
+    being built right now.
+    """
+    return f".{path.name}{_CREATING}{_host()}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
+
+
+def remove_stale_creating(path: Path) -> list[Path]:
+    """Delete the folders beside ``path`` left by a creation whose process is gone.
+
+    Only folders named by :func:`creating_name` for this host whose process no longer runs are
+    deleted; those of live processes, of other hosts (a shared file system) and of older
+    afford versions (``.<name>.creating-<random>``, whose owner is unknown) are left: none of
+    them blocks a run, which builds under a name of its own.
+
+    Returns
+    -------
+    list of Path
+        The folders deleted.
+    """
+    prefix = f".{path.name}{_CREATING}"
+    parent = path.parent if str(path.parent) else Path(".")
+    removed = []
+    try:
+        entries = list(parent.iterdir())
+    except OSError:
+        return removed
+    for entry in entries:
+        if not entry.name.startswith(prefix) or entry.is_symlink() or not entry.is_dir():
+            continue
+        parts = entry.name[len(prefix) :].rsplit("-", 2)
+        if len(parts) != 3 or parts[0] != _host() or not parts[1].isdigit():
+            continue
+        pid = int(parts[1])
+        if pid == os.getpid() or _alive(pid):
+            continue
+        shutil.rmtree(entry, ignore_errors=True)
+        if not entry.exists():
+            removed.append(entry)
+    return removed
