@@ -267,7 +267,178 @@ ROWS: dict[str, Row] = {
     # -- no command ---------------------------------------------------------------------------
     "unknown command": Row(("fly",), ("fly",)),
     # --- rows added by other engineers below ---
+    # -- bounds, nesting, headers, outputs, seeds (issue 10, cause 4 and cause 5's rows) -------
+    "scene max_objects a million": Row(
+        (
+            "scene",
+            "--sampler",
+            "clutter",
+            "--out",
+            "{out}/s.json",
+            "--param",
+            "max_objects=1000000",
+        ),
+        ("max_objects", "<= 100", "1000000"),
+    ),
+    "scene gap width 1e6": Row(
+        ("scene", "--sampler", "gap", "--out", "{out}/s.json", "--param", "width_range_m=0.1,1e6"),
+        ("width_range_m", "<= 10.0", "1e6"),
+    ),
+    "scene tries a billion": Row(
+        ("scene", "--sampler", "clutter", "--out", "{out}/s.json")
+        + ("--param", "max_tries_per_object=1000000000"),
+        ("max_tries_per_object", "<= 1000"),
+    ),
+    "scene png not a picture": Row(
+        ("scene", "--sampler", "clutter", "--out", "{out}/s.json", "--png", "{out}/top.txt"),
+        ("--png", "top.txt", "picture format"),
+    ),
+    "scene png same as out": Row(
+        ("scene", "--sampler", "clutter", "--out", "{out}/s.png", "--png", "{out}/s.png"),
+        ("--png", "must differ from --out"),
+    ),
+    "scene out folder not writable": Row(
+        ("scene", "--sampler", "clutter", "--out", "/sys/afford-scene.json"),
+        ("--out", "/sys/afford-scene.json", "not writable"),
+    ),
+    "simulate mass 1e-300": Row(
+        ("simulate", "{in}/tiny_mass.json"), ("objects[0].mass_kg", ">= 0.001", "1e-300")
+    ),
+    "simulate size 1e308": Row(
+        ("simulate", "{in}/huge_box.json"), ("objects[0].size[0]", "<= 10.0", "1e+308")
+    ),
+    "simulate gap width 1e6": Row(
+        ("simulate", "{in}/wide_gap.json"), ("objects[0].width", "<= 10.0", "1000000.0")
+    ),
+    "simulate 101 objects": Row(
+        ("simulate", "{in}/crowded.json"), ("objects", "at most 100 elements")
+    ),
+    "simulate deeply nested scene": Row(
+        ("simulate", "{in}/deep.json"), ("scene", "deep.json", "nests deeper than")
+    ),
+    "simulate seed -1": Row(("simulate", S, "--seed", "-1"), ("--seed", "-1", ">= 0")),
+    "simulate png not a picture": Row(
+        ("simulate", S, "--png", "{out}/paths.txt"), ("--png", "paths.txt", "picture format")
+    ),
+    "simulate png folder not writable": Row(
+        ("simulate", S, "--png", "/sys/afford-paths.png"), ("--png", "not writable")
+    ),
+    "scan seed -1": Row(
+        ("scan", S, "--out", "{out}/r.npy", "--seed", "-1"), ("--seed", "-1", ">= 0")
+    ),
+    "scan png not a picture": Row(
+        ("scan", S, "--out", "{out}/r.npy", "--png", "{out}/r.txt"), ("--png", "r.txt")
+    ),
+    "scan out folder not writable": Row(
+        ("scan", S, "--out", "/sys/afford-range.npy"), ("--out", "not writable")
+    ),
+    "features huge header": Row(
+        ("features", "{in}/huge_header.npy"), ("RANGE", "huge_header.npy", "claims shape")
+    ),
+    "features text named npy": Row(
+        ("features", "{in}/text.npy"), ("RANGE", "text.npy", "not a NumPy .npy file")
+    ),
+    "features png not a picture": Row(
+        ("features", RANGE, "--png", "{out}/f.txt"), ("--png", "f.txt", "picture format")
+    ),
+    "learn seed -1": Row(("learn", DATA, "--out", "{out}/m.npz", "--seed", "-1"), ("--seed", "-1")),
+    "learn seed 2**32": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--seed", "4294967296"),
+        ("--seed", "4294967296", "< 4294967296"),
+    ),
+    "learn out folder not writable": Row(
+        ("learn", DATA, "--out", "/sys/afford-model.npz"), ("--out", "not writable")
+    ),
+    "learn malformed feature_config": Row(
+        ("learn", "{in}/bad_feature_config.zarr", "--out", "{out}/m.npz"),
+        ("dataset", "bad_feature_config.zarr", "feature_config.grid", "unknown field"),
+    ),
+    "predict huge header": Row(
+        ("predict", MODEL, "{in}/huge_header.npy"), ("RANGE", "huge_header.npy", "claims shape")
+    ),
+    "predict text named npy": Row(("predict", MODEL, "{in}/text.npy"), ("not a NumPy .npy",)),
+    "predict NaN in model metadata": Row(
+        ("predict", "{in}/nan_model.npz", RANGE), ("model", "nan_model.npz", "holds NaN")
+    ),
+    "evaluate NaN in model metadata": Row(
+        ("evaluate", "{in}/nan_model.npz", DATA), ("model", "nan_model.npz", "holds NaN")
+    ),
+    "predict png not a picture": Row(
+        ("predict", MODEL, RANGE, "--png", "{out}/p.txt"), ("--png", "p.txt", "picture format")
+    ),
+    # -- end of the bounds block --------------------------------------------------------------
+    # -- explore's limits and start-up checks (issue 10, cause 4; tests/data/test_limits.py) ---
+    "explore workers 100000": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "2", "--out", "{out}/d.zarr")
+        + ("--workers", "100000"),
+        ("--workers", "100000", "must be at most", "per core"),
+    ),
+    "explore block size 100000": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "2", "--out", "{out}/d.zarr")
+        + ("--block-size", "100000"),
+        ("--block-size", "100000", "1..1024"),
+    ),
+    "explore resume block size 100000": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "4", "--out", DATA, "--resume")
+        + ("--block-size", "100000"),
+        ("--block-size", "100000", "1..1024"),
+    ),
+    "explore seed 2**64": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "2", "--out", "{out}/d.zarr")
+        + ("--seed", str(2**64)),
+        ("--seed", str(2**64), "0..18446744073709551615"),
+    ),
+    "explore seed -1": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "2", "--out", "{out}/d.zarr")
+        + ("--seed", "-1"),
+        ("--seed", "-1"),
+    ),
+    "explore out folder not writable": Row(
+        ("explore", "--sampler", "clutter", "--episodes", "2", "--out", "/sys/afford.zarr"),
+        ("--out", "/sys/afford.zarr", "not writable"),
+    ),
+    # -- end of explore's limits ----------------------------------------------------------------
 }
+
+
+def prepare_bounds_inputs(folder: Path) -> None:
+    """The inputs of the bounds block: absurd scenes, nested JSON, bad headers, a NaN model."""
+    import io
+    import json
+    import zipfile
+
+    def scene(*objects: dict) -> str:
+        return json.dumps({"objects": list(objects)})
+
+    box = {"kind": "box", "center": [0.7, 0.0], "size": [0.3, 0.3, 0.3]}
+    (folder / "tiny_mass.json").write_text(scene({**box, "mass_kg": 1e-300}))
+    (folder / "huge_box.json").write_text(scene({**box, "size": [1e308, 0.3, 0.3]}))
+    gap = {"kind": "gap", "center": [1.0, 0.0], "width": 1e6, "depth": 0.3}
+    (folder / "wide_gap.json").write_text(scene(gap))
+    ball = {"kind": "sphere", "center": [1.0, 0.0], "radius": 0.01}
+    (folder / "crowded.json").write_text(scene(*[ball] * 101))
+    (folder / "deep.json").write_text('{"objects": ' + "[" * 100_000 + "]" * 100_000 + "}")
+    with open(folder / "huge_header.npy", "wb") as handle:
+        header = {"descr": "<f4", "fortran_order": False, "shape": (10**6, 10**6)}
+        np.lib.format.write_array_header_1_0(handle, header)
+        handle.write(bytes(64))
+    (folder / "text.npy").write_text("0.5, 0.7\n0.4, 0.8\n")
+    with zipfile.ZipFile(FIXTURES / "model20.npz") as archive:
+        members = {name: archive.read(name) for name in archive.namelist()}
+    metadata = np.load(io.BytesIO(members["metadata.npy"]), allow_pickle=False)
+    meta = json.loads(metadata.tobytes().decode())
+    meta["training"]["n_samples"] = float("nan")
+    buffer = io.BytesIO()
+    np.save(buffer, np.frombuffer(json.dumps(meta).encode(), np.uint8))
+    members["metadata.npy"] = buffer.getvalue()
+    with zipfile.ZipFile(folder / "nan_model.npz", "w") as archive:
+        for name, blob in members.items():
+            archive.writestr(name, blob)
+    bad = folder / "bad_feature_config.zarr"
+    shutil.copytree(FIXTURES / "clutter4.zarr", bad)
+    root = json.loads((bad / "zarr.json").read_text())
+    root["attributes"]["feature_config"] = {"grid": 5}
+    (bad / "zarr.json").write_text(json.dumps(root))
 
 
 @pytest.mark.parametrize("row", ROWS.values(), ids=ROWS.keys())
