@@ -148,7 +148,9 @@ def explore(
     episodes: Annotated[int, typer.Option(help="Number of episodes (the paper: 5000).")],
     out: Annotated[str, typer.Option(help="Dataset directory to write (a zarr v3 store).")],
     seed: Annotated[int, typer.Option(help="Global seed; episode k depends on (seed, k).")] = 0,
-    workers: Annotated[int | None, typer.Option(help="Parallel workers (default: cores).")] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="Parallel workers (default: cores; at most 4 per core).")
+    ] = None,
     backend: Annotated[str, typer.Option(help="local (process pool) or ray.")] = "local",
     ray_address: Annotated[
         str | None, typer.Option(help="Ray cluster: auto or an address (default: a local Ray).")
@@ -157,7 +159,7 @@ def explore(
         list[str] | None, typer.Option(help="Override a sampler parameter: key=value.")
     ] = None,
     block_size: Annotated[
-        int | None, typer.Option(help="Episodes per block and chunk (default: 16).")
+        int | None, typer.Option(help="Episodes per block and chunk (default: 16; at most 1024).")
     ] = None,
     resume: Annotated[bool, typer.Option(help="Continue an interrupted run.")] = False,
     overwrite: Annotated[bool, typer.Option(help="Replace an existing dataset.")] = False,
