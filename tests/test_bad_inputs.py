@@ -59,6 +59,7 @@ def prepare_inputs(folder: Path) -> None:
     np.save(folder / "range_text.npy", np.array(["a", "b"]))
     (folder / "existing.png").write_bytes(b"not really a picture")
     (folder / "existing.npy").write_bytes(b"not really an array")
+    prepare_bounds_inputs(folder)  # the inputs of the bounds block (end of ROWS)
 
 
 def snapshot(root: Path) -> dict[str, tuple[bool, int, int]]:
