@@ -34,6 +34,7 @@ __all__ = [
     "atomic_write_json",
     "atomic_write_text",
     "check_folder_writable",
+    "folder_refuses_writes",
     "check_writable",
     "current_umask",
     "path_kind",
@@ -158,6 +159,31 @@ def check_folder_writable(
             )
     _check_parent(path, field)
     return path
+
+
+def folder_refuses_writes(folder: str | os.PathLike) -> str | None:
+    """Why nothing can be created in ``folder`` (read-only, no permission), or None if it can.
+
+    ``os.access`` answers for the user's permissions without touching anything; it says yes to
+    root everywhere, yet some file systems (a read-only bind mount, sysfs) refuse root too, so a
+    probe file is then created and removed at once. The folder's times are put back, so the
+    probe leaves no trace.
+    """
+    folder = Path(folder)
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return "permission denied"
+    try:
+        times = os.stat(folder)
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".afford-probe-")
+    except OSError as error:
+        return error.strerror or type(error).__name__
+    os.close(fd)
+    os.unlink(probe)
+    try:
+        os.utime(folder, ns=(times.st_atime_ns, times.st_mtime_ns))
+    except OSError:
+        pass  # the probe is gone; only the folder's modification time moved
+    return None
 
 
 def current_umask() -> int:

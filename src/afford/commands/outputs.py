@@ -10,11 +10,10 @@ a picture whose extension matplotlib cannot write, and two outputs at one path.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Collection, Mapping
 from pathlib import Path
 
-from afford._files import check_writable
+from afford._files import check_writable, folder_refuses_writes
 from afford.errors import InputError
 
 __all__ = [
@@ -37,29 +36,13 @@ def picture_formats() -> list[str]:
 
 
 def check_writable_folder(path: str | os.PathLike, *, field: str) -> None:
-    """Refuse ``path`` if no file can be created in its folder (read-only, no permission).
-
-    ``os.access`` answers for the user's permissions and a read-only file system without
-    touching anything; it says yes to root everywhere, so a probe file is then created and
-    removed at once (some file systems, like sysfs, refuse files to root too). The folder's
-    times are put back, so the probe leaves no trace.
-    """
+    """Refuse ``path`` if no file can be created in its folder (read-only, no permission)."""
     path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    if not os.access(folder, os.W_OK | os.X_OK):
+    reason = folder_refuses_writes(path.parent if str(path.parent) else Path("."))
+    if reason == "permission denied":
         raise InputError(field, str(path), "its folder is not writable")
-    try:
-        times = os.stat(folder)
-        fd, probe = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".probe")
-    except OSError as error:
-        reason = error.strerror or type(error).__name__
-        raise InputError(field, str(path), f"its folder is not writable ({reason})") from None
-    os.close(fd)
-    os.unlink(probe)
-    try:
-        os.utime(folder, ns=(times.st_atime_ns, times.st_mtime_ns))
-    except OSError:
-        pass  # the probe is gone; only the folder's modification time moved
+    if reason is not None:
+        raise InputError(field, str(path), f"its folder is not writable ({reason})")
 
 
 def check_outputs(

@@ -22,12 +22,12 @@ import os
 import re
 import shutil
 import socket
-import tempfile
 import uuid
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from afford._files import folder_refuses_writes
 from afford.errors import InputError
 
 __all__ = [
@@ -215,25 +215,6 @@ def _writable(folder: Path) -> bool:
     return os.access(folder, os.W_OK | os.X_OK)
 
 
-def _creates(folder: Path) -> str | None:
-    """Why no folder can be made in ``folder``, or None: a probe made and removed at once.
-
-    ``os.access`` says yes to root everywhere, yet some file systems (a read-only bind mount's
-    files, sysfs) refuse root too; the folder's times are put back, so the probe leaves no trace.
-    """
-    try:
-        times = os.stat(folder)
-        probe = tempfile.mkdtemp(dir=folder, prefix=".afford-probe-")
-    except OSError as error:
-        return error.strerror or type(error).__name__
-    os.rmdir(probe)
-    try:
-        os.utime(folder, ns=(times.st_atime_ns, times.st_mtime_ns))
-    except OSError:
-        pass  # the probe is gone; only the folder's modification time moved
-    return None
-
-
 def check_out_writable(path: Path, *, existing: bool, resume: bool) -> None:
     """Refuse an ``--out`` that the run could not write, before any work.
 
@@ -255,8 +236,7 @@ def check_out_writable(path: Path, *, existing: bool, resume: bool) -> None:
             if not _writable(folder):
                 raise InputError("--out", str(path), f"cannot be written: {folder} is read-only")
     elif parent.is_dir():
-        reason = None if _writable(parent) else "permission denied"
-        reason = reason or _creates(parent)
+        reason = folder_refuses_writes(parent)
         if reason is not None:
             raise InputError("--out", str(path), f"its folder {parent} is not writable ({reason})")
 
