@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from afford.commands.flags import named_as_flags
 from afford.commands.outputs import check_outputs
 from afford.errors import InputError
 from afford.geometry import ScannerSpec
@@ -68,7 +69,7 @@ def config_from_flags(
     *, features: int, C: float, solver: str, iterations: str, seed: int
 ) -> LearningConfig:
     """The :class:`LearningConfig` of ``afford learn``'s flags; errors name the flag."""
-    try:
+    with named_as_flags(FLAGS):
         return LearningConfig(
             n_relevant=features,
             C=C,
@@ -76,9 +77,6 @@ def config_from_flags(
             n_iterations=parse_iterations(iterations),
             random_state=seed,
         )
-    except InputError as error:
-        field = error.field.split(".")[0]
-        raise InputError(FLAGS.get(field, field), error.value, error.reason) from None
 
 
 def load_training_data(dataset_path: str | os.PathLike) -> dict[str, Any]:
