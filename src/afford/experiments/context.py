@@ -1,0 +1,309 @@
+"""What an experiment runs with: its scale, seed and workers, and the cache it shares with others.
+
+:class:`ExperimentContext` is handed to an experiment's ``run``. Through it the experiment
+explores datasets (:meth:`~ExperimentContext.dataset`), learns models
+(:meth:`~ExperimentContext.learned`) and runs sweeps (:meth:`~ExperimentContext.sweep`); each is
+cached under the data folder, keyed by everything it depends on (sampler, parameters, robot,
+episodes, seed, learning settings, afford's and the physics' versions), and reused by every
+experiment that asks for the same one. A killed run picks up where it stopped: datasets resume
+block by block, models and sweeps are written whole or not at all.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from afford import versions
+from afford._files import atomic_write_bytes, atomic_write_json
+from afford.errors import InputError
+
+__all__ = ["SCALES", "ExperimentContext", "Learned", "cache_key"]
+
+#: The experiment scales: ``quick`` (minutes, tested end to end) and ``paper`` (the paper's sizes).
+SCALES = ("quick", "paper")
+
+
+def cache_key(data: Mapping[str, Any]) -> str:
+    """A 16-hex-digit digest of ``data`` (JSON, sorted keys): the name of a cached result."""
+    from afford.io.json import json_ready
+
+    text = json.dumps(json_ready(dict(data), where="key"), sort_keys=True, allow_nan=False)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class Learned:
+    """A model learned from a cached dataset, with its cross-validated scores.
+
+    Attributes
+    ----------
+    model : AffordanceModel
+    provenance : dict
+        As recorded in the model file.
+    behaviours : list of dict
+        Per behaviour: ``name``, ``accuracy``, ``balanced_accuracy``, ``baseline`` (5-fold
+        cross-validation on the dataset), ``success_rate``, ``n_features``.
+    mean : dict
+        Their means.
+    path : Path
+        The model file.
+    """
+
+    model: Any
+    provenance: dict[str, Any]
+    behaviours: list[dict[str, Any]]
+    mean: dict[str, Any]
+    path: Path
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class ExperimentContext:
+    """The settings and the shared cache of one experiment's run.
+
+    Parameters
+    ----------
+    name : str
+        The experiment.
+    scale : {"quick", "paper"}
+    seed : int
+        Every dataset, sweep and noise of the run derives from it.
+    folder : Path
+        Where the experiment writes its figures (the report folder being built).
+    data_dir : Path
+        The shared cache: ``datasets/``, ``models/``, ``sweeps/``.
+    sizes : dict
+        The experiment's sizes at this scale (recorded in its results).
+    workers : int or None
+        Processes for exploration and sweeps (default: the cores).
+    progress : callable or None
+        ``progress(done, total, message)``.
+    """
+
+    name: str
+    scale: str
+    seed: int
+    folder: Path
+    data_dir: Path
+    sizes: dict[str, Any]
+    workers: int | None = None
+    progress: Callable[[int, int, str], None] | None = None
+
+    # -- progress -------------------------------------------------------------------------------
+    def say(self, done: int, total: int, message: str) -> None:
+        """Report progress (no-op without a progress callback)."""
+        if self.progress is not None:
+            self.progress(done, total, f"{self.name}: {message}")
+
+    def rng(self, label: str) -> np.random.Generator:
+        """A generator for the part ``label`` of this run, from the run's seed and the label."""
+        digest = int.from_bytes(hashlib.sha256(label.encode("utf-8")).digest()[:4], "little")
+        return np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(digest,)))
+
+    # -- datasets -------------------------------------------------------------------------------
+    def dataset(
+        self,
+        sampler: str,
+        episodes: int,
+        *,
+        params: Mapping[str, Any] | None = None,
+        robot: Any = None,
+        seed: int | None = None,
+    ) -> Path:
+        """The cached exploration dataset of ``episodes`` episodes of ``sampler``.
+
+        Explored (or resumed, when an earlier run was stopped) into
+        ``data_dir/datasets/<sampler>-<episodes>-s<seed>-<key>.zarr``; ``seed`` defaults to the
+        run's, so experiments of one seed share their datasets.
+        """
+        from afford.config import to_dict
+        from afford.data import explore
+        from afford.geometry import ScannerSpec
+        from afford.perception import FeatureConfig
+        from afford.sim.robot import RobotSpec
+        from afford.sim.samplers import resolve_params
+        from afford.sim.settings import SimConfig
+
+        seed = self.seed if seed is None else seed
+        robot = robot if robot is not None else RobotSpec()
+        key = {
+            "sampler": sampler,
+            "params": to_dict(resolve_params(sampler, params)),
+            "robot": to_dict(robot),
+            "scanner": to_dict(ScannerSpec()),
+            "sim": to_dict(SimConfig()),
+            "features": to_dict(FeatureConfig()),
+            "episodes": int(episodes),
+            "seed": int(seed),
+            "versions": _result_versions(),
+        }
+        folder = self.data_dir / "datasets"
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / f"{sampler}-{episodes}-s{seed}-{cache_key(key)}.zarr"
+        label = f"exploring {episodes} {sampler} episodes"
+
+        def bar(done: int, total: int, message: str) -> None:
+            self.say(done, total, label)
+
+        explore(
+            sampler=sampler,
+            episodes=episodes,
+            seed=seed,
+            out=path,
+            params=params,
+            robot=robot,
+            resume=True,
+            workers=self.workers,
+            progress=bar,
+        )
+        return path
+
+    # -- models ---------------------------------------------------------------------------------
+    def learned(
+        self, dataset: Path, *, n_relevant: int = 160, C: float = 250.0, cv: int = 5
+    ) -> Learned:
+        """The model learned from ``dataset`` (ReliefF top ``n_relevant``, linear SVM ``C``),
+        with its ``cv``-fold cross-validated scores; cached under ``data_dir/models``."""
+        from afford.io.datasets import open_dataset
+        from afford.io.json import json_ready
+        from afford.io.models import read_model, save_model
+        from afford.learning import LearningConfig, learn
+
+        config = LearningConfig(n_relevant=n_relevant, C=C)
+        key = cache_key({"dataset": dataset.name, "config": dataclasses.asdict(config), "cv": cv})
+        folder = self.data_dir / "models"
+        folder.mkdir(parents=True, exist_ok=True)
+        stem = f"{dataset.stem}-n{n_relevant}-{key}"
+        model_path, scores_path = folder / f"{stem}.npz", folder / f"{stem}.json"
+        if model_path.exists() and scores_path.exists():
+            saved = read_model(model_path)
+            scores = json.loads(scores_path.read_text(encoding="utf-8"))
+            return Learned(
+                model=saved.model,
+                provenance=saved.provenance,
+                behaviours=scores["behaviours"],
+                mean=scores["mean"],
+                path=model_path,
+            )
+        self.say(0, 1, f"learning from {dataset.name} ({n_relevant} features)")
+        data = open_dataset(dataset)
+        done = data.done
+        attrs = data.attrs
+        result = learn(
+            data.features[done],
+            data.outcomes[done],
+            config=config,
+            cv=cv,
+            names=attrs["behaviour_names"],
+            feature_config=attrs["feature_config"],
+            scanner=attrs["scanner"],
+            robot=attrs["robot"],
+            dataset_id=attrs["dataset_id"],
+        )
+        save_model(result.model, model_path, provenance=result.provenance, overwrite=True)
+        scores = json_ready({"behaviours": result.behaviours, "mean": result.mean}, where="scores")
+        # The scores last: a model file without them is learned again.
+        atomic_write_json(scores_path, scores)
+        self.say(1, 1, f"learned from {dataset.name}")
+        return Learned(
+            model=result.model,
+            provenance=result.provenance,
+            behaviours=scores["behaviours"],
+            mean=scores["mean"],
+            path=model_path,
+        )
+
+    # -- sweeps ---------------------------------------------------------------------------------
+    def sweep(
+        self,
+        label: str,
+        scenes: list[Any],
+        *,
+        behaviours: tuple[int, ...] = tuple(range(7)),
+        robot: Any = None,
+        scan: bool = True,
+    ) -> Any:
+        """:func:`afford.experiments.sweeps.simulate_scenes` of ``scenes``, cached whole under
+        ``data_dir/sweeps`` (keyed by the scenes, behaviours, robot, seed and versions)."""
+        from afford.config import to_dict
+        from afford.experiments.sweeps import SweepResult, simulate_scenes
+
+        key = cache_key(
+            {
+                "label": label,
+                "scenes": [s.to_dict() for s in scenes],
+                "behaviours": list(behaviours),
+                "robot": None if robot is None else to_dict(robot),
+                "scan": scan,
+                "seed": self.seed,
+                "versions": _result_versions(),
+            }
+        )
+        folder = self.data_dir / "sweeps"
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / f"{_slug(label)}-s{self.seed}-{key}.npz"
+        if path.exists():
+            with np.load(path, allow_pickle=False) as stored:
+                return SweepResult.from_arrays({k: stored[k] for k in stored.files})
+        text = f"{label}: {len(scenes)} scenes"
+        result = simulate_scenes(
+            scenes,
+            seed=self.seed,
+            label=label,
+            behaviours=behaviours,
+            robot=robot,
+            scan=scan,
+            workers=self.workers,
+            progress=lambda done, total: self.say(done, total, text),
+        )
+        import io
+
+        buffer = io.BytesIO()
+        np.savez(buffer, **result.arrays())
+        atomic_write_bytes(path, buffer.getvalue())
+        return result
+
+    def memo(self, label: str, key: Mapping[str, Any], compute: Callable[[], Any]) -> Any:
+        """``compute()`` (JSON data), cached under ``data_dir/memo`` by ``label`` and ``key``."""
+        from afford.io.json import json_ready
+
+        folder = self.data_dir / "memo"
+        folder.mkdir(parents=True, exist_ok=True)
+        digest = cache_key({"key": dict(key), "seed": self.seed, "versions": _result_versions()})
+        path = folder / f"{_slug(label)}-s{self.seed}-{digest}.json"
+        if path.exists():
+            return json.loads(path.read_text(encoding="utf-8"))
+        value = json_ready(compute(), where=label)
+        atomic_write_json(path, value)
+        return value
+
+
+def _result_versions() -> dict[str, str]:
+    """The versions that change results (afford's and the packages'; not Python's patch)."""
+    found = versions()
+    return {k: v for k, v in found.items() if k != "python"}
+
+
+def _slug(label: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_" else "-" for ch in label)[:60]
+
+
+def check_scale(scale: Any) -> str:
+    """``scale`` if it names a scale; else InputError on ``--scale``."""
+    if scale not in SCALES:
+        raise InputError("--scale", scale, f"must be one of {', '.join(SCALES)}")
+    return str(scale)
+
+
+def default_workers() -> int:
+    """The cores this process may run on."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1

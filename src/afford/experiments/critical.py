@@ -1,0 +1,69 @@
+"""Critical values along a sweep: where an outcome (or a prediction) turns to "not afforded".
+
+A sweep varies one quantity (a ramp's slope, a gap's width, a box's height) in steps and
+records, at each value, whether the behaviour succeeded in the physics and whether the model
+predicted it would. The *critical value* is the smallest swept value at which the behaviour
+fails (actual) or is predicted to fail (predicted). Outcomes are not always monotone in the
+swept value (a ramp the robot fails at 21 deg may be climbed at 22 deg: the contact point
+moves), so :func:`critical_value` also returns where the outcome comes back, and the experiments
+report those sweeps instead of smoothing them away.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+__all__ = ["critical_value", "mean_absolute_error"]
+
+
+def critical_value(values: Sequence[float], afforded: Sequence[bool]) -> dict[str, Any]:
+    """The smallest of ``values`` (ascending) where ``afforded`` is False, and the recoveries.
+
+    Parameters
+    ----------
+    values : (n,) float, ascending
+        The swept quantity.
+    afforded : (n,) bool
+        The outcome (or prediction) at each value.
+
+    Returns
+    -------
+    dict
+        ``critical``: the first value with ``afforded`` False (None when it never fails);
+        ``monotone``: whether ``afforded`` stays False after the first failure;
+        ``recoveries``: the values after the first failure at which ``afforded`` is True again;
+        ``last_afforded``: the largest value still afforded (None when none is).
+    """
+    values = np.asarray(values, dtype=np.float64)
+    afforded = np.asarray(afforded, dtype=bool)
+    if values.shape != afforded.shape or values.ndim != 1:
+        raise ValueError(f"values {values.shape} and afforded {afforded.shape} must be (n,)")
+    if values.size > 1 and np.any(np.diff(values) <= 0):
+        raise ValueError("values must be strictly ascending")
+    fails = np.flatnonzero(~afforded)
+    if fails.size == 0:
+        last = float(values[-1]) if values.size else None
+        return {"critical": None, "monotone": True, "recoveries": [], "last_afforded": last}
+    first = int(fails[0])
+    after = afforded[first:]
+    recoveries = [float(v) for v in values[first:][after]]
+    ok = np.flatnonzero(afforded)
+    return {
+        "critical": float(values[first]),
+        "monotone": not recoveries,
+        "recoveries": recoveries,
+        "last_afforded": float(values[ok[-1]]) if ok.size else None,
+    }
+
+
+def mean_absolute_error(
+    pairs: Sequence[tuple[float | None, float | None]],
+) -> tuple[float | None, int]:
+    """Mean of ``|predicted - actual|`` over the pairs where both are known, and their count."""
+    errors = [abs(p - a) for p, a in pairs if p is not None and a is not None]
+    if not errors:
+        return None, 0
+    return float(np.mean(errors)), len(errors)

@@ -1,0 +1,77 @@
+"""The paper's numbers that the experiments are set beside (Uğur & Şahin 2010).
+
+Only values the paper states are here; anything derived from them (the mean absolute error of
+its Tables 1 and 2) is computed by :func:`table_mae`, not written down. Fractions for
+accuracies; degrees for slopes; metres for widths. ``None`` where the paper's table has ``-``.
+
+The paper's Tables 1 and 2 show three behaviours, drawn as arrows (``↑``, ``↗``, ``↘``); the
+text does not say which turns the two slanted arrows are, so they are reported verbatim beside
+our seven behaviours and compared only through their own predicted/actual errors.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+__all__ = [
+    "ACCURACY",
+    "BOUNDARY_ACCURACY",
+    "TABLE1_CRITICAL_SLOPES_DEG",
+    "TABLE2_CRITICAL_WIDTHS_M",
+    "TABLE_BEHAVIOURS",
+    "table_mae",
+]
+
+#: Prediction accuracy the paper reports per experiment ("approximately").
+ACCURACY: dict[str, float] = {
+    "clutter": 0.87,  # 5.1: 100-400 features, C 250-500, random clutter
+    "body-size": 0.90,  # 5.2.1: 160 features, hanging boxes
+    "ramps": 0.95,  # 5.2.2: 160 features
+    "gaps": 0.95,  # 5.2.3: 160 features
+}
+
+#: The columns of Tables 1 and 2, as the paper draws them.
+TABLE_BEHAVIOURS = ("↑", "↗", "↘")
+
+#: Table 1: ramp orientation (deg) -> per behaviour (predicted, actual) critical slope, deg.
+TABLE1_CRITICAL_SLOPES_DEG: dict[int, tuple[tuple[float | None, float | None], ...]] = {
+    -45: ((12.0, 11.5), (33.5, 28.0), (None, None)),
+    -30: ((10.0, 8.5), (15.5, 13.5), (30.5, 26.5)),
+    -15: ((8.0, 7.5), (9.5, 9.5), (32.0, 33.5)),
+    0: ((9.0, 8.0), (7.5, 8.0), (14.0, 11.0)),
+    15: ((8.0, 7.5), (8.5, 8.0), (8.5, 8.5)),
+    30: ((9.0, 8.5), (8.5, 8.0), (8.0, 7.5)),
+    45: ((12.0, 11.5), (9.0, 8.5), (9.0, 8.5)),
+}
+
+#: Table 2: gap orientation (deg) -> per behaviour (predicted, actual) critical width, metres.
+TABLE2_CRITICAL_WIDTHS_M: dict[int, tuple[tuple[float, float], ...]] = {
+    -45: ((0.30, 0.30), (0.33, 0.33), (0.36, 0.36)),
+    -30: ((0.27, 0.30), (0.27, 0.27), (0.24, 0.24)),
+    -15: ((0.21, 0.21), (0.15, 0.18), (0.15, 0.15)),
+    0: ((0.12, 0.12), (0.09, 0.18), (0.15, 0.21)),
+    15: ((0.24, 0.24), (0.24, 0.24), (0.21, 0.24)),
+    30: ((0.30, 0.30), (0.24, 0.27), (0.21, 0.24)),
+    45: ((0.30, 0.30), (0.21, 0.27), (0.27, 0.33)),
+}
+
+#: Section 7.2 (Figure 15): go-forward accuracy on boxes at the collision boundary, by the
+#: number of features; the text gives the two ends.
+BOUNDARY_ACCURACY: dict[int, float] = {20: 0.65, 320: 0.85}
+
+
+def table_mae(
+    table: Mapping[int, Sequence[tuple[float | None, float | None]]],
+) -> tuple[float, int]:
+    """Mean absolute difference of predicted and actual over a table's cells, and their count.
+
+    Cells with ``None`` (the paper's ``-``) are left out.
+    """
+    errors = [
+        abs(predicted - actual)
+        for row in table.values()
+        for predicted, actual in row
+        if predicted is not None and actual is not None
+    ]
+    return (math.fsum(errors) / len(errors) if errors else math.nan), len(errors)

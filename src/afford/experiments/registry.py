@@ -1,0 +1,133 @@
+"""The registry of the paper's experiments (and those that go beyond it).
+
+Each experiment is a module of :mod:`afford.experiments` with
+
+* ``SIZES``: ``{"quick": {...}, "paper": {...}}``, the sizes of its datasets and sweeps per scale;
+* ``run(ctx) -> ExperimentOutput``: computes everything from an
+  :class:`~afford.experiments.context.ExperimentContext`, writes its figures (PNG) into
+  ``ctx.folder`` and returns its numbers and the body of its report.
+
+Modules are imported only when their experiment runs, so ``afford experiment --list`` is quick.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+from typing import Any
+
+from afford.errors import InputError
+
+__all__ = ["EXPERIMENTS", "Experiment", "ExperimentOutput", "Headline", "get_experiment"]
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class Headline:
+    """One number of an experiment beside the paper's (a row of ``reproduce``'s table).
+
+    Attributes
+    ----------
+    name : str
+        What it is (``"go-forward accuracy"``).
+    unit : str
+        ``"%"``, ``"deg"``, ``"cm"``, ``"m"``, ``""``.
+    ours : float or None
+        Measured in this run.
+    paper : float or None
+        The paper's value (None where the paper gives none).
+    """
+
+    name: str
+    unit: str
+    ours: float | None
+    paper: float | None = None
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class ExperimentOutput:
+    """What an experiment's ``run`` returns.
+
+    Attributes
+    ----------
+    results : dict
+        Every number of the report (JSON data); ``results.json`` holds it with the run's
+        ``experiment``, ``scale``, ``seed``, ``sizes`` and ``versions``.
+    markdown : str
+        The body of ``report.md`` (the runner adds the title, the headline table beside the
+        paper's, the command, versions and wall time).
+    headline : list of Headline
+        The numbers ``afford reproduce`` puts beside the paper's, averaged over seeds.
+    figures : list of str
+        The PNG files written into ``ctx.folder``.
+    """
+
+    results: dict[str, Any]
+    markdown: str
+    headline: list[Headline]
+    figures: list[str]
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class Experiment:
+    """A registered experiment: its name, where it is in the paper, and its module."""
+
+    name: str
+    section: str
+    title: str
+    module: str
+
+    def load(self) -> Any:
+        """The experiment's module (with ``SIZES`` and ``run``)."""
+        return importlib.import_module(self.module)
+
+
+EXPERIMENTS: dict[str, Experiment] = {
+    e.name: e
+    for e in (
+        Experiment(
+            name="clutter",
+            section="5.1",
+            title="Traversability among clutter: accuracy per behaviour",
+            module="afford.experiments.clutter",
+        ),
+        Experiment(
+            name="body-size",
+            section="5.2.1, Figure 6",
+            title="Body size: hanging boxes and the collision boundary",
+            module="afford.experiments.body_size",
+        ),
+        Experiment(
+            name="ramps",
+            section="5.2.2, Table 1",
+            title="Ramps: critical slopes for climb-ability",
+            module="afford.experiments.ramps",
+        ),
+        Experiment(
+            name="gaps",
+            section="5.2.3, Table 2",
+            title="Gaps: critical widths for cross-ability",
+            module="afford.experiments.gaps",
+        ),
+        Experiment(
+            name="boundary",
+            section="7.2, Figure 15",
+            title="Boxes at the collision boundary: accuracy against the number of features",
+            module="afford.experiments.boundary",
+        ),
+        Experiment(
+            name="bodies",
+            section="beyond the paper (5.2)",
+            title="Several bodies: affordances scale with the body",
+            module="afford.experiments.bodies",
+        ),
+    )
+}
+
+
+def get_experiment(name: Any) -> Experiment:
+    """The experiment called ``name``; InputError (field ``NAME``) for an unknown one."""
+    if not isinstance(name, str) or name not in EXPERIMENTS:
+        raise InputError(
+            "NAME", name, f"unknown experiment; expected one of {', '.join(EXPERIMENTS)}"
+        )
+    return EXPERIMENTS[name]

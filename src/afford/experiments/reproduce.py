@@ -1,0 +1,243 @@
+"""``afford reproduce``: every registered experiment over several seeds, and one README.
+
+``OUT/runs/seed-S/NAME/`` holds each experiment's report for seed ``S``; ``OUT/data/`` the
+datasets, models and sweeps they share; ``OUT/README.md`` (and ``OUT/results.json``) the paper's
+numbers beside ours, as mean and spread over the seeds, with the command, versions and wall
+time. A killed ``reproduce`` run again with the same arguments skips the reports already
+complete (same experiment, scale, seed and versions) and resumes the cached work of the rest.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from afford import versions
+from afford._files import atomic_write_json, atomic_write_text, path_kind
+from afford.errors import InputError
+from afford.experiments.context import check_scale
+from afford.experiments.registry import EXPERIMENTS, get_experiment
+from afford.experiments.runner import run_experiment
+from afford.io.json import json_ready
+
+__all__ = ["MARKER", "parse_seeds", "run_reproduce"]
+
+#: Marks a folder as an ``afford reproduce`` folder, and records its scale.
+MARKER = ".afford-reproduce.json"
+
+
+def parse_seeds(text: Any) -> list[int]:
+    """``"0,1,2"`` as ``[0, 1, 2]``; InputError on ``--seeds`` for anything else."""
+    if isinstance(text, list | tuple):
+        items = list(text)
+    elif isinstance(text, str):
+        items = [part.strip() for part in text.split(",")]
+    else:
+        raise InputError("--seeds", text, "must be a comma-separated list of seeds, e.g. 0,1,2")
+    seeds: list[int] = []
+    for item in items:
+        try:
+            seed = int(item)
+        except (TypeError, ValueError):
+            raise InputError(
+                "--seeds", text, f"{item!r} is not an integer; expected e.g. 0,1,2"
+            ) from None
+        if not 0 <= seed < 2**32:
+            raise InputError("--seeds", text, f"seed {seed} is not in [0, 2**32)")
+        if seed in seeds:
+            raise InputError("--seeds", text, f"seed {seed} is given twice")
+        seeds.append(seed)
+    if not seeds:
+        raise InputError("--seeds", text, "must name at least one seed")
+    return seeds
+
+
+def _check_out(out: Path, scale: str) -> None:
+    kind = path_kind(out)
+    if kind is None:
+        return
+    if kind != "directory":
+        raise InputError("--out", str(out), f"exists and is a {kind}, not a reproduce folder")
+    marker = out / MARKER
+    if path_kind(marker) != "regular file":
+        if any(out.iterdir()):
+            raise InputError(
+                "--out", str(out), f"exists and is not an afford reproduce folder (no {MARKER})"
+            )
+        return
+    try:
+        recorded = json.loads(marker.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        raise InputError("--out", str(out), f"its {MARKER} is unreadable") from None
+    if not isinstance(recorded, dict) or recorded.get("scale") != scale:
+        theirs = recorded.get("scale") if isinstance(recorded, dict) else None
+        raise InputError(
+            "--scale", scale, f"{out} holds a reproduction at scale {theirs!r}; use another --out"
+        )
+
+
+def _finished(folder: Path, name: str, scale: str, seed: int) -> dict[str, Any] | None:
+    """The results of a complete report of this experiment, scale, seed and versions, or None."""
+    path = folder / "results.json"
+    if not (folder / ".afford-report.json").is_file() or not path.is_file():
+        return None
+    try:
+        results = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return None
+    same = (
+        isinstance(results, dict)
+        and results.get("experiment") == name
+        and results.get("scale") == scale
+        and results.get("seed") == seed
+        and results.get("versions", {}).get("afford") == versions()["afford"]
+        and results.get("versions", {}).get("mujoco") == versions().get("mujoco")
+    )
+    return results if same else None
+
+
+def run_reproduce(
+    *,
+    scale: str = "quick",
+    seeds: Sequence[int] = (0, 1, 2),
+    out: str | os.PathLike = "afford-reproduction",
+    workers: int | None = None,
+    only: Sequence[str] | None = None,
+    progress: Any = None,
+) -> dict[str, Any]:
+    """Run every registered experiment (or ``only`` these) for each seed; write ``out/README.md``.
+
+    Returns
+    -------
+    dict
+        ``out/results.json``: per experiment, the headline rows with the paper's value and the
+        mean, standard deviation and values of ours over the seeds; the runs skipped as already
+        complete; wall times; versions.
+    """
+    scale = check_scale(scale)
+    seeds = parse_seeds(list(seeds))
+    names = list(EXPERIMENTS) if only is None else [get_experiment(n).name for n in only]
+    out = Path(out)
+    _check_out(out, scale)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(out / MARKER, {"format": "afford-reproduce", "scale": scale})
+    started = time.perf_counter()
+    runs: dict[str, list[dict[str, Any]]] = {name: [] for name in names}
+    skipped: list[str] = []
+    for name in names:
+        for seed in seeds:
+            folder = out / "runs" / f"seed-{seed}"
+            done = _finished(folder / name, name, scale, seed)
+            if done is not None:
+                skipped.append(f"{name} seed {seed}")
+                runs[name].append(done)
+                continue
+            folder.mkdir(parents=True, exist_ok=True)
+            results = run_experiment(
+                name,
+                scale=scale,
+                seed=seed,
+                out=folder,
+                workers=workers,
+                data_dir=out / "data",
+                overwrite=(folder / name).exists(),
+                progress=progress,
+            )
+            runs[name].append(results)
+    summary = json_ready(
+        {
+            "scale": scale,
+            "seeds": seeds,
+            "experiments": {name: _aggregate(name, runs[name], seeds) for name in names},
+            "skipped": skipped,
+            "wall_s": round(time.perf_counter() - started, 1),
+            "versions": versions(),
+        },
+        where="reproduce",
+    )
+    atomic_write_json(out / "results.json", summary)
+    atomic_write_text(out / "README.md", _readme(summary))
+    return {**summary, "out": str(out)}
+
+
+def _aggregate(name: str, runs: list[dict[str, Any]], seeds: list[int]) -> dict[str, Any]:
+    rows = []
+    for i, head in enumerate(runs[0]["headline"]):
+        values = [r["headline"][i]["ours"] for r in runs if i < len(r["headline"])]
+        finite = [float(v) for v in values if v is not None and math.isfinite(float(v))]
+        mean = sum(finite) / len(finite) if finite else None
+        spread = (
+            math.sqrt(sum((v - mean) ** 2 for v in finite) / (len(finite) - 1))
+            if len(finite) > 1 and mean is not None
+            else None
+        )
+        rows.append(
+            {
+                "name": head["name"],
+                "unit": head["unit"],
+                "paper": head["paper"],
+                "mean": mean,
+                "std": spread,
+                "values": values,
+            }
+        )
+    first = runs[0]
+    return {
+        "title": first["title"],
+        "section": first["section"],
+        "headline": rows,
+        "commands": [r["command"] for r in runs],
+        "wall_s": [r["wall_s"] for r in runs],
+        "figures": [f"runs/seed-{seeds[0]}/{name}/{f}" for f in first["figures"]],
+        "reports": [f"runs/seed-{s}/{name}/report.md" for s in seeds],
+    }
+
+
+def _value(value: Any, unit: str) -> str:
+    if value is None:
+        return "-"
+    if unit == "%":
+        return f"{100 * value:.1f} %"
+    return f"{value:.3g} {unit}".rstrip()
+
+
+def _readme(summary: dict[str, Any]) -> str:
+    seeds = ", ".join(str(s) for s in summary["seeds"])
+    lines = [
+        "# afford: the paper's experiments, reproduced",
+        "",
+        f"Scale `{summary['scale']}`, seeds {seeds}. Ours: mean ± standard deviation over the "
+        "seeds (the values per seed in brackets). Made by",
+        "",
+        "```",
+        f"afford reproduce --scale {summary['scale']} --seeds {seeds.replace(' ', '')}",
+        "```",
+        "",
+    ]
+    for name, entry in summary["experiments"].items():
+        lines += [f"## {name}: {entry['title']} (paper {entry['section']})", ""]
+        lines += ["| quantity | paper | ours | per seed |", "|---|---:|---:|---|"]
+        for row in entry["headline"]:
+            ours = _value(row["mean"], row["unit"])
+            if row["std"] is not None:
+                spread = 100 * row["std"] if row["unit"] == "%" else row["std"]
+                ours += f" ± {spread:.2g}"
+            per_seed = ", ".join(_value(v, row["unit"]) for v in row["values"])
+            lines.append(
+                f"| {row['name']} | {_value(row['paper'], row['unit'])} | {ours} | {per_seed} |"
+            )
+        lines.append("")
+        for figure in entry["figures"]:
+            lines += [f"![{name}]({figure})", ""]
+        pairs = zip(summary["seeds"], entry["reports"], strict=True)
+        reports = ", ".join(f"[seed {s}]({r})" for s, r in pairs)
+        walls = ", ".join(f"{w:.0f} s" for w in entry["wall_s"])
+        lines += [f"Reports: {reports}. Wall time per seed: {walls}.", ""]
+    packages = ", ".join(f"{k} {v}" for k, v in summary["versions"].items())
+    lines += [f"Versions: {packages}. Total wall time {summary['wall_s']:.0f} s.", ""]
+    return "\n".join(lines)

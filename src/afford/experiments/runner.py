@@ -1,0 +1,194 @@
+"""``afford experiment NAME``: run one registered experiment and write its report folder.
+
+The report ``OUT/NAME/`` (``report.md``, ``results.json``, the figures) is built beside its
+place and swapped in whole (:func:`afford.experiments.report.write_report`); the datasets,
+models and sweeps it needs are cached under ``OUT/data/`` (or the given data folder) and shared
+with the other experiments, so a killed run, run again, redoes only what was not finished.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+from afford import versions
+from afford._files import atomic_write_json, atomic_write_text
+from afford.errors import InputError
+from afford.experiments.context import ExperimentContext, check_scale
+from afford.experiments.registry import ExperimentOutput, get_experiment
+from afford.experiments.report import write_report
+from afford.io.json import json_ready
+
+__all__ = ["experiment_command", "headline_table", "run_experiment"]
+
+
+def experiment_command(name: str, scale: str, seed: int) -> str:
+    """The command line that reruns an experiment."""
+    return f"afford experiment {name} --scale {scale} --seed {seed}"
+
+
+def _check_seed(seed: Any) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
+        raise InputError("--seed", seed, "must be an integer in [0, 2**32)")
+    return seed
+
+
+def _check_workers(workers: Any) -> int | None:
+    if workers is None:
+        return None
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError("--workers", workers, "must be an integer >= 1")
+    limit = 4 * (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1)
+    if workers > limit:
+        raise InputError("--workers", workers, f"must be <= {limit} (4 x the cores)")
+    return workers
+
+
+def run_experiment(
+    name: str,
+    *,
+    scale: str = "quick",
+    seed: int = 0,
+    out: str | os.PathLike = "afford-experiments",
+    workers: int | None = None,
+    data_dir: str | os.PathLike | None = None,
+    overwrite: bool = False,
+    progress: Any = None,
+) -> dict[str, Any]:
+    """Run the experiment ``name`` and write ``out/name/``.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`afford.experiments.registry.EXPERIMENTS`.
+    scale : {"quick", "paper"}
+    seed : int
+        The one seed of the run, in [0, 2**32).
+    out : path
+        The folder of the report (``out/name``) and, by default, of the cache (``out/data``).
+    workers : int, optional
+        Processes (default: the cores).
+    data_dir : path, optional
+        The cache of datasets, models and sweeps (default ``out/data``).
+    overwrite : bool
+        Replace an earlier report of this experiment at ``out/name``.
+    progress : callable, optional
+        ``progress(done, total, message)``.
+
+    Returns
+    -------
+    dict
+        ``results.json``'s content, with ``report`` (the folder) and ``wall_s``.
+
+    Raises
+    ------
+    InputError
+        An unknown name or scale, a bad seed or worker count; ``out/name`` a folder afford did
+        not write, or a report without ``overwrite`` (all before any work).
+    """
+    experiment = get_experiment(name)
+    scale = check_scale(scale)
+    seed = _check_seed(seed)
+    workers = _check_workers(workers)
+    out = Path(out)
+    data = Path(data_dir) if data_dir is not None else out / "data"
+    report_dir = out / name
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", str(out), "exists and is not a folder")
+    if not out.parent.is_dir():
+        raise InputError("--out", str(out), "its folder does not exist")
+    out.mkdir(exist_ok=True)
+
+    def build(folder: Path) -> dict[str, Any]:
+        module = experiment.load()
+        sizes = dict(module.SIZES[scale])
+        ctx = ExperimentContext(
+            name=name,
+            scale=scale,
+            seed=seed,
+            folder=folder,
+            data_dir=data,
+            sizes=sizes,
+            workers=workers,
+            progress=progress,
+        )
+        started = time.perf_counter()
+        output: ExperimentOutput = module.run(ctx)
+        wall = round(time.perf_counter() - started, 1)
+        command = experiment_command(name, scale, seed)
+        results = {
+            "experiment": name,
+            "title": experiment.title,
+            "section": experiment.section,
+            "scale": scale,
+            "seed": seed,
+            "sizes": sizes,
+            "command": command,
+            "wall_s": wall,
+            "versions": versions(),
+            "headline": [
+                {"name": h.name, "unit": h.unit, "ours": h.ours, "paper": h.paper}
+                for h in output.headline
+            ],
+            "figures": list(output.figures),
+            **output.results,
+        }
+        results = json_ready(results, where="results")
+        atomic_write_json(folder / "results.json", results)
+        atomic_write_text(folder / "report.md", _report_markdown(results, output.markdown))
+        return results
+
+    results = write_report(
+        report_dir,
+        build,
+        overwrite=overwrite,
+        what=f"an afford {name} report",
+        experiment=name,
+    )
+    return {**results, "report": str(report_dir)}
+
+
+def _number(value: Any, unit: str) -> str:
+    if value is None:
+        return "-"
+    if unit == "%":
+        return f"{100 * value:.1f} %"
+    return f"{value:.3g} {unit}".rstrip()
+
+
+def headline_table(rows: list[dict[str, Any]]) -> str:
+    """A Markdown table of headline rows: quantity, the paper's value, ours."""
+    lines = ["| quantity | paper | ours |", "|---|---:|---:|"]
+    for row in rows:
+        lines.append(
+            f"| {row['name']} | {_number(row['paper'], row['unit'])} | "
+            f"{_number(row['ours'], row['unit'])} |"
+        )
+    return "\n".join(lines)
+
+
+def _report_markdown(results: dict[str, Any], body: str) -> str:
+    sizes = ", ".join(f"{k} = {v}" for k, v in results["sizes"].items())
+    packages = ", ".join(f"{k} {v}" for k, v in results["versions"].items())
+    return "\n".join(
+        [
+            f"# {results['title']} (paper {results['section']})",
+            "",
+            f"Scale `{results['scale']}`, seed {results['seed']}. The paper's numbers beside ours "
+            "(every number is in `results.json`):",
+            "",
+            headline_table(results["headline"]),
+            "",
+            body.strip(),
+            "",
+            "## How this was made",
+            "",
+            f"- command: `{results['command']}`",
+            f"- sizes: {sizes}",
+            f"- wall time: {results['wall_s']:.0f} s",
+            f"- versions: {packages}",
+            "",
+        ]
+    )
