@@ -356,6 +356,82 @@ def demo(
     emit(report, as_json, lambda r: print(render_demo(r)))
 
 
+ScaleOption = Annotated[str, typer.Option(help="quick (minutes) or paper (the paper's sizes).")]
+WorkersOption = Annotated[int | None, typer.Option(help="Processes (default: the cores).")]
+
+
+@app.command()
+def experiment(
+    name: Annotated[
+        str | None, typer.Argument(metavar="NAME", help="The experiment (see --list).")
+    ] = None,
+    scale: ScaleOption = "quick",
+    seed: Annotated[int, typer.Option(help="The one seed of the run.")] = 0,
+    workers: WorkersOption = None,
+    out: Annotated[
+        str, typer.Option(help="Folder: the report goes to OUT/NAME, the cache to OUT/data.")
+    ] = "afford-experiments",
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing report.")] = False,
+    list_: Annotated[bool, typer.Option("--list", help="List the experiments.")] = False,
+    as_json: JsonFlag = False,
+) -> None:
+    """Run one of the paper's experiments; report.md, results.json and figures in OUT/NAME."""
+    from afford.commands.experiments import experiment_list, render_experiment, render_list
+    from afford.experiments.report import ReportInterrupted
+    from afford.experiments.runner import run_experiment
+
+    if list_:
+        emit(experiment_list(), as_json, lambda rows: print(render_list(rows)))
+        return
+    if name is None:
+        raise InputError("NAME", None, "name an experiment, or --list them")
+    bar, update = progress_bar(name)
+    try:
+        with bar:
+            results = run_experiment(
+                name,
+                scale=scale,
+                seed=seed,
+                out=out,
+                workers=workers,
+                overwrite=overwrite,
+                progress=update,
+            )
+    except ReportInterrupted as stop:
+        console.print(literal(f"{stop} (the explored data in {out}/data is kept)"), soft_wrap=True)
+        raise
+    emit(results, as_json, lambda r: print(render_experiment(r)))
+
+
+@app.command()
+def reproduce(
+    scale: ScaleOption = "quick",
+    seeds: Annotated[str, typer.Option(help="Comma-separated seeds.")] = "0,1,2",
+    workers: WorkersOption = None,
+    out: Annotated[str, typer.Option(help="Folder of the reproduction.")] = "afford-reproduction",
+    only: Annotated[
+        str | None, typer.Option(help="Comma-separated experiments (default: all).")
+    ] = None,
+    as_json: JsonFlag = False,
+) -> None:
+    """Run every experiment over the seeds; OUT/README.md sets ours beside the paper's."""
+    from afford.commands.experiments import render_reproduce
+    from afford.experiments.reproduce import parse_seeds, run_reproduce
+
+    names = None if only is None else [n.strip() for n in only.split(",")]
+    bar, update = progress_bar("reproduce")
+    with bar:
+        summary = run_reproduce(
+            scale=scale,
+            seeds=parse_seeds(seeds),
+            out=out,
+            workers=workers,
+            only=names,
+            progress=update,
+        )
+    emit(summary, as_json, lambda s: print(render_reproduce(s)))
+
+
 def _is_click(error: BaseException, name: str) -> bool:
     """Whether ``error`` is click's ``name`` exception (typer may vendor its own click)."""
     return any(cls.__name__ == name for cls in type(error).__mro__)

@@ -69,7 +69,8 @@ class ExperimentOutput:
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class Experiment:
-    """A registered experiment: its name, where it is in the paper, and its module."""
+    """A registered experiment: its name, where it is in the paper (``section``, e.g.
+    ``"paper 5.2.2, Table 1"``), its title and its module."""
 
     name: str
     section: str
@@ -86,37 +87,37 @@ EXPERIMENTS: dict[str, Experiment] = {
     for e in (
         Experiment(
             name="clutter",
-            section="5.1",
+            section="paper 5.1",
             title="Traversability among clutter: accuracy per behaviour",
             module="afford.experiments.clutter",
         ),
         Experiment(
             name="body-size",
-            section="5.2.1, Figure 6",
+            section="paper 5.2.1, Figure 6",
             title="Body size: hanging boxes and the collision boundary",
             module="afford.experiments.body_size",
         ),
         Experiment(
             name="ramps",
-            section="5.2.2, Table 1",
+            section="paper 5.2.2, Table 1",
             title="Ramps: critical slopes for climb-ability",
             module="afford.experiments.ramps",
         ),
         Experiment(
             name="gaps",
-            section="5.2.3, Table 2",
+            section="paper 5.2.3, Table 2",
             title="Gaps: critical widths for cross-ability",
             module="afford.experiments.gaps",
         ),
         Experiment(
             name="boundary",
-            section="7.2, Figure 15",
+            section="paper 7.2, Figure 15",
             title="Boxes at the collision boundary: accuracy against the number of features",
             module="afford.experiments.boundary",
         ),
         Experiment(
             name="bodies",
-            section="beyond the paper (5.2)",
+            section="beyond the paper, after 5.2",
             title="Several bodies: affordances scale with the body",
             module="afford.experiments.bodies",
         ),

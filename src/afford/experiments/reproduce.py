@@ -61,7 +61,7 @@ def _check_out(out: Path, scale: str) -> None:
     kind = path_kind(out)
     if kind is None:
         return
-    if kind != "directory":
+    if kind != "folder":
         raise InputError("--out", str(out), f"exists and is a {kind}, not a reproduce folder")
     marker = out / MARKER
     if path_kind(marker) != "regular file":
@@ -220,7 +220,7 @@ def _readme(summary: dict[str, Any]) -> str:
         "",
     ]
     for name, entry in summary["experiments"].items():
-        lines += [f"## {name}: {entry['title']} (paper {entry['section']})", ""]
+        lines += [f"## {name}: {entry['title']} ({entry['section']})", ""]
         lines += ["| quantity | paper | ours | per seed |", "|---|---:|---:|---|"]
         for row in entry["headline"]:
             ours = _value(row["mean"], row["unit"])

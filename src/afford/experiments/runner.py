@@ -174,7 +174,7 @@ def _report_markdown(results: dict[str, Any], body: str) -> str:
     packages = ", ".join(f"{k} {v}" for k, v in results["versions"].items())
     return "\n".join(
         [
-            f"# {results['title']} (paper {results['section']})",
+            f"# {results['title']} ({results['section']})",
             "",
             f"Scale `{results['scale']}`, seed {results['seed']}. The paper's numbers beside ours "
             "(every number is in `results.json`):",

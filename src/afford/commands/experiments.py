@@ -1,0 +1,54 @@
+"""``afford experiment`` and ``afford reproduce``: the text the terminal shows.
+
+The experiments themselves are :mod:`afford.experiments` (``runner.run_experiment``,
+``reproduce.run_reproduce``); they print nothing.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from afford.experiments.registry import EXPERIMENTS
+
+__all__ = ["render_experiment", "render_list", "render_reproduce"]
+
+
+def _value(value: Any, unit: str) -> str:
+    if value is None:
+        return "-"
+    if unit == "%":
+        return f"{100 * value:.1f} %"
+    return f"{value:.3g} {unit}".rstrip()
+
+
+def experiment_list() -> list[dict[str, str]]:
+    """The registered experiments: name, paper section, title."""
+    return [{"name": e.name, "section": e.section, "title": e.title} for e in EXPERIMENTS.values()]
+
+
+def render_list(rows: list[dict[str, str]]) -> str:
+    """One line per experiment."""
+    width = max(len(r["name"]) for r in rows)
+    return "\n".join(f"{r['name']:<{width}}  {r['title']} ({r['section']})" for r in rows)
+
+
+def render_experiment(results: dict[str, Any]) -> str:
+    """The headline numbers beside the paper's, and where the report is."""
+    lines = [f"{results['experiment']} ({results['scale']}, seed {results['seed']}):"]
+    for row in results["headline"]:
+        paper = "" if row["paper"] is None else f"  (paper {_value(row['paper'], row['unit'])})"
+        lines.append(f"  {row['name']}: {_value(row['ours'], row['unit'])}{paper}")
+    lines.append(f"report: {results['report']}/report.md ({results['wall_s']:.0f} s)")
+    return "\n".join(lines)
+
+
+def render_reproduce(summary: dict[str, Any]) -> str:
+    """Per experiment its headline means, and where the README is."""
+    lines = []
+    for name, entry in summary["experiments"].items():
+        parts = [f"{row['name']} {_value(row['mean'], row['unit'])}" for row in entry["headline"]]
+        lines.append(f"{name}: " + "; ".join(parts))
+    if summary["skipped"]:
+        lines.append(f"already complete, not rerun: {', '.join(summary['skipped'])}")
+    lines.append(f"README: {summary['out']}/README.md ({summary['wall_s']:.0f} s)")
+    return "\n".join(lines)

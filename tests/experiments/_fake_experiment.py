@@ -1,0 +1,27 @@
+"""A tiny registered-experiment stand-in for the machinery's tests: no physics, counts its runs."""
+
+from __future__ import annotations
+
+from afford._files import atomic_write_text
+from afford.experiments.registry import ExperimentOutput, Headline
+
+SIZES = {"quick": {"value": 0.5}, "paper": {"value": 0.75}}
+
+#: name -> how many times run() finished; set ``FAIL_ONCE`` to stop one run with Ctrl-C.
+RUNS: dict[str, int] = {}
+FAIL_ONCE: set[str] = set()
+
+
+def run(ctx):
+    if ctx.name in FAIL_ONCE:
+        FAIL_ONCE.discard(ctx.name)
+        raise KeyboardInterrupt
+    RUNS[ctx.name] = RUNS.get(ctx.name, 0) + 1
+    atomic_write_text(ctx.folder / "figure.png", "not really a png")
+    value = ctx.sizes["value"] + ctx.seed / 10
+    return ExperimentOutput(
+        results={"value": value},
+        markdown="## Body\n\nvalue = {value}\n",
+        headline=[Headline(name="value", unit="%", ours=value, paper=0.6)],
+        figures=["figure.png"],
+    )

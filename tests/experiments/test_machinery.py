@@ -1,0 +1,255 @@
+"""The experiment machinery: registry, runner, reproduce (resume, README), caches, CLI errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import _fake_experiment
+import numpy as np
+import pytest
+
+from afford.cli import main
+from afford.errors import InputError
+from afford.experiments import registry
+from afford.experiments.context import ExperimentContext, cache_key
+from afford.experiments.critical import critical_value, mean_absolute_error
+from afford.experiments.paper import TABLE1_CRITICAL_SLOPES_DEG, TABLE2_CRITICAL_WIDTHS_M, table_mae
+from afford.experiments.reproduce import parse_seeds, run_reproduce
+from afford.experiments.runner import run_experiment
+from afford.experiments.sweeps import SweepResult, scene_seed
+
+
+@pytest.fixture
+def fakes(monkeypatch):
+    for name in ("fake-a", "fake-b"):
+        monkeypatch.setitem(
+            registry.EXPERIMENTS,
+            name,
+            registry.Experiment(name=name, section="test", title=name, module="_fake_experiment"),
+        )
+    _fake_experiment.RUNS.clear()
+    _fake_experiment.FAIL_ONCE.clear()
+    return _fake_experiment
+
+
+def test_every_registered_experiment_has_sizes_for_both_scales():
+    for experiment in registry.EXPERIMENTS.values():
+        module = experiment.load()
+        assert set(module.SIZES) == {"quick", "paper"}, experiment.name
+        assert callable(module.run)
+
+
+def test_unknown_experiment_and_scale_are_input_errors(tmp_path):
+    with pytest.raises(InputError, match="unknown experiment"):
+        run_experiment("nope", out=tmp_path / "x")
+    with pytest.raises(InputError, match="--scale"):
+        run_experiment("clutter", scale="huge", out=tmp_path / "x")
+    with pytest.raises(InputError, match="--seed"):
+        run_experiment("clutter", seed=-1, out=tmp_path / "x")
+    with pytest.raises(InputError, match="--workers"):
+        run_experiment("clutter", workers=0, out=tmp_path / "x")
+    assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize(
+    "argv, field",
+    [
+        (["experiment", "nope"], "NAME"),
+        (["experiment"], "NAME"),
+        (["experiment", "clutter", "--scale", "huge"], "--scale"),
+        (["experiment", "clutter", "--seed", "-3"], "--seed"),
+        (["reproduce", "--seeds", "0,x"], "--seeds"),
+        (["reproduce", "--seeds", "1,1"], "--seeds"),
+        (["reproduce", "--seeds", ""], "--seeds"),
+        (["reproduce", "--only", "clutter,nope"], "NAME"),
+        (["reproduce", "--scale", "medium"], "--scale"),
+    ],
+)
+def test_cli_bad_input_is_one_line_and_exit_2(argv, field, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv + ["--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith(f"error: {field}"), err
+    assert not (tmp_path / "o").exists()
+
+
+def test_reproduce_refuses_a_folder_it_did_not_write(tmp_path, capsys):
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "notes.txt").write_text("keep")
+    assert main(["reproduce", "--out", str(tmp_path / "mine")]) == 2
+    assert "not an afford reproduce folder" in capsys.readouterr().err
+    assert sorted(p.name for p in (tmp_path / "mine").iterdir()) == ["notes.txt"]
+
+
+def test_experiment_list_names_every_experiment(capsys):
+    assert main(["experiment", "--list", "--json"]) == 0
+    names = [row["name"] for row in json.loads(capsys.readouterr().out)]
+    assert names == list(registry.EXPERIMENTS)
+    assert names[0] == "clutter"
+
+
+def test_run_experiment_writes_report_results_and_refuses_to_overwrite(fakes, tmp_path):
+    results = run_experiment("fake-a", scale="paper", seed=2, out=tmp_path)
+    folder = tmp_path / "fake-a"
+    stored = json.loads((folder / "results.json").read_text())
+    assert stored["experiment"] == "fake-a" and stored["scale"] == "paper" and stored["seed"] == 2
+    assert stored["value"] == pytest.approx(0.95) and stored["sizes"] == {"value": 0.75}
+    assert stored["versions"]["afford"] and stored["command"].startswith("afford experiment")
+    report = (folder / "report.md").read_text()
+    assert "| value | 60.0 % | 95.0 % |" in report and "## Body" in report
+    assert results["report"] == str(folder)
+    with pytest.raises(InputError, match="exists"):
+        run_experiment("fake-a", scale="paper", seed=2, out=tmp_path)
+    run_experiment("fake-a", scale="paper", seed=2, out=tmp_path, overwrite=True)
+    assert fakes.RUNS["fake-a"] == 2
+
+
+def test_a_killed_reproduce_resumes_without_redoing_finished_parts(fakes, tmp_path):
+    out = tmp_path / "repro"
+    fakes.FAIL_ONCE.add("fake-b")
+    with pytest.raises(KeyboardInterrupt):
+        run_reproduce(scale="quick", seeds=[0, 1], out=out, only=["fake-a", "fake-b"])
+    assert fakes.RUNS == {"fake-a": 2}
+    assert not (out / "README.md").exists()
+    summary = run_reproduce(scale="quick", seeds=[0, 1], out=out, only=["fake-a", "fake-b"])
+    assert fakes.RUNS == {"fake-a": 2, "fake-b": 2}  # fake-a's two seeds were not rerun
+    assert summary["skipped"] == ["fake-a seed 0", "fake-a seed 1"]
+    row = summary["experiments"]["fake-b"]["headline"][0]
+    assert row["values"] == pytest.approx([0.5, 0.6]) and row["mean"] == pytest.approx(0.55)
+    assert row["std"] == pytest.approx(np.std([0.5, 0.6], ddof=1))
+    readme = (out / "README.md").read_text()
+    assert "| value | 60.0 % | 55.0 % ± 7.1 | 50.0 %, 60.0 % |" in readme
+    assert "runs/seed-0/fake-b/figure.png" in readme
+    # Another scale into the same folder is refused, nothing run.
+    with pytest.raises(InputError, match="--scale"):
+        run_reproduce(scale="paper", seeds=[0], out=out, only=["fake-a"])
+    assert fakes.RUNS == {"fake-a": 2, "fake-b": 2}
+
+
+def test_parse_seeds():
+    assert parse_seeds("0, 1,2") == [0, 1, 2]
+    for bad in ("", "a", "-1", "1,1", str(2**32)):
+        with pytest.raises(InputError, match="--seeds"):
+            parse_seeds(bad)
+
+
+def test_cache_key_depends_on_every_value():
+    base = {"sampler": "ramp", "episodes": 300, "robot": {"body_height_m": 0.215}}
+    assert cache_key(base) == cache_key(dict(reversed(list(base.items()))))
+    assert cache_key(base) != cache_key({**base, "episodes": 301})
+    assert cache_key(base) != cache_key({**base, "robot": {"body_height_m": 0.3}})
+
+
+def test_critical_value_first_failure_and_recoveries():
+    values = [10, 11, 12, 13, 14, 15]
+    assert critical_value(values, [1, 1, 1, 1, 1, 1])["critical"] is None
+    assert critical_value(values, [0, 0, 0, 0, 0, 0])["critical"] == 10
+    monotone = critical_value(values, [1, 1, 0, 0, 0, 0])
+    assert monotone == {"critical": 12, "monotone": True, "recoveries": [], "last_afforded": 11}
+    flips = critical_value(values, [1, 1, 0, 1, 0, 0])
+    assert flips["critical"] == 12 and not flips["monotone"] and flips["recoveries"] == [13]
+    with pytest.raises(ValueError):
+        critical_value([2, 1], [1, 1])
+    assert mean_absolute_error([(1.0, 2.0), (None, 3.0), (4.0, 4.5)]) == (0.75, 2)
+
+
+def test_the_paper_tables_mean_errors_are_those_the_issue_counts():
+    # Recomputed from the tables as printed: 1.2 deg over 20 cells, 2.0 cm over 21.
+    assert table_mae(TABLE1_CRITICAL_SLOPES_DEG) == (pytest.approx(1.2), 20)
+    assert table_mae(TABLE2_CRITICAL_WIDTHS_M) == (pytest.approx(0.02), 21)
+
+
+def test_scene_seeds_depend_on_seed_label_and_index_only():
+    assert scene_seed(0, "ramps", 3) == scene_seed(0, "ramps", 3)
+    assert (
+        len(
+            {
+                scene_seed(0, "ramps", 3),
+                scene_seed(1, "ramps", 3),
+                scene_seed(0, "gaps", 3),
+                scene_seed(0, "ramps", 4),
+            }
+        )
+        == 4
+    )
+
+
+def test_sweep_results_round_trip_through_arrays():
+    result = SweepResult(
+        success=np.array([[True] * 7, [False] * 7]),
+        ran=np.ones(7, bool),
+        reasons=[["ok"] * 7, ["stuck"] * 7],
+        features=np.ones((2, 3900), np.float32),
+    )
+    back = SweepResult.from_arrays(result.arrays())
+    assert np.array_equal(back.success, result.success) and back.reasons == result.reasons
+    assert np.array_equal(back.features, result.features)
+
+
+def test_context_sweep_is_cached_and_workers_do_not_change_it(tmp_path):
+    from afford.sim.scene import Box, Scene
+
+    scenes = [
+        Scene(objects=(Box(center=(0.6 + 0.3 * k, 0.0), size=(0.3, 0.6, 0.4)),)) for k in range(3)
+    ]
+    ctx = ExperimentContext(
+        name="t",
+        scale="quick",
+        seed=0,
+        folder=tmp_path,
+        data_dir=tmp_path / "data",
+        sizes={},
+        workers=2,
+    )
+    first = ctx.sweep("boxes", scenes, behaviours=(3,))
+    assert first.success[:, 3].tolist() == [False, False, True]  # the 0.7 m drive meets the box
+    assert first.features.shape == (3, 3900)
+    cached = list((tmp_path / "data" / "sweeps").iterdir())
+    assert len(cached) == 1
+    serial = ExperimentContext(
+        name="t",
+        scale="quick",
+        seed=0,
+        folder=tmp_path,
+        data_dir=tmp_path / "serial",
+        sizes={},
+        workers=1,
+    ).sweep("boxes", scenes, behaviours=(3,))
+    assert np.array_equal(serial.features, first.features)
+    assert np.array_equal(serial.success, first.success)
+    again = ctx.sweep("boxes", scenes, behaviours=(3,))
+    assert np.array_equal(again.features, first.features)
+
+
+def test_experiment_command_runs_and_prints_json(tmp_path):
+    # The clutter headline at quick scale, through the installed command, end to end.
+    out = tmp_path / "exp"
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "afford",
+            "experiment",
+            "clutter",
+            "--out",
+            str(out),
+            "--json",
+            "--workers",
+            "2",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    results = json.loads(done.stdout)
+    assert results["experiment"] == "clutter" and len(results["accuracy"]) == 7
+    mean = results["headline"][0]
+    assert mean["paper"] == 0.87 and 0.5 < mean["ours"] <= 1.0
+    for row in results["accuracy"]:
+        assert row["accuracy"] >= row["baseline"] - 0.1  # no worse than guessing, give or take
+    assert (out / "clutter" / "accuracy.png").stat().st_size > 1000
+    assert "5-fold cross-validation" in (out / "clutter" / "report.md").read_text()
