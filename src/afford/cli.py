@@ -294,33 +294,10 @@ def features(
 
 
 def progress_bar(total_label: str = "working"):
-    """A rich progress bar on stderr and the ``progress(done, total, message)`` callback."""
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
+    """A rich progress bar on the CLI's console and its ``progress(done, total, message)``."""
+    from afford.commands.progress import progress_bar as make_bar
 
-    bar = Progress(
-        TextColumn("{task.description}", markup=False),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
-        console=console,
-        transient=True,
-        # Off where stderr is not a terminal: it would only add an empty line before a message.
-        disable=not console.is_terminal,
-    )
-    task = bar.add_task(total_label, total=None)
-
-    def update(done: int, total: int, message: str = "") -> None:
-        bar.update(task, completed=done, total=total, description=message or total_label)
-
-    return bar, update
+    return make_bar(console, total_label)
 
 
 @app.command()
@@ -420,15 +397,19 @@ def reproduce(
 
     names = None if only is None else [n.strip() for n in only.split(",")]
     bar, update = progress_bar("reproduce")
-    with bar:
-        summary = run_reproduce(
-            scale=scale,
-            seeds=parse_seeds(seeds),
-            out=out,
-            workers=workers,
-            only=names,
-            progress=update,
-        )
+    try:
+        with bar:
+            summary = run_reproduce(
+                scale=scale,
+                seeds=parse_seeds(seeds),
+                out=out,
+                workers=workers,
+                only=names,
+                progress=update,
+            )
+    except KeyboardInterrupt:
+        console.print(literal(f"interrupted: run the same command to resume {out}"))
+        raise
     emit(summary, as_json, lambda s: print(render_reproduce(s)))
 
 
