@@ -1,0 +1,302 @@
+"""``ramps`` (Table 1) and ``gaps`` (Table 2) end to end at quick scale, their numbers checked
+against the physics rerun here, and the pieces they are made of (scene placement, critical
+values, tables)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from afford.behaviours import BEHAVIOUR_NAMES
+from afford.experiments.context import ExperimentContext
+from afford.experiments.critical import critical_value
+from afford.experiments.gaps import GAP_CLEARANCE_M, critical_widths, gap_scene
+from afford.experiments.paper import (
+    ACCURACY,
+    TABLE1_CRITICAL_SLOPES_DEG,
+    TABLE2_CRITICAL_WIDTHS_M,
+    table_mae,
+)
+from afford.experiments.ramps import RAMP_CLEARANCE_M, RAMP_LENGTH_M, critical_slopes, ramp_scene
+from afford.experiments.runner import run_experiment
+from afford.experiments.sweep_tables import front_reach_m, grid, table_markdown
+from afford.sim.episode import run_episode
+from afford.sim.robot import RobotSpec
+from afford.sim.scene import Scene, footprint_corners
+
+#: A body about 1.4 x wider than the default (the ``bodies`` experiment's kind of robot).
+WIDE = RobotSpec(body_width_m=0.455, track_m=0.41)
+
+#: Per experiment: the rows' key, the unit of their values, the scene builder.
+KINDS = {
+    "ramps": ("critical_slopes", "deg", lambda v, o: ramp_scene(slope_deg=v, orientation_deg=o)),
+    "gaps": ("critical_widths", "m", lambda v, o: gap_scene(width_m=v, orientation_deg=o)),
+}
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Both experiments once at quick scale, sharing one cache folder."""
+    out = tmp_path_factory.mktemp("ramps-gaps")
+    results = {name: run_experiment(name, scale="quick", seed=0, out=out) for name in KINDS}
+    return out, results
+
+
+def _outcome(scene: Scene, behaviour: int, robot: RobotSpec | None = None) -> bool:
+    return bool(run_episode(scene, seed=0, robot=robot, behaviours=(behaviour,)).success[behaviour])
+
+
+# -- the scenes ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("robot", [RobotSpec(), WIDE])
+@pytest.mark.parametrize("orientation", [-45.0, -15.0, 0.0, 30.0])
+def test_ramp_low_edge_is_the_clearance_beyond_the_body(robot, orientation):
+    (ramp,) = ramp_scene(slope_deg=12.5, orientation_deg=orientation, robot=robot).objects
+    assert ramp.yaw_deg == orientation and ramp.slope_deg == 12.5
+    normal = np.array([math.cos(math.radians(orientation)), math.sin(math.radians(orientation))])
+    # The ramp's nearest footprint point along its ascent is its low edge.
+    near = min(float(np.dot(c, normal)) for c in footprint_corners(ramp))
+    assert near == pytest.approx(front_reach_m(robot, orientation) + RAMP_CLEARANCE_M, abs=1e-9)
+    # The low edge is centred on the line through the robot's centre.
+    centre = np.asarray(ramp.center)
+    assert float(np.dot(centre, normal)) == pytest.approx(near + RAMP_LENGTH_M / 2, abs=1e-9)
+    assert abs(float(centre[0] * normal[1] - centre[1] * normal[0])) < 1e-9
+    # The body's own corners all stay short of the low edge.
+    length, width = robot.footprint_m
+    body = [(sx * length / 2, sy * width / 2) for sx in (-1, 1) for sy in (-1, 1)]
+    assert max(float(np.dot(c, normal)) for c in body) == pytest.approx(near - RAMP_CLEARANCE_M)
+
+
+@pytest.mark.parametrize("robot", [RobotSpec(), WIDE])
+@pytest.mark.parametrize("orientation", [-45.0, 0.0, 15.0])
+def test_gap_near_edge_is_the_clearance_beyond_the_body(robot, orientation):
+    (gap,) = gap_scene(width_m=0.17, orientation_deg=orientation, robot=robot).objects
+    near, far = gap.offset_interval()
+    assert near == pytest.approx(front_reach_m(robot, orientation) + GAP_CLEARANCE_M, abs=1e-9)
+    assert far - near == pytest.approx(0.17)
+    assert gap.yaw_deg == orientation
+
+
+def test_zero_is_the_bare_floor_and_bad_values_are_refused():
+    assert ramp_scene(slope_deg=0.0, orientation_deg=15.0).objects == ()
+    assert gap_scene(width_m=0.0, orientation_deg=-30.0).objects == ()
+    with pytest.raises(ValueError):
+        ramp_scene(slope_deg=-1.0, orientation_deg=0.0)
+    with pytest.raises(ValueError):
+        gap_scene(width_m=-0.01, orientation_deg=0.0)
+    # The wider body's obstacles lie farther out than the default body's.
+    assert (
+        gap_scene(width_m=0.1, orientation_deg=45.0, robot=WIDE).gaps()[0].offset_interval()[0]
+        > gap_scene(width_m=0.1, orientation_deg=45.0).gaps()[0].offset_interval()[0]
+    )
+
+
+def test_grid_includes_both_ends_without_float_noise():
+    widths = grid(0.0, 0.6, 0.03)
+    assert len(widths) == 21 and widths[-1] == 0.6 and widths[7] == 0.21
+    assert grid(0.0, 40.0, 0.5)[-1] == 40.0 and len(grid(0.0, 40.0, 0.5)) == 81
+    with pytest.raises(ValueError):
+        grid(0.0, 1.0, 0.0)
+
+
+# -- critical values ----------------------------------------------------------------------------
+
+
+def test_critical_value_edge_cases():
+    values = [0.0, 1.0, 2.0, 3.0, 4.0]
+    never = critical_value(values, [True] * 5)
+    assert never == {"critical": None, "monotone": True, "recoveries": [], "last_afforded": 4.0}
+    first = critical_value(values, [False, True, False, False, False])
+    assert first["critical"] == 0.0 and first["recoveries"] == [1.0] and not first["monotone"]
+    clean = critical_value(values, [True, True, False, False, False])
+    assert clean["critical"] == 2.0 and clean["monotone"] and clean["last_afforded"] == 1.0
+    back = critical_value(values, [True, False, True, False, True])
+    assert back["critical"] == 1.0 and back["recoveries"] == [2.0, 4.0]
+    assert back["last_afforded"] == 4.0
+    always = critical_value(values, [False] * 5)
+    assert always["critical"] == 0.0 and always["monotone"] and always["last_afforded"] is None
+    assert critical_value([], [])["critical"] is None
+    with pytest.raises(ValueError):
+        critical_value([0.0, 2.0, 1.0], [True, True, True])
+    with pytest.raises(ValueError):
+        critical_value([0.0, 1.0], [True])
+
+
+def test_table_marks_non_monotone_cells_and_unknown_values():
+    rows = [
+        {
+            "orientation_deg": 0.0,
+            "behaviour_index": b,
+            "actual_m": 0.24 if b != 6 else None,
+            "predicted_m": 0.3,
+            "monotone": b != 2,
+        }
+        for b in range(7)
+    ]
+    text = table_markdown(rows, unit="m", scale=100.0, digits=0)
+    line = text.splitlines()[2]
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[0] == "+0 deg"
+    assert cells[1] == "30 / 24" and cells[3] == "30 / 24*" and cells[7] == "30 / -"
+    assert all(name in text.splitlines()[0] for name in BEHAVIOUR_NAMES)
+
+
+class _AlwaysAfforded:
+    """A stand-in model that says every behaviour is afforded everywhere."""
+
+    def predict(self, features):
+        return np.ones((len(features), 7), dtype=int)
+
+
+def test_another_body_and_another_model(tmp_path):
+    """The ``bodies`` experiment's call: a wider robot's scenes and physics, a separate model."""
+    ctx = ExperimentContext(
+        name="t",
+        scale="quick",
+        seed=0,
+        folder=tmp_path,
+        data_dir=tmp_path / "data",
+        sizes={},
+        workers=1,
+    )
+    rows = critical_slopes(
+        ctx,
+        model=_AlwaysAfforded(),
+        robot=WIDE,
+        orientations_deg=[0.0],
+        slopes_deg=[0.0, 34.0],
+        label="wide-ramp",
+    )
+    assert [r["behaviour"] for r in rows] == list(BEHAVIOUR_NAMES)
+    assert all(r["predicted_deg"] is None and r["predicted_outcomes"] == "11" for r in rows)
+    forward = rows[3]
+    scene = ramp_scene(slope_deg=34.0, orientation_deg=0.0, robot=WIDE)
+    # The sweep's outcome is the wider body's own, in the scene placed for it.
+    assert forward["actual_outcomes"][1] == ("1" if _outcome(scene, 3, WIDE) else "0")
+    if forward["actual_deg"] is not None:
+        assert forward["scene"] == scene.to_dict()
+    widths = critical_widths(
+        ctx,
+        model=_AlwaysAfforded(),
+        robot=WIDE,
+        orientations_deg=[0.0],
+        widths_m=[0.0],
+        label="wide-gap",
+    )
+    assert len(widths) == 7 and all(r["actual_m"] is None for r in widths)
+
+
+# -- the experiments end to end -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", list(KINDS))
+def test_report_files_and_tables(runs, name):
+    out, results = runs
+    folder = out / name
+    for file in ("report.md", "results.json", "accuracy.png", "critical.png"):
+        assert (folder / file).is_file(), file
+    text = (folder / "report.md").read_text(encoding="utf-8")
+    assert "| orientation | " + " | ".join(BEHAVIOUR_NAMES) + " |" in text
+    assert "| orientation | ↑ | ↗ | ↘ |" in text
+    assert "Where the outcome is not monotone" in text
+    stored = json.loads((folder / "results.json").read_text(encoding="utf-8"))
+    assert stored["experiment"] == name and stored["scale"] == "quick"
+    assert stored["figures"] == ["accuracy.png", "critical.png"]
+
+
+@pytest.mark.parametrize("name", list(KINDS))
+def test_rows_agree_with_their_outcomes_and_scenes(runs, name):
+    results = runs[1][name]
+    key, unit, build = KINDS[name]
+    rows = results[key]
+    sweep = results["sweep"]
+    values = sweep["values"]
+    orientations = sweep["orientations_deg"]
+    assert len(rows) == len(orientations) * 7
+    assert sweep["n_scenes"] == len(orientations) * len(values)
+    assert sweep["n_trials"] == 7 * sweep["n_scenes"]
+    assert values[0] == 0.0 and values == sorted(values)
+    for row in rows:
+        actual, predicted = row[f"actual_{unit}"], row[f"predicted_{unit}"]
+        outcomes, guesses = row["actual_outcomes"], row["predicted_outcomes"]
+        assert len(outcomes) == len(guesses) == len(values)
+        # The critical values are the first "0" of each string; recoveries the "1"s after it.
+        first = outcomes.find("0")
+        assert actual == (None if first < 0 else values[first])
+        assert predicted == (None if guesses.find("0") < 0 else values[guesses.find("0")])
+        after = zip(values[first:], outcomes[first:], strict=True)
+        expected = [] if first < 0 else [v for v, o in after if o == "1"]
+        assert row["recoveries"] == expected and row["monotone"] == (not expected)
+        if actual is None:
+            assert row["scene"] is None and row["reason"] is None
+        else:
+            assert row["reason"] not in (None, "", "success")
+            assert row["scene"] == build(actual, row["orientation_deg"]).to_dict()
+    pairs = [(r[f"predicted_{unit}"], r[f"actual_{unit}"]) for r in rows]
+    both = [abs(p - a) for p, a in pairs if p is not None and a is not None]
+    assert results["counts"]["both_known"] == len(both)
+    assert results[f"mae_{unit}"] == pytest.approx(np.mean(both))
+    assert results["counts"]["non_monotone"] == len(results["non_monotone"])
+
+
+def test_flat_floor_is_traversable_for_every_behaviour(runs):
+    """At slope 0 / width 0 (the bare floor) every behaviour succeeds in the physics."""
+    _out, results = runs
+    for name, (key, _unit, _build) in KINDS.items():
+        assert all(r["actual_outcomes"][0] == "1" for r in results[name][key])
+
+
+@pytest.mark.parametrize("name", list(KINDS))
+def test_physics_rerun_at_the_critical_value(runs, name):
+    """Rerun here: the reported critical scene fails, one step less succeeds, steeper or wider
+    (on a monotone row) fails too."""
+    results = runs[1][name]
+    key, unit, build = KINDS[name]
+    values = results["sweep"]["values"]
+    step = values[1] - values[0]
+    usable = [
+        r
+        for r in results[key]
+        if r[f"actual_{unit}"] is not None
+        and r["monotone"]
+        and 0 < r[f"actual_{unit}"] <= values[-2]
+    ]
+    assert usable, "no monotone row with a known critical value inside the sweep"
+    # The forward behaviour head-on if it qualifies, else the first usable row.
+    row = next((r for r in usable if r["behaviour_index"] == 3 and r["orientation_deg"] == 0), None)
+    row = row or usable[0]
+    b, orientation, critical = row["behaviour_index"], row["orientation_deg"], row[f"actual_{unit}"]
+    assert not _outcome(Scene.from_dict(row["scene"]), b)
+    assert _outcome(build(round(critical - step, 9), orientation), b)
+    assert not _outcome(build(round(critical + step, 9), orientation), b)
+
+
+@pytest.mark.parametrize("name", list(KINDS))
+def test_headline_and_paper_numbers(runs, name):
+    results = runs[1][name]
+    key, unit, _build = KINDS[name]
+    table = TABLE1_CRITICAL_SLOPES_DEG if name == "ramps" else TABLE2_CRITICAL_WIDTHS_M
+    paper_mae, paper_n = table_mae(table)
+    assert results["paper_mae"] == pytest.approx(paper_mae)
+    assert results["paper_mae_cells"] == paper_n
+    assert paper_mae == pytest.approx(1.2 if name == "ramps" else 0.02, abs=1e-3)
+    heads = {h["name"]: h for h in results["headline"]}
+    accuracy = [r["accuracy"] for r in results["accuracy"]]
+    assert len(accuracy) == 7 and all(0.0 <= a <= 1.0 for a in accuracy)
+    assert heads["mean accuracy"]["ours"] == pytest.approx(np.mean(accuracy))
+    assert heads["mean accuracy"]["paper"] == ACCURACY[name]
+    scale = 1.0 if unit == "deg" else 100.0
+    mae = heads[f"critical {'slope' if name == 'ramps' else 'width'} MAE"]
+    assert mae["unit"] == ("deg" if name == "ramps" else "cm")
+    assert mae["ours"] == pytest.approx(results[f"mae_{unit}"] * scale)
+    assert mae["paper"] == pytest.approx(paper_mae * scale)
+    forward = next(
+        r for r in results[key] if r["behaviour_index"] == 3 and r["orientation_deg"] == 0
+    )
+    actual_head = next(h for h in results["headline"] if h["name"].startswith("actual critical"))
+    value = forward[f"actual_{unit}"]
+    assert actual_head["ours"] == (None if value is None else pytest.approx(value * scale))
