@@ -293,6 +293,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
                 **per_plane,
                 "false_afforded": int(np.sum(predicted & ~y)),
                 "false_blocked": int(np.sum(~predicted & y)),
+                "errors": int(np.sum(predicted != y)),
                 "confusion": scores["confusion"],
                 "cv_accuracy": c["cv_accuracy"],
                 "cv_balanced_accuracy": c["cv_balanced_accuracy"],
@@ -433,7 +434,11 @@ def _markdown(sizes: dict[str, Any], results: dict[str, Any]) -> str:
             f"From n = {first['n']} to n = {final['n']} the accuracy at the boundary changes by "
             f"{100 * results['accuracy_change']:+.1f} points ({_pct(first['accuracy'])} to "
             f"{_pct(final['accuracy'])}); the paper's by {100 * results['paper_change']:+.0f} "
-            "points.",
+            f"points. With n = {final['n']}, {final['false_afforded']} of the "
+            f"{final['errors']} errors are boxes predicted "
+            "traversable that block go-forward in the physics; the top view (boxes beside and "
+            f"ahead at the chassis' height) scores {_pct(final['accuracy_top'])}, the side view "
+            f"(boxes ahead, over and under) {_pct(final['accuracy_side'])}.",
             "",
             "![accuracy against n](accuracy_vs_n.png)",
         ]

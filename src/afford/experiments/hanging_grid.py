@@ -1,5 +1,5 @@
 """One hanging box shifted over two planes around the robot (paper Figure 6): the grids, the
-actual collision boundary, the critical points along it, and the picture.
+actual collision boundary, the critical points along it, and the robot's outline for pictures.
 
 A grid places one 10 cm hanging cube at every position of a plane, one scene per position, and
 runs go-forward (behaviour 3: turn+0, drive 0.70 m) in each under physics; the same sweep scans
