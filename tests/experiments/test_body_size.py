@@ -29,10 +29,10 @@ HALF = BOX_SIZE_M / 2
 
 
 @pytest.fixture(scope="module")
-def runs(tmp_path_factory):
+def runs(tmp_path_factory, experiment_cache):
     out = tmp_path_factory.mktemp("body-size")
-    body = run_experiment("body-size", scale="quick", seed=0, out=out)
-    boundary = run_experiment("boundary", scale="quick", seed=0, out=out)
+    body = run_experiment("body-size", scale="quick", seed=0, out=out, data_dir=experiment_cache)
+    boundary = run_experiment("boundary", scale="quick", seed=0, out=out, data_dir=experiment_cache)
     return out, body, boundary
 
 
@@ -147,7 +147,7 @@ def test_critical_points_scale_with_the_body(runs):
         assert None not in values and max(values) - min(values) <= STEP + 1e-9
 
 
-def test_grids_agree_with_their_predictions_and_recompute(runs, tmp_path):
+def test_grids_agree_with_their_predictions_and_recompute(runs, tmp_path, experiment_cache):
     out, body, _ = runs
     for plane in ("top", "side"):
         grid = body["grids"][plane]
@@ -161,7 +161,7 @@ def test_grids_agree_with_their_predictions_and_recompute(runs, tmp_path):
     # critical_points is the function the bodies experiment calls; from the cached sweeps and
     # the cached model it gives back the same numbers.
     ctx = ExperimentContext(
-        name="t", scale="quick", seed=0, folder=tmp_path, data_dir=out / "data", sizes={}
+        name="t", scale="quick", seed=0, folder=tmp_path, data_dir=experiment_cache, sizes={}
     )
     learned = ctx.learned(ctx.dataset("hanging", 300), n_relevant=160, C=250.0)
     again = critical_points(
@@ -193,7 +193,7 @@ def test_boundary_results(runs):
     assert boundary["accuracy_change"] == pytest.approx(rows[-1]["accuracy"] - rows[0]["accuracy"])
 
 
-def test_boundary_160_features_is_body_size_model(runs, tmp_path):
+def test_boundary_160_features_is_body_size_model(runs, tmp_path, experiment_cache):
     """The boundary's go-forward classifier at n = 160 is the same fit as body-size's model
     (one pipeline, one seed): on the grid's scans it predicts the same."""
     out, body, boundary = runs
@@ -202,7 +202,7 @@ def test_boundary_160_features_is_body_size_model(runs, tmp_path):
     from afford.learning.pipeline import BehaviourClassifier
 
     ctx = ExperimentContext(
-        name="t", scale="quick", seed=0, folder=tmp_path, data_dir=out / "data", sizes={}
+        name="t", scale="quick", seed=0, folder=tmp_path, data_dir=experiment_cache, sizes={}
     )
     path = ctx.dataset("hanging", 300)
     data = open_dataset(path)

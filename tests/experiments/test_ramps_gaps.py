@@ -38,10 +38,13 @@ KINDS = {
 
 
 @pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    """Both experiments once at quick scale, sharing one cache folder."""
+def runs(tmp_path_factory, experiment_cache):
+    """Both experiments once at quick scale, with the session's cache folder."""
     out = tmp_path_factory.mktemp("ramps-gaps")
-    results = {name: run_experiment(name, scale="quick", seed=0, out=out) for name in KINDS}
+    results = {
+        name: run_experiment(name, scale="quick", seed=0, out=out, data_dir=experiment_cache)
+        for name in KINDS
+    }
     return out, results
 
 
