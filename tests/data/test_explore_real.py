@@ -171,6 +171,62 @@ def test_killed_run_resumed_equals_uninterrupted(reference, tmp_path, capsys):
     assert_same_data(reference[0], out)
 
 
+def test_ctrl_c_on_two_workers_prints_one_line_and_resume_finishes(reference, tmp_path, capsys):
+    """``afford explore --workers 2`` Ctrl-C'd as a terminal does it (SIGINT to the process
+    group, workers included) after blocks were written: exit 130 and the interrupted line only
+    (no traceback, no "leaked semaphore objects"); ``--resume`` then finishes it. Twice the
+    reference's episodes, so that the run is still going when the signal comes; its first six
+    are the reference's (episode k depends on the seed and k alone)."""
+    out = tmp_path / "ctrl-c.zarr"
+    twelve = [*SMALL[:3], "12", *SMALL[4:]]
+    child = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "afford.cli",
+            "explore",
+            *twelve,
+            "--out",
+            str(out),
+            "--workers",
+            "2",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        # SIGINT with Python's handler, which a background job of a shell would not have.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and child.poll() is None:
+            if (out / "done" / "zarr.json").exists():
+                if np.asarray(zarr.open_group(str(out), mode="r")["done"][:]).sum() >= 2:
+                    break
+            time.sleep(0.02)
+        assert child.poll() is None, "the run ended before it could be interrupted"
+        os.killpg(child.pid, signal.SIGINT)
+        _, stderr = child.communicate(timeout=60)
+    finally:
+        if child.poll() is None:
+            os.killpg(child.pid, signal.SIGKILL)
+            child.wait()
+    assert child.returncode == 130, stderr
+    assert stderr == f"interrupted: finished blocks are saved in {out}; continue with --resume\n"
+    assert 2 <= open_dataset(out).done.sum() < 12
+    code, text = cli(
+        capsys, "explore", *twelve, "--out", str(out), "--resume", "--workers", "2", "--json"
+    )
+    assert code == 0, text
+    resumed, first = open_dataset(out), open_dataset(reference[0])
+    assert resumed.done.all()
+    for name in ("range_images", "features", "outcomes", "effects", "episode_seed"):
+        np.testing.assert_array_equal(
+            np.asarray(getattr(resumed, name))[:6], np.asarray(getattr(first, name)), err_msg=name
+        )
+
+
 def test_ray_backend_with_two_workers_equals_local(reference, tmp_path, capsys):
     pytest.importorskip("ray")
     out = tmp_path / "ray.zarr"

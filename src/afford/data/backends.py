@@ -15,8 +15,10 @@ from __future__ import annotations
 import contextlib
 import os
 import queue as queue_module
+import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from multiprocessing.context import SpawnContext, SpawnProcess
 from pathlib import Path
 from typing import Any
 
@@ -152,26 +154,47 @@ def run_serial(
 
 # -- a local process pool ---------------------------------------------------------------------
 
+#: Seconds the driver waits, after a Ctrl-C or a failed episode, for the workers to finish the
+#: episode each is in and leave; a worker still running then is terminated.
+STOP_TIMEOUT_S = 30.0
+
 _PROGRESS: Any = None
+_STOP: Any = None
 
 
-def _init_worker(progress_queue: Any) -> None:
-    global _PROGRESS
+class WorkerStopped(Exception):
+    """A pool worker left its block because the driver asked the pool to stop."""
+
+
+def _init_worker(progress_queue: Any, stop: Any) -> None:
+    global _PROGRESS, _STOP
     import signal
 
     # Ctrl-C is the driver's to handle: it stops the workers itself (see run_pool).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     limit_threads()
     _PROGRESS = progress_queue
+    _STOP = stop
 
 
-def _report_episode() -> None:
-    if _PROGRESS is not None:
-        _PROGRESS.put(1)
+def _check_stop() -> None:
+    if _STOP is not None and _STOP.is_set():
+        raise WorkerStopped("the driver stopped the pool")
 
 
 def _pool_block(path: str, run: RunConfig, block: int, episode_fn: EpisodeFn) -> Any:
-    packed = compute_block(run, block, episode_fn, _report_episode)
+    _check_stop()
+    left = len(run.block_range(block))
+
+    def episode_done() -> None:
+        nonlocal left
+        left -= 1
+        if _PROGRESS is not None:
+            _PROGRESS.put(1)
+        if left:  # a block computed whole is written even when a stop came: its work is done
+            _check_stop()
+
+    packed = compute_block(run, block, episode_fn, episode_done)
     write_packed(path, run, packed)
     return packed["outcomes"]
 
@@ -187,6 +210,43 @@ def _drain(progress_queue: Any, on_episodes: OnEpisodes) -> None:
         on_episodes(count)
 
 
+class QuietStartProcess(SpawnProcess):
+    """A spawned process started with SIGINT ignored, so that it starts ignoring it.
+
+    A terminal's Ctrl-C goes to the whole foreground process group, the pool's workers too.
+    A spawned worker imports for a second or more before its initializer ignores SIGINT; a
+    Ctrl-C then printed a ``KeyboardInterrupt`` traceback from the worker. An ignored signal is
+    the one disposition that survives ``exec`` (a blocked one does not: the child's signal mask
+    is reset), and Python leaves SIGINT ignored when it starts with it ignored. The driver's
+    own handler is back as soon as the process has started (fork and exec, milliseconds); a
+    Ctrl-C in those milliseconds is dropped, and the next one stops the run.
+    """
+
+    def start(self) -> None:
+        import signal
+        import threading
+
+        if (
+            threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is None
+        ):
+            # Only the main thread may set a handler, and one set outside Python (None) could
+            # not be put back.
+            super().start()
+            return
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            super().start()
+        finally:
+            signal.signal(signal.SIGINT, previous)
+
+
+class QuietStartContext(SpawnContext):
+    """The spawn context of the local pool: its processes are :class:`QuietStartProcess`."""
+
+    Process = QuietStartProcess
+
+
 def run_pool(
     path: Path,
     run: RunConfig,
@@ -200,19 +260,21 @@ def run_pool(
     """Run ``blocks`` on ``workers`` spawned processes; each worker writes its own blocks.
 
     Processes are spawned, not forked: zarr keeps an event-loop thread, and forking a process
-    with threads can deadlock.
+    with threads can deadlock. On a Ctrl-C or a failed episode the workers are asked to stop
+    (:func:`_stop_pool`) rather than killed, so that each leaves through Python's own exit.
     """
     import multiprocessing
 
-    context = multiprocessing.get_context("spawn")
+    context = QuietStartContext()
     progress_queue = context.Queue()
-    # The pool's workers are the children this process starts from here on (see _terminate).
+    stop = context.Event()
+    # The pool's workers are the children this process starts from here on (see _stop_pool).
     children_before = set(multiprocessing.active_children())
     pool = ProcessPoolExecutor(
         max_workers=workers,
         mp_context=context,
         initializer=_init_worker,
-        initargs=(progress_queue,),
+        initargs=(progress_queue, stop),
     )
     try:
         pending: dict[Future, int] = {
@@ -225,29 +287,45 @@ def run_pool(
                 block = pending.pop(future)
                 on_block(block, future.result())
     except BaseException:
-        # An episode failed, or Ctrl-C: stop at once rather than finish the queued blocks.
-        # Killing a worker mid-block is safe: its block's done marks are written last.
-        _terminate(pool, set(multiprocessing.active_children()) - children_before)
+        # An episode failed, or Ctrl-C: stop now rather than finish the queued blocks.
+        _stop_pool(pool, stop, set(multiprocessing.active_children()) - children_before)
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
         progress_queue.close()
 
 
-def _terminate(pool: ProcessPoolExecutor, processes: Iterable[Any]) -> None:
-    """Drop the pool's queued work and terminate its worker ``processes``.
+def _stop_pool(
+    pool: ProcessPoolExecutor,
+    stop: Any,
+    processes: Iterable[Any],
+    timeout_s: float = STOP_TIMEOUT_S,
+) -> None:
+    """Stop the pool's worker ``processes`` after the episode each is in; terminate laggards.
 
-    ``shutdown(cancel_futures=True)`` drops the blocks not started yet but lets the running ones
-    finish; the workers, the children started with the pool (``multiprocessing.active_children``
-    before and after), are terminated so that a Ctrl-C stops the run at once.
+    ``shutdown(cancel_futures=True)`` drops the blocks not handed to a worker yet; the ``stop``
+    event makes each worker leave its block after its current episode (a block computed whole
+    is still written), and the pool then sends each its end-of-work sentinel, so that it exits
+    as a finished pool's workers do. A worker *terminated* (SIGTERM) would run no exit
+    handlers: numcodecs' Blosc codec makes a ``multiprocessing.Lock``, a named semaphore, on a
+    worker's first write, and only a worker's normal exit unlinks it; killed, it was left to
+    the resource tracker, which warned "There appear to be N leaked semaphore objects". Only a
+    worker still running after ``timeout_s`` (or after a second Ctrl-C) is terminated.
+    Stopping mid-block is safe either way: a block's done marks are written last.
     """
     processes = list(processes)
+    stop.set()
     pool.shutdown(wait=False, cancel_futures=True)
-    for process in processes:
-        if process.is_alive():
-            process.terminate()
-    for process in processes:
-        process.join(timeout=10)
+    deadline = time.monotonic() + timeout_s
+    try:
+        for process in processes:
+            process.join(timeout=max(0.0, deadline - time.monotonic()))
+    finally:
+        for process in processes:
+            if process.is_alive():
+                process.terminate()
+        for process in processes:
+            process.join(timeout=10)
 
 
 # -- Ray --------------------------------------------------------------------------------------
