@@ -192,7 +192,11 @@ def render_explore(summary: dict[str, Any]) -> str:
         f"{summary['episodes_per_s'] or 0:.2f} episodes/s, {summary['backend']} x "
         f"{summary['workers']}); dataset {summary['dataset_id']}"
     )
-    return "\n".join([head, *_balance_lines(summary["success_rate"])])
+    notes = [
+        f"note: remove {item['path']} yourself if no afford run uses it ({item['why']})"
+        for item in summary.get("leftovers", [])
+    ]
+    return "\n".join([head, *_balance_lines(summary["success_rate"]), *notes])
 
 
 def render_info(summary: dict[str, Any]) -> str:

@@ -123,7 +123,9 @@ def explore(
     dict
         Summary, plain JSON data: path, dataset_id, sampler, params, seed, episodes, done,
         episodes_run, resumed, backend, workers, success_rate per behaviour (over the done
-        episodes), wall_time_s, episodes_per_s.
+        episodes), wall_time_s, episodes_per_s, leftovers (hidden folders beside ``out`` that
+        interrupted runs left and afford will not delete: ``{"path", "why"}`` each, to remove
+        by hand; see :func:`afford.data.preflight.leftovers`).
 
     Raises
     ------
@@ -180,9 +182,10 @@ def explore(
     preflight.check_backend_available(backend)
     if backend == "ray" and ray_address:
         check_reachable(ray_address)
-    # A creation killed midway (kill -9) leaves a hidden folder beside the dataset; clear those
-    # of dead processes of this host (preflight.creating_name).
-    preflight.remove_stale_creating(path)
+    # A creation or a deletion (--overwrite) killed midway (kill -9) leaves a hidden folder
+    # beside the dataset; clear those of dead processes of this host, and name the others in
+    # the summary (preflight.clear_leftovers): afford deletes nothing it cannot tell it wrote.
+    leftovers = preflight.clear_leftovers(path)
 
     probe: dict[int, EpisodeRecord] = {}
     if resuming:
@@ -205,13 +208,15 @@ def explore(
 
     options = {"backend": backend, "ray_address": ray_address, "workers": workers}
     try:
-        return _run(path, run, episode_fn, probe, resumed, progress, started, **options)
+        summary = _run(path, run, episode_fn, probe, resumed, progress, started, **options)
     except InputError:
         if not resumed:
             # A start that failed before any block was written (Ray's start-up, say) leaves no
             # empty dataset behind to refuse the same command again.
             _discard_if_empty(path)
         raise
+    summary["leftovers"] = leftovers
+    return summary
 
 
 def _run(

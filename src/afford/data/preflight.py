@@ -9,8 +9,8 @@ failing after hours of work or leaving something that blocks a rerun:
 - the number of workers (:func:`plan_workers`);
 - an output folder it can write (:func:`check_out_writable`);
 - Ray installed, for ``--backend ray`` (:func:`check_backend_available`);
-- the hidden folders that a creation killed midway left beside the dataset
-  (:func:`creating_name`, :func:`remove_stale_creating`).
+- the hidden folders that a creation or a deletion (``--overwrite``) killed midway left beside
+  the dataset (:func:`creating_name`, :func:`deleting_name`, :func:`clear_leftovers`).
 
 The limits and their reasons are stated in ``docs/dataset.md`` ("Limits").
 """
@@ -40,11 +40,15 @@ __all__ = [
     "check_backend_available",
     "check_out_writable",
     "check_run_limits",
+    "clear_leftovers",
     "creating_name",
+    "deleting_name",
+    "leftovers",
     "max_block_size",
     "max_workers",
     "plan_workers",
     "remove_stale_creating",
+    "remove_stale_deleting",
 ]
 
 #: Episodes of one run, at most: 200 times the paper's 5000. Every array has one chunk file
@@ -257,14 +261,19 @@ def check_backend_available(backend: str) -> None:
         raise InputError("--backend", "ray", "needs Ray: pip install 'afford[ray]'") from None
 
 
-# -- the hidden folders of a creation ---------------------------------------------------------
+# -- the hidden folders of a creation and of a deletion ----------------------------------------
 
 _CREATING = ".creating-"
+_DELETING = ".deleting-"
 
 
 def _host() -> str:
     """This machine's name, as it may stand in a file name."""
     return re.sub(r"[^A-Za-z0-9.]", "_", socket.gethostname()) or "host"
+
+
+def _owned_name(path: Path, kind: str) -> str:
+    return f".{path.name}{kind}{_host()}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
 
 
 def creating_name(path: Path) -> str:
@@ -274,7 +283,17 @@ def creating_name(path: Path) -> str:
     run can tell a folder left by a killed process (:func:`remove_stale_creating`) from one
     being built right now.
     """
-    return f".{path.name}{_CREATING}{_host()}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    return _owned_name(path, _CREATING)
+
+
+def deleting_name(path: Path) -> str:
+    """The hidden name beside ``path`` that a replaced dataset is renamed to, then deleted.
+
+    ``.<name>.deleting-<host>-<pid>-<random>``, as :func:`creating_name`: a deletion killed
+    midway (kill -9, a power cut) leaves it, and a later run clears it
+    (:func:`remove_stale_deleting`) once its process is gone.
+    """
+    return _owned_name(path, _DELETING)
 
 
 def _alive(pid: int) -> bool:
@@ -287,36 +306,139 @@ def _alive(pid: int) -> bool:
     return True
 
 
+def _hidden_folders(path: Path, kind: str) -> list[tuple[Path, str | None, int | None]]:
+    """The folders beside ``path`` named ``.<name><kind>...``: (folder, host, pid).
+
+    Host and pid are None for a name that does not hold them (older afford versions wrote
+    ``.<name><kind><random>``). Links and files are never listed.
+    """
+    prefix = f".{path.name}{kind}"
+    parent = path.parent if str(path.parent) else Path(".")
+    try:
+        entries = list(parent.iterdir())
+    except OSError:
+        return []
+    found: list[tuple[Path, str | None, int | None]] = []
+    for entry in entries:
+        if not entry.name.startswith(prefix) or entry.is_symlink() or not entry.is_dir():
+            continue
+        parts = entry.name[len(prefix) :].rsplit("-", 2)
+        if len(parts) == 3 and parts[1].isdigit() and re.fullmatch(r"[0-9a-f]{8}", parts[2]):
+            found.append((entry, parts[0], int(parts[1])))
+        else:
+            found.append((entry, None, None))
+    return found
+
+
+def _stale(host: str | None, pid: int | None) -> bool:
+    """Whether the owner named by ``host`` and ``pid`` is a process of this host that is gone."""
+    return host == _host() and pid is not None and pid != os.getpid() and not _alive(pid)
+
+
+def _store_files_only(folder: Path) -> bool:
+    """Whether ``folder`` holds nothing but what an afford dataset (a zarr v3 store) holds.
+
+    Folders, and regular files named ``zarr.json`` (metadata), all digits (chunks) or ending
+    ``.partial`` (interrupted writes); no link, nothing else. A deletion killed midway leaves
+    a part of a dataset, which passes; a folder with anything a user put there does not.
+    """
+    for root, folders, files in os.walk(folder):
+        for name in folders:
+            if os.path.islink(os.path.join(root, name)):
+                return False
+        for name in files:
+            where = os.path.join(root, name)
+            if os.path.islink(where) or not os.path.isfile(where):
+                return False
+            if not (name == "zarr.json" or name.isdigit() or name.endswith(".partial")):
+                return False
+    return True
+
+
+def _remove(folder: Path) -> bool:
+    shutil.rmtree(folder, ignore_errors=True)
+    return not folder.exists()
+
+
 def remove_stale_creating(path: Path) -> list[Path]:
     """Delete the folders beside ``path`` left by a creation whose process is gone.
 
     Only folders named by :func:`creating_name` for this host whose process no longer runs are
     deleted; those of live processes, of other hosts (a shared file system) and of older
     afford versions (``.<name>.creating-<random>``, whose owner is unknown) are left: none of
-    them blocks a run, which builds under a name of its own.
+    them blocks a run, which builds under a name of its own (:func:`leftovers` names them).
 
     Returns
     -------
     list of Path
         The folders deleted.
     """
-    prefix = f".{path.name}{_CREATING}"
-    parent = path.parent if str(path.parent) else Path(".")
-    removed = []
-    try:
-        entries = list(parent.iterdir())
-    except OSError:
-        return removed
-    for entry in entries:
-        if not entry.name.startswith(prefix) or entry.is_symlink() or not entry.is_dir():
-            continue
-        parts = entry.name[len(prefix) :].rsplit("-", 2)
-        if len(parts) != 3 or parts[0] != _host() or not parts[1].isdigit():
-            continue
-        pid = int(parts[1])
-        if pid == os.getpid() or _alive(pid):
-            continue
-        shutil.rmtree(entry, ignore_errors=True)
-        if not entry.exists():
-            removed.append(entry)
-    return removed
+    return [
+        folder
+        for folder, host, pid in _hidden_folders(path, _CREATING)
+        if _stale(host, pid) and _remove(folder)
+    ]
+
+
+def remove_stale_deleting(path: Path) -> list[Path]:
+    """Delete the folders beside ``path`` left by a deletion (``--overwrite``) killed midway.
+
+    Only folders named by :func:`deleting_name` for this host, whose process no longer runs and
+    that hold nothing but a dataset's files (:func:`_store_files_only`) are deleted: afford
+    renamed a verified afford dataset to that name, and its process died before the deletion
+    ended. Those of live processes (a deletion under way) and of other hosts are left, and so
+    are older afford versions' (``.<name>.deleting-<random>``, whose owner is unknown) and any
+    holding other files: :func:`leftovers` names them, for the user to remove.
+
+    Returns
+    -------
+    list of Path
+        The folders deleted.
+    """
+    return [
+        folder
+        for folder, host, pid in _hidden_folders(path, _DELETING)
+        if _stale(host, pid) and _store_files_only(folder) and _remove(folder)
+    ]
+
+
+def leftovers(path: Path) -> list[dict[str, str]]:
+    """The hidden folders beside ``path`` that afford may have left but will not delete itself.
+
+    Folders named as a creation's or a deletion's (:func:`creating_name`,
+    :func:`deleting_name`) that :func:`remove_stale_creating` and :func:`remove_stale_deleting`
+    leave because their owner cannot be known to be gone (an older afford's names, another
+    host's) or because they hold files a dataset does not. A run under way (a live process of
+    this host) is not listed.
+
+    Returns
+    -------
+    list of dict
+        ``{"path": ..., "why": ...}``, in name order: what to remove by hand, and why afford
+        did not.
+    """
+    found = []
+    for kind, what in ((_CREATING, "creation"), (_DELETING, "deletion")):
+        for folder, host, pid in _hidden_folders(path, kind):
+            if host is None:
+                why = f"an interrupted {what} of an older afford, whose process is not recorded"
+            elif host != _host():
+                why = f"a {what} by afford process {pid} on host {host}"
+            elif pid == os.getpid() or _alive(pid):
+                continue  # under way
+            elif kind == _DELETING and not _store_files_only(folder):
+                why = f"an interrupted {what}, but it holds files that afford does not write"
+            else:
+                continue  # cleared by the remove_stale_* functions
+            found.append({"path": str(folder), "why": why})
+    return sorted(found, key=lambda item: item["path"])
+
+
+def clear_leftovers(path: Path) -> list[dict[str, str]]:
+    """Clear what killed creations and deletions left beside ``path``; list what remains.
+
+    :func:`remove_stale_creating` and :func:`remove_stale_deleting`, then :func:`leftovers`.
+    """
+    remove_stale_creating(path)
+    remove_stale_deleting(path)
+    return leftovers(path)

@@ -24,7 +24,6 @@ import hashlib
 import json
 import os
 import shutil
-import uuid
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -357,10 +356,14 @@ def remove_dataset(path: Path) -> None:
 
     Checked again here (:func:`check_new_dataset_path`): the run's first episode ran since the
     first check. It is first renamed to a hidden name beside itself (atomic), so a kill during
-    the deletion never leaves a half-deleted directory at ``path``.
+    the deletion never leaves a half-deleted directory at ``path``. That name holds this host
+    and process (:func:`afford.data.preflight.deleting_name`): what a kill leaves there, a later
+    run clears (:func:`afford.data.preflight.remove_stale_deleting`).
     """
+    from afford.data.preflight import deleting_name
+
     check_new_dataset_path(path, overwrite=True)
-    trash = path.parent / f".{path.name}.deleting-{uuid.uuid4().hex[:8]}"
+    trash = path.parent / deleting_name(path)
     with writer_lock(path):  # not while a run is writing it
         os.rename(path, trash)
     shutil.rmtree(trash)
