@@ -145,7 +145,7 @@ def test_bare_afford_prints_help_only(capsys):
 @pytest.mark.parametrize(
     ("argv", "line"),
     [
-        (["demo", "--scenes", "-1"], "error: --scenes: must be an integer >= 0 (got -1)"),
+        (["demo", "--scenes", "-1"], "error: --scenes: must be an integer in 0..100 (got -1)"),
         (
             ["scene", "--sampler", "cubes", "--out", "s.json"],
             "error: --sampler: unknown sampler; expected one of clutter, hanging, ramp, gap, "

@@ -4,12 +4,15 @@ against values recomputed here from the files it wrote."""
 from __future__ import annotations
 
 import json
+import os
 
 import matplotlib.image
 import numpy as np
 import pytest
 
 from afford.cli import main
+from afford.errors import InputError
+from afford.experiments.demo import DemoConfig
 from afford.experiments.figures import (
     ACCURACY_SERIES,
     accuracy_figure,
@@ -169,6 +172,37 @@ def test_demo_refuses_bad_sizes(tmp_path, capsys):
     assert main(["demo", "--out", str(tmp_path / "d"), "--train-episodes", "3"]) == 2
     assert "--train-episodes" in capsys.readouterr().err
     assert not (tmp_path / "d").exists()
+
+
+@pytest.mark.parametrize(
+    ("flags", "needles"),
+    [
+        (["--workers", "0"], ["--workers", "(got 0)"]),
+        (["--workers", "100000"], ["--workers", "must be at most"]),
+        (["--seed", str(2**64 - 1)], ["--seed", str(2**64 - 1), "seed + 1"]),
+        (["--scenes", "101"], ["--scenes", "0..100"]),
+        (["--train-episodes", "2000000"], ["--train-episodes", "20..1000000"]),
+        (["--test-episodes", "2000000"], ["--test-episodes", "1..1000000"]),
+    ],
+)
+def test_demo_refuses_a_bad_argument_before_creating_anything(flags, needles, tmp_path, capsys):
+    """Not even the hidden build folder beside --out: the folder's own time stays as set."""
+    then = 1_000_000_000 * 10**9
+    os.utime(tmp_path, ns=(then, then))
+    assert main(["demo", "--out", str(tmp_path / "d"), *flags]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and all(n in err for n in needles), err
+    assert list(tmp_path.iterdir()) == []
+    assert tmp_path.stat().st_mtime_ns == then  # nothing was created and removed again
+
+
+def test_demo_config_checks_what_only_the_api_sets():
+    with pytest.raises(InputError, match="sampler"):
+        DemoConfig(sampler="pyramids")
+    with pytest.raises(InputError, match="n_features"):
+        DemoConfig(n_features=0)
+    with pytest.raises(InputError, match="C: must be > 0"):
+        DemoConfig(C=-1.0)
 
 
 # -- replacing a report: only afford's, built beside the old one, swapped in at the end ------------

@@ -24,6 +24,10 @@ from afford.errors import InputError
 from afford.experiments.report import write_report
 from afford.io.json import json_ready
 
+#: New scenes in a report, at most: each is an episode, two pictures and a section of the
+#: README.
+MAX_SCENES = 100
+
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class DemoConfig:
@@ -32,20 +36,27 @@ class DemoConfig:
     Parameters
     ----------
     train_episodes : int
-        Exploration episodes learned from.
+        Exploration episodes learned from, 20..``afford.data.preflight.MAX_EPISODES``.
     test_episodes : int
-        Held-out episodes (another seed) the model is evaluated on.
+        Held-out episodes (another seed) the model is evaluated on, 1..``MAX_EPISODES``.
     n_scenes : int
-        New scenes on which prediction and physics are shown side by side.
+        New scenes on which prediction and physics are shown side by side, 0..:data:`MAX_SCENES`.
     seed : int
         The one seed everything is derived from (training run ``seed``, held-out ``seed + 1``,
-        new scenes ``seed + 2``).
+        new scenes ``seed + 2``), 0..2**64 - 2.
     n_features, C : int, float
-        Features per behaviour and SVM cost (the paper's ranges: 100-400, 250-500).
+        Features per behaviour and SVM cost (the paper's ranges: 100-400, 250-500), as
+        :class:`afford.learning.LearningConfig` takes them.
     workers : int or None
-        Exploration processes (default: the cores).
+        Exploration processes (default: the cores), as ``afford explore --workers`` takes them.
     sampler : str
         Scene sampler.
+
+    Raises
+    ------
+    InputError
+        Any of them out of its range, at construction: :func:`run_demo` gets only a config
+        that can run, and so refuses a bad one before it creates anything.
     """
 
     train_episodes: int = 300
@@ -58,14 +69,40 @@ class DemoConfig:
     sampler: str = "clutter"
 
     def __post_init__(self) -> None:
-        for name, least in (("train_episodes", 20), ("test_episodes", 1), ("n_scenes", 0)):
+        # Every argument is checked here, so that a bad one is refused before run_demo creates
+        # anything (its hidden build folder included), not by explore or learn inside it.
+        from afford.data.preflight import MAX_EPISODES, SEED_BOUND, plan_workers
+        from afford.learning import LearningConfig
+        from afford.sim.samplers import SAMPLERS
+
+        for name, least, most in (
+            ("train_episodes", 20, MAX_EPISODES),
+            ("test_episodes", 1, MAX_EPISODES),
+            ("n_scenes", 0, MAX_SCENES),
+        ):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < least:
+            if isinstance(value, bool) or not isinstance(value, int) or not least <= value <= most:
                 raise InputError(
-                    f"--{name.replace('_', '-')}", value, f"must be an integer >= {least}"
+                    f"--{name.replace('_', '-')}", value, f"must be an integer in {least}..{most}"
                 )
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise InputError("--seed", self.seed, "must be a non-negative integer")
+        # The held-out run explores with seed + 1, and explore's seeds are 64-bit.
+        most = SEED_BOUND - 2
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int):
+            raise InputError("--seed", self.seed, f"must be an integer in 0..{most}")
+        if not 0 <= self.seed <= most:
+            raise InputError(
+                "--seed",
+                self.seed,
+                f"must be an integer in 0..{most} (the held-out run uses seed + 1)",
+            )
+        plan_workers(self.workers)  # --workers: an integer in 1..4 per core, or None
+        if self.sampler not in SAMPLERS:
+            raise InputError("sampler", self.sampler, f"must be one of {', '.join(SAMPLERS)}")
+        try:
+            LearningConfig(n_relevant=self.n_features, C=self.C)
+        except InputError as error:
+            field = {"n_relevant": "n_features"}.get(error.field, error.field)
+            raise InputError(field, error.value, error.reason) from None
 
 
 _WHAT = "an afford demo report"
