@@ -399,6 +399,30 @@ ROWS: dict[str, Row] = {
         ("--out", "/sys/afford.zarr", "not writable"),
     ),
     # -- end of explore's limits ----------------------------------------------------------------
+    # -- issue 10's last causes: demo's arguments before anything is made, learn's iterations --
+    "demo workers 0": Row(
+        ("demo", "--out", "{out}/demo", "--workers", "0"), ("--workers", "(got 0)")
+    ),
+    "demo workers 100000": Row(
+        ("demo", "--out", "{out}/demo", "--workers", "100000"), ("--workers", "must be at most")
+    ),
+    "demo seed 2**64 - 1": Row(
+        ("demo", "--out", "{out}/demo", "--seed", str(2**64 - 1)), ("--seed", "seed + 1")
+    ),
+    "demo scenes 101": Row(("demo", "--out", "{out}/demo", "--scenes", "101"), ("--scenes", "101")),
+    "demo train episodes 2e6": Row(
+        ("demo", "--out", "{out}/demo", "--train-episodes", "2000000"),
+        ("--train-episodes", "2000000", "20..1000000"),
+    ),
+    "learn iterations 100000 on 4 episodes": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--iterations", "100000"),
+        ("--iterations", "100000", "at most 1000 on 4 training episodes"),
+    ),
+    "learn iterations 2000000": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--iterations", "2000000"),
+        ("--iterations", "2000000", "<= 1000000"),
+    ),
+    # -- end of issue 10's last causes -----------------------------------------------------------
 }
 
 
@@ -461,3 +485,53 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(row, tmp_path, capsy
         assert needle in lines[0], (needle, lines[0])
     assert captured.out == ""
     assert snapshot(tmp_path) == before
+
+
+# -- learn --iterations: its limit, checked before the fit (issue 10) --------------------------
+
+
+def test_the_iterations_limit_is_the_episodes_or_the_papers_1000():
+    from afford.errors import InputError
+    from afford.learning import LearningConfig
+    from afford.learning.config import check_iterations, max_iterations
+
+    assert [max_iterations(n) for n in (4, 300, 1000, 5000)] == [1000, 1000, 1000, 5000]
+    for m, n in ((1000, 4), (1000, 300), (5000, 5000), ("all", 4), (None, 4)):
+        check_iterations(LearningConfig(n_iterations=m), n)
+    for m, n in ((1001, 300), (5001, 5000), (100_000, 300)):
+        with pytest.raises(InputError, match=f"--iterations: must be at most {max(n, 1000)} on"):
+            check_iterations(LearningConfig(n_iterations=m), n, field="--iterations")
+
+
+def test_learn_refuses_too_many_iterations_before_fitting(tmp_path, monkeypatch):
+    """On 300 episodes: 1000 (the paper's) and 300 reach the fit, 100,000 never does."""
+    from afford.commands import learning as command
+    from afford.errors import InputError
+    from afford.learning import LearningConfig
+
+    rng = np.random.default_rng(0)
+    data = {
+        "X": rng.random((300, 20), dtype=np.float32),
+        "Y": rng.integers(0, 2, (300, 7)).astype(np.int8),
+        "attrs": {},
+        "n_total": 300,
+    }
+    monkeypatch.setattr(command, "load_training_data", lambda path: data)
+
+    class Fitted(Exception):
+        pass
+
+    def fit(*args, **kwargs):
+        raise Fitted
+
+    monkeypatch.setattr(command, "learn", fit)
+    for m in (300, 1000, "all"):
+        with pytest.raises(Fitted):
+            command.learn_command(
+                "d.zarr", tmp_path / "m.npz", config=LearningConfig(n_iterations=m)
+            )
+    with pytest.raises(InputError, match="--iterations: must be at most 1000 on 300"):
+        command.learn_command(
+            "d.zarr", tmp_path / "m.npz", config=LearningConfig(n_iterations=100_000)
+        )
+    assert list(tmp_path.iterdir()) == []

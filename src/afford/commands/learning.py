@@ -23,6 +23,7 @@ from afford.io.datasets import open_dataset
 from afford.io.models import read_model, save_model
 from afford.io.range_images import load_range_image
 from afford.learning import LearningConfig, evaluate, learn, predict
+from afford.learning.config import check_iterations
 from afford.validation import from_dict
 
 __all__ = [
@@ -173,6 +174,8 @@ def learn_command(
     data = load_training_data(dataset_path)
     X, Y, attrs = data["X"], data["Y"], data["attrs"]
     check_perception_attrs(dataset_path, attrs)
+    # ReliefF's m against the data, before the fit: a huge m ran for tens of minutes.
+    check_iterations(config or LearningConfig(), X.shape[0], field="--iterations")
     if X.shape[0] < MIN_EPISODES:
         raise InputError(
             "dataset", str(dataset_path), f"has {X.shape[0]} done episodes; need {MIN_EPISODES}"

@@ -29,9 +29,13 @@ __all__ = [
     "LearningConfig",
     "FEATURE_GRID",
     "C_GRID",
+    "MAX_ITERATIONS",
+    "PAPER_ITERATIONS",
     "SOLVERS",
     "SearchConfig",
+    "check_iterations",
     "make_svm",
+    "max_iterations",
 ]
 
 #: The Appendix's grid: number of relevant features n and SVM cost C.
@@ -41,6 +45,15 @@ SOLVERS: tuple[str, ...] = ("liblinear", "libsvm")
 
 #: scikit-learn's seeds are 32-bit: a larger one would fail only after the fit.
 Seed = Annotated[int, Field(ge=0, lt=2**32, strict=True)]
+
+#: ReliefF's m in the paper (5.1), and the default.
+PAPER_ITERATIONS = 1000
+#: ReliefF's m, at most, whatever the data: the most episodes an exploration dataset may hold
+#: (``afford.data.preflight.MAX_EPISODES``). Each iteration is a nearest-neighbour search over
+#: every training sample (N x F distances), so m is also bounded by the data,
+#: :func:`max_iterations`.
+MAX_ITERATIONS = 1_000_000
+Iterations = Annotated[int, Field(ge=1, le=MAX_ITERATIONS, strict=True)]
 
 
 @frozen
@@ -60,7 +73,9 @@ class LearningConfig:
     solver : {"liblinear", "libsvm"}, default "liblinear"
         See the module docstring.
     n_iterations : int, "all" or None, default 1000
-        ReliefF's ``m`` (the paper: 1000); ``"all"`` or None: every sample once.
+        ReliefF's ``m`` (the paper: 1000), 1..:data:`MAX_ITERATIONS`, and on ``N`` training
+        samples at most :func:`max_iterations` ``(N)`` (:func:`check_iterations`); ``"all"``
+        or None: every sample once.
     n_neighbors : int, default 10
         ReliefF's ``k``, nearest hits and misses per sample (the paper: 10).
     random_state : int in [0, 2**32) or None, default 0
@@ -71,9 +86,44 @@ class LearningConfig:
     C: PositiveFloat = 250.0
     threshold: Float | None = None
     solver: Literal["liblinear", "libsvm"] = "liblinear"
-    n_iterations: PositiveInt | Literal["all"] | None = 1000
+    n_iterations: Iterations | Literal["all"] | None = PAPER_ITERATIONS
     n_neighbors: PositiveInt = 10
     random_state: Seed | None = 0
+
+
+def max_iterations(n_samples: int) -> int:
+    """The most ReliefF iterations worth running on ``n_samples`` training samples.
+
+    ReliefF draws the samples without replacement (afford.learning.relieff): after ``N`` draws
+    every sample has been drawn once, and each further draw repeats one, adding time (a
+    nearest-neighbour search over all ``N`` samples each) and no information. So m is at most
+    ``N``, or the paper's 1000 (:data:`PAPER_ITERATIONS`) where ``N`` is smaller, so that the
+    paper's setting runs on any dataset. 100,000 iterations on 300 episodes ran over 10 minutes.
+    """
+    return max(int(n_samples), PAPER_ITERATIONS)
+
+
+def check_iterations(
+    config: LearningConfig, n_samples: int, *, field: str = "n_iterations"
+) -> None:
+    """Refuse a ``config`` whose ReliefF iterations exceed :func:`max_iterations` of the data.
+
+    Called before the fit, once the number of training samples is known.
+
+    Raises
+    ------
+    InputError
+        Naming ``field`` (``--iterations`` on the command line), the value and the limit.
+    """
+    m, limit = config.n_iterations, max_iterations(n_samples)
+    if isinstance(m, int) and m > limit:
+        raise InputError(
+            field,
+            m,
+            f"must be at most {limit} on {n_samples} training episodes (their number or the "
+            f"paper's {PAPER_ITERATIONS}, the larger: more only repeats ReliefF's draws; 'all' "
+            "draws each once)",
+        )
 
 
 def make_svm(config: LearningConfig) -> LinearSVC | SVC:
