@@ -29,9 +29,8 @@ __all__ = [
     "scaling",
 ]
 
-#: The critical quantities: key, label, unit, and on which side of the critical value the
-#: behaviour is afforded ("above": a box higher / farther out / deeper passes; "below": a
-#: shallower ramp / narrower gap is crossed).
+#: The critical quantities: key, label, unit, and the side of the critical value that is afforded
+#: ("above": a higher / farther box passes; "below": a shallower ramp, narrower gap is crossed).
 QUANTITIES: tuple[tuple[str, str, str, str], ...] = (
     ("drive_under_height", "drive-under height", "m", "above"),
     ("aperture", "aperture (2 x pass-through half-width)", "m", "above"),
@@ -60,8 +59,6 @@ DIMENSION_TEXT = {
     "wheel_diameter_m": "wheel diameter",
     "wheel_pitch_m": "distance between neighbouring axles",
 }
-
-
 UNITS = {key: unit for key, _label, unit, _side in QUANTITIES}
 SIDES = {key: side for key, _label, _unit, side in QUANTITIES}
 #: The critical quantities that decide each sampler's outcomes (for the expected error).
@@ -92,9 +89,8 @@ def ratios(values: Mapping[str, Any], dims: Mapping[str, float]) -> dict[str, An
 
 def _spread(values: Sequence[float]) -> float | None:
     """(max - min) / mean: how much a positive quantity varies across the bodies."""
-    if len(values) < 2 or min(values) <= 0:
-        return None
-    return float((max(values) - min(values)) / np.mean(values))
+    ok = len(values) >= 2 and min(values) > 0
+    return float((max(values) - min(values)) / np.mean(values)) if ok else None
 
 
 def scaling(entries: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
@@ -228,20 +224,21 @@ def headline_values(entries: Mapping[str, Mapping[str, Any]]) -> list[dict[str, 
     aperture as ratios to its height and width; the taller/default ratio of the actual
     drive-under heights and the wider/default ratio of the actual apertures."""
     rows = []
+    shown = {"drive_under_height": "drive-under height", "aperture": "aperture"}
     for name, e in entries.items():
         for key, dim, text in (
             ("drive_under_height", "height_m", "height"),
             ("aperture", "width_m", "width"),
         ):
             value = e["ratios"][key][dim]["actual"]
-            rows.append({"name": f"{name}: {key} / body {text}", "unit": "", "ours": value})
+            rows.append({"name": f"{name}: {shown[key]} / body {text}", "unit": "", "ours": value})
     for body, key in (("taller", "drive_under_height"), ("wider", "aperture")):
         x, y = (
             entries[n]["critical"][key]["actual"] if n in entries else None
             for n in (body, "default")
         )
         value = None if x is None or not y else x / y
-        rows.append({"name": f"{body} / default: actual {key}", "unit": "", "ours": value})
+        rows.append({"name": f"{body} / default: actual {shown[key]}", "unit": "", "ours": value})
     return rows
 
 
@@ -370,7 +367,7 @@ def report_markdown(results: Mapping[str, Any], sizes: Mapping[str, Any]) -> str
     entries = results["bodies"]
     nonmonotone = [
         f"{e['name']} {kind} {r['behaviour']} at {r['orientation_deg']:+g} deg "
-        f"(outcomes {r['actual_outcomes']})"
+        f"(outcomes `{r['actual_outcomes']}`)"
         for e in entries
         for kind, key in (("ramp", "critical_slopes"), ("gap", "critical_widths"))
         for r in e[key]
@@ -426,7 +423,9 @@ def report_markdown(results: Mapping[str, Any], sizes: Mapping[str, Any]) -> str
         *_cross_lines(results["cross_body"]),
         "",
         "A's models on B's whole explorations, beside B's own cross-validated accuracy; false "
-        "afforded / blocked: go-forward predicted to succeed where it failed, and the reverse:",
+        "afforded / blocked: go-forward predicted to succeed where it failed, and the reverse. "
+        "The features are cells of the range image: a scanner at another height sees the same "
+        "floor and boxes in other cells and at other ranges.",
         "",
         *_cross_accuracy_lines(
             results["cross_body_accuracy"], results["cross_body_accuracy_summary"]
@@ -463,12 +462,14 @@ def bodies_figure(results: Mapping[str, Any]) -> Figure:
     for q, (key, label, unit, _side) in enumerate(QUANTITIES):
         shown = "cm" if unit == "m" else unit
         ax = figure.add_subplot(2, len(QUANTITIES), q + 1)
+        top = 1.0
         for k, (which, colour) in enumerate((("actual", "tab:blue"), ("predicted", "tab:orange"))):
             heights = [_scaled(own[n][key][which], unit) for n in names]
             ax.bar(x + (k - 0.5) * 0.4, heights, width=0.4, color=colour, label=which)
+            top = float(np.nanmax([top, *heights]))
         ax.set_xticks(x, names, fontsize=7)
         ax.set_title(f"{label} ({shown})", fontsize=7)
-        ax.set_ylim(0, 1.3 * np.nanmax([*ax.dataLim.intervaly, 1.0]))  # room for the legend
+        ax.set_ylim(0, 1.3 * top)  # room for the legend
         ax.legend(fontsize=6, loc="upper left", ncol=2)
         ax = figure.add_subplot(2, len(QUANTITIES), len(QUANTITIES) + q + 1)
         grid = np.full((len(names), len(names)), np.nan)
