@@ -223,7 +223,10 @@ def learn(
     cv: Annotated[int, typer.Option(help="Cross-validation folds (0: none).")] = 5,
     solver: Annotated[str, typer.Option(help="liblinear (default, fast) or libsvm.")] = "liblinear",
     iterations: Annotated[
-        str, typer.Option(help="ReliefF samples m (the paper: 1000), or 'all'.")
+        str,
+        typer.Option(
+            help="ReliefF samples m (the paper: 1000; at most max(episodes, 1000)), or 'all'."
+        ),
     ] = "1000",
     seed: Annotated[int, typer.Option(help="Seed of ReliefF's draws and the folds.")] = 0,
     overwrite: Annotated[bool, typer.Option(help="Replace an existing model file.")] = False,
