@@ -423,6 +423,53 @@ ROWS: dict[str, Row] = {
         ("--iterations", "2000000", "<= 1000000"),
     ),
     # -- end of issue 10's last causes -----------------------------------------------------------
+    # -- experiment and reproduce (issue 11) -----------------------------------------------------
+    "experiment unknown name": Row(
+        ("experiment", "tables", "--out", "{out}/e"), ("NAME", "tables", "unknown experiment")
+    ),
+    "experiment no name": Row(("experiment", "--out", "{out}/e"), ("NAME", "--list")),
+    "experiment unknown scale": Row(
+        ("experiment", "ramps", "--scale", "huge", "--out", "{out}/e"), ("--scale", "huge")
+    ),
+    "experiment seed -1": Row(
+        ("experiment", "ramps", "--seed", "-1", "--out", "{out}/e"), ("--seed", "-1")
+    ),
+    "experiment seed 2**32": Row(
+        ("experiment", "ramps", "--seed", str(2**32), "--out", "{out}/e"), ("--seed", str(2**32))
+    ),
+    "experiment workers 0": Row(
+        ("experiment", "ramps", "--workers", "0", "--out", "{out}/e"), ("--workers", "0")
+    ),
+    "experiment workers 100000": Row(
+        ("experiment", "ramps", "--workers", "100000", "--out", "{out}/e"), ("--workers", "100000")
+    ),
+    "experiment out a file": Row(
+        ("experiment", "ramps", "--out", "{in}/scene.json"), ("--out", "scene.json", "not a folder")
+    ),
+    "experiment out in a missing folder": Row(
+        ("experiment", "ramps", "--out", "{out}/no/such"), ("--out", "does not exist")
+    ),
+    "reproduce seeds not integers": Row(
+        ("reproduce", "--seeds", "0,one", "--out", "{out}/r"), ("--seeds", "0,one")
+    ),
+    "reproduce seed twice": Row(
+        ("reproduce", "--seeds", "1,1", "--out", "{out}/r"), ("--seeds", "given twice")
+    ),
+    "reproduce seed -1": Row(("reproduce", "--seeds", "-1", "--out", "{out}/r"), ("--seeds", "-1")),
+    "reproduce unknown scale": Row(
+        ("reproduce", "--scale", "medium", "--out", "{out}/r"), ("--scale", "medium")
+    ),
+    "reproduce unknown experiment": Row(
+        ("reproduce", "--only", "ramps,tables", "--out", "{out}/r"), ("NAME", "tables")
+    ),
+    "reproduce out not a reproduction": Row(
+        ("reproduce", "--out", "{in}/not-afford"),
+        ("--out", "not-afford", "not an afford reproduce"),
+    ),
+    "reproduce out a file": Row(
+        ("reproduce", "--out", "{in}/scene.json"), ("--out", "scene.json", "not a reproduce folder")
+    ),
+    # -- end of experiment and reproduce ---------------------------------------------------------
 }
 
 
