@@ -317,13 +317,13 @@ def _scaling_lines(found: Mapping[str, Any]) -> list[str]:
     lines = []
     for key, label, _unit, _side in QUANTITIES:
         s = found[key]
-        spreads = ", ".join(f"{DIMENSION_TEXT[d]} {_v(v)}" for d, v in s["ratio_spread"].items())
-        verdict = "no candidate ratio is steadier than the value itself"
+        spreads = "; ".join(f"{DIMENSION_TEXT[d]}: {_v(v)}" for d, v in s["ratio_spread"].items())
+        verdict = "no ratio to a dimension that differs between the bodies is steadier"
         if s["best"]:
             verdict = f"it scales best with the {DIMENSION_TEXT[s['best']]}"
         lines.append(
             f"- {label} ({', '.join(s['bodies'])}): the value varies by {_v(s['value_spread'])} "
-            f"(max - min over mean); its ratio to the {spreads}: {verdict}."
+            f"(max - min over mean); its ratio to the {spreads}. So {verdict}."
         )
     return lines
 
@@ -406,8 +406,8 @@ def report_markdown(results: Mapping[str, Any], sizes: Mapping[str, Any]) -> str
         "",
         *_critical_lines(entries),
         "",
-        "What the slope and the gap scale with, measured across the bodies (a dimension it "
-        "scales with keeps the ratio steady while the value changes):",
+        "What each value scales with, measured across the bodies (the ratio to a dimension it "
+        "scales with stays steady while the value changes; spreads are (max - min) / mean):",
         "",
         *_scaling_lines(results["scaling"]),
         "",
