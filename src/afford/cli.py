@@ -392,11 +392,18 @@ def reproduce(
     only: Annotated[
         str | None, typer.Option(help="Comma-separated experiments (default: all).")
     ] = None,
+    publish: Annotated[
+        str | None, typer.Option(help="Also write DIR/reproduction.md and DIR/figures/.")
+    ] = None,
     as_json: JsonFlag = False,
 ) -> None:
     """Run every experiment over the seeds; OUT/README.md sets ours beside the paper's."""
     from afford.commands.experiments import render_reproduce
+    from afford.experiments.publish import check_publish, publish_reproduction
     from afford.experiments.reproduce import parse_seeds, run_reproduce
+
+    if publish is not None:
+        check_publish(publish)
 
     names = None if only is None else [n.strip() for n in only.split(",")]
     bar, update = progress_bar("reproduce")
@@ -413,6 +420,8 @@ def reproduce(
     except KeyboardInterrupt:
         console.print(literal(f"interrupted: run the same command to resume {out}"))
         raise
+    if publish is not None:
+        summary["published"] = publish_reproduction(out, publish)
     emit(summary, as_json, lambda s: print(render_reproduce(s)))
 
 

@@ -21,7 +21,7 @@ def run(ctx):
     value = ctx.sizes["value"] + ctx.seed / 10
     return ExperimentOutput(
         results={"value": value},
-        markdown="## Body\n\nvalue = {value}\n",
+        markdown=f"## Body\n\nvalue = {value}\n\n![a figure](figure.png)\n",
         headline=[Headline(name="value", unit="%", ours=value, paper=0.6)],
         figures=["figure.png"],
     )

@@ -253,3 +253,28 @@ def test_experiment_command_runs_and_prints_json(tmp_path):
         assert row["accuracy"] >= row["baseline"] - 0.1  # no worse than guessing, give or take
     assert (out / "clutter" / "accuracy.png").stat().st_size > 1000
     assert "5-fold cross-validation" in (out / "clutter" / "report.md").read_text()
+
+
+def test_publish_writes_one_page_with_the_figures_and_replaces_only_its_own(fakes, tmp_path):
+    from afford.experiments.publish import PAGE_MARKER, publish_reproduction
+
+    out, docs = tmp_path / "repro", tmp_path / "docs"
+    docs.mkdir()
+    run_reproduce(scale="quick", seeds=[3], out=out, only=["fake-a", "fake-b"])
+    written = publish_reproduction(out, docs)
+    page = (docs / "reproduction.md").read_text()
+    assert page.startswith(PAGE_MARKER + "\n")
+    assert "## fake-a: fake-a (test)" in page and "### Body" in page
+    assert "![a figure](figures/fake-b-figure.png)" in page
+    assert (docs / "figures" / "fake-a-figure.png").read_text() == "not really a png"
+    assert len(written["figures"]) == 2
+    publish_reproduction(out, docs)  # its own page and figures: replaced
+    (docs / "figures" / "fake-a-figure.png").unlink()
+    (docs / "figures" / "fake-a-figure.png").write_text("a user's picture")
+    (docs / "figures" / ".afford-reproduction.json").write_text('{"files": []}')
+    with pytest.raises(InputError, match="not published by afford"):
+        publish_reproduction(out, docs)
+    assert (docs / "figures" / "fake-a-figure.png").read_text() == "a user's picture"
+    (docs / "reproduction.md").write_text("# my own notes\n")
+    assert main(["reproduce", "--out", str(out), "--publish", str(docs)]) == 2
+    assert (docs / "reproduction.md").read_text() == "# my own notes\n"

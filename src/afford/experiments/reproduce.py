@@ -206,38 +206,64 @@ def _value(value: Any, unit: str) -> str:
     return f"{value:.3g} {unit}".rstrip()
 
 
-def _readme(summary: dict[str, Any]) -> str:
+def readme_header(summary: dict[str, Any]) -> str:
+    """The title of a reproduction's README and the command that made it."""
     seeds = ", ".join(str(s) for s in summary["seeds"])
-    lines = [
-        "# afford: the paper's experiments, reproduced",
-        "",
-        f"Scale `{summary['scale']}`, seeds {seeds}. Ours: mean ± standard deviation over the "
-        "seeds (the values per seed in brackets). Made by",
-        "",
-        "```",
-        f"afford reproduce --scale {summary['scale']} --seeds {seeds.replace(' ', '')}",
-        "```",
-        "",
-    ]
-    for name, entry in summary["experiments"].items():
-        lines += [f"## {name}: {entry['title']} ({entry['section']})", ""]
-        lines += ["| quantity | paper | ours | per seed |", "|---|---:|---:|---|"]
-        for row in entry["headline"]:
-            ours = _value(row["mean"], row["unit"])
-            if row["std"] is not None:
-                spread = 100 * row["std"] if row["unit"] == "%" else row["std"]
-                ours += f" ± {spread:.2g}"
-            per_seed = ", ".join(_value(v, row["unit"]) for v in row["values"])
-            lines.append(
-                f"| {row['name']} | {_value(row['paper'], row['unit'])} | {ours} | {per_seed} |"
-            )
-        lines.append("")
+    packages = ", ".join(f"{k} {v}" for k, v in summary["versions"].items())
+    return "\n".join(
+        [
+            "# afford: the paper's experiments, reproduced",
+            "",
+            f"Scale `{summary['scale']}`, seeds {seeds}. Ours: mean ± standard deviation over "
+            "the seeds, then the value of each seed. Made by",
+            "",
+            "```",
+            f"afford reproduce --scale {summary['scale']} --seeds {seeds.replace(' ', '')}",
+            "```",
+            "",
+            f"Versions: {packages}. Wall time of the last call: {summary['wall_s']:.0f} s "
+            "(reports already complete are not rerun).",
+            "",
+        ]
+    )
+
+
+def readme_section(
+    name: str,
+    entry: dict[str, Any],
+    seeds: list[int],
+    *,
+    figures: bool = True,
+    reports: bool = True,
+) -> str:
+    """One experiment's part of the README: its headline beside the paper's over the seeds."""
+    lines = [f"## {name}: {entry['title']} ({entry['section']})", ""]
+    lines += ["| quantity | paper | ours | per seed |", "|---|---:|---:|---|"]
+    for row in entry["headline"]:
+        ours = _value(row["mean"], row["unit"])
+        if row["std"] is not None:
+            spread = 100 * row["std"] if row["unit"] == "%" else row["std"]
+            ours += f" ± {spread:.2g}"
+        per_seed = ", ".join(_value(v, row["unit"]) for v in row["values"])
+        lines.append(
+            f"| {row['name']} | {_value(row['paper'], row['unit'])} | {ours} | {per_seed} |"
+        )
+    lines.append("")
+    if figures:
         for figure in entry["figures"]:
             lines += [f"![{name}]({figure})", ""]
-        pairs = zip(summary["seeds"], entry["reports"], strict=True)
-        reports = ", ".join(f"[seed {s}]({r})" for s, r in pairs)
-        walls = ", ".join(f"{w:.0f} s" for w in entry["wall_s"])
-        lines += [f"Reports: {reports}. Wall time per seed: {walls}.", ""]
-    packages = ", ".join(f"{k} {v}" for k, v in summary["versions"].items())
-    lines += [f"Versions: {packages}. Total wall time {summary['wall_s']:.0f} s.", ""]
+    walls = ", ".join(f"{w:.0f} s" for w in entry["wall_s"])
+    if reports:
+        pairs = zip(seeds, entry["reports"], strict=True)
+        links = ", ".join(f"[seed {s}]({r})" for s, r in pairs)
+        lines += [f"Reports: {links}. Wall time per seed: {walls}.", ""]
+    else:
+        lines += [f"Wall time per seed: {walls}.", ""]
     return "\n".join(lines)
+
+
+def _readme(summary: dict[str, Any]) -> str:
+    parts = [readme_header(summary)]
+    for name, entry in summary["experiments"].items():
+        parts.append(readme_section(name, entry, summary["seeds"]))
+    return "\n".join(parts)
