@@ -208,6 +208,11 @@ def test_context_sweep_is_cached_and_workers_do_not_change_it(tmp_path):
     assert first.features.shape == (3, 3900)
     cached = list((tmp_path / "data" / "sweeps").iterdir())
     assert len(cached) == 1
+    import os
+
+    import numba
+
+    threads, variable = numba.get_num_threads(), os.environ.get("NUMBA_NUM_THREADS")
     serial = ExperimentContext(
         name="t",
         scale="quick",
@@ -218,6 +223,8 @@ def test_context_sweep_is_cached_and_workers_do_not_change_it(tmp_path):
         workers=1,
     ).sweep("boxes", scenes, behaviours=(3,))
     assert np.array_equal(serial.features, first.features)
+    # Run in this process, the sweep leaves the thread settings alone (a later ReliefF uses them).
+    assert (numba.get_num_threads(), os.environ.get("NUMBA_NUM_THREADS")) == (threads, variable)
     assert np.array_equal(serial.success, first.success)
     again = ctx.sweep("boxes", scenes, behaviours=(3,))
     assert np.array_equal(again.features, first.features)

@@ -85,10 +85,22 @@ def scene_seed(seed: int, label: str, index: int) -> int:
     return int(sequence.generate_state(1, np.uint64)[0])
 
 
-def _chunk(task: tuple[list[dict], list[int], dict | None, tuple[int, ...], bool]) -> list[Any]:
-    """Worker: simulate a chunk of scenes (as JSON dicts, so the task pickles cheaply)."""
-    from afford.config import from_dict
+def _worker_chunk(task: tuple[list[dict], list[int], dict | None, tuple[int, ...], bool]) -> Any:
+    """In a worker process: one compute thread (the parallelism is the processes'), then
+    :func:`_chunk`."""
     from afford.data.backends import limit_threads
+
+    limit_threads()
+    return _chunk(task)
+
+
+def _chunk(task: tuple[list[dict], list[int], dict | None, tuple[int, ...], bool]) -> list[Any]:
+    """Simulate a chunk of scenes (as JSON dicts, so the task pickles cheaply).
+
+    Run in this process it changes no thread settings: capping numba's threads here would stop
+    a later parallel ReliefF in the same process from using its own.
+    """
+    from afford.config import from_dict
     from afford.geometry import ScannerSpec, downscale
     from afford.perception import extract_features
     from afford.sim.execution import run_behaviour
@@ -97,7 +109,6 @@ def _chunk(task: tuple[list[dict], list[int], dict | None, tuple[int, ...], bool
     from afford.sim.scene import Scene
     from afford.sim.world import World
 
-    limit_threads()
     scenes, seeds, robot_dict, behaviours, scan = task
     robot = from_dict(RobotSpec, robot_dict) if robot_dict is not None else RobotSpec()
     scanner = ScannerSpec()
@@ -179,7 +190,7 @@ def simulate_scenes(
         context = multiprocessing.get_context("spawn")
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
         try:
-            for chunk in pool.map(_chunk, tasks):
+            for chunk in pool.map(_worker_chunk, tasks):
                 rows.extend(chunk)
                 say(len(rows), n)
         except BaseException:
