@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import json
 import math
-import re
 
 import matplotlib.image
 import numpy as np
 import pytest
+from _report_numbers import missing_numbers
 
 from afford.config import from_dict
 from afford.experiments.bodies import (
@@ -253,33 +253,8 @@ def test_a_cross_body_accuracy_recomputes(run, tmp_path, experiment_cache):
     assert again["mean"]["accuracy"] == pytest.approx(row["mean"]["accuracy"])
 
 
-NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?")
-
-
-def _numbers(data):
-    if isinstance(data, bool) or data is None:
-        return []
-    if isinstance(data, int | float):
-        return [float(data)]
-    if isinstance(data, dict):
-        return [v for value in data.values() for v in _numbers(value)]
-    if isinstance(data, list | tuple):
-        return [v for value in data for v in _numbers(value)]
-    return []
-
-
 def test_every_reported_number_is_in_results(run):
     out, _, _ = run
     results = json.loads((out / "bodies" / "results.json").read_text())
-    values = np.array(_numbers(results))
-    candidates = np.concatenate([values, 100 * values])
-    text = (out / "bodies" / "report.md").read_text().split("## How this was made")[0]
-    text = re.sub(r"`[^`]*`|turn[+-]\d+|\d+-fold|!\[[^\]]*\]\([^)]*\)", "", text)
-    text = re.sub(r"^#.*$", "", text, flags=re.MULTILINE)
-    missing = []
-    for token in NUMBER.findall(text):
-        decimals = len(token.split(".")[1]) if "." in token else 0
-        tolerance = 0.5 * 10.0**-decimals + 1e-9
-        if not np.any(np.abs(np.abs(candidates) - abs(float(token))) <= tolerance):
-            missing.append(token)
+    missing = missing_numbers((out / "bodies" / "report.md").read_text(), results)
     assert not missing, f"numbers in report.md not in results.json: {missing}"

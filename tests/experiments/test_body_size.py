@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import json
 import math
-import re
 
 import matplotlib.image
 import numpy as np
 import pytest
+from _report_numbers import missing_numbers
 
 from afford.experiments.body_size import GRID_LABEL, SIZES, critical_points
 from afford.experiments.context import ExperimentContext
@@ -217,46 +217,10 @@ def test_boundary_160_features_is_body_size_model(runs, tmp_path, experiment_cac
 
 # -- every number of the reports is in results.json --------------------------------------------
 
-NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?")
-
-
-def _numbers(data):
-    if isinstance(data, bool) or data is None:
-        return []
-    if isinstance(data, int | float):
-        return [float(data)]
-    if isinstance(data, dict):
-        return [v for value in data.values() for v in _numbers(value)]
-    if isinstance(data, list | tuple):
-        return [v for value in data for v in _numbers(value)]
-    return []
-
-
-def _prose(text):
-    """The report without what is not a result: the machinery's footer, headings, figure
-    links, code spans and the behaviours' names."""
-    text = text.split("## How this was made")[0]
-    text = "\n".join(
-        line for line in text.splitlines() if not line.startswith("#") and "![" not in line
-    )
-    text = re.sub(r"`[^`]*`", "", text)
-    text = re.sub(r"turn[+-]\d+", "", text)
-    text = re.sub(r"Figure \d+(\(\w\))?", "", text)
-    return re.sub(r"\d+-fold", "", text)
-
 
 @pytest.mark.parametrize("name", ["body-size", "boundary"])
 def test_every_reported_number_is_in_results(runs, name):
     out, _, _ = runs
     results = json.loads((out / name / "results.json").read_text())
-    values = np.array(_numbers(results))
-    # A shown number may be a value, a percentage or centimetres of one.
-    candidates = np.concatenate([values, 100 * values])
-    missing = []
-    for token in NUMBER.findall(_prose((out / name / "report.md").read_text())):
-        shown = float(token)
-        decimals = len(token.split(".")[1]) if "." in token else 0
-        tolerance = 0.5 * 10.0**-decimals + 1e-9
-        if not np.any(np.abs(np.abs(candidates) - abs(shown)) <= tolerance):
-            missing.append(token)
+    missing = missing_numbers((out / name / "report.md").read_text(), results)
     assert not missing, f"{name}: numbers in report.md not in results.json: {missing}"

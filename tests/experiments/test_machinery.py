@@ -9,6 +9,7 @@ import sys
 import _fake_experiment
 import numpy as np
 import pytest
+from _report_numbers import missing_numbers
 
 from afford.cli import main
 from afford.errors import InputError
@@ -259,7 +260,9 @@ def test_experiment_command_runs_and_prints_json(tmp_path):
     for row in results["accuracy"]:
         assert row["accuracy"] >= row["baseline"] - 0.1  # no worse than guessing, give or take
     assert (out / "clutter" / "accuracy.png").stat().st_size > 1000
-    assert "5-fold cross-validation" in (out / "clutter" / "report.md").read_text()
+    report = (out / "clutter" / "report.md").read_text()
+    assert "5-fold cross-validation" in report
+    assert not missing_numbers(report, results)
 
 
 def test_publish_writes_one_page_with_the_figures_and_replaces_only_its_own(fakes, tmp_path):

@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from _report_numbers import missing_numbers
 
 from afford.behaviours import BEHAVIOUR_NAMES
 from afford.experiments.context import ExperimentContext
@@ -303,3 +304,11 @@ def test_headline_and_paper_numbers(runs, name):
     actual_head = next(h for h in results["headline"] if h["name"].startswith("actual critical"))
     value = forward[f"actual_{unit}"]
     assert actual_head["ours"] == (None if value is None else pytest.approx(value * scale))
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_every_reported_number_is_in_results(runs, name):
+    out, _ = runs
+    results = json.loads((out / name / "results.json").read_text())
+    missing = missing_numbers((out / name / "report.md").read_text(), results)
+    assert not missing, f"{name}: numbers in report.md not in results.json: {missing}"

@@ -30,6 +30,7 @@ from afford.experiments.sweep_tables import (
     run_table_experiment,
 )
 from afford.sim.robot import RobotSpec
+from afford.sim.samplers.params import RampParams
 from afford.sim.scene import Ramp, Scene
 
 __all__ = [
@@ -177,9 +178,9 @@ def _slopes(sizes: Mapping[str, Any]) -> list[float]:
 CHOICES = f"""
 - ramp build: one static wedge {RAMP_WIDTH_M:g} m wide and {RAMP_LENGTH_M:g} m long (the paper
   gives no build for Table 1); the slope is swept, the build fixed. It is wider than the
-  sampler's widest (1.5 m) so that a robot meeting it obliquely stays on its top face rather
-  than driving off a side wall; the scan of a wider ramp differs from the training ramps only
-  far to the sides.
+  sampler's widest ({RampParams().width_range_m[1]:g} m) so that a robot meeting it obliquely
+  stays on its top face rather than driving off a side wall; the scan of a wider ramp differs
+  from the training ramps only far to the sides.
 - placement: the low edge perpendicular to the ascent, centred on the line through the robot's
   centre, {RAMP_CLEARANCE_M:g} m beyond the robot's farthest footprint corner along the ascent
   (so another body gets the same clearance); orientation = direction of ascent, 0 = straight
@@ -213,6 +214,7 @@ SPEC = TableExperiment(
         "placement": "low edge perpendicular to the ascent, centred on the robot's line, "
         "clearance beyond the farthest footprint corner along the ascent",
         "zero": "slope 0 is the bare floor",
+        "sampler_width_range_m": list(RampParams().width_range_m),
     },
     choices=CHOICES,
 )

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from afford._files import atomic_savefig
-from afford.behaviours import BEHAVIOUR_NAMES, N_BEHAVIOURS
+from afford.behaviours import BEHAVIOUR_ANGLES_DEG, BEHAVIOUR_NAMES, DRIVE_DISTANCE_M, N_BEHAVIOURS
 from afford.experiments.critical import critical_value, mean_absolute_error
 
 __all__ = [
@@ -484,7 +484,8 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
         "paper_mae": paper_mae,
         "paper_mae_cells": paper_n,
         "paper_accuracy": ACCURACY[spec.name],
-        "sweep": info,
+        "sweep": {**info, "n_values": len(values)},
+        "behaviours": {"turn_deg": list(BEHAVIOUR_ANGLES_DEG), "drive_m": DRIVE_DISTANCE_M},
         "build": spec.build_record,
         "robot": to_dict(RobotSpec()),
     }
