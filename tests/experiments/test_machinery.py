@@ -274,7 +274,7 @@ def test_publish_writes_one_page_with_the_figures_and_replaces_only_its_own(fake
     written = publish_reproduction(out, docs)
     page = (docs / "reproduction.md").read_text()
     assert page.startswith(PAGE_MARKER + "\n")
-    assert "## fake-a: fake-a (test)" in page and "### Body" in page
+    assert "## fake-a: fake-a (test)" in page and "\n#### Body\n" in page
     assert "![a figure](figures/fake-b-figure.png)" in page
     assert (docs / "figures" / "fake-a-figure.png").read_text() == "not really a png"
     assert len(written["figures"]) == 2

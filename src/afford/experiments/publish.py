@@ -29,10 +29,11 @@ _IMAGE = re.compile(r"!\[([^\]]*)\]\(([^)\s]+\.png)\)")
 
 
 def _report_body(text: str) -> str:
-    """A report's sections (from its first ``## `` on), one heading level down."""
+    """A report's sections (from its first ``## `` on), two heading levels down (they sit
+    under the experiment's ``##`` and the report's ``###``)."""
     lines = text.splitlines()
     start = next((i for i, line in enumerate(lines) if line.startswith("## ")), len(lines))
-    body = ["#" + line if line.startswith("## ") else line for line in lines[start:]]
+    body = ["##" + line if line.startswith("#") else line for line in lines[start:]]
     return "\n".join(body)
 
 

@@ -221,11 +221,17 @@ def readme_header(summary: dict[str, Any]) -> str:
             f"afford reproduce --scale {summary['scale']} --seeds {seeds.replace(' ', '')}",
             "```",
             "",
-            f"Versions: {packages}. Wall time of the last call: {summary['wall_s']:.0f} s "
-            "(reports already complete are not rerun).",
+            f"Versions: {packages}. Wall time of the experiments, summed over the seeds: "
+            f"{_experiments_wall(summary):.0f} s (datasets explored inside an experiment "
+            "count in its time; datasets it found in the cache do not). This call: "
+            f"{summary['wall_s']:.0f} s (reports already complete are not rerun).",
             "",
         ]
     )
+
+
+def _experiments_wall(summary: dict[str, Any]) -> float:
+    return sum(sum(e["wall_s"]) for e in summary["experiments"].values())
 
 
 def readme_section(
