@@ -434,14 +434,12 @@ def _markdown(
 def run(ctx: ExperimentContext) -> ExperimentOutput:
     """Explore, learn with cross-validation, sweep the two grids, report."""
     from afford._files import atomic_savefig
-    from afford.experiments.clutter import accuracy_rows
+    from afford.experiments.clutter import learn_sampler
     from afford.experiments.figures import save_accuracy_figure
     from afford.sim.robot import RobotSpec
 
     sizes = ctx.sizes
-    dataset = ctx.dataset("hanging", sizes["episodes"])
-    learned = ctx.learned(dataset, n_relevant=sizes["n_relevant"], C=sizes["C"], cv=sizes["cv"])
-    rows = accuracy_rows(learned)
+    dataset, learned, rows = learn_sampler(ctx, "hanging")
     save_accuracy_figure(
         rows,
         ctx.folder / "accuracy.png",

@@ -29,6 +29,16 @@ def accuracy_rows(learned: Any) -> list[dict[str, Any]]:
     return [{k: row.get(k) for k in keys} for row in learned.behaviours]
 
 
+def learn_sampler(ctx: ExperimentContext, sampler: str) -> tuple[Any, Any, list[dict[str, Any]]]:
+    """The cached dataset of ``ctx.sizes["episodes"]`` episodes of ``sampler``, the model learned
+    from it with ``ctx.sizes``' ``n_relevant``, ``C`` and ``cv`` (a
+    :class:`~afford.experiments.context.Learned`), and its :func:`accuracy_rows`."""
+    sizes = ctx.sizes
+    dataset = ctx.dataset(sampler, sizes["episodes"])
+    learned = ctx.learned(dataset, n_relevant=sizes["n_relevant"], C=sizes["C"], cv=sizes["cv"])
+    return dataset, learned, accuracy_rows(learned)
+
+
 def accuracy_markdown(rows: list[dict[str, Any]]) -> str:
     """A Markdown table of :func:`accuracy_rows`."""
 
@@ -52,9 +62,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     from afford.experiments.figures import save_accuracy_figure
 
     sizes = ctx.sizes
-    dataset = ctx.dataset("clutter", sizes["episodes"])
-    learned = ctx.learned(dataset, n_relevant=sizes["n_relevant"], C=sizes["C"], cv=sizes["cv"])
-    rows = accuracy_rows(learned)
+    dataset, learned, rows = learn_sampler(ctx, "clutter")
     save_accuracy_figure(
         rows,
         ctx.folder / "accuracy.png",

@@ -359,7 +359,7 @@ def _headline(
 def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
     """Explore, learn, cross-validate, sweep and report ``spec``'s table: an ExperimentOutput."""
     from afford.config import to_dict
-    from afford.experiments.clutter import accuracy_markdown, accuracy_rows
+    from afford.experiments.clutter import accuracy_markdown, learn_sampler
     from afford.experiments.figures import save_accuracy_figure
     from afford.experiments.paper import ACCURACY, TABLE_BEHAVIOURS, table_mae
     from afford.experiments.registry import ExperimentOutput
@@ -367,10 +367,9 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
 
     sizes, u, k = ctx.sizes, spec.unit, spec.shown_scale
     started = time.perf_counter()
-    dataset = ctx.dataset(spec.sampler, sizes["episodes"])
-    learned = ctx.learned(dataset, n_relevant=sizes["n_relevant"], C=sizes["C"], cv=sizes["cv"])
+    dataset, learned, accuracy = learn_sampler(ctx, spec.sampler)
     learn_wall = time.perf_counter() - started
-    accuracy, mean = accuracy_rows(learned), learned.mean
+    mean = learned.mean
     values, orientations = spec.values(sizes), [float(o) for o in sizes["orientations_deg"]]
     rows, info = critical_sweep(
         ctx,
