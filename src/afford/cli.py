@@ -378,7 +378,8 @@ def experiment(
                 progress=update,
             )
     except ReportInterrupted as stop:
-        console.print(literal(f"{stop} (the explored data in {out}/data is kept)"), soft_wrap=True)
+        kept = f"what was finished stays cached in {out}/data and is reused"
+        console.print(literal(f"{stop} ({kept})"), soft_wrap=True)
         raise
     emit(results, as_json, lambda r: print(render_experiment(r)))
 
