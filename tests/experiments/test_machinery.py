@@ -288,3 +288,13 @@ def test_publish_writes_one_page_with_the_figures_and_replaces_only_its_own(fake
     (docs / "reproduction.md").write_text("# my own notes\n")
     assert main(["reproduce", "--out", str(out), "--publish", str(docs)]) == 2
     assert (docs / "reproduction.md").read_text() == "# my own notes\n"
+
+
+def test_an_interrupted_experiment_says_what_is_left(fakes, tmp_path, capsys):
+    fakes.FAIL_ONCE.add("fake-a")
+    assert main(["experiment", "fake-a", "--out", str(tmp_path)]) == 130
+    err = capsys.readouterr().err
+    assert "interrupted: nothing was kept" in err and "run it again" in err
+    assert "stays cached in" in err and not (tmp_path / "fake-a").exists()
+    assert main(["experiment", "fake-a", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "fake-a" / "report.md").is_file()
