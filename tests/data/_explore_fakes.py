@@ -15,6 +15,14 @@ import numpy as np
 
 from afford.data.records import EpisodeRecord, RunConfig, episode_seed
 
+#: The configs a fake run records (stand-ins: the fake episodes read none of them).
+CONFIGS = {
+    "robot": {"mass": 1},
+    "scanner": {"max_range_m": 8.0},
+    "sim": {"dt": 0.005},
+    "features": {"grid": 5},
+}
+
 IMAGE_SHAPE = (6, 10)
 N_FEATURES = 12
 N_EFFECTS = 3
@@ -65,3 +73,21 @@ def swallowing_episode(index: int, run: RunConfig) -> EpisodeRecord:
 
 
 swallowing_episode.effect_names = fake_episode.effect_names
+
+
+def run_fake(out, *, episodes: int = 6, block_size: int = 3, **kwargs):
+    """``explore`` of the fake sampler at ``out``: seed 3, one worker, :func:`fake_episode`,
+    :data:`CONFIGS`; ``kwargs`` override any of them."""
+    from afford.data import explore
+
+    options = dict(
+        sampler="fake",
+        episodes=episodes,
+        seed=3,
+        block_size=block_size,
+        workers=1,
+        episode_fn=fake_episode,
+        **CONFIGS,
+    )
+    options.update(kwargs)
+    return explore(out=out, **options)

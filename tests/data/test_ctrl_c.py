@@ -20,16 +20,10 @@ import numpy as np
 import pytest
 import zarr
 from _compare import assert_same_arrays, attrs
-from _explore_fakes import fake_episode
+from _explore_fakes import CONFIGS, fake_episode
 
 from afford.data import explore, open_dataset
 
-CONFIGS = {
-    "robot": {"mass": 1},
-    "scanner": {"max_range_m": 8.0},
-    "sim": {"dt": 0.005},
-    "features": {"grid": 5},
-}
 RUN = {"sampler": "fake", "episodes": 30, "seed": 3, "block_size": 3, **CONFIGS}
 
 # The driver as the command line runs it: the interrupted message on stderr, exit 130. SIGINT

@@ -6,6 +6,7 @@ seconds; ``test_explore_real.py`` runs the same rules on the real pipeline.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import signal
@@ -18,35 +19,18 @@ import numpy as np
 import pytest
 import zarr
 from _compare import ARRAYS, arrays, assert_same_arrays, attrs
-from _explore_fakes import IMAGE_SHAPE, N_FEATURES, fake_episode, swallowing_episode
+from _explore_fakes import CONFIGS, IMAGE_SHAPE, N_FEATURES, fake_episode, swallowing_episode
+from _explore_fakes import run_fake as explore_fake
 
-from afford.data import ExplorationInterrupted, explore, open_dataset
+from afford.data import ExplorationInterrupted, open_dataset
 from afford.data import store as store_module
 from afford.data.backends import EpisodeFailed
 from afford.data.records import episode_seed
 from afford.errors import InputError
 from afford.io.datasets import SCHEMA_VERSION
 
-CONFIGS = {
-    "robot": {"mass": 1},
-    "scanner": {"max_range_m": 8.0},
-    "sim": {"dt": 0.005},
-    "features": {"grid": 5},
-}
-
-
-def run_fake(out: Path, **kwargs):
-    options = dict(
-        sampler="fake",
-        episodes=10,
-        seed=3,
-        block_size=3,
-        workers=1,
-        episode_fn=fake_episode,
-        **CONFIGS,
-    )
-    options.update(kwargs)
-    return explore(out=out, **options)
+#: Ten fake episodes in blocks of three.
+run_fake = functools.partial(explore_fake, episodes=10)
 
 
 def assert_same_data(a: Path, b: Path) -> None:

@@ -17,25 +17,10 @@ import sys
 from pathlib import Path
 
 import pytest
-from _explore_fakes import fake_episode
+from _explore_fakes import run_fake
 
 from afford.commands.data import render_explore
-from afford.data import explore, open_dataset, preflight
-
-CONFIGS = {
-    "robot": {"mass": 1},
-    "scanner": {"max_range_m": 8.0},
-    "sim": {"dt": 0.005},
-    "features": {"grid": 5},
-}
-
-
-def run_fake(out: Path, **kwargs):
-    options = dict(
-        sampler="fake", episodes=6, seed=3, block_size=3, workers=1, episode_fn=fake_episode
-    )
-    options.update(kwargs)
-    return explore(out=out, **options, **CONFIGS)
+from afford.data import open_dataset, preflight
 
 
 def _dead_pid() -> int:

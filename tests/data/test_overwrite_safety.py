@@ -3,35 +3,22 @@ FIFO or a device; the dataset's files get the umask's modes."""
 
 from __future__ import annotations
 
+import functools
 import os
 import stat
 from pathlib import Path
 
 import pytest
 from _compare import assert_same_arrays
-from _explore_fakes import fake_episode
+from _explore_fakes import run_fake as explore_fake
 
 from afford._files import current_umask
 from afford.cli import main
-from afford.data import explore
 from afford.data import store as store_module
 from afford.errors import InputError
 
-CONFIGS = {
-    "robot": {"mass": 1},
-    "scanner": {"max_range_m": 8.0},
-    "sim": {"dt": 0.005},
-    "features": {"grid": 5},
-}
-
-
-def run_fake(out: Path, **kwargs):
-    options = dict(
-        sampler="fake", episodes=4, seed=3, block_size=2, workers=1, episode_fn=fake_episode
-    )
-    options.update(CONFIGS)
-    options.update(kwargs)
-    return explore(out=out, **options)
+#: Four fake episodes in blocks of two.
+run_fake = functools.partial(explore_fake, episodes=4, block_size=2)
 
 
 def _tree(folder: Path) -> dict[str, bytes]:

@@ -9,16 +9,9 @@ from __future__ import annotations
 from typing import Any
 
 from afford.experiments.registry import EXPERIMENTS
+from afford.experiments.runner import format_value
 
-__all__ = ["render_experiment", "render_list", "render_reproduce"]
-
-
-def _value(value: Any, unit: str) -> str:
-    if value is None:
-        return "-"
-    if unit == "%":
-        return f"{100 * value:.1f} %"
-    return f"{value:.3g} {unit}".rstrip()
+__all__ = ["experiment_list", "render_experiment", "render_list", "render_reproduce"]
 
 
 def experiment_list() -> list[dict[str, str]]:
@@ -36,8 +29,9 @@ def render_experiment(results: dict[str, Any]) -> str:
     """The headline numbers beside the paper's, and where the report is."""
     lines = [f"{results['experiment']} ({results['scale']}, seed {results['seed']}):"]
     for row in results["headline"]:
-        paper = "" if row["paper"] is None else f"  (paper {_value(row['paper'], row['unit'])})"
-        lines.append(f"  {row['name']}: {_value(row['ours'], row['unit'])}{paper}")
+        paper = format_value(row["paper"], row["unit"])
+        paper = "" if row["paper"] is None else f"  (paper {paper})"
+        lines.append(f"  {row['name']}: {format_value(row['ours'], row['unit'])}{paper}")
     lines.append(f"report: {results['report']}/report.md ({results['wall_s']:.0f} s)")
     return "\n".join(lines)
 
@@ -46,7 +40,9 @@ def render_reproduce(summary: dict[str, Any]) -> str:
     """Per experiment its headline means, and where the README is."""
     lines = []
     for name, entry in summary["experiments"].items():
-        parts = [f"{row['name']} {_value(row['mean'], row['unit'])}" for row in entry["headline"]]
+        parts = [
+            f"{row['name']} {format_value(row['mean'], row['unit'])}" for row in entry["headline"]
+        ]
         lines.append(f"{name}: " + "; ".join(parts))
     if summary["skipped"]:
         lines.append(f"already complete, not rerun: {', '.join(summary['skipped'])}")

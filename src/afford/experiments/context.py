@@ -14,7 +14,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -104,8 +103,10 @@ class ExperimentContext:
 
     def rng(self, label: str) -> np.random.Generator:
         """A generator for the part ``label`` of this run, from the run's seed and the label."""
-        digest = int.from_bytes(hashlib.sha256(label.encode("utf-8")).digest()[:4], "little")
-        return np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(digest,)))
+        from afford.experiments.sweeps import label_digest
+
+        spawn_key = (label_digest(label),)
+        return np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=spawn_key))
 
     # -- datasets -------------------------------------------------------------------------------
     def dataset(
@@ -184,37 +185,33 @@ class ExperimentContext:
         model_path, scores_path = folder / f"{stem}.npz", folder / f"{stem}.json"
         if model_path.exists() and scores_path.exists():
             saved = read_model(model_path)
+            model, provenance = saved.model, saved.provenance
             scores = json.loads(scores_path.read_text(encoding="utf-8"))
-            return Learned(
-                model=saved.model,
-                provenance=saved.provenance,
-                behaviours=scores["behaviours"],
-                mean=scores["mean"],
-                path=model_path,
+        else:
+            self.say(0, 1, f"learning from {dataset.name} ({n_relevant} features)")
+            data = open_dataset(dataset)
+            done, attrs = data.done, data.attrs
+            result = learn(
+                data.features[done],
+                data.outcomes[done],
+                config=config,
+                cv=cv,
+                names=attrs["behaviour_names"],
+                feature_config=attrs["feature_config"],
+                scanner=attrs["scanner"],
+                robot=attrs["robot"],
+                dataset_id=attrs["dataset_id"],
             )
-        self.say(0, 1, f"learning from {dataset.name} ({n_relevant} features)")
-        data = open_dataset(dataset)
-        done = data.done
-        attrs = data.attrs
-        result = learn(
-            data.features[done],
-            data.outcomes[done],
-            config=config,
-            cv=cv,
-            names=attrs["behaviour_names"],
-            feature_config=attrs["feature_config"],
-            scanner=attrs["scanner"],
-            robot=attrs["robot"],
-            dataset_id=attrs["dataset_id"],
-        )
-        save_model(result.model, model_path, provenance=result.provenance, overwrite=True)
-        scores = json_ready({"behaviours": result.behaviours, "mean": result.mean}, where="scores")
-        # The scores last: a model file without them is learned again.
-        atomic_write_json(scores_path, scores)
-        self.say(1, 1, f"learned from {dataset.name}")
+            model, provenance = result.model, result.provenance
+            save_model(model, model_path, provenance=provenance, overwrite=True)
+            scores = {"behaviours": result.behaviours, "mean": result.mean}
+            scores = json_ready(scores, where="scores")
+            # The scores last: a model file without them is learned again.
+            atomic_write_json(scores_path, scores)
+            self.say(1, 1, f"learned from {dataset.name}")
         return Learned(
-            model=result.model,
-            provenance=result.provenance,
+            model=model,
+            provenance=provenance,
             behaviours=scores["behaviours"],
             mean=scores["mean"],
             path=model_path,
@@ -300,10 +297,3 @@ def check_scale(scale: Any) -> str:
     if scale not in SCALES:
         raise InputError("--scale", scale, f"must be one of {', '.join(SCALES)}")
     return str(scale)
-
-
-def default_workers() -> int:
-    """The cores this process may run on."""
-    if hasattr(os, "sched_getaffinity"):
-        return len(os.sched_getaffinity(0))
-    return os.cpu_count() or 1

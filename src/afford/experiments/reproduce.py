@@ -22,7 +22,7 @@ from afford._files import atomic_write_json, atomic_write_text, path_kind
 from afford.errors import InputError
 from afford.experiments.context import check_scale
 from afford.experiments.registry import EXPERIMENTS, get_experiment
-from afford.experiments.runner import run_experiment
+from afford.experiments.runner import format_value, run_experiment
 from afford.io.json import json_ready
 
 __all__ = ["MARKER", "parse_seeds", "run_reproduce"]
@@ -90,13 +90,13 @@ def _finished(folder: Path, name: str, scale: str, seed: int) -> dict[str, Any] 
         results = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, ValueError):
         return None
+    now = versions()
     same = (
         isinstance(results, dict)
         and results.get("experiment") == name
         and results.get("scale") == scale
         and results.get("seed") == seed
-        and results.get("versions", {}).get("afford") == versions()["afford"]
-        and results.get("versions", {}).get("mujoco") == versions().get("mujoco")
+        and all(results.get("versions", {}).get(k) == now.get(k) for k in ("afford", "mujoco"))
     )
     return results if same else None
 
@@ -198,14 +198,6 @@ def _aggregate(name: str, runs: list[dict[str, Any]], seeds: list[int]) -> dict[
     }
 
 
-def _value(value: Any, unit: str) -> str:
-    if value is None:
-        return "-"
-    if unit == "%":
-        return f"{100 * value:.1f} %"
-    return f"{value:.3g} {unit}".rstrip()
-
-
 def readme_header(summary: dict[str, Any]) -> str:
     """The title of a reproduction's README and the command that made it."""
     seeds = ", ".join(str(s) for s in summary["seeds"])
@@ -246,13 +238,13 @@ def readme_section(
     lines = [f"## {name}: {entry['title']} ({entry['section']})", ""]
     lines += ["| quantity | paper | ours | per seed |", "|---|---:|---:|---|"]
     for row in entry["headline"]:
-        ours = _value(row["mean"], row["unit"])
+        ours = format_value(row["mean"], row["unit"])
         if row["std"] is not None:
             spread = 100 * row["std"] if row["unit"] == "%" else row["std"]
             ours += f" ± {spread:.2g}"
-        per_seed = ", ".join(_value(v, row["unit"]) for v in row["values"])
+        per_seed = ", ".join(format_value(v, row["unit"]) for v in row["values"])
         lines.append(
-            f"| {row['name']} | {_value(row['paper'], row['unit'])} | {ours} | {per_seed} |"
+            f"| {row['name']} | {format_value(row['paper'], row['unit'])} | {ours} | {per_seed} |"
         )
     lines.append("")
     if figures:

@@ -21,7 +21,7 @@ from afford.experiments.registry import ExperimentOutput, get_experiment
 from afford.experiments.report import write_report
 from afford.io.json import json_ready
 
-__all__ = ["experiment_command", "headline_table", "run_experiment"]
+__all__ = ["experiment_command", "format_value", "headline_table", "run_experiment"]
 
 
 def experiment_command(name: str, scale: str, seed: int) -> str:
@@ -36,13 +36,11 @@ def _check_seed(seed: Any) -> int:
 
 
 def _check_workers(workers: Any) -> int | None:
-    if workers is None:
-        return None
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise InputError("--workers", workers, "must be an integer >= 1")
-    limit = 4 * (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1)
-    if workers > limit:
-        raise InputError("--workers", workers, f"must be <= {limit} (4 x the cores)")
+    """``workers`` if ``afford explore --workers`` would take it (None: the cores)."""
+    from afford.data.preflight import plan_workers
+
+    if workers is not None:
+        plan_workers(workers)
     return workers
 
 
@@ -150,7 +148,9 @@ def run_experiment(
     return {**results, "report": str(report_dir)}
 
 
-def _number(value: Any, unit: str) -> str:
+def format_value(value: Any, unit: str) -> str:
+    """A headline value for people: fractions with unit ``"%"`` as percentages, others with
+    three significant digits and their unit; ``-`` for None."""
     if value is None:
         return "-"
     if unit == "%":
@@ -163,8 +163,8 @@ def headline_table(rows: list[dict[str, Any]]) -> str:
     lines = ["| quantity | paper | ours |", "|---|---:|---:|"]
     for row in rows:
         lines.append(
-            f"| {row['name']} | {_number(row['paper'], row['unit'])} | "
-            f"{_number(row['ours'], row['unit'])} |"
+            f"| {row['name']} | {format_value(row['paper'], row['unit'])} | "
+            f"{format_value(row['ours'], row['unit'])} |"
         )
     return "\n".join(lines)
 

@@ -13,15 +13,15 @@ one-thread-per-process rule applies); the results do not depend on the number of
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import multiprocessing
-import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
 
-__all__ = ["SweepResult", "scene_seed", "simulate_scenes"]
+__all__ = ["SweepResult", "label_digest", "scene_seed", "simulate_scenes"]
 
 #: Scenes per task: large enough that a worker's start-up and the transfers stay small beside
 #: the physics (~50 ms a behaviour), small enough that the progress bar moves.
@@ -72,16 +72,18 @@ class SweepResult:
         )
 
 
+def label_digest(label: str) -> int:
+    """A stable 32-bit number of a text label (SHA-256's first 4 bytes): a spawn key."""
+    return int.from_bytes(hashlib.sha256(label.encode("utf-8")).digest()[:4], "little")
+
+
 def scene_seed(seed: int, label: str, index: int) -> int:
     """The seed of scene ``index`` of the sweep ``label`` in a run with seed ``seed``.
 
     Derived from the three alone (a stable digest of the label), so a sweep's scans are the
     same whatever the workers and the order.
     """
-    import hashlib
-
-    digest = int.from_bytes(hashlib.sha256(label.encode("utf-8")).digest()[:4], "little")
-    sequence = np.random.SeedSequence(int(seed), spawn_key=(digest, int(index)))
+    sequence = np.random.SeedSequence(int(seed), spawn_key=(label_digest(label), int(index)))
     return int(sequence.generate_state(1, np.uint64)[0])
 
 
@@ -177,7 +179,9 @@ def simulate_scenes(
         for i in range(0, n, CHUNK)
     ]
     if workers is None:
-        workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1
+        from afford.data.preflight import available_cores
+
+        workers = available_cores()
     workers = max(1, min(int(workers), len(tasks) or 1))
     say = progress or (lambda done, total: None)
     rows: list[Any] = []
