@@ -22,7 +22,7 @@ from afford._files import atomic_write_json, atomic_write_text, path_kind
 from afford.errors import InputError
 from afford.experiments.context import check_scale
 from afford.experiments.registry import EXPERIMENTS, get_experiment
-from afford.experiments.runner import format_value, run_experiment
+from afford.experiments.runner import SEED_LIMIT, format_value, run_experiment
 from afford.io.json import json_ready
 
 __all__ = ["MARKER", "parse_seeds", "run_reproduce"]
@@ -47,7 +47,7 @@ def parse_seeds(text: Any) -> list[int]:
             raise InputError(
                 "--seeds", text, f"{item!r} is not an integer; expected e.g. 0,1,2"
             ) from None
-        if not 0 <= seed < 2**32:
+        if not 0 <= seed < SEED_LIMIT:
             raise InputError("--seeds", text, f"seed {seed} is not in [0, 2**32)")
         if seed in seeds:
             raise InputError("--seeds", text, f"seed {seed} is given twice")

@@ -21,7 +21,7 @@ from afford.experiments.registry import ExperimentOutput, get_experiment
 from afford.experiments.report import write_report
 from afford.io.json import json_ready
 
-__all__ = ["experiment_command", "format_value", "headline_table", "run_experiment"]
+__all__ = ["SEED_LIMIT", "experiment_command", "format_value", "headline_table", "run_experiment"]
 
 
 def experiment_command(name: str, scale: str, seed: int) -> str:
@@ -29,8 +29,13 @@ def experiment_command(name: str, scale: str, seed: int) -> str:
     return f"afford experiment {name} --scale {scale} --seed {seed}"
 
 
+#: Experiment seeds lie in ``[0, SEED_LIMIT)`` (``afford experiment --seed`` and
+#: ``afford reproduce --seeds``); a seed names the run's datasets, sweeps and noise.
+SEED_LIMIT = 2**32
+
+
 def _check_seed(seed: Any) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < SEED_LIMIT:
         raise InputError("--seed", seed, "must be an integer in [0, 2**32)")
     return seed
 
