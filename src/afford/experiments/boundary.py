@@ -13,6 +13,7 @@ the scan of the same scene, trained on the hanging dataset with the top n in
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -117,21 +118,32 @@ def _classifiers(
     def compute() -> list[dict[str, Any]]:
         from afford.io.datasets import open_dataset
         from afford.learning import LearningConfig
-        from afford.learning.evaluation import cross_validate
         from afford.learning.pipeline import BehaviourClassifier
+        from afford.learning.search import cv_grid, cv_summary
 
         data = open_dataset(dataset)
         done = data.done
         X = np.asarray(data.features[:][done])
         y = np.asarray(data.outcomes[:][done])[:, GO_FORWARD].astype(np.int64)
+        n_grid = [int(n) for n in sizes["n_grid"]]
+        config = LearningConfig(C=float(sizes["C"]))
+        # The cross-validation of afford.learning.evaluation.cross_validate, for every n at
+        # once: one ReliefF per fold ranks the features for all of them.
+        grid = cv_grid(
+            X.astype(np.float64),
+            y,
+            config=config,
+            selections=[(n, None) for n in n_grid],
+            C_values=[config.C],
+            cv=sizes["cv"],
+        )
         rows = []
-        for k, n in enumerate(sizes["n_grid"]):
-            ctx.say(k, len(sizes["n_grid"]), f"go-forward with the top {n} features")
+        for k, n in enumerate(n_grid):
+            ctx.say(k, len(n_grid), f"go-forward with the top {n} features")
             # The same pipeline and settings as the models of ctx.learned (ReliefF, then a
-            # linear SVM), for go-forward alone: five learns cost one behaviour's each.
-            config = LearningConfig(n_relevant=int(n), C=float(sizes["C"]))
-            classifier = BehaviourClassifier(config).fit(X, y)
-            scores = cross_validate(X, y, config=config, cv=sizes["cv"])["behaviours"][0]
+            # linear SVM), for go-forward alone.
+            classifier = BehaviourClassifier(dataclasses.replace(config, n_relevant=n)).fit(X, y)
+            scores = cv_summary(grid, k)
             rows.append(
                 {
                     "n": int(n),
