@@ -13,7 +13,8 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 
-from afford.errors import InputError, shorten
+from afford.commands.messages import is_click, literal, usage_message
+from afford.errors import InputError
 
 app = typer.Typer(
     name="afford",
@@ -84,25 +85,6 @@ def scene(
     emit(result, as_json, lambda r: print(f"{out}: {r['sampler']}, {len(r['objects'])} objects"))
 
 
-def _print_outcomes(result: dict) -> None:
-    from rich.table import Table
-    from rich.text import Text
-
-    table = Table(title=Text(f"seven behaviours (seed {result['seed']})"))
-    for column in ("behaviour", "rotate (deg)", "outcome", "forward (m)", "rotation (deg)", "why"):
-        table.add_column(column, justify="right")
-    for b in result["behaviours"]:
-        table.add_row(
-            Text(str(b["behaviour"])),
-            Text(f"{b['rotate_deg']:+.0f}"),
-            Text("success", style="green") if b["success"] else Text("fail", style="red"),
-            Text(f"{b['forward_m']:.3f}"),
-            Text(f"{b['rotation_deg']:+.1f}"),
-            Text(literal(str(b["reason"]))),
-        )
-    Console(markup=False, emoji=False, highlight=False).print(table)
-
-
 @app.command()
 def simulate(
     scene_path: Annotated[str, typer.Argument(metavar="SCENE", help="Scene JSON file.")],
@@ -112,10 +94,10 @@ def simulate(
     as_json: JsonFlag = False,
 ) -> None:
     """Run the seven move behaviours in a scene; print success, displacement and rotation."""
-    from afford.commands.sim import simulate_command
+    from afford.commands.sim import print_outcomes, simulate_command
 
     result = simulate_command(scene_path, seed=seed, png=png, overwrite=overwrite)
-    emit(result, as_json, _print_outcomes)
+    emit(result, as_json, lambda r: print_outcomes(r, literal))
 
 
 @app.command()
@@ -426,37 +408,11 @@ def reproduce(
     emit(summary, as_json, lambda s: print(render_reproduce(s)))
 
 
-def _is_click(error: BaseException, name: str) -> bool:
-    """Whether ``error`` is click's ``name`` exception (typer may vendor its own click)."""
-    return any(cls.__name__ == name for cls in type(error).__mro__)
-
-
-def literal(text: str) -> str:
-    """``text`` on one line with its control characters shown as escapes (``\\n``, ``\\x1b``).
-
-    A path or value in a message then cannot break the line or send the terminal an escape
-    sequence (a hyperlink, a colour, a title).
-    """
-    return "".join(ch if ch.isprintable() else ascii(ch)[1:-1] for ch in str(text))
-
-
 def print_error(label: str, message: str) -> None:
     """Print one line ``label: message`` on stderr, ``message`` exactly as given (no markup)."""
     from rich.text import Text
 
     console.print(Text.assemble((f"{label}:", "red"), " ", literal(message)), soft_wrap=True)
-
-
-def usage_message(error: Exception) -> str:
-    """A usage error's message, with the value typer could not convert (its text omits it)."""
-    message = error.format_message()  # type: ignore[attr-defined]
-    # typer converts values with pydantic and drops the ValidationError's input from its text.
-    problems = getattr(error.__cause__, "errors", None)
-    if callable(problems):
-        found = [p["input"] for p in problems() if isinstance(p, dict) and "input" in p]
-        if found:
-            message += f" (got {shorten(repr(found[0]))})"
-    return message
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -471,17 +427,17 @@ def main(argv: list[str] | None = None) -> int:
         code = getattr(done, "exit_code", getattr(done, "code", 0))
         return int(code or 0)
     except Exception as error:  # noqa: BLE001 - the CLI's last line of defence
-        if _is_click(error, "NoArgsIsHelpError"):
+        if is_click(error, "NoArgsIsHelpError"):
             # A bare ``afford``: the help is the whole answer (typer has printed it already
             # when it renders help with rich; click puts it in the message), exit 2 as click's.
             if error.format_message().strip():
                 sys.stderr.write(error.format_message() + "\n")
             return 2
-        if _is_click(error, "ClickException"):
+        if is_click(error, "ClickException"):
             # Usage errors (unknown option, bad type) are bad input: one line, exit 2.
             print_error("error", usage_message(error))
             return 2
-        if _is_click(error, "Abort"):
+        if is_click(error, "Abort"):
             console.print("aborted")
             return 130
         print_error("internal error", f"{type(error).__name__}: {error}")

@@ -36,6 +36,7 @@ __all__ = [
     "scan_command",
     "episode_summary",
     "save_range_view",
+    "print_outcomes",
 ]
 
 
@@ -178,3 +179,25 @@ def scan_command(
         "seed": int(seed),
         "versions": versions(),
     }
+
+
+def print_outcomes(result: dict, literal) -> None:
+    """Print the seven behaviours' outcomes of ``afford simulate`` as a table (``literal``:
+    the CLI's escaping of values)."""
+    from rich.console import Console
+    from rich.table import Table
+    from rich.text import Text
+
+    table = Table(title=Text(f"seven behaviours (seed {result['seed']})"))
+    for column in ("behaviour", "rotate (deg)", "outcome", "forward (m)", "rotation (deg)", "why"):
+        table.add_column(column, justify="right")
+    for b in result["behaviours"]:
+        table.add_row(
+            Text(str(b["behaviour"])),
+            Text(f"{b['rotate_deg']:+.0f}"),
+            Text("success", style="green") if b["success"] else Text("fail", style="red"),
+            Text(f"{b['forward_m']:.3f}"),
+            Text(f"{b['rotation_deg']:+.1f}"),
+            Text(literal(str(b["reason"]))),
+        )
+    Console(markup=False, emoji=False, highlight=False).print(table)
