@@ -8,3 +8,17 @@ from afford._version import __version__, versions
 from afford.errors import InputError
 
 __all__ = ["__version__", "versions", "InputError"]
+
+
+def _register_environments() -> None:
+    """Register ``afford/Traverse-v0`` with Gymnasium, so that ``gymnasium.make`` finds it
+    after ``import afford``. The environment's module is imported only when it is made."""
+    try:
+        from gymnasium.envs.registration import register, registry
+    except ImportError:  # pragma: no cover - gymnasium is a dependency
+        return
+    if "afford/Traverse-v0" not in registry:
+        register(id="afford/Traverse-v0", entry_point="afford.envs.traverse:TraverseEnv")
+
+
+_register_environments()

@@ -367,6 +367,44 @@ def experiment(
 
 
 @app.command()
+def navigate(
+    controller: Annotated[
+        str,
+        typer.Option(help="aggressive, cautious, avoid, random or oracle (docs/navigation.md)."),
+    ],
+    out: Annotated[str, typer.Option(help="Run folder: summary, steps, trajectory, pictures.")],
+    model: Annotated[str | None, typer.Option(help="Model file (needed to perceive).")] = None,
+    room: Annotated[str | None, typer.Option(help="Draw a room: office.")] = None,
+    scene: Annotated[str | None, typer.Option(help="Or drive in this room (scene JSON).")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the room, the noise, random choices.")] = 0,
+    steps: Annotated[int, typer.Option(help="Steps to drive.")] = 200,
+    param: Annotated[list[str] | None, typer.Option(help="Room parameter key=value.")] = None,
+    png: Annotated[bool, typer.Option(help="Draw run.png and situations.png.")] = False,
+    overwrite: Annotated[bool, typer.Option(help="Replace an earlier run folder.")] = False,
+    as_json: JsonFlag = False,
+) -> None:
+    """Drive the robot through a room with learned affordances (paper 5.5) or a baseline."""
+    from afford.commands.navigation import navigate_command, render_navigate
+
+    bar, update = progress_bar("navigate")
+    with bar:
+        summary = navigate_command(
+            model=model,
+            controller=controller,
+            out=out,
+            room=room,
+            scene=scene,
+            seed=seed,
+            steps=steps,
+            params=param or (),
+            png=png,
+            overwrite=overwrite,
+            progress=update,
+        )
+    emit(summary, as_json, lambda s: print(render_navigate(s)))
+
+
+@app.command()
 def reproduce(
     scale: ScaleOption = "quick",
     seeds: Annotated[str, typer.Option(help="Comma-separated seeds.")] = "0,1,2",

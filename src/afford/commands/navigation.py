@@ -1,0 +1,239 @@
+"""``afford navigate``: a learned model and a controller drive the robot through a room.
+
+Everything is checked before the run (the model and its robot body, the controller, the room or
+scene, the steps, the output folder); the run folder is built beside ``--out`` and put in place
+whole (:func:`afford.experiments.report.write_report`), so an interrupted run leaves nothing
+half-written.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from afford._files import atomic_savefig, atomic_write_json, atomic_write_text
+from afford.commands.flags import named_as_flags
+from afford.commands.outputs import check_seed
+from afford.commands.params import parse_sampler_params
+from afford.errors import InputError
+
+__all__ = [
+    "MAX_STEPS",
+    "ROOMS",
+    "check_model_body",
+    "marked_situation",
+    "navigate_command",
+    "render_navigate",
+]
+
+#: The rooms ``--room`` can draw (samplers of rooms).
+ROOMS = ("office",)
+#: The most steps of one run (a run of 10 000 steps takes about 15 minutes).
+MAX_STEPS = 10_000
+#: Situations kept for the range-image figure (Figure 13).
+MAX_SITUATIONS = 6
+
+
+def check_model_body(saved: Any, robot: Any, scanner: Any, *, path: str) -> None:
+    """Refuse a model learned for another robot body or scanner than the simulated one."""
+    from afford.validation import to_dict
+
+    recorded = saved.provenance.get("robot")
+    if recorded is not None and recorded != to_dict(robot):
+        changed = sorted(k for k, v in to_dict(robot).items() if recorded.get(k) != v)
+        raise InputError(
+            "--model",
+            path,
+            f"was learned for another robot body (differs in {', '.join(changed[:3])})",
+        )
+    model_scanner = saved.model.perception_configs()[1]
+    if model_scanner is not None and model_scanner != scanner:
+        raise InputError("--model", path, "was learned with another scanner geometry")
+
+
+def marked_situation(record: Any) -> bool:
+    """Whether a step is worth showing in the range-image figure: a failure, a push, a heading
+    between two behaviours or a step with nothing afforded."""
+    return (not record.success) or bool(record.pushed) or record.kind in ("heading", "recovery")
+
+
+def _load_inputs(
+    model: str | None, room: str | None, scene: str | None, params: Sequence[str], seed: int
+) -> tuple[Any, Any]:
+    from afford.io.scenes import load_scene
+    from afford.sim.samplers import sample_scene
+
+    saved = None
+    if model is not None:
+        from afford.io.models import read_model
+
+        saved = read_model(model)
+    if (room is None) == (scene is None):
+        raise InputError("--room", room, "give either --room office --seed S or --scene FILE")
+    if scene is not None:
+        if params:
+            raise InputError("--param", params[0], "applies to --room, not to --scene")
+        return saved, load_scene(scene)
+    if room not in ROOMS:
+        raise InputError("--room", room, f"must be one of {', '.join(ROOMS)}")
+    with named_as_flags({"sampler": "--room", "seed": "--seed", "params": "--param"}):
+        overrides = parse_sampler_params(list(params), room)
+        return saved, sample_scene(room, seed=seed, params=overrides)
+
+
+def navigate_command(
+    *,
+    model: str | None,
+    controller: str,
+    out: str | os.PathLike,
+    room: str | None = None,
+    scene: str | None = None,
+    seed: int = 0,
+    steps: int = 200,
+    params: Sequence[str] = (),
+    png: bool = False,
+    overwrite: bool = False,
+    progress: Callable[[int, int, str], None] | None = None,
+) -> dict[str, Any]:
+    """Drive the robot with ``controller`` for ``steps`` steps; write the run folder ``out``.
+
+    The folder holds ``summary.json`` (the numbers, the resolved configuration, versions),
+    ``steps.jsonl`` (one line per step: poses, the predictions, the decision, the physics
+    outcome), ``trajectory.npy`` ((T, 4): step, x, y, yaw at each control tick), ``scene.json``
+    (the room as it was at the start) and, with ``png``, ``run.png`` (the path from above) and
+    ``situations.png`` (the range images of marked steps).
+
+    Raises
+    ------
+    InputError
+        Naming the flag: an unknown controller, a model for another body, a missing model, a
+        bad room, scene, seed or step count, an output that exists (without ``overwrite``).
+    """
+    from afford import versions
+    from afford.control.policies import make_controller
+    from afford.envs.metrics import summarise
+    from afford.envs.rollout import ControllerPolicy, run_navigation
+    from afford.envs.traverse import TraverseEnv
+    from afford.experiments.report import write_report
+    from afford.geometry import ScannerSpec
+    from afford.io.json import json_ready
+    from afford.io.scenes import save_scene
+    from afford.sim.robot import RobotSpec
+    from afford.validation import to_dict
+
+    seed = check_seed(seed, below=2**63)
+    if isinstance(steps, bool) or not isinstance(steps, int) or not 1 <= steps <= MAX_STEPS:
+        raise InputError("--steps", steps, f"must be a whole number in 1..{MAX_STEPS}")
+    with named_as_flags({"controller": "--controller"}):
+        policy_controller = make_controller(controller, seed=seed)
+    saved, the_scene = _load_inputs(model, room, scene, params, seed)
+    robot, scanner = RobotSpec(), ScannerSpec()
+    if saved is not None:
+        check_model_body(saved, robot, scanner, path=str(model))
+    policy = ControllerPolicy(policy_controller, None if saved is None else saved.model)
+    env = TraverseEnv(
+        scene=the_scene,
+        max_steps=steps,
+        actions="headings",
+        oracle="physics" in policy_controller.needs,
+        robot=robot,
+        scanner=scanner,
+    )
+    config = {
+        "controller": controller,
+        "model": None if model is None else str(model),
+        "model_training": None if saved is None else saved.provenance.get("training"),
+        "room": room,
+        "scene_file": None if scene is None else str(scene),
+        "params": list(params),
+        "seed": seed,
+        "steps": steps,
+        "recovery_deg": env.recovery_deg,
+        "robot": to_dict(robot),
+        "scanner": to_dict(scanner),
+        "sim": to_dict(env.sim_config),
+    }
+
+    def step_done(record: Any) -> None:
+        if progress is not None:
+            progress(record.step + 1, steps, f"step {record.step + 1}: {record.reason}")
+
+    def build(folder: Path) -> dict[str, Any]:
+        run = run_navigation(
+            env,
+            policy,
+            seed=seed,
+            steps=steps,
+            on_step=step_done,
+            keep_image=lambda r: marked_situation(r) and _room_for_more(r),
+        )
+        summary = summarise(run, footprint_m=robot.footprint_m)
+        summary["out"] = str(out)
+        summary["config"] = config
+        summary["versions"] = versions()
+        save_scene(run.scene, folder / "scene.json")
+        lines = [json.dumps(json_ready(r.as_dict())) for r in run.steps]
+        atomic_write_text(folder / "steps.jsonl", "".join(line + "\n" for line in lines))
+        ticks = [
+            np.column_stack([np.full(len(r.trajectory), r.step), r.trajectory])
+            for r in run.steps
+            if len(r.trajectory)
+        ]
+        trajectory = np.concatenate(ticks) if ticks else np.zeros((0, 4))
+        np.save(folder / "trajectory.npy", trajectory.astype(np.float64))
+        if png:
+            _pictures(folder, run, robot, scanner)
+        atomic_write_json(folder / "summary.json", json_ready(summary))
+        return summary
+
+    kept: list[int] = []
+
+    def _room_for_more(record: Any) -> bool:
+        if len(kept) >= MAX_SITUATIONS:
+            return False
+        kept.append(record.step)
+        return True
+
+    return write_report(
+        out, build, overwrite=overwrite, what="an afford navigation run", experiment="navigation"
+    )
+
+
+def _pictures(folder: Path, run: Any, robot: Any, scanner: Any) -> None:
+    from afford.envs.plot import run_figure, situations_figure
+
+    marks = sorted(run.images)
+    atomic_savefig(folder / "run.png", run_figure(run, robot=robot, marks=marks), dpi=130)
+    if marks:
+        records = [run.steps[k] for k in marks]
+        figure = situations_figure(
+            [run.images[k] for k in marks],
+            [r.considered for r in records],
+            [None if r.kind == "recovery" else r.rotate_deg for r in records],
+            titles=[f"({n}) step {r.step}: {r.kind}, {r.reason}" for n, r in enumerate(records, 1)],
+            scanner=scanner,
+        )
+        atomic_savefig(folder / "situations.png", figure, dpi=110)
+
+
+def render_navigate(summary: dict[str, Any]) -> str:
+    """The run's numbers for people."""
+    per_100m = summary["collisions_per_100m"]
+    wrong = summary["wrong_predictions_acted_on"]
+    lines = [
+        f"{summary['config']['controller']}: {summary['steps']} steps, "
+        f"{summary['distance_m']:.2f} m travelled, {summary['area_covered_m2']:.2f} m^2 covered",
+        f"  collisions {summary['collisions']}"
+        + ("" if per_100m is None else f" ({per_100m:.1f} per 100 m)")
+        + ("" if wrong is None else f", wrong predictions acted on {wrong}"),
+        f"  nothing afforded on {summary['nothing_afforded_steps']} steps; "
+        f"pushed out of the way: {summary['pushed_objects']}"
+        + (" ; the robot tipped over or fell" if summary["terminated"] else ""),
+        f"run: {summary['out']}",
+    ]
+    return "\n".join(lines)

@@ -1,0 +1,253 @@
+"""Navigation runs: a controller of :mod:`afford.control` driving the robot in a
+:class:`~afford.envs.traverse.TraverseEnv`, step by step, with everything recorded.
+
+One step (paper 5.5): scan from the current pose (the observation), predict the seven
+affordances from it with the learned model (``predict_image``), let the controller decide
+(a behaviour, a heading between two, or the recovery turn), execute it under physics, repeat.
+:class:`ControllerPolicy` is that decision as a policy on the environment's ``"headings"``
+action space, so the same controllers run on the environment as anyone's own policy would.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from afford.envs.traverse import TraverseEnv, motion_action
+
+__all__ = ["ControllerPolicy", "NavigationRun", "StepRecord", "run_navigation"]
+
+
+@dataclasses.dataclass(frozen=True)
+class StepRecord:
+    """What happened in one step of a navigation run.
+
+    Attributes
+    ----------
+    step : int
+        0-based.
+    start_pose, end_pose : tuple of 6 float
+        x, y, z (m), roll, pitch, yaw (deg) before and after.
+    kind : str
+        ``"behaviour"``, ``"heading"`` or ``"recovery"`` (nothing usable was afforded).
+    behaviour : int or None
+        The behaviour's index when the decision was one of the seven.
+    rotate_deg, drive_m : float
+        The motion executed.
+    afforded : tuple of 7 bool, or None
+        The model's predictions on this step's scan (None for controllers without a model).
+    margins : tuple of 7 float, or None
+        Their SVM margins.
+    considered : tuple of 7 bool
+        What the controller took as afforded (predictions, the avoider's free corridors, the
+        physics' truth for the oracle; all True for the random controller).
+    truly_afforded : tuple of 7 bool, or None
+        Each behaviour tried in physics from this step's start (the oracle only).
+    success : bool
+        Whether the motion succeeded in physics.
+    reason : str
+        Why it ended as it did (:data:`afford.sim.execution.REASONS`).
+    distance_m : float
+        Path length of the body centre in the floor plane.
+    pushed : tuple of str
+        Free objects moved more than 5 cm during the step.
+    trajectory : ndarray, shape (T, 3)
+        Body x, y (m) and yaw (deg) at each control tick.
+    """
+
+    step: int
+    start_pose: tuple[float, ...]
+    end_pose: tuple[float, ...]
+    kind: str
+    behaviour: int | None
+    rotate_deg: float
+    drive_m: float
+    afforded: tuple[bool, ...] | None
+    margins: tuple[float, ...] | None
+    considered: tuple[bool, ...]
+    truly_afforded: tuple[bool, ...] | None
+    success: bool
+    reason: str
+    distance_m: float
+    pushed: tuple[str, ...]
+    trajectory: np.ndarray
+
+    @property
+    def acted_on_prediction(self) -> bool:
+        """Whether the robot moved because its perception said the way was free."""
+        return self.kind != "recovery" and self.afforded is not None
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain data for a JSON line (the trajectory left out)."""
+        out = dataclasses.asdict(self)
+        out.pop("trajectory")
+        return out
+
+
+@dataclasses.dataclass(frozen=True)
+class NavigationRun:
+    """A whole run: the room, the controller, the steps and how it ended.
+
+    Attributes
+    ----------
+    scene : afford.sim.scene.Scene
+        The room as it was at the start.
+    controller : str
+    seed : int
+    steps : tuple of StepRecord
+    terminated : bool
+        The robot tipped over or fell.
+    initial_objects, final_objects : dict of str to (3,) ndarray
+        Positions of the free (pushable) objects at the start and at the end.
+    images : dict of int to (360, 360) float32 ndarray
+        The scans of the steps that ``keep_image`` kept (the situations to show).
+    """
+
+    scene: Any
+    controller: str
+    seed: int
+    steps: tuple[StepRecord, ...]
+    terminated: bool
+    initial_objects: dict[str, np.ndarray]
+    final_objects: dict[str, np.ndarray]
+    images: dict[int, np.ndarray] = dataclasses.field(default_factory=dict)
+
+
+class ControllerPolicy:
+    """A controller of :mod:`afford.control` as a policy on a ``"headings"`` environment.
+
+    Parameters
+    ----------
+    controller : afford.control.policies.Controller
+    model : AffordanceModel, optional
+        Predicts the affordances from each observation; needed by controllers that read
+        predictions.
+    """
+
+    def __init__(self, controller: Any, model: Any = None) -> None:
+        from afford.errors import InputError
+
+        if "prediction" in controller.needs and model is None:
+            raise InputError("model", None, f"the {controller.name} controller needs a model")
+        self.controller = controller
+        self.model = model
+        #: The last decision and what it saw (for the records).
+        self.last: dict[str, Any] = {}
+
+    def reset(self, seed: int | None = None) -> None:
+        """Reset the controller (the random one draws from ``seed``)."""
+        self.controller.reset(seed)
+
+    def __call__(
+        self, observation: np.ndarray, info: dict[str, Any], *, recovery_deg: float
+    ) -> int:
+        """The action for ``observation`` (a range image) and the step's ``info``."""
+        from afford.control.policies import Observation
+
+        afforded = margins = None
+        if "prediction" in self.controller.needs:
+            afforded, margins = self.model.predict_image(observation, return_margins=True)
+        truly = info.get("truly_afforded")
+        decision = self.controller.decide(
+            Observation(
+                range_image=observation,
+                afforded=afforded,
+                margins=margins,
+                truly_afforded=None if truly is None else np.asarray(truly, dtype=bool),
+            )
+        )
+        self.last = {"decision": decision, "afforded": afforded, "margins": margins, "truly": truly}
+        return motion_action(decision.rotate_deg, decision.drive_m, recovery_deg=recovery_deg)
+
+
+def _bools(values: Any) -> tuple[bool, ...] | None:
+    return None if values is None else tuple(bool(v) for v in np.asarray(values).ravel())
+
+
+def run_navigation(
+    env: TraverseEnv,
+    policy: ControllerPolicy,
+    *,
+    seed: int,
+    steps: int | None = None,
+    scene: Any = None,
+    on_step: Callable[[StepRecord], None] | None = None,
+    keep_image: Callable[[StepRecord], bool] | None = None,
+) -> NavigationRun:
+    """Drive the robot with ``policy`` for up to ``steps`` steps (default ``env.max_steps``).
+
+    Parameters
+    ----------
+    env : TraverseEnv
+        With ``actions="headings"`` (and ``oracle=True`` for the oracle controller).
+    policy : ControllerPolicy
+    seed : int
+        The reset's seed: the room (unless ``scene``), the scanner's noise and the random
+        controller's draws.
+    scene : Scene, optional
+        The room to drive in (default: the environment's).
+    on_step : callable, optional
+        Called with each :class:`StepRecord` as it is made (progress bars, streaming output).
+    keep_image : callable, optional
+        ``keep_image(record)``: keep the scan the step decided on in ``NavigationRun.images``
+        (a whole run's scans would take 100 MB).
+    """
+    if env.actions != "headings":
+        raise ValueError("run_navigation needs an environment with actions='headings'")
+    if "physics" in policy.controller.needs and not env.oracle:
+        raise ValueError(f"the {policy.controller.name} controller needs oracle=True")
+    limit = env.max_steps if steps is None else min(int(steps), env.max_steps)
+    options = None if scene is None else {"scene": scene}
+    observation, info = env.reset(seed=seed, options=options)
+    policy.reset(seed)
+    initial = env.sim.object_positions()
+    records: list[StepRecord] = []
+    images: dict[int, np.ndarray] = {}
+    terminated = False
+    for k in range(limit):
+        start_pose = tuple(info["pose"])
+        scan = observation
+        action = policy(observation, info, recovery_deg=env.recovery_deg)
+        seen = policy.last
+        observation, _, terminated, truncated, info = env.step(action)
+        decision = seen["decision"]
+        record = StepRecord(
+            step=k,
+            start_pose=start_pose,
+            end_pose=tuple(info["pose"]),
+            kind=decision.kind,
+            behaviour=decision.behaviour,
+            rotate_deg=float(info["rotate_deg"]),
+            drive_m=float(info["drive_m"]),
+            afforded=_bools(seen["afforded"]),
+            margins=None
+            if seen["margins"] is None
+            else tuple(float(m) for m in np.asarray(seen["margins"]).ravel()),
+            considered=_bools(decision.considered),
+            truly_afforded=_bools(seen["truly"]),
+            success=bool(info["success"]),
+            reason=str(info["reason"]),
+            distance_m=float(info["distance_m"]),
+            pushed=tuple(info["pushed"]),
+            trajectory=np.asarray(info["outcome"].trajectory, dtype=float).reshape(-1, 3),
+        )
+        records.append(record)
+        if keep_image is not None and keep_image(record):
+            images[k] = scan
+        if on_step is not None:
+            on_step(record)
+        if terminated or truncated:
+            break
+    return NavigationRun(
+        scene=env.scene,
+        controller=policy.controller.name,
+        seed=int(seed),
+        steps=tuple(records),
+        terminated=bool(terminated),
+        initial_objects=initial,
+        final_objects=env.sim.object_positions(),
+        images=images,
+    )

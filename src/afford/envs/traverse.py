@@ -1,0 +1,265 @@
+"""``TraverseEnv``: the robot in a room as a Gymnasium environment (paper 5.5).
+
+One step: the agent picks a motion, the simulated robot executes it under the same physics as in
+exploration (:class:`afford.sim.navigation.NavigationSim`), and the next observation is the
+scan from where it ended. Objects the robot pushed stay where they went.
+
+Observation
+    The 360 x 360 down-scaled range image in metres, float32, in ``Box(0, max_range_m)``. Every
+    pixel is finite: a pixel with no return holds exactly ``max_range_m`` (8 m by default), as
+    in the datasets and as the learned models expect.
+Action
+    ``actions="behaviours"`` (the default): ``Discrete(7)``, behaviour ``i`` rotates
+    ``(i - 3) * 20`` deg in place (positive = left) and drives 0.70 m.
+    ``actions="headings"``: ``Discrete(14)``: 0..6 the seven behaviours, 7..12 the headings
+    half way between neighbours (-50, -30, -10, +10, +30, +50 deg, then 0.70 m: where the
+    cautious architecture of Figure 10b may head), 13 a turn in place by ``recovery_deg``
+    (what a controller does when nothing is afforded).
+Reward
+    Progress with a penalty for failure: the planar distance from the start to the end of the
+    step (m), minus ``failure_penalty`` when the motion failed in physics (blocked, tipped,
+    fell, short of its target or off its line). A turn in place earns nothing.
+Termination
+    ``terminated`` when the robot tipped over or fell; ``truncated`` after ``max_steps`` steps.
+Info
+    ``pose`` (x, y, z m; roll, pitch, yaw deg), ``success``, ``reason``, ``distance_m`` (path
+    length), ``pushed`` (free objects moved > 5 cm in the step), ``rotate_deg``, ``drive_m``,
+    ``scene`` (the room), and with ``oracle=True`` ``truly_afforded``: each of the seven
+    behaviours tried in physics from the new state (the state restored after).
+Seeding
+    ``reset(seed=s)`` draws the room (``office`` sampler, unless a scene was given, here or in
+    ``options={"scene": ...}``) and the scanner's noise from ``s``: the same seed gives the same
+    episode, step for step.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from afford.behaviours import BEHAVIOUR_ANGLES_DEG, N_BEHAVIOURS
+from afford.errors import InputError
+from afford.geometry import ScannerSpec
+from afford.sim.robot import RobotSpec
+from afford.sim.settings import SimConfig
+
+__all__ = [
+    "ACTION_MODES",
+    "HEADING_ACTIONS_DEG",
+    "RECOVERY_ACTION",
+    "TraverseEnv",
+    "action_motion",
+    "motion_action",
+]
+
+#: The action spaces an environment can have.
+ACTION_MODES = ("behaviours", "headings")
+#: Headings of the ``"headings"`` actions 7..12: half way between neighbouring behaviours.
+HEADING_ACTIONS_DEG: tuple[float, ...] = tuple(
+    (a + b) / 2 for a, b in zip(BEHAVIOUR_ANGLES_DEG, BEHAVIOUR_ANGLES_DEG[1:], strict=False)
+)
+#: The ``"headings"`` action that turns in place (recovery).
+RECOVERY_ACTION = N_BEHAVIOURS + len(HEADING_ACTIONS_DEG)
+#: Default turn in place of the recovery action (deg, left): see docs/navigation.md.
+DEFAULT_RECOVERY_DEG = 90.0
+
+
+def action_motion(
+    action: int, *, actions: str, recovery_deg: float, drive_m: float
+) -> tuple[float, float]:
+    """``(rotate_deg, drive_m)`` of ``action`` in the action space ``actions``."""
+    action = int(action)
+    if 0 <= action < N_BEHAVIOURS:
+        return BEHAVIOUR_ANGLES_DEG[action], drive_m
+    if actions == "headings":
+        if action < RECOVERY_ACTION:
+            return HEADING_ACTIONS_DEG[action - N_BEHAVIOURS], drive_m
+        if action == RECOVERY_ACTION:
+            return recovery_deg, 0.0
+    raise ValueError(f"action {action} is not in the {actions!r} action space")
+
+
+def motion_action(rotate_deg: float, drive_m: float, *, recovery_deg: float) -> int:
+    """The ``"headings"`` action of a motion (the inverse of :func:`action_motion`).
+
+    Raises
+    ------
+    ValueError
+        If no action of the space makes that motion.
+    """
+    if drive_m == 0.0:
+        if math.isclose(rotate_deg, recovery_deg, abs_tol=1e-9):
+            return RECOVERY_ACTION
+    else:
+        for index, angle in enumerate(BEHAVIOUR_ANGLES_DEG):
+            if math.isclose(rotate_deg, angle, abs_tol=1e-9):
+                return index
+        for index, angle in enumerate(HEADING_ACTIONS_DEG):
+            if math.isclose(rotate_deg, angle, abs_tol=1e-9):
+                return N_BEHAVIOURS + index
+    raise ValueError(f"no action rotates {rotate_deg} deg and drives {drive_m} m")
+
+
+class TraverseEnv(gym.Env):
+    """The robot among office furniture, acting with the move behaviours (see the module).
+
+    Parameters
+    ----------
+    scene : afford.sim.scene.Scene, optional
+        A fixed room (or any scene). Default: a new ``office`` room per reset, drawn from the
+        reset's seed.
+    room_params : mapping, optional
+        Parameters of the ``office`` sampler (``afford scene --sampler office``).
+    max_steps : int
+        Steps before ``truncated`` (200, as the paper-scale navigation runs).
+    actions : {"behaviours", "headings"}
+        The action space (see the module).
+    recovery_deg : float
+        The recovery action's turn in place (``"headings"`` only).
+    failure_penalty : float
+        Subtracted from the reward of a failed motion.
+    oracle : bool
+        Also try the seven behaviours in physics after every step (``info["truly_afforded"]``;
+        costs seven behaviours of physics per step).
+    robot, scanner, sim : optional
+        The robot body, scanner and simulator settings (the paper's by default).
+    render_mode : {"rgb_array"} or None
+        ``"rgb_array"``: :meth:`render` returns the room's top view with the path so far.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
+
+    def __init__(
+        self,
+        *,
+        scene: Any = None,
+        room_params: Mapping[str, Any] | None = None,
+        max_steps: int = 200,
+        actions: str = "behaviours",
+        recovery_deg: float = DEFAULT_RECOVERY_DEG,
+        failure_penalty: float = 1.0,
+        oracle: bool = False,
+        robot: RobotSpec | None = None,
+        scanner: ScannerSpec | None = None,
+        sim: SimConfig | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        if actions not in ACTION_MODES:
+            raise InputError("actions", actions, f"must be one of {', '.join(ACTION_MODES)}")
+        if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+            raise InputError("max_steps", max_steps, "must be a whole number >= 1")
+        if not (math.isfinite(recovery_deg) and 0 < abs(recovery_deg) <= 180):
+            raise InputError("recovery_deg", recovery_deg, "must be in [-180, 180], not 0")
+        if not (math.isfinite(failure_penalty) and failure_penalty >= 0):
+            raise InputError("failure_penalty", failure_penalty, "must be >= 0")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise InputError("render_mode", render_mode, "must be 'rgb_array' or None")
+        self.fixed_scene = scene
+        self.room_params = dict(room_params) if room_params is not None else None
+        self.max_steps = max_steps
+        self.actions = actions
+        self.recovery_deg = float(recovery_deg)
+        self.failure_penalty = float(failure_penalty)
+        self.oracle = bool(oracle)
+        self.robot = robot or RobotSpec()
+        self.scanner = scanner or ScannerSpec()
+        self.sim_config = sim or SimConfig()
+        self.render_mode = render_mode
+        self.drive_m = float(self.sim_config.drive_distance_m)
+        n_actions = N_BEHAVIOURS if actions == "behaviours" else RECOVERY_ACTION + 1
+        self.action_space = gym.spaces.Discrete(n_actions)
+        self.observation_space = gym.spaces.Box(
+            low=0.0,
+            high=float(self.scanner.max_range_m),
+            shape=tuple(self.scanner.image_shape),
+            dtype=np.float32,
+        )
+        #: The running simulation (:class:`afford.sim.navigation.NavigationSim`), after reset.
+        self.sim = None
+        self.scene = None
+        self.steps = 0
+        self.path: list[np.ndarray] = []
+
+    # -- the Gymnasium API ------------------------------------------------------------------
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        from afford.sim.navigation import NavigationSim
+        from afford.sim.samplers import sample_scene
+
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - {"scene"}
+        if unknown:
+            raise InputError("options", sorted(unknown)[0], "unknown reset option")
+        # Two independent streams from the one seed: the room and the scanner's noise.
+        room_seed, noise_seed = (int(v) for v in self.np_random.integers(0, 2**63, size=2))
+        scene = options.get("scene", self.fixed_scene)
+        if scene is None:
+            scene = sample_scene("office", seed=room_seed, params=self.room_params)
+        self.scene = scene
+        self.sim = NavigationSim(
+            scene, robot=self.robot, scanner=self.scanner, sim=self.sim_config, seed=noise_seed
+        )
+        self.steps = 0
+        pose = self.sim.pose()
+        self.path = [np.array([[pose.x, pose.y, pose.yaw_deg]])]
+        info = {"pose": _pose_list(pose), "scene": scene}
+        if self.oracle:
+            info["truly_afforded"] = self.sim.try_behaviours()
+        return self.sim.scan(), info
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self.sim is None:
+            raise RuntimeError("call reset() before step()")
+        if not self.action_space.contains(action):
+            raise ValueError(f"action {action!r} is not in {self.action_space}")
+        rotate_deg, drive_m = action_motion(
+            int(action), actions=self.actions, recovery_deg=self.recovery_deg, drive_m=self.drive_m
+        )
+        outcome = self.sim.execute(rotate_deg, drive_m)
+        self.steps += 1
+        self.path.append(np.asarray(outcome.trajectory, dtype=float).reshape(-1, 3))
+        start, end = outcome.start_pose, outcome.end_pose
+        progress = math.hypot(end.x - start.x, end.y - start.y)
+        reward = progress - (0.0 if outcome.success else self.failure_penalty)
+        terminated = bool(outcome.terminal)
+        truncated = not terminated and self.steps >= self.max_steps
+        info = {
+            "pose": _pose_list(end),
+            "success": bool(outcome.success),
+            "reason": outcome.reason,
+            "distance_m": float(outcome.distance_m),
+            "pushed": list(outcome.pushed),
+            "rotate_deg": float(rotate_deg),
+            "drive_m": float(drive_m),
+            "outcome": outcome,
+        }
+        if self.oracle and not terminated:
+            info["truly_afforded"] = self.sim.try_behaviours()
+        return self.sim.scan(), float(reward), terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array" or self.scene is None:
+            return None
+        from afford.envs.plot import figure_rgb, path_figure
+
+        return figure_rgb(path_figure(self.scene, self.path, robot=self.robot))
+
+    def close(self) -> None:
+        self.sim = None
+
+
+def _pose_list(pose: Any) -> list[float]:
+    return [
+        float(pose.x),
+        float(pose.y),
+        float(pose.z),
+        float(pose.roll_deg),
+        float(pose.pitch_deg),
+        float(pose.yaw_deg),
+    ]
