@@ -267,14 +267,17 @@ class ExperimentContext:
         atomic_write_bytes(path, buffer.getvalue())
         return result
 
+    def memo_path(self, label: str, key: Mapping[str, Any]) -> Path:
+        """Where :meth:`memo` keeps the value of ``label`` and ``key`` (it may not exist yet)."""
+        digest = cache_key({"key": dict(key), "seed": self.seed, "versions": _result_versions()})
+        return self.data_dir / "memo" / f"{_slug(label)}-s{self.seed}-{digest}.json"
+
     def memo(self, label: str, key: Mapping[str, Any], compute: Callable[[], Any]) -> Any:
         """``compute()`` (JSON data), cached under ``data_dir/memo`` by ``label`` and ``key``."""
         from afford.io.json import json_ready
 
-        folder = self.data_dir / "memo"
-        folder.mkdir(parents=True, exist_ok=True)
-        digest = cache_key({"key": dict(key), "seed": self.seed, "versions": _result_versions()})
-        path = folder / f"{_slug(label)}-s{self.seed}-{digest}.json"
+        path = self.memo_path(label, key)
+        path.parent.mkdir(parents=True, exist_ok=True)
         if path.exists():
             return json.loads(path.read_text(encoding="utf-8"))
         value = json_ready(compute(), where=label)

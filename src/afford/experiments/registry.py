@@ -121,6 +121,12 @@ EXPERIMENTS: dict[str, Experiment] = {
             title="Several bodies: affordances scale with the body",
             module="afford.experiments.bodies",
         ),
+        Experiment(
+            name="navigation",
+            section="paper 5.5, Figures 10-13",
+            title="Navigation in office rooms: aggressive and cautious against baselines",
+            module="afford.experiments.navigation",
+        ),
     )
 }
 

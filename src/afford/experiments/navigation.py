@@ -1,0 +1,274 @@
+"""``navigation`` (paper 5.5, Figures 10-13): the learned affordances drive the robot through
+office rooms, aggressive and cautious, beside an obstacle avoider, a random walker and the
+oracle that knows what physics will allow.
+
+The model is the clutter model of 5.1 (the same cached dataset and settings as the ``clutter``
+experiment at this scale): the robot never interacted with furniture. Every controller drives
+in the same rooms from the same start with the same scanner noise (room ``k`` of a run with
+seed ``s`` is ``office`` drawn from ``scene_seed(s, "navigation-room", k)``), for the same
+number of steps; a run ends early only if the robot tips over or falls. The numbers per run
+are :func:`afford.envs.metrics.summarise`'s; the report gives their mean and spread over rooms.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+import numpy as np
+
+from afford.experiments.context import ExperimentContext
+from afford.experiments.registry import ExperimentOutput, Headline
+
+__all__ = ["CONTROLLERS", "METRICS", "SIZES", "run", "run_room"]
+
+#: Sizes per scale (the model's are the ``clutter`` experiment's, so its cache is shared).
+SIZES: dict[str, dict[str, Any]] = {
+    "quick": {"episodes": 200, "n_relevant": 160, "C": 250.0, "cv": 5, "rooms": 2, "steps": 12},
+    "paper": {
+        "episodes": 5000,
+        "n_relevant": 320,
+        "C": 250.0,
+        "cv": 5,
+        "rooms": 20,
+        "steps": 200,
+    },
+}
+
+#: The controllers compared, in the table's order.
+CONTROLLERS = ("aggressive", "cautious", "avoid", "random", "oracle")
+
+#: The numbers of a run set side by side: key, heading, unit.
+METRICS = (
+    ("distance_m", "distance", "m"),
+    ("collisions", "collisions", ""),
+    ("collisions_per_100m", "collisions per 100 m", ""),
+    ("wrong_predictions_acted_on", "wrong predictions acted on", ""),
+    ("nothing_afforded_steps", "steps with nothing afforded", ""),
+    ("pushed_objects", "objects pushed aside", ""),
+    ("area_covered_m2", "area covered", "m^2"),
+    ("terminated", "tipped or fell", ""),
+)
+
+ROOM_LABEL = "navigation-room"
+
+
+def run_room(
+    task: tuple[int, int, str, str | None, int, bool],
+) -> dict[str, Any]:
+    """One run: ``(room index, room seed, controller, model file, steps, keep)``; its summary
+    (and, with ``keep``, the run itself under ``"run"``)."""
+    from afford.control.policies import make_controller
+    from afford.envs.metrics import summarise
+    from afford.envs.rollout import ControllerPolicy, run_navigation
+    from afford.envs.traverse import TraverseEnv
+    from afford.io.models import load_model
+
+    room, room_seed, name, model_path, steps, keep = task
+    controller = make_controller(name, seed=room_seed)
+    model = None if model_path is None else load_model(model_path)
+    policy = ControllerPolicy(controller, model if "prediction" in controller.needs else None)
+    env = TraverseEnv(max_steps=steps, actions="headings", oracle="physics" in controller.needs)
+    from afford.commands.navigation import marked_situation
+
+    run = run_navigation(
+        env, policy, seed=room_seed, steps=steps, keep_image=marked_situation if keep else None
+    )
+    summary = summarise(run, footprint_m=env.robot.footprint_m)
+    summary["room"] = room
+    if keep:
+        summary["run"] = run
+    return summary
+
+
+def _worker(task: tuple[int, int, str, str | None, int, bool]) -> dict[str, Any]:
+    from afford.data.backends import limit_threads
+
+    limit_threads()
+    return run_room(task)
+
+
+def _spread(values: Sequence[Any]) -> dict[str, Any]:
+    numbers = [float(v) for v in values if v is not None]
+    if not numbers:
+        return {"mean": None, "std": None, "n": 0}
+    return {"mean": float(np.mean(numbers)), "std": float(np.std(numbers)), "n": len(numbers)}
+
+
+def _table(rows: dict[str, dict[str, Any]]) -> str:
+    header = "| quantity (mean ± sd over rooms) | " + " | ".join(CONTROLLERS) + " |"
+    lines = [header, "|---|" + "---:|" * len(CONTROLLERS)]
+    for key, label, unit in METRICS:
+        cells = []
+        for name in CONTROLLERS:
+            spread = rows[name]["per_room"][key]
+            if spread["mean"] is None:
+                cells.append("-")
+            else:
+                cells.append(f"{spread['mean']:.2f} ± {spread['std']:.2f}")
+        lines.append(f"| {label}{f' ({unit})' if unit else ''} | " + " | ".join(cells) + " |")
+    pooled = [rows[name]["pooled_collisions_per_100m"] for name in CONTROLLERS]
+    lines.append(
+        "| collisions per 100 m, pooled | "
+        + " | ".join("-" if v is None else f"{v:.1f}" for v in pooled)
+        + " |"
+    )
+    return "\n".join(lines)
+
+
+def _summaries(ctx: ExperimentContext, model_path: str) -> list[dict[str, Any]]:
+    """Every (room, controller) run's summary, each cached on its own (a killed run resumes)."""
+    from afford.experiments.sweeps import scene_seed
+
+    sizes = ctx.sizes
+    tasks = [
+        (room, scene_seed(ctx.seed, ROOM_LABEL, room), name, model_path, sizes["steps"], False)
+        for room in range(sizes["rooms"])
+        for name in CONTROLLERS
+    ]
+    done: dict[int, dict[str, Any]] = {}
+    todo = []
+    for k, task in enumerate(tasks):
+        key = {"room_seed": task[1], "controller": task[2], "steps": task[4], "sizes": sizes}
+        path = ctx.memo_path(f"navigation-{task[2]}-room{task[0]}", key)
+        if path.exists():
+            done[k] = ctx.memo(f"navigation-{task[2]}-room{task[0]}", key, dict)
+        else:
+            todo.append((k, task, key))
+    ctx.say(len(done), len(tasks), "navigating")
+    if ctx.workers is None:
+        from afford.data.preflight import available_cores
+
+        workers = available_cores()
+    else:
+        workers = ctx.workers
+    if workers <= 1 or len(todo) <= 1:
+        for k, task, key in todo:
+            summary = run_room(task)
+            done[k] = ctx.memo(f"navigation-{task[2]}-room{task[0]}", key, lambda s=summary: s)
+            ctx.say(len(done), len(tasks), "navigating")
+    else:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            futures = {pool.submit(_worker, task): (k, task, key) for k, task, key in todo}
+            for future in futures:
+                k, task, key = futures[future]
+                summary = future.result()
+                label = f"navigation-{task[2]}-room{task[0]}"
+                done[k] = ctx.memo(label, key, lambda s=summary: s)
+                ctx.say(len(done), len(tasks), "navigating")
+    return [done[k] for k in range(len(tasks))]
+
+
+def run(ctx: ExperimentContext) -> ExperimentOutput:
+    """Learn the clutter model, drive every controller in every room, draw Figures 11-13."""
+    from afford._files import atomic_savefig
+    from afford.envs.plot import run_figure, situations_figure
+    from afford.experiments.clutter import learn_sampler
+    from afford.experiments.sweeps import scene_seed
+
+    sizes = ctx.sizes
+    dataset, learned, _ = learn_sampler(ctx, "clutter")
+    summaries = _summaries(ctx, str(learned.path))
+    rows: dict[str, dict[str, Any]] = {}
+    for name in CONTROLLERS:
+        runs = [s for s in summaries if s["controller"] == name]
+        distance = sum(s["distance_m"] for s in runs)
+        collisions = sum(s["collisions"] for s in runs)
+        rows[name] = {
+            "per_room": {key: _spread([s[key] for s in runs]) for key, _, _ in METRICS},
+            "pooled_collisions_per_100m": None if distance <= 0 else 100 * collisions / distance,
+            "runs": [{k: v for k, v in s.items() if k != "run"} for s in runs],
+        }
+    # Figures 11-13: room 0 driven again by the aggressive and the cautious controller (the runs
+    # are deterministic), keeping the scans of the marked situations.
+    figures = []
+    seed0 = scene_seed(ctx.seed, ROOM_LABEL, 0)
+    for name, figure_name, paper_figure in (
+        ("aggressive", "aggressive.png", "Figure 11"),
+        ("cautious", "cautious.png", "Figure 12"),
+    ):
+        again = run_room((0, seed0, name, str(learned.path), sizes["steps"], True))
+        run_ = again.pop("run")
+        marks = sorted(run_.images)
+        title = f"{paper_figure}: {name}, room 0, {len(run_.steps)} steps"
+        atomic_savefig(
+            ctx.folder / figure_name, run_figure(run_, marks=marks, title=title), dpi=120
+        )
+        figures.append(figure_name)
+        if name == "cautious" and marks:
+            records = [run_.steps[k] for k in marks]
+            figure = situations_figure(
+                [run_.images[k] for k in marks],
+                [r.considered for r in records],
+                [None if r.kind == "recovery" else r.rotate_deg for r in records],
+                titles=[
+                    f"({n}) step {r.step}: {r.kind}, {r.reason}" for n, r in enumerate(records, 1)
+                ],
+            )
+            atomic_savefig(ctx.folder / "situations.png", figure, dpi=100)
+            figures.append("situations.png")
+
+    def mean(name: str, key: str) -> float | None:
+        return rows[name]["per_room"][key]["mean"]
+
+    body = "\n".join(
+        [
+            "## Navigation in office rooms",
+            "",
+            f"{sizes['rooms']} office rooms (sampler `office`), {sizes['steps']} steps per "
+            f"controller, the same rooms, start poses and scanner noise for all five. The model "
+            f"is the 5.1 clutter model ({sizes['episodes']} episodes, {sizes['n_relevant']} "
+            "features, C = "
+            f"{sizes['C']:g}; mean 5-fold accuracy {100 * learned.mean['accuracy']:.1f} %): "
+            "it never met furniture. A collision is an executed motion that failed in physics; "
+            "see docs/navigation.md for every definition and the controllers' rules.",
+            "",
+            _table(rows),
+            "",
+            "The paper shows these runs as pictures and describes them (no numbers): the "
+            "aggressive robot goes under the high table and between its legs, refuses the "
+            "coffee table and the shelf, and errs once at a coat hanger; the cautious one "
+            "refuses a single afforded behaviour between two blocked ones.",
+            "",
+            "![aggressive](aggressive.png)",
+            "",
+            "![cautious](cautious.png)",
+            "",
+            "![situations](situations.png)" if "situations.png" in figures else "",
+        ]
+    )
+    headline = [
+        Headline(name="aggressive: distance", unit="m", ours=mean("aggressive", "distance_m")),
+        Headline(
+            name="aggressive: collisions per 100 m",
+            unit="",
+            ours=rows["aggressive"]["pooled_collisions_per_100m"],
+        ),
+        Headline(
+            name="cautious: collisions per 100 m",
+            unit="",
+            ours=rows["cautious"]["pooled_collisions_per_100m"],
+        ),
+        Headline(
+            name="avoid: collisions per 100 m",
+            unit="",
+            ours=rows["avoid"]["pooled_collisions_per_100m"],
+        ),
+        Headline(name="avoid: distance", unit="m", ours=mean("avoid", "distance_m")),
+        Headline(name="oracle: distance", unit="m", ours=mean("oracle", "distance_m")),
+        Headline(
+            name="aggressive: objects pushed aside",
+            unit="",
+            ours=mean("aggressive", "pushed_objects"),
+        ),
+    ]
+    results = {
+        "dataset": dataset.name,
+        "model_accuracy": learned.mean["accuracy"],
+        "controllers": rows,
+        "room_seeds": [scene_seed(ctx.seed, ROOM_LABEL, k) for k in range(sizes["rooms"])],
+    }
+    return ExperimentOutput(results=results, markdown=body, headline=headline, figures=figures)
