@@ -13,8 +13,10 @@ from afford.sim.scene import (  # scene data, no MuJoCo
     HangingBox,
     Part,
     Ramp,
+    Room,
     Scene,
     Sphere,
+    Start,
     Table,
 )
 
@@ -26,8 +28,10 @@ __all__ = [
     "HangingBox",
     "Part",
     "Ramp",
+    "Room",
     "Scene",
     "Sphere",
+    "Start",
     "Table",
     "sample_scene",
     "SAMPLERS",

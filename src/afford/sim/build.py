@@ -10,7 +10,9 @@ Heavy objects that the robot cannot move (boxes, upright cylinders, ramps, hangi
 furniture) are static geoms unless given a ``mass_kg``: the robot's torque limit already keeps
 it from shoving them, and static geoms cost the solver nothing. Spheres and lying cylinders are
 free bodies. A scene with gaps gets a floor of boxes with the trenches cut out; otherwise the
-floor is a plane.
+floor is a plane. A scene with a room gets its four walls (:func:`add_walls`: static boxes
+``wall0``..``wall3`` of class ``object``, so the scanner's static copy sees them as objects),
+and the robot stands at the scene's ``start`` pose when it has one.
 
 Numbers enter the spec rounded to 9 significant digits, the precision 0.2.0 wrote its MJCF with,
 so that the compiled models, and every episode recorded in them, stay bit-identical
@@ -46,6 +48,8 @@ __all__ = [
     "add_ramp",
     "add_scene_classes",
     "add_sphere",
+    "add_walls",
+    "place_robot",
     "set_physics_options",
     "static_scene_spec",
     "world_spec",
@@ -162,9 +166,10 @@ def add_scene_classes(spec: mujoco.MjSpec, sim: SimConfig) -> dict[str, mujoco.M
     return classes
 
 
-def add_floor(target: SceneTarget, gaps: Sequence[Any]) -> None:
+def add_floor(target: SceneTarget, gaps: Sequence[Any], reach: float = FLOOR_REACH_M) -> None:
     """The floor: a plane, or, with gaps (all parallel, at the first gap's yaw), boxes between
-    the trenches (``floor<k>``) and a bottom under each trench (``gap<k>_bottom``)."""
+    the trenches (``floor<k>``) and a bottom under each trench (``gap<k>_bottom``), reaching
+    ``reach`` metres from the origin each way."""
     if not gaps:
         target.add_static("floor", "floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05])
         return
@@ -178,7 +183,6 @@ def add_floor(target: SceneTarget, gaps: Sequence[Any]) -> None:
         )
         for g in gaps
     )
-    reach = FLOOR_REACH_M
     deepest = max(depth for _, _, depth in intervals)
     edges = [-reach] + [e for lo, hi, _ in intervals for e in (lo, hi)] + [reach]
     thickness = deepest + 0.05
@@ -335,6 +339,22 @@ OBJECT_BUILDERS: dict[str, Callable[[SceneTarget, str, Any], None]] = {
 }
 
 
+def add_walls(target: SceneTarget, room: Any) -> None:
+    """A room's four walls (:meth:`afford.sim.room.Room.walls`): static boxes of class
+    ``object`` in the world body, named ``wall0``..``wall3``."""
+    for part in room.walls():
+        half = tuple(s / 2 for s in part.size)
+        _add_static_box(target, part.name, part.center, half, part.yaw_deg)
+
+
+def _floor_reach(room: Any) -> float:
+    """How far a floor of boxes reaches: past the scanner's range, and past a room's walls."""
+    if room is None:
+        return FLOOR_REACH_M
+    x0, x1, y0, y1 = room.outer_bounds()
+    return max(FLOOR_REACH_M, math.hypot(max(abs(x0), abs(x1)), max(abs(y0), abs(y1))) + 1.0)
+
+
 def add_object(target: SceneTarget, index: int, obj: Any) -> None:
     """Add the scene's object number ``index``, named ``obj<index>_<kind>``."""
     kind = getattr(obj, "kind", None)
@@ -345,15 +365,29 @@ def add_object(target: SceneTarget, index: int, obj: Any) -> None:
 
 
 def add_objects(target: SceneTarget, scene: Any) -> None:
-    """The floor (shaped by the scene's gaps), then every object in the scene's order."""
+    """The floor (shaped by the scene's gaps), the room's walls if it has a room, then every
+    object in the scene's order."""
     objects = list(getattr(scene, "objects", ()))
-    add_floor(target, [obj for obj in objects if getattr(obj, "kind", None) == "gap"])
+    room = getattr(scene, "room", None)
+    gaps = [obj for obj in objects if getattr(obj, "kind", None) == "gap"]
+    add_floor(target, gaps, _floor_reach(room))
+    if room is not None:
+        add_walls(target, room)
     for index, obj in enumerate(objects):
         add_object(target, index, obj)
 
 
+def place_robot(body: mujoco.MjsBody, start: Any) -> None:
+    """Stand the robot's root ``body`` on the floor at ``start`` (x, y, yaw_deg): its free
+    joint starts from this pose."""
+    half_yaw = math.radians(start.yaw_deg) / 2
+    body.pos = [float(start.x), float(start.y), 0.0]
+    body.quat = [math.cos(half_yaw), 0.0, 0.0, math.sin(half_yaw)]
+
+
 def world_spec(scene: Any, robot: RobotSpec, sim: SimConfig) -> mujoco.MjSpec:
-    """The whole world for ``scene``, the robot at the origin facing +x.
+    """The whole world for ``scene``, the robot at the scene's ``start`` pose (by default at
+    the origin facing +x).
 
     Bodies are numbered in the order they are added: the robot first, then the free objects
     (the static geoms all sit in the world body).
@@ -362,7 +396,11 @@ def world_spec(scene: Any, robot: RobotSpec, sim: SimConfig) -> mujoco.MjSpec:
     spec.modelname = "afford_scene"
     set_physics_options(spec, sim)
     classes = add_scene_classes(spec, sim)
-    add_robot(spec, robot)
+    body = add_robot(spec, robot)
+    start = getattr(scene, "start", None)
+    # Without a start pose the spec is left exactly as before (bit-identical episodes).
+    if start is not None:
+        place_robot(body, start)
     add_objects(SceneTarget(spec, sim, classes), scene)
     return spec
 

@@ -4,8 +4,9 @@ No MuJoCo here: the world builder (:mod:`afford.sim.world`) turns these dataclas
 Scene files are read and written by :mod:`afford.io.scenes`; the top view is drawn by
 :mod:`afford.sim.plot`; footprints live in :mod:`afford.sim.footprint` (re-exported here).
 
-Frame (REP-103): the robot's body centre sits on the floor at the origin, facing +x; x forward,
-y left, z up; lengths in metres; angles in degrees, positive counter-clockwise seen from above.
+Frame (REP-103): the robot's body centre sits on the floor at the origin, facing +x (or at the
+scene's ``start`` pose, in its ``room``: :mod:`afford.sim.room`); x forward, y left, z up;
+lengths in metres; angles in degrees, positive counter-clockwise seen from above.
 
 Every object kind (simple ones in :mod:`afford.sim.objects`, tables and chairs in
 :mod:`afford.sim.furniture`, all gathered here) is a frozen, keyword-only dataclass declared with
@@ -26,6 +27,7 @@ from afford.errors import InputError
 from afford.sim.footprint import bounding_radius, footprint_corners
 from afford.sim.furniture import TABLE_VARIANTS, Chair, Table
 from afford.sim.objects import Box, Cylinder, Gap, HangingBox, Part, Ramp, Sphere
+from afford.sim.room import Room, Start, check_start_in_room
 from afford.validation import Field, Str, frozen, to_dict, validate
 
 __all__ = [
@@ -41,6 +43,8 @@ __all__ = [
     "SceneObject",
     "AnySceneObject",
     "Scene",
+    "Room",
+    "Start",
     "OBJECT_KINDS",
     "TABLE_VARIANTS",
     "SCENE_FORMAT",
@@ -111,14 +115,39 @@ class Scene:
         Name of the sampler that made it (``None`` for a hand-made scene).
     params : dict or None
         The sampler's resolved parameters (plain JSON data: lists, not tuples).
+    room : Room or None
+        The walls around the scene (``None``: an open floor). With a room, every object's
+        centre lies inside it.
+    start : Start or None
+        The robot's start pose (``None``: at the origin facing +x). In a room, the robot's
+        footprint (0.43 x 0.38 m at the start's yaw) lies inside it, clear of the walls.
     """
 
     objects: Annotated[tuple[AnySceneObject, ...], Field(max_length=MAX_OBJECTS)] = ()
     name: Str = ""
     sampler: Str | None = None
     params: dict[str, JsonValue] | None = None
+    room: Room | None = None
+    start: Start | None = None
 
     def __post_init__(self) -> None:
+        if self.room is not None:
+            self._check_in_room(self.room)
+        self._check_gaps()
+
+    def _check_in_room(self, room: Room) -> None:
+        if self.start is not None:
+            check_start_in_room(self.start, room)
+        x0, x1, y0, y1 = room.bounds()
+        for i, obj in enumerate(self.objects):
+            if not room.contains(obj.center[0], obj.center[1]):
+                raise InputError(
+                    f"objects[{i}].center",
+                    list(obj.center),
+                    f"must lie inside the room (x in [{x0:g}, {x1:g}], y in [{y0:g}, {y1:g}])",
+                )
+
+    def _check_gaps(self) -> None:
         # Gaps cut one floor into strips, so they must be parallel and apart.
         gaps = [(i, o) for i, o in enumerate(self.objects) if isinstance(o, Gap)]
         if not gaps:
@@ -148,15 +177,24 @@ class Scene:
         return [o for o in self.objects if isinstance(o, Gap)]
 
     def to_dict(self) -> dict[str, Any]:
-        """The scene as a JSON-ready dict (format ``afford.scene``, version 1)."""
-        return {
+        """The scene as a JSON-ready dict (format ``afford.scene``, version 1).
+
+        ``room`` and ``start`` are written only when set, so that a scene without them (every
+        scene before rooms existed) reads and writes exactly as it did.
+        """
+        out: dict[str, Any] = {
             "format": SCENE_FORMAT,
             "format_version": SCENE_FORMAT_VERSION,
             "name": self.name,
             "sampler": self.sampler,
             "params": None if self.params is None else to_dict(self.params),
-            "objects": [object_to_dict(o) for o in self.objects],
         }
+        if self.room is not None:
+            out["room"] = to_dict(self.room)
+        if self.start is not None:
+            out["start"] = to_dict(self.start)
+        out["objects"] = [object_to_dict(o) for o in self.objects]
+        return out
 
     @classmethod
     def from_dict(cls, data: Any) -> Scene:
@@ -164,7 +202,7 @@ class Scene:
 
         Keys ``format`` and ``format_version`` are checked when present, ``versions`` (written
         by :func:`afford.io.scenes.save_scene`) is ignored; ``objects`` is required; ``name``,
-        ``sampler``, ``params`` are optional.
+        ``sampler``, ``params``, ``room`` and ``start`` are optional.
 
         Raises
         ------

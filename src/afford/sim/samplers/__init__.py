@@ -1,4 +1,4 @@
-"""Named random scene samplers (paper sections 5.1, 5.2.1-5.2.3, 5.4.2).
+"""Named random scene samplers (paper sections 5.1, 5.2.1-5.2.3, 5.4.2, 5.5).
 
 - :mod:`~afford.sim.samplers.params`: each sampler's frozen, validated parameters;
 - :mod:`~afford.sim.samplers.draws`: the draws (all randomness from the seed given);
@@ -12,6 +12,7 @@ from afford.sim.samplers.params import (
     FurnitureParams,
     GapParams,
     HangingParams,
+    OfficeParams,
     RampParams,
 )
 from afford.sim.samplers.registry import (
@@ -28,6 +29,7 @@ __all__ = [
     "RampParams",
     "GapParams",
     "FurnitureParams",
+    "OfficeParams",
     "CLUTTER_TYPES",
     "FURNITURE_TYPES",
     "Sampler",

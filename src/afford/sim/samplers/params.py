@@ -23,6 +23,7 @@ from pydantic import Strict
 
 from afford.errors import InputError
 from afford.sim.objects import ARENA_HALF_M, MAX_HEIGHT_M, MAX_SIZE_M
+from afford.sim.room import MAX_ROOM_SIDE_M, ROBOT_FOOTPRINT_M
 from afford.sim.scene import MAX_OBJECTS, Table
 from afford.validation import Bool, Field, Float, frozen
 
@@ -32,6 +33,7 @@ __all__ = [
     "RampParams",
     "GapParams",
     "FurnitureParams",
+    "OfficeParams",
     "CLUTTER_TYPES",
     "FURNITURE_TYPES",
     "ROBOT_HALF_LENGTH_M",
@@ -314,3 +316,165 @@ class FurnitureParams:
                 raise InputError(
                     name, error.value, f"impossible iron table: {error.reason}"
                 ) from None
+
+
+#: A room's inside side, metres.
+RoomSide = _within(0.0, MAX_ROOM_SIDE_M, open_low=True)
+#: How many shelf bays, how many boards per bay.
+Bays = Annotated[int, Strict(), Field(ge=1, le=4)]
+Boards = Annotated[int, Strict(), Field(ge=0, le=4)]
+#: The robot's bounding circle (of the scene's footprint), metres: keeps its start off the walls.
+ROBOT_RADIUS_M = math.hypot(*ROBOT_FOOTPRINT_M) / 2
+
+
+@frozen
+class OfficeParams:
+    """Parameters of ``office`` (paper 5.5): a room furnished with office objects, and the
+    robot's start pose in it.
+
+    The room is ``room_size_m`` inside, centred on the origin. The start is uniform in the room
+    with the robot's bounding circle at least ``start_wall_margin_m`` from every wall, its yaw
+    uniform in ``yaw_range_deg``. Then, largest first, each object's build, yaw (in
+    ``yaw_range_deg``) and centre (uniform in the room) are drawn; a centre is redrawn (up to
+    ``max_tries_per_object`` times, then the object is dropped) while its footprint comes within
+    ``wall_margin_m`` of a wall, its bounding circle within ``start_clearance_m`` of the start
+    point or within ``min_spacing_m`` of another object's. Lying cylinders are kept off the
+    walls by their bounding circle. Counts are exact (``n_*``); sizes are uniform in the ranges.
+
+    Checked across fields: high tables clear the 0.48 m robot (top's underside above it) and
+    their leg apertures exceed its 0.43 m length on both sides; coffee tables are too low to
+    drive under; every shelf aperture is narrower than the robot's 0.38 m width.
+    """
+
+    room_size_m: tuple[RoomSide, RoomSide] = (8.0, 6.0)
+    wall_height_m: Height = 2.0
+    wall_thickness_m: Size = 0.1
+    wall_margin_m: Margin = 0.15
+    min_spacing_m: Margin = 0.2
+    start_clearance_m: Margin = 1.0
+    start_wall_margin_m: Margin = 0.3
+    yaw_range_deg: Range = (-180.0, 180.0)
+    n_high_tables: Count = 2
+    n_coffee_tables: Count = 1
+    n_shelves: Count = 1
+    n_bins: Count = 2
+    n_chairs: Count = 3
+    n_coat_hangers: Count = 1
+    n_boxes: Count = 3
+    n_balls: Count = 4
+    n_lying_cylinders: Count = 3
+    high_table_height_range_m: HeightRange = (0.70, 0.80)
+    high_table_length_range_m: SizeRange = (1.2, 1.8)
+    high_table_width_range_m: SizeRange = (0.7, 1.0)
+    high_table_leg_thickness_m: Size = 0.05
+    coffee_table_height_range_m: HeightRange = (0.30, 0.42)
+    coffee_table_length_range_m: SizeRange = (0.8, 1.1)
+    coffee_table_width_range_m: SizeRange = (0.5, 0.7)
+    coffee_table_leg_thickness_m: Size = 0.05
+    shelf_height_range_m: HeightRange = (1.2, 1.6)
+    shelf_bays: Bays = 2
+    shelf_bay_width_range_m: SizeRange = (0.36, 0.44)
+    shelf_depth_range_m: SizeRange = (0.30, 0.38)
+    shelf_leg_thickness_m: Size = 0.04
+    shelf_boards: Boards = 2
+    shelf_lowest_board_m: Height = 0.6
+    bin_radius_range_m: SizeRange = (0.12, 0.20)
+    bin_height_range_m: SizeRange = (0.35, 0.60)
+    coat_hanger_height_range_m: HeightRange = (1.6, 1.85)
+    coat_hanger_pole_radius_m: Size = 0.025
+    coat_hanger_foot_span_m: Size = 0.5
+    box_side_range_m: SizeRange = (0.2, 0.6)
+    box_height_range_m: SizeRange = (0.2, 0.7)
+    ball_radius_range_m: SizeRange = (0.08, 0.20)
+    lying_radius_range_m: SizeRange = (0.05, 0.12)
+    lying_length_range_m: SizeRange = (0.3, 0.7)
+    max_tries_per_object: Tries = 200
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+        self._check_room()
+        self._check_builds()
+
+    def _check_room(self) -> None:
+        parts = (
+            self.n_high_tables
+            + self.n_coffee_tables
+            + self.n_shelves * self.shelf_bays * (1 + self.shelf_boards)
+            + self.n_bins
+            + self.n_chairs
+            + 3 * self.n_coat_hangers
+            + self.n_boxes
+            + self.n_balls
+            + self.n_lying_cylinders
+        )
+        if parts > MAX_OBJECTS:
+            raise InputError(
+                "n_balls", self.n_balls, f"the room would hold {parts} objects (> {MAX_OBJECTS})"
+            )
+        least = 2 * (self.start_wall_margin_m + ROBOT_RADIUS_M)
+        if min(self.room_size_m) < least:
+            raise InputError(
+                "room_size_m",
+                list(self.room_size_m),
+                f"each side must fit the robot's start: >= 2 * (start_wall_margin_m + "
+                f"{ROBOT_RADIUS_M:.3f}) = {least:.3f} m",
+            )
+
+    def _check_builds(self) -> None:
+        robot_length, robot_width = ROBOT_FOOTPRINT_M
+        top_t = 0.03  # the Table default, which the office's tables keep
+        if not self.high_table_height_range_m[0] - top_t > ROBOT_HEIGHT_M:
+            raise InputError(
+                "high_table_height_range_m",
+                self.high_table_height_range_m,
+                f"low minus the 0.03 m top must clear the robot's {ROBOT_HEIGHT_M} m",
+            )
+        for name in ("high_table_length_range_m", "high_table_width_range_m"):
+            aperture = getattr(self, name)[0] - 2 * self.high_table_leg_thickness_m
+            if not aperture > robot_length:
+                raise InputError(
+                    name,
+                    getattr(self, name),
+                    f"low minus two legs must exceed the robot's {robot_length} m length",
+                )
+        if not self.coffee_table_height_range_m[0] > top_t:
+            raise InputError(
+                "coffee_table_height_range_m",
+                self.coffee_table_height_range_m,
+                "low must exceed the 0.03 m top",
+            )
+        if not self.coffee_table_height_range_m[1] - top_t < ROBOT_HEIGHT_M:
+            raise InputError(
+                "coffee_table_height_range_m",
+                self.coffee_table_height_range_m,
+                f"high minus the 0.03 m top must be below the robot's {ROBOT_HEIGHT_M} m",
+            )
+        for name, legs in (
+            ("coffee_table_length_range_m", self.coffee_table_leg_thickness_m),
+            ("coffee_table_width_range_m", self.coffee_table_leg_thickness_m),
+        ):
+            if not getattr(self, name)[0] >= 2 * legs:
+                raise InputError(name, getattr(self, name), "low must fit two legs")
+        leg = self.shelf_leg_thickness_m
+        for name in ("shelf_bay_width_range_m", "shelf_depth_range_m"):
+            low, high = getattr(self, name)
+            if not low >= 2 * leg:
+                raise InputError(name, [low, high], "low must fit two legs")
+            if not high - 2 * leg < robot_width:
+                raise InputError(
+                    name,
+                    [low, high],
+                    f"high minus two legs must be narrower than the robot's {robot_width} m",
+                )
+        if not self.shelf_height_range_m[0] > max(0.03, self.shelf_lowest_board_m):
+            raise InputError(
+                "shelf_height_range_m",
+                self.shelf_height_range_m,
+                "low must exceed shelf_lowest_board_m",
+            )
+        if not self.coat_hanger_foot_span_m > 2 * self.coat_hanger_pole_radius_m:
+            raise InputError(
+                "coat_hanger_foot_span_m",
+                self.coat_hanger_foot_span_m,
+                "must exceed the pole's diameter",
+            )

@@ -16,10 +16,12 @@ import numpy as np
 
 from afford.errors import InputError
 from afford.sim.samplers.draws import (
+    DrawnRoom,
     draw_clutter,
     draw_furniture,
     draw_gap,
     draw_hanging,
+    draw_office,
     draw_ramp,
 )
 from afford.sim.samplers.params import (
@@ -27,6 +29,7 @@ from afford.sim.samplers.params import (
     FurnitureParams,
     GapParams,
     HangingParams,
+    OfficeParams,
     RampParams,
 )
 from afford.sim.scene import Scene, SceneObject
@@ -39,11 +42,12 @@ SeedLike = int | np.random.SeedSequence | np.random.Generator
 
 @dataclass(frozen=True)
 class Sampler:
-    """A named scene sampler: its parameter dataclass and the function that draws objects."""
+    """A named scene sampler: its parameter dataclass and the function that draws objects (or,
+    for a room, a :class:`~afford.sim.samplers.draws.DrawnRoom`: objects, room and start)."""
 
     name: str
     params: type
-    draw: Callable[[np.random.Generator, Any], list[SceneObject]]
+    draw: Callable[[np.random.Generator, Any], list[SceneObject] | DrawnRoom]
     summary: str
 
 
@@ -71,6 +75,12 @@ SAMPLERS: dict[str, Sampler] = {
             FurnitureParams,
             draw_furniture,
             "one wooden table, iron table or chair (paper 5.4.2)",
+        ),
+        Sampler(
+            "office",
+            OfficeParams,
+            draw_office,
+            "a walled room of office objects and the robot's start pose in it (paper 5.5)",
         ),
     )
 }
@@ -121,7 +131,8 @@ def sample_scene(name: str, *, seed: SeedLike, params: Mapping[str, object] | No
     Parameters
     ----------
     name : str
-        A key of :data:`SAMPLERS`: ``clutter``, ``hanging``, ``ramp``, ``gap`` or ``furniture``.
+        A key of :data:`SAMPLERS`: ``clutter``, ``hanging``, ``ramp``, ``gap``, ``furniture`` or
+        ``office``.
     seed : int, numpy.random.SeedSequence or numpy.random.Generator
         The only source of randomness. A Generator is used (and advanced) as given.
     params : mapping, optional
@@ -132,7 +143,8 @@ def sample_scene(name: str, *, seed: SeedLike, params: Mapping[str, object] | No
     Returns
     -------
     Scene
-        With ``sampler=name`` and ``params`` the resolved parameters (all fields, as JSON data).
+        With ``sampler=name`` and ``params`` the resolved parameters (all fields, as JSON data);
+        ``office`` also sets the scene's ``room`` and ``start``.
 
     Raises
     ------
@@ -142,6 +154,16 @@ def sample_scene(name: str, *, seed: SeedLike, params: Mapping[str, object] | No
     sampler = get_sampler(name)
     resolved = resolve_params(name, params)
     rng = _generator(seed)
-    objects = sampler.draw(rng, resolved)
+    drawn = sampler.draw(rng, resolved)
     label = f"{name} seed={seed}" if isinstance(seed, int | np.integer) else name
-    return Scene(objects=tuple(objects), name=label, sampler=name, params=to_dict(resolved))
+    room = start = None
+    if isinstance(drawn, DrawnRoom):
+        drawn, room, start = drawn.objects, drawn.room, drawn.start
+    return Scene(
+        objects=tuple(drawn),
+        name=label,
+        sampler=name,
+        params=to_dict(resolved),
+        room=room,
+        start=start,
+    )
