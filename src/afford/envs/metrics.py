@@ -27,8 +27,6 @@ __all__ = ["COVERAGE_CELL_M", "PUSHED_M", "area_covered_m2", "summarise", "SUMMA
 PUSHED_M = 0.10
 #: Cell side (m) of the grid the covered area is counted on.
 COVERAGE_CELL_M = 0.05
-#: Points per side of the footprint sampled for the coverage (spacing < one cell).
-_FOOTPRINT_SAMPLES = 11
 
 #: The numbers of :func:`summarise`, in order.
 SUMMARY_KEYS = (
@@ -65,17 +63,42 @@ def area_covered_m2(
     poses = [np.asarray(t, dtype=float).reshape(-1, 3) for t in trajectories if len(t)]
     if not poses:
         return 0.0
-    pose = np.concatenate(poses)
-    length, width = footprint_m
-    u = np.linspace(-length / 2, length / 2, _FOOTPRINT_SAMPLES)
-    v = np.linspace(-width / 2, width / 2, _FOOTPRINT_SAMPLES)
-    fu, fv = (a.ravel() for a in np.meshgrid(u, v))
-    yaw = np.radians(pose[:, 2])[:, None]
-    cos, sin = np.cos(yaw), np.sin(yaw)
-    x = pose[:, 0:1] + cos * fu - sin * fv
-    y = pose[:, 1:2] + sin * fu + cos * fv
-    cells = np.stack([np.floor(x.ravel() / cell_m), np.floor(y.ravel() / cell_m)], axis=1)
-    return float(np.unique(cells.astype(np.int64), axis=0).shape[0] * cell_m * cell_m)
+    pose = _thinned(np.concatenate(poses), cell_m / 4, 2.0)
+    half_length, half_width = footprint_m[0] / 2, footprint_m[1] / 2
+    # A cell counts when its centre lies inside the footprint at some pose: the cells around
+    # each pose's own cell out to the footprint's half-diagonal are tested.
+    reach = int(np.ceil(np.hypot(half_length, half_width) / cell_m)) + 1
+    offsets = np.arange(-reach, reach + 1)
+    du, dv = (a.ravel() for a in np.meshgrid(offsets, offsets))
+    found = []
+    for chunk in np.array_split(pose, max(1, len(pose) // 2000)):
+        base_x = np.floor(chunk[:, 0:1] / cell_m)
+        base_y = np.floor(chunk[:, 1:2] / cell_m)
+        cx, cy = base_x + du, base_y + dv
+        dx = (cx + 0.5) * cell_m - chunk[:, 0:1]
+        dy = (cy + 0.5) * cell_m - chunk[:, 1:2]
+        yaw = np.radians(chunk[:, 2:3])
+        cos, sin = np.cos(yaw), np.sin(yaw)
+        along, across = cos * dx + sin * dy, -sin * dx + cos * dy
+        inside = (np.abs(along) <= half_length) & (np.abs(across) <= half_width)
+        found.append(np.stack([cx[inside], cy[inside]], axis=1).astype(np.int64))
+    cells = np.concatenate(found)
+    return float(np.unique(cells, axis=0).shape[0] * cell_m * cell_m)
+
+
+def _thinned(pose: np.ndarray, step_m: float, step_deg: float) -> np.ndarray:
+    """The poses that moved ``step_m`` or turned ``step_deg`` from the last one kept (control
+    ticks are ~1 cm apart: most add no cell)."""
+    keep = [0]
+    last = pose[0]
+    for k in range(1, len(pose)):
+        here = pose[k]
+        turned = abs((here[2] - last[2] + 180.0) % 360.0 - 180.0)
+        if turned >= step_deg or abs(here[0] - last[0]) + abs(here[1] - last[1]) >= step_m:
+            keep.append(k)
+            last = here
+    keep.append(len(pose) - 1)
+    return pose[np.unique(keep)]
 
 
 def summarise(run: Any, *, footprint_m: tuple[float, float]) -> dict[str, Any]:

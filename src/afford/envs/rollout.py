@@ -197,6 +197,11 @@ def run_navigation(
     """
     if env.actions != "headings":
         raise ValueError("run_navigation needs an environment with actions='headings'")
+    if policy.controller.recovery_deg != env.recovery_deg:
+        raise ValueError(
+            f"the controller recovers by {policy.controller.recovery_deg} deg, the environment's "
+            f"recovery action by {env.recovery_deg} deg"
+        )
     if "physics" in policy.controller.needs and not env.oracle:
         raise ValueError(f"the {policy.controller.name} controller needs oracle=True")
     limit = env.max_steps if steps is None else min(int(steps), env.max_steps)

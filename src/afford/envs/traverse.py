@@ -42,6 +42,7 @@ import gymnasium as gym
 import numpy as np
 
 from afford.behaviours import BEHAVIOUR_ANGLES_DEG, N_BEHAVIOURS
+from afford.control.policies import RECOVERY_DEG
 from afford.errors import InputError
 from afford.geometry import ScannerSpec
 from afford.sim.robot import RobotSpec
@@ -64,8 +65,9 @@ HEADING_ACTIONS_DEG: tuple[float, ...] = tuple(
 )
 #: The ``"headings"`` action that turns in place (recovery).
 RECOVERY_ACTION = N_BEHAVIOURS + len(HEADING_ACTIONS_DEG)
-#: Default turn in place of the recovery action (deg, left): see docs/navigation.md.
-DEFAULT_RECOVERY_DEG = 90.0
+#: Default turn in place of the recovery action (deg, left): the controllers' recovery
+#: (:data:`afford.control.policies.RECOVERY_DEG`, its reasons in docs/navigation.md).
+DEFAULT_RECOVERY_DEG = RECOVERY_DEG
 
 
 def action_motion(
