@@ -59,7 +59,24 @@ def prepare_inputs(folder: Path) -> None:
     np.save(folder / "range_text.npy", np.array(["a", "b"]))
     (folder / "existing.png").write_bytes(b"not really a picture")
     (folder / "existing.npy").write_bytes(b"not really an array")
+    (folder / "bad-room.json").write_text('{"objects": [], "room": {"size_m": [8, 0]}}')
+    (folder / "bad-start.json").write_text(
+        '{"objects": [], "room": {"size_m": [3, 2]}, "start": {"x": 2}}'
+    )
+    write_model_for_another_body(folder / "model-tall.npz")
     prepare_bounds_inputs(folder)  # the inputs of the bounds block (end of ROWS)
+
+
+def write_model_for_another_body(path: Path) -> None:
+    """The fixture model, recorded as learned by a robot with a taller scanner."""
+    from afford.io.models import read_model, save_model
+    from afford.sim.robot import RobotSpec
+    from afford.validation import to_dict
+
+    saved = read_model(FIXTURES / "model20.npz")
+    provenance = dict(saved.provenance)
+    provenance["robot"] = to_dict(RobotSpec(scanner_height_m=0.6))
+    save_model(saved.model, path, provenance=provenance)
 
 
 def snapshot(root: Path) -> dict[str, tuple[bool, int, int]]:
@@ -470,6 +487,133 @@ ROWS: dict[str, Row] = {
         ("reproduce", "--out", "{in}/scene.json"), ("--out", "scene.json", "not a reproduce folder")
     ),
     # -- end of experiment and reproduce ---------------------------------------------------------
+    "simulate room of zero width": Row(
+        ("simulate", "{in}/bad-room.json"), ("room.size_m[1]", "must be > 0.0")
+    ),
+    "simulate start outside its room": Row(
+        ("simulate", "{in}/bad-start.json"), ("start.x", "must lie inside the room")
+    ),
+    "navigate unknown controller": Row(
+        ("navigate", "--controller", "greedy", "--room", "office", "--out", "{out}/n"),
+        ("--controller", "greedy"),
+    ),
+    "navigate neither room nor scene": Row(
+        ("navigate", "--controller", "avoid", "--out", "{out}/n"), ("--room", "--scene")
+    ),
+    "navigate room and scene": Row(
+        (
+            "navigate",
+            "--controller",
+            "avoid",
+            "--room",
+            "office",
+            "--scene",
+            "{in}/scene.json",
+            "--out",
+            "{out}/n",
+        ),
+        ("--room", "either"),
+    ),
+    "navigate unknown room": Row(
+        ("navigate", "--controller", "avoid", "--room", "kitchen", "--out", "{out}/n"),
+        ("--room", "kitchen"),
+    ),
+    "navigate bad room file": Row(
+        ("navigate", "--controller", "avoid", "--scene", "{in}/bad-room.json", "--out", "{out}/n"),
+        ("room.size_m[1]", "must be > 0.0"),
+    ),
+    "navigate steps 0": Row(
+        (
+            "navigate",
+            "--controller",
+            "avoid",
+            "--room",
+            "office",
+            "--steps",
+            "0",
+            "--out",
+            "{out}/n",
+        ),
+        ("--steps", "0"),
+    ),
+    "navigate steps too many": Row(
+        (
+            "navigate",
+            "--controller",
+            "avoid",
+            "--room",
+            "office",
+            "--steps",
+            "99999",
+            "--out",
+            "{out}/n",
+        ),
+        ("--steps", "99999"),
+    ),
+    "navigate seed -1": Row(
+        (
+            "navigate",
+            "--controller",
+            "avoid",
+            "--room",
+            "office",
+            "--seed",
+            "-1",
+            "--out",
+            "{out}/n",
+        ),
+        ("--seed", "-1"),
+    ),
+    "navigate aggressive without a model": Row(
+        ("navigate", "--controller", "aggressive", "--room", "office", "--out", "{out}/n"),
+        ("--model", "needs a model"),
+    ),
+    "navigate model for another body": Row(
+        (
+            "navigate",
+            "--controller",
+            "cautious",
+            "--model",
+            "{in}/model-tall.npz",
+            "--room",
+            "office",
+            "--out",
+            "{out}/n",
+        ),
+        ("--model", "model-tall.npz", "another robot body", "scanner_height_m"),
+    ),
+    "navigate model garbage": Row(
+        (
+            "navigate",
+            "--controller",
+            "cautious",
+            "--model",
+            "{in}/garbage.npz",
+            "--room",
+            "office",
+            "--out",
+            "{out}/n",
+        ),
+        ("garbage.npz",),
+    ),
+    "navigate unknown room param": Row(
+        (
+            "navigate",
+            "--controller",
+            "avoid",
+            "--room",
+            "office",
+            "--param",
+            "nope=1",
+            "--out",
+            "{out}/n",
+        ),
+        ("--param", "nope"),
+    ),
+    "navigate out not afford's": Row(
+        ("navigate", "--controller", "avoid", "--room", "office", "--out", "{in}/not-afford"),
+        ("--out", "not-afford"),
+    ),
 }
 
 

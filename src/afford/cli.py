@@ -66,7 +66,7 @@ def version(as_json: JsonFlag = False) -> None:
 
 @app.command()
 def scene(
-    sampler: Annotated[str, typer.Option(help="clutter, hanging, ramp, gap or furniture.")],
+    sampler: Annotated[str, typer.Option(help="clutter, hanging, ramp, gap, furniture or office.")],
     out: Annotated[str, typer.Option(help="Scene JSON to write.")],
     seed: Annotated[int, typer.Option(help="Random seed (the only source of randomness).")] = 0,
     png: Annotated[str | None, typer.Option(help="Also draw the scene from above.")] = None,

@@ -131,6 +131,10 @@ def navigate_command(
         raise InputError("--steps", steps, f"must be a whole number in 1..{MAX_STEPS}")
     with named_as_flags({"controller": "--controller"}):
         policy_controller = make_controller(controller, seed=seed)
+    if "prediction" in policy_controller.needs and model is None:
+        raise InputError(
+            "--model", None, f"the {controller} controller needs a model to perceive (afford learn)"
+        )
     saved, the_scene = _load_inputs(model, room, scene, params, seed)
     robot, scanner = RobotSpec(), ScannerSpec()
     if saved is not None:
