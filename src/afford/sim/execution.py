@@ -1,5 +1,10 @@
 """The seven move behaviours (paper 4.2) run under physics, and their outcomes.
 
+:func:`run_behaviour` runs one of the seven from the world's start state (exploration);
+:func:`run_motion` is the general motion behind it (any rotation, any forward distance, 0 for a
+turn in place), from the start state or from wherever the world stands (navigation,
+:mod:`afford.sim.navigation`).
+
 Behaviour ``i`` (0..6) first rotates the robot in place by ``(i - 3) * 20`` deg (positive =
 left, counter-clockwise) and then drives 0.70 m forward, as measured by its wheel encoders.
 The rotation loop is closed on the measured yaw (a gyro): skid steering turns at only about a
@@ -26,9 +31,17 @@ import numpy as np
 from afford.behaviours import BEHAVIOUR_ANGLES_DEG, N_BEHAVIOURS
 from afford.control.attitude import quat_yaw_deg, tilt_from_up_z_deg, wrap_deg
 from afford.control.move import MotionMonitor, drive_speeds, rotate_speeds, skid_odometry
+from afford.errors import InputError
 from afford.sim.world import World
 
-__all__ = ["EFFECT_NAMES", "N_BEHAVIOURS", "REASONS", "BehaviourResult", "run_behaviour"]
+__all__ = [
+    "EFFECT_NAMES",
+    "N_BEHAVIOURS",
+    "REASONS",
+    "BehaviourResult",
+    "run_behaviour",
+    "run_motion",
+]
 
 #: The effect of a behaviour, in the start frame of the robot (x forward, y left), in order.
 EFFECT_NAMES = (
@@ -66,7 +79,7 @@ class BehaviourResult:
     Attributes
     ----------
     index : int
-        Behaviour index 0..6.
+        Behaviour index 0..6, or -1 for another motion (:func:`run_motion`).
     success : bool
         Whether the robot achieved the intended motion.
     reason : str
@@ -74,7 +87,11 @@ class BehaviourResult:
     effect : ndarray, shape (len(EFFECT_NAMES),), float64
         See :data:`EFFECT_NAMES`.
     trajectory : ndarray, shape (T, 3)
-        Body x, y (m) and yaw (deg) in the world frame at each control tick.
+        Body x, y (m) and yaw (deg) in the world frame at the start and at each control tick.
+    rotate_deg : float
+        The commanded rotation in place (deg); NaN when not recorded.
+    drive_m : float
+        The commanded forward distance (m); NaN when not recorded.
     """
 
     index: int
@@ -82,12 +99,16 @@ class BehaviourResult:
     reason: str
     effect: np.ndarray
     trajectory: np.ndarray
+    rotate_deg: float = math.nan
+    drive_m: float = math.nan
 
     def as_dict(self) -> dict:
         """Plain-data view (for JSON)."""
         out = {
             "behaviour": self.index,
-            "rotate_deg": BEHAVIOUR_ANGLES_DEG[self.index],
+            "rotate_deg": self.rotate_deg
+            if math.isfinite(self.rotate_deg)
+            else BEHAVIOUR_ANGLES_DEG[self.index],
             "success": bool(self.success),
             "reason": self.reason,
         }
@@ -152,17 +173,66 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
     """Run behaviour ``index`` from the world's start state and judge its outcome.
 
     The world is first restored to its start state, so every behaviour starts from the same
-    state of robot and objects.
+    state of robot and objects. The same as ``run_motion(world, BEHAVIOUR_ANGLES_DEG[index],
+    index=index)``.
     """
     if not 0 <= index < N_BEHAVIOURS:
         raise ValueError(f"behaviour index must be in 0..{N_BEHAVIOURS - 1}, got {index}")
+    return run_motion(world, BEHAVIOUR_ANGLES_DEG[index], index=index)
+
+
+def run_motion(
+    world: World,
+    rotate_deg: float,
+    *,
+    drive_m: float | None = None,
+    index: int = -1,
+    from_start_state: bool = True,
+) -> BehaviourResult:
+    """Rotate in place by ``rotate_deg``, then drive ``drive_m`` forward, and judge the outcome.
+
+    A behaviour is the motion with its angle (:func:`run_behaviour`); navigation runs other
+    headings (a turn of 10 deg, between two behaviours) and recovery turns in place.
+
+    Parameters
+    ----------
+    world : World
+    rotate_deg : float
+        Rotation in place (deg, positive = left), in [-180, 180]. It must fit in
+        ``sim.rotate_budget_s`` (skid steering turns at roughly 35 deg/s), or it fails as
+        ``"blocked_rotation"``.
+    drive_m : float, optional
+        Forward distance by the wheel encoders (m, >= 0); ``sim.drive_distance_m`` (0.70 m) by
+        default. 0 is a turn in place: it succeeds when the rotation was achieved (final heading
+        within ``sim.max_heading_error_deg``) and the robot neither tipped nor fell; no progress
+        or line is asked of it.
+    index : int
+        Recorded as :attr:`BehaviourResult.index` (-1: not one of the seven behaviours).
+    from_start_state : bool
+        Restore ``world.start_state`` first (exploration: every behaviour from the same state).
+        False runs from the world's current state and leaves it in its end state (navigation);
+        ``duration_s`` and the trajectory then count from the current state.
+
+    Returns
+    -------
+    BehaviourResult
+        Effects in the frame of the robot where the motion started.
+    """
+    rotate_deg = _finite("rotate_deg", rotate_deg)
+    if abs(rotate_deg) > 180.0:
+        raise InputError("rotate_deg", rotate_deg, "must be in [-180, 180] deg")
     sim = world.sim
-    world.restore_state(world.start_state)
+    drive = sim.drive_distance_m if drive_m is None else _finite("drive_m", drive_m)
+    if drive < 0:
+        raise InputError("drive_m", drive_m, "must be >= 0")
+    if from_start_state:
+        world.restore_state(world.start_state)
     model, data = world.model, world.data
+    start_time = data.time
     steps = sim.steps_per_control
     sensors = _Sensors(world)
     monitor = sensors.monitor
-    target_rotation = BEHAVIOUR_ANGLES_DEG[index]
+    target_rotation = rotate_deg
     reason = None
 
     def step() -> None:
@@ -186,8 +256,8 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
     if not rotated and reason is None:
         reason = "blocked_rotation"
 
-    # Phase 2: drive forward by the encoders, holding the heading.
-    if reason is None:
+    # Phase 2: drive forward by the encoders, holding the heading (none for a turn in place).
+    if reason is None and drive > 0:
         world.set_wheel_speeds(0.0, 0.0)
         ticks = int(round(sim.drive_budget_s / sim.control_period_s))
         phase_start = len(monitor.trajectory)
@@ -195,11 +265,11 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
         driven = False
         for _ in range(ticks):
             distance = sensors.encoder_motion()[0] - encoder_start
-            if distance >= sim.drive_distance_m:
+            if distance >= drive:
                 driven = True
                 break
             heading_error = target_rotation - monitor.yaw_change()
-            remaining = sim.drive_distance_m - distance
+            remaining = drive - distance
             world.set_wheel_speeds(*drive_speeds(remaining, heading_error, sim.drive_speed_m_s))
             step()
             reason = monitor.fallen()
@@ -231,9 +301,9 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
     progress = math.copysign(math.hypot(forward, rise), forward)
     rotation = monitor.yaw_change()
     if reason is None:
-        if progress < sim.min_progress_fraction * sim.drive_distance_m:
+        if drive > 0 and progress < sim.min_progress_fraction * drive:
             reason = "short"
-        elif abs(lateral) > sim.max_lateral_m:
+        elif drive > 0 and abs(lateral) > sim.max_lateral_m:
             reason = "off_line"
         elif abs(rotation - target_rotation) > sim.max_heading_error_deg:
             reason = "heading"
@@ -253,7 +323,7 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
             monitor.max_drop_m,
             encoder_distance,
             encoder_rotation,
-            data.time,
+            data.time - start_time,
         ]
     )
     return BehaviourResult(
@@ -262,4 +332,17 @@ def run_behaviour(world: World, index: int) -> BehaviourResult:
         reason=reason,
         effect=effect,
         trajectory=np.array(monitor.trajectory),
+        rotate_deg=rotate_deg,
+        drive_m=drive,
     )
+
+
+def _finite(field: str, value: float) -> float:
+    """``value`` as a finite float, or an InputError naming ``field``."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise InputError(field, value, "must be a number") from None
+    if not math.isfinite(number):
+        raise InputError(field, value, "must be finite")
+    return number
