@@ -258,3 +258,168 @@ def test_candidate_mask_never_misses_an_oriented_box():
         assert np.all(mask[hits])
         # Culling is worth it: the mask is not much bigger than what the box covers.
         assert mask.sum() <= max(4 * hits.sum(), 400)
+
+
+# -- navigation: objects all around, a kept static copy, boxes in closed form ----------------------
+
+from afford.sim.execution import run_motion  # noqa: E402
+from afford.sim.scanner import StaticScene, cast_boxes  # noqa: E402
+from afford.sim.scene import Cylinder  # noqa: E402
+
+
+def walls(height=2.0, inside=(8.0, 6.0), centre=(2.0, 0.3), thickness=0.1):
+    """Four boxes closing a rectangle around the robot, as a room's walls."""
+    (length, width), (cx, cy), t = inside, centre, thickness
+    return [
+        Box(center=(cx + (length + t) / 2, cy), size=(t, width + 2 * t, height)),
+        Box(center=(cx - (length + t) / 2, cy), size=(t, width + 2 * t, height)),
+        Box(center=(cx, cy + (width + t) / 2), size=(length, t, height)),
+        Box(center=(cx, cy - (width + t) / 2), size=(length, t, height)),
+    ]
+
+
+@pytest.mark.parametrize(
+    "beside",
+    [
+        Cylinder(center=(-0.15, 1.0), radius=0.3, length=1.0),
+        Box(center=(-0.1, 1.0), size=(0.6, 0.3, 1.0)),
+        Box(center=(-0.1, -1.0), size=(0.6, 0.3, 1.0)),
+    ],
+    ids=["cylinder-left", "box-left", "box-right"],
+)
+def test_an_object_beside_the_scanner_a_little_behind_it_is_cast(beside):
+    # Its bounds straddle the scan plane's +-180 deg: the candidates must wrap around.
+    world = settled([beside])
+    assert_same_as_plain(world, COARSE)
+    frozen = StaticScene(world, closed_form_boxes=True)
+    culled = cast_rays(world, COARSE, static=frozen)
+    np.testing.assert_allclose(culled, cast_rays(world, COARSE, method="plain"), atol=1e-9, rtol=0)
+
+
+def assert_closed_form_same_as_plain(world, spec=SPEC):
+    frozen = StaticScene(world, closed_form_boxes=True)
+    assert frozen.box_geoms.size  # the boxes really are in closed form
+    culled = cast_rays(world, spec, static=frozen)
+    plain = cast_rays(world, spec, method="plain")
+    assert np.array_equal(culled < spec.max_range_m, plain < spec.max_range_m)
+    np.testing.assert_allclose(culled, plain, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "objects",
+    [
+        walls(),
+        walls(height=0.6, centre=(0.0, 0.0)) + [Sphere(center=(-0.8, 0.6), radius=0.2)],
+        [*sample_scene("furniture", seed=1).objects, *walls()],
+        [*sample_scene("clutter", seed=2).objects, *walls(centre=(1.0, -0.5))],
+        [*sample_scene("gap", seed=0).objects, *walls()],
+    ],
+    ids=["room", "low-walls-ball-behind", "furniture-room", "clutter-room", "gap-room"],
+)
+def test_closed_form_boxes_equal_plain_multiray(objects):
+    assert_closed_form_same_as_plain(settled(objects))
+
+
+def test_closed_form_boxes_equal_plain_when_tilted_and_turned():
+    ramp = Ramp(center=(0.9, 0.0), width=0.8, length=1.0, slope_deg=15.0, yaw_deg=0.0)
+    box = Box(center=(1.8, -0.7), size=(0.4, 0.3, 0.5), yaw_deg=25.0)
+    world = settled([ramp, box, *walls(centre=(0.5, 0.0))])
+    run_motion(world, 0.0, drive_m=0.45, from_start_state=False)
+    _, rotation = world.scan_frame()
+    assert abs(rotation[2, 0]) > 0.05 or abs(rotation[2, 1]) > 0.05  # really pitched
+    assert_closed_form_same_as_plain(world, COARSE)
+
+
+def _slab_distance(directions, centre, axes, half):
+    """Distance along unit rays from the origin to an oriented box (inf where missed)."""
+    local_origin = (-centre) @ axes
+    local_dirs = directions @ axes
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (-half - local_origin) / local_dirs
+        t2 = (half - local_origin) / local_dirs
+    near = np.nanmax(np.minimum(t1, t2), axis=1)
+    far = np.nanmin(np.maximum(t1, t2), axis=1)
+    hit = (far >= np.maximum(near, 0.0)) & np.isfinite(far)
+    return np.where(hit, np.where(near >= 0, near, far), np.inf)
+
+
+def test_box_kernel_finds_oriented_boxes_all_around():
+    # Boxes anywhere around the scanner (behind it, beside it, around it): the kernel's
+    # distances are the slab test's, whatever the row intervals.
+    rng = np.random.default_rng(21)
+    directions = COARSE_DIRECTIONS
+    for trial in range(30):
+        centre = rng.uniform(-2.5, 2.5, size=3)
+        half = rng.uniform(0.02, 1.5, size=3)
+        if trial == 0:
+            centre, half = np.array([0.1, -0.2, 0.05]), np.array([0.5, 0.4, 0.3])  # around it
+        axes, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        ranges = np.full(directions.shape[0], 100.0)
+        _raykernels.box_ranges(
+            *_grid(COARSE),
+            centre[None],
+            np.ascontiguousarray(axes[None]),
+            half[None],
+            centre[None],
+            np.ascontiguousarray(axes.reshape(1, 9)),
+            half[None],
+            np.zeros(3),
+            np.ascontiguousarray(directions),
+            np.eye(3),
+            ranges,
+        )
+        expected = np.minimum(_slab_distance(directions, centre, axes, half), 100.0)
+        np.testing.assert_allclose(ranges, expected, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("closed_form", [False, True])
+def test_a_kept_static_copy_follows_pushed_objects_exactly(closed_form):
+    objects = [
+        Sphere(center=(0.6, 0.0), radius=0.15),
+        Cylinder(center=(1.5, 0.1), radius=0.1, length=0.6, lying=True, axis_yaw_deg=90.0),
+        Box(center=(0.9, 0.6), size=(0.3, 0.3, 0.3), mass_kg=3.0),
+        Box(center=(2.5, -1.0), size=(0.3, 2.0, 0.6)),
+    ]
+    world = settled(objects)
+    kept = StaticScene(world, closed_form_boxes=closed_form)
+    before = cast_rays(world, COARSE, static=kept)
+    for angle in (0.0, 20.0, 0.0, -40.0):
+        run_motion(world, angle, from_start_state=False)
+    after = cast_rays(world, COARSE, static=kept)
+    fresh_copy = StaticScene(world, closed_form_boxes=closed_form)
+    # The compiler snaps a frame within 1e-6 of unturned onto the body's: so must the kept copy.
+    assert np.array_equal(kept.model.geom_sameframe, fresh_copy.model.geom_sameframe)
+    assert np.array_equal(kept.data.geom_xpos, fresh_copy.data.geom_xpos)
+    assert np.array_equal(kept.data.geom_xmat, fresh_copy.data.geom_xmat)
+    assert np.array_equal(after, cast_rays(world, COARSE, static=fresh_copy))
+    assert not np.array_equal(after, before)  # things really moved
+    if not closed_form:
+        assert np.array_equal(after, cast_rays(world, COARSE))  # the exploration's own path
+    assert_same_as_plain(world, COARSE)
+
+
+def test_a_static_copy_follows_only_its_own_world():
+    frozen = StaticScene(settled())
+    with pytest.raises(ValueError, match="world it was built from"):
+        cast_rays(settled(), COARSE, static=frozen)
+    with pytest.raises(ValueError, match="culled"):
+        cast_rays(settled(), COARSE, method="plain", static=frozen)
+
+
+def test_without_boxes_in_closed_form_nothing_is_lowered():
+    world = settled([Sphere(center=(0.6, 0.0), radius=0.15)])
+    frozen = StaticScene(world, closed_form_boxes=True)
+    assert frozen.box_geoms.size == 0
+    ranges = np.full(COARSE.raw_shape[0] * COARSE.raw_shape[1], 3.0)
+    origin, rotation = world.scan_frame()
+    cast_boxes(frozen, origin, rotation, COARSE, ranges)
+    assert np.all(ranges == 3.0)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_closed_form_boxes_equal_plain_in_an_office_room(seed):
+    # Walls, tables, chairs, a shelf, bins, balls: the robot among them at the room's start.
+    world = World(sample_scene("office", seed=seed))
+    world.settle()
+    assert_closed_form_same_as_plain(world)
+    assert_same_as_plain(world)  # objects all around: the candidates wrap around +-180 deg

@@ -14,6 +14,8 @@ MuJoCo (see :mod:`afford.sim.scanner`):
 * :func:`floor_ranges` intersects the remaining rays with the floor's top surface (``z = top``)
   in closed form, with MuJoCo's own plane formula; a ray whose floor point falls outside the
   floor's solid top (into a trench, or off the edge) is marked for MuJoCo instead.
+* :func:`box_ranges` intersects boxes in closed form (MuJoCo's ``ray_box``), each only over the
+  rays of its row intervals: a room's walls would otherwise make nearly every ray a candidate.
 """
 
 from __future__ import annotations
@@ -87,6 +89,28 @@ def _box_interval(
     out[0] = ref + lo
     out[1] = ref + hi
     return True
+
+
+#: The branches of an angle interval tried against the columns (rad): as computed, and one turn
+#: up or down.
+_TURNS = (0.0, 2.0 * math.pi, -2.0 * math.pi)
+
+
+@numba.njit(cache=True, nogil=True)
+def _column_range(
+    a_lo: float, a_hi: float, alpha_first_rad: float, alpha_step_rad: float, n_cols: int
+) -> tuple[int, int]:
+    """First and last column (widened by a column each side) whose alpha lies in
+    ``[a_lo, a_hi]`` (rad); ``(0, -1)`` when none does."""
+    c_from_hi = (a_hi - alpha_first_rad) / alpha_step_rad
+    c_from_lo = (a_lo - alpha_first_rad) / alpha_step_rad
+    lo = min(c_from_hi, c_from_lo)
+    hi = max(c_from_hi, c_from_lo)
+    if hi < -_COLUMN_PAD - 1 or lo > n_cols + _COLUMN_PAD:
+        return 0, -1
+    return max(0, int(math.floor(lo)) - _COLUMN_PAD), min(
+        n_cols - 1, int(math.ceil(hi)) + _COLUMN_PAD
+    )
 
 
 @numba.njit(cache=True, nogil=True)
@@ -176,15 +200,16 @@ def candidate_mask(
                         continue
                 else:
                     continue
-                # Columns with alpha in [a_lo, a_hi] (the step is negative).
-                c_from_hi = (a_hi - alpha_first_rad) / alpha_step_rad
-                c_from_lo = (a_lo - alpha_first_rad) / alpha_step_rad
-                lo = min(c_from_hi, c_from_lo)
-                hi = max(c_from_hi, c_from_lo)
-                if hi < -_COLUMN_PAD - 1 or lo > n_cols + _COLUMN_PAD:
-                    continue
-                lo_col = max(0, int(math.floor(lo)) - _COLUMN_PAD)
-                hi_col = min(n_cols - 1, int(math.ceil(hi)) + _COLUMN_PAD)
+                # Columns with alpha in [a_lo, a_hi] (the step is negative), in every branch
+                # of the angle: an interval reaching below -pi also covers columns near +pi
+                # (an object beside the scanner, on the side of alpha = 180 deg, a little behind).
+                for turn in _TURNS:
+                    lo_col, hi_col = _column_range(
+                        a_lo + turn, a_hi + turn, alpha_first_rad, alpha_step_rad, n_cols
+                    )
+                    for col in range(lo_col, hi_col + 1):
+                        mask[row, col] = True
+                continue
             for col in range(lo_col, hi_col + 1):
                 mask[row, col] = True
 
@@ -283,3 +308,174 @@ def add_noise_inplace(
                 value = ceiling
             flat[i] = value
     return used
+
+
+#: MuJoCo's mjMINVAL: below it a ray's direction component counts as zero.
+_MINVAL = 1e-15
+
+
+@numba.njit(cache=True, nogil=True)
+def box_ranges(
+    sin_beta: np.ndarray,
+    cos_beta: np.ndarray,
+    alpha_first_rad: float,
+    alpha_step_rad: float,
+    centres: np.ndarray,
+    box_axes: np.ndarray,
+    box_half: np.ndarray,
+    pos: np.ndarray,
+    mat: np.ndarray,
+    size: np.ndarray,
+    origin: np.ndarray,
+    directions: np.ndarray,
+    rotation: np.ndarray,
+    ranges: np.ndarray,
+) -> None:
+    """Lower ``ranges`` to the nearest box hit: the boxes in closed form, as MuJoCo does.
+
+    Each ray is tested against the boxes whose cross-section with the ray's row plane it may
+    meet (the interval of :func:`_box_interval`, widened by a column, as for the candidates), with
+    MuJoCo's ``ray_box`` (its bounding-sphere test, then the six faces) in MuJoCo's order of
+    operations. Given the same world direction, the distance is MuJoCo's to the bit; the
+    direction ``rotation @ direction`` is summed here in plain order (``numpy.einsum``, which
+    the rays cast with MuJoCo get, associates differently), so distances agree with
+    ``mj_multiRay``'s to rounding, ~2e-15 m, as the floor's do (tests/sim/test_scanner.py).
+
+    Parameters
+    ----------
+    sin_beta, cos_beta, alpha_first_rad, alpha_step_rad
+        The scanner's grid (see :func:`candidate_mask`).
+    centres, box_axes, box_half : ndarray, shapes (k, 3), (k, 3, 3), (k, 3)
+        The boxes' bounds in the scanner frame (centre, axes as columns, half-sizes; m).
+    pos, mat, size : ndarray, shapes (k, 3), (k, 9), (k, 3)
+        The boxes in the world: MuJoCo's ``geom_xpos``, ``geom_xmat`` and ``geom_size``.
+    origin : ndarray, shape (3,)
+        Scan origin in the world (m).
+    directions : ndarray, shape (n_rays, 3)
+        Unit ray directions in the scanner frame, row by row.
+    rotation : ndarray, shape (3, 3)
+        Scanner frame to world.
+    ranges : ndarray, shape (n_rays,)
+        Ranges so far (m, at most the maximum range); lowered where a box is nearer.
+    """
+    n_rows = sin_beta.shape[0]
+    n_cols = directions.shape[0] // n_rows
+    n_boxes = centres.shape[0]
+    interval = np.empty(2)
+    work = np.empty(8)
+    halves = box_half * (1.0 + _RADIUS_SLACK) + _RADIUS_SLACK
+    corners = np.empty((n_boxes, 8, 3))
+    # What does not depend on the ray: the origin in each box's frame (MuJoCo's ray_map) and
+    # the constant of its bounding-sphere quadratic.
+    dif = np.empty((n_boxes, 3))
+    local = np.empty((n_boxes, 3))
+    sphere_c = np.empty(n_boxes)
+    everywhere = np.zeros(n_boxes, dtype=np.bool_)
+    for k in range(n_boxes):
+        for j in range(3):
+            dif[k, j] = origin[j] - pos[k, j]
+        d0, d1, d2 = dif[k, 0], dif[k, 1], dif[k, 2]
+        m = mat[k]
+        local[k, 0] = m[0] * d0 + m[3] * d1 + m[6] * d2
+        local[k, 1] = m[1] * d0 + m[4] * d1 + m[7] * d2
+        local[k, 2] = m[2] * d0 + m[5] * d1 + m[8] * d2
+        ssz = size[k, 0] * size[k, 0] + size[k, 1] * size[k, 1] + size[k, 2] * size[k, 2]
+        sphere_c[k] = d0 * d0 + d1 * d1 + d2 * d2 - ssz
+        inside = True
+        for a in range(3):
+            along = 0.0
+            for j in range(3):
+                along += (0.0 - centres[k, j]) * box_axes[k, j, a]
+            if abs(along) > halves[k, a]:
+                inside = False
+        everywhere[k] = inside
+        _box_corners(centres[k], box_axes[k], halves[k], corners[k])
+    r00, r01, r02 = rotation[0, 0], rotation[0, 1], rotation[0, 2]
+    r10, r11, r12 = rotation[1, 0], rotation[1, 1], rotation[1, 2]
+    r20, r21, r22 = rotation[2, 0], rotation[2, 1], rotation[2, 2]
+    # The sphere around each (widened) box: most rows miss it, which is cheaper to find out
+    # than the cross-section.
+    radii = np.empty(n_boxes)
+    for k in range(n_boxes):
+        radii[k] = math.sqrt(halves[k, 0] ** 2 + halves[k, 1] ** 2 + halves[k, 2] ** 2)
+        radii[k] = radii[k] * (1.0 + _RADIUS_SLACK) + _RADIUS_SLACK
+    for row in range(n_rows):
+        sb, cb = sin_beta[row], cos_beta[row]
+        for k in range(n_boxes):
+            if everywhere[k]:
+                a_lo, a_hi = -2.0 * math.pi, 2.0 * math.pi
+            elif abs(-sb * centres[k, 0] + cb * centres[k, 1]) > radii[k]:
+                continue
+            elif _box_interval(sb, cb, corners[k], work, interval):
+                a_lo, a_hi = interval[0], interval[1]
+            else:
+                continue
+            m = mat[k]
+            for turn in _TURNS:
+                lo_col, hi_col = _column_range(
+                    a_lo + turn, a_hi + turn, alpha_first_rad, alpha_step_rad, n_cols
+                )
+                for col in range(lo_col, hi_col + 1):
+                    i = row * n_cols + col
+                    d0, d1, d2 = directions[i, 0], directions[i, 1], directions[i, 2]
+                    v0 = d0 * r00 + d1 * r01 + d2 * r02
+                    v1 = d0 * r10 + d1 * r11 + d2 * r12
+                    v2 = d0 * r20 + d1 * r21 + d2 * r22
+                    x = _ray_box(v0, v1, v2, dif[k], local[k], sphere_c[k], m, size[k])
+                    if x >= 0.0 and x < ranges[i]:
+                        ranges[i] = x
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _ray_box(
+    v0: float,
+    v1: float,
+    v2: float,
+    dif: np.ndarray,
+    local: np.ndarray,
+    sphere_c: float,
+    mat: np.ndarray,
+    size: np.ndarray,
+) -> float:
+    """MuJoCo's ``ray_box`` for the world direction ``(v0, v1, v2)``: the distance (in units of
+    the direction's length) to the box, or -1. ``dif`` is origin minus box centre, ``local`` the
+    origin in the box frame, ``sphere_c`` the constant of the bounding-sphere test."""
+    # Bounding sphere (MuJoCo's ray_sphere and ray_quad).
+    a = v0 * v0 + v1 * v1 + v2 * v2
+    b = v0 * dif[0] + v1 * dif[1] + v2 * dif[2]
+    det = b * b - a * sphere_c
+    if det < _MINVAL:
+        return -1.0
+    det = math.sqrt(det)
+    if not ((-b - det) / a >= 0.0 or (-b + det) / a >= 0.0):
+        return -1.0
+    # The direction in the box frame (ray_map).
+    l0 = mat[0] * v0 + mat[3] * v1 + mat[6] * v2
+    l1 = mat[1] * v0 + mat[4] * v1 + mat[7] * v2
+    l2 = mat[2] * v0 + mat[5] * v1 + mat[8] * v2
+    p0, p1, p2 = local[0], local[1], local[2]
+    s0, s1, s2 = size[0], size[1], size[2]
+    x = -1.0
+    # The faces normal to each axis with a non-zero direction component, -size then +size.
+    if abs(l0) > _MINVAL:
+        for side in (-1.0, 1.0):
+            sol = (side * s0 - p0) / l0
+            if sol >= 0.0:
+                if abs(p1 + sol * l1) <= s1 and abs(p2 + sol * l2) <= s2:
+                    if x < 0.0 or sol < x:
+                        x = sol
+    if abs(l1) > _MINVAL:
+        for side in (-1.0, 1.0):
+            sol = (side * s1 - p1) / l1
+            if sol >= 0.0:
+                if abs(p0 + sol * l0) <= s0 and abs(p2 + sol * l2) <= s2:
+                    if x < 0.0 or sol < x:
+                        x = sol
+    if abs(l2) > _MINVAL:
+        for side in (-1.0, 1.0):
+            sol = (side * s2 - p2) / l2
+            if sol >= 0.0:
+                if abs(p0 + sol * l0) <= s0 and abs(p1 + sol * l1) <= s1:
+                    if x < 0.0 or sol < x:
+                        x = sol
+    return x

@@ -103,6 +103,12 @@ def _multi_ray(
     return dist, geom_ids
 
 
+#: The geom group the closed-form boxes are moved to in a static copy, so that ``mj_multiRay``
+#: leaves them out (:data:`_WITHOUT_CLOSED_FORM` is its group mask).
+_CLOSED_FORM_GROUP = 5
+_WITHOUT_CLOSED_FORM = np.array([1, 1, 1, 1, 1, 0], dtype=np.uint8)
+
+
 class StaticScene:
     """The scene as it stands at the scan, for ray casting: a static copy without the robot.
 
@@ -110,9 +116,23 @@ class StaticScene:
     model every ray pays for the robot's seven bodies and each free object's body; here all
     geoms sit in the world body. Built by the same spec-building functions as the world
     (:meth:`World.static_copy`), so the geoms are the same.
+
+    Parameters
+    ----------
+    world : afford.sim.world.World
+    closed_form_boxes : bool
+        Intersect every box object (walls, furniture parts, boxes; not the floor's boxes) in
+        closed form (:func:`afford.sim._raykernels.box_ranges`, MuJoCo's own ``ray_box``
+        arithmetic) instead of casting the rays that may meet them with ``mj_multiRay``. The
+        ranges are the same; a room's walls, whose bounds take in nearly every ray, then cost
+        a few milliseconds instead of tens. Off by default, so existing scans keep their exact
+        path.
+
+    A kept copy follows the world's free objects with :meth:`update` (no recompiling): the
+    ranges are then exactly those of a freshly built copy (tests/sim/test_scanner.py).
     """
 
-    def __init__(self, world) -> None:
+    def __init__(self, world, *, closed_form_boxes: bool = False) -> None:
         self.model = world.static_copy().compile()
         self.data = mujoco.MjData(self.model)
         mujoco.mj_kinematics(self.model, self.data)
@@ -159,16 +179,91 @@ class StaticScene:
                 self.rects = np.array(rects)
             else:
                 self.usable_floor = False
+        #: The object geoms in closed form (boxes), and those cast with ``mj_multiRay``.
+        self.box_geoms = np.zeros(0, dtype=int)
+        self.cast_groups = None
+        if closed_form_boxes:
+            box_type = mujoco.mjtGeom.mjGEOM_BOX
+            self.box_geoms = np.array(
+                [g for g in objects if model.geom_type[g] == box_type], dtype=int
+            )
+            objects = [g for g in objects if model.geom_type[g] != box_type]
+            model.geom_group[self.box_geoms] = _CLOSED_FORM_GROUP
+            self.cast_groups = _WITHOUT_CLOSED_FORM
+        self._cast_geoms = np.array(objects, dtype=int)
+        # The frozen free objects: static geom and the world's body of the same name.
+        self._world_model = world.model
+        self._free = [
+            (model.geom(name).id, world.model.body(name).id) for name in world.free_object_poses()
+        ]
+        self._root_opened = False
+        self._bound()
+
+    def _bound(self) -> None:
+        """The bounds of the objects from the geoms' current world poses."""
+        model, data = self.model, self.data
         # Bounds of each object geom: the box MuJoCo keeps for it (geom_aabb, in the geom
         # frame), so meshes are bounded as tightly as primitives, and the sphere around it.
-        aabb = model.geom_aabb[objects].reshape(-1, 6) if objects else np.zeros((0, 6))
-        mats = data.geom_xmat[objects].reshape(-1, 3, 3)
-        self.centres = data.geom_xpos[objects].reshape(-1, 3) + np.einsum(
-            "kij,kj->ki", mats, aabb[:, :3]
-        )
-        self.box_axes = np.ascontiguousarray(mats)  # columns: the box axes, world frame
-        self.box_half = np.ascontiguousarray(aabb[:, 3:])
+        self.centres, self.box_axes, self.box_half = _bounds(model, data, self._cast_geoms)
         self.sphere_radii = np.sqrt(np.sum(self.box_half**2, axis=1))
+        boxes = self.box_geoms
+        self.box_centres, self.box_box_axes, self.box_box_half = _bounds(model, data, boxes)
+        self.box_pos = np.ascontiguousarray(data.geom_xpos[boxes].reshape(-1, 3))
+        self.box_mat = np.ascontiguousarray(data.geom_xmat[boxes].reshape(-1, 9))
+        self.box_size = np.ascontiguousarray(model.geom_size[boxes].reshape(-1, 3))
+
+    def update(self, world) -> None:
+        """Move the frozen free objects to where they stand now in ``world`` (the world this
+        copy was built from), in place: the same geom frames as a freshly compiled copy."""
+        if world.model is not self._world_model:
+            raise ValueError("a StaticScene follows only the world it was built from")
+        model = self.model
+        for geom, body in self._free:
+            model.geom_pos[geom] = world.data.xpos[body]
+            model.geom_quat[geom] = world.data.xquat[body]
+            model.geom_sameframe[geom] = _same_frame(model.geom_pos[geom], model.geom_quat[geom])
+        if not self._root_opened:
+            # mj_multiRay first tests a ray against the bounding sphere of the world body's
+            # geoms, computed when compiling; once objects move it may no longer hold them. A
+            # sphere around everything only lets through rays that then miss every geom.
+            root = model.body_bvhadr[0]
+            if root >= 0:
+                model.bvh_aabb[root] = (0.0, 0.0, 0.0, 1e10, 1e10, 1e10)
+            self._root_opened = True
+        mujoco.mj_kinematics(model, self.data)
+        self._bound()
+
+
+#: The compiler's tolerance (``kFrameEps``) within which a geom's frame counts as its body's.
+_FRAME_EPS = 1e-6
+
+
+def _same_frame(pos: np.ndarray, quat: np.ndarray) -> int:
+    """The ``geom_sameframe`` the compiler gives a world-body geom at ``pos``, ``quat``.
+
+    A frame within ``kFrameEps`` of the body's is taken as the body's: kinematics then copies
+    the body's frame (a box tilted by 1e-7 rad stands upright). A kept copy must make the same
+    choice as a fresh compile to cast the same ranges.
+    """
+    q = [float(v) for v in quat]
+    unturned = all(abs(v) < _FRAME_EPS for v in q[1:]) and (
+        abs(q[0] - 1) < _FRAME_EPS or abs(q[0] + 1) < _FRAME_EPS
+    )
+    if not unturned:
+        return int(mujoco.mjtSameFrame.mjSAMEFRAME_NONE)
+    if all(abs(float(v)) < _FRAME_EPS for v in pos):
+        return int(mujoco.mjtSameFrame.mjSAMEFRAME_BODY)
+    return int(mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT)
+
+
+def _bounds(model, data, geoms: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """World-frame bounding boxes of ``geoms``: centres (k, 3), axes as columns (k, 3, 3) and
+    half-sizes (k, 3), from MuJoCo's ``geom_aabb``."""
+    geoms = np.asarray(geoms, dtype=int)
+    aabb = model.geom_aabb[geoms].reshape(-1, 6)
+    mats = data.geom_xmat[geoms].reshape(-1, 3, 3)
+    centres = data.geom_xpos[geoms].reshape(-1, 3) + np.einsum("kij,kj->ki", mats, aabb[:, :3])
+    return centres, np.ascontiguousarray(mats), np.ascontiguousarray(aabb[:, 3:])
 
 
 @functools.lru_cache(maxsize=4)
@@ -241,15 +336,50 @@ def cast_candidates(
     mask: np.ndarray,
     ranges: np.ndarray,
 ) -> None:
-    """Cast the rays in ``mask`` with ``mj_multiRay`` in the static copy, into ``ranges``."""
+    """Cast the rays in ``mask`` with ``mj_multiRay`` in the static copy, into ``ranges`` (the
+    closed-form boxes left out)."""
     cast = np.flatnonzero(mask)
     if cast.size:
         directions = _rotate(_raw_directions(spec)[cast], rotation)
-        dist, _ = _multi_ray(frozen, origin, directions, None, math.inf, bodyexclude=-1)
+        groups = frozen.cast_groups
+        dist, _ = _multi_ray(frozen, origin, directions, groups, math.inf, bodyexclude=-1)
         ranges[cast] = np.where((dist >= 0) & (dist < spec.max_range_m), dist, spec.max_range_m)
 
 
-def cast_rays(world, spec: ScannerSpec, *, method: str = "culled") -> np.ndarray:
+def cast_boxes(
+    frozen: StaticScene,
+    origin: np.ndarray,
+    rotation: np.ndarray,
+    spec: ScannerSpec,
+    ranges: np.ndarray,
+) -> None:
+    """Lower ``ranges`` where a closed-form box of ``frozen`` is nearer (none: nothing to do)."""
+    if not frozen.box_geoms.size:
+        return
+    sin_b, cos_b, alpha0, alpha_step = _grid(spec)
+    centres = np.einsum("ji,kj->ki", rotation, frozen.box_centres - origin)
+    axes = np.einsum("ji,kjl->kil", rotation, frozen.box_box_axes)
+    _raykernels.box_ranges(
+        sin_b,
+        cos_b,
+        alpha0,
+        alpha_step,
+        centres,
+        np.ascontiguousarray(axes),
+        frozen.box_box_half,
+        frozen.box_pos,
+        frozen.box_mat,
+        frozen.box_size,
+        origin,
+        _raw_directions(spec),
+        np.ascontiguousarray(rotation),
+        ranges,
+    )
+
+
+def cast_rays(
+    world, spec: ScannerSpec, *, method: str = "culled", static: StaticScene | None = None
+) -> np.ndarray:
     """Noise-free raw ranges of one full scan from the robot's current pose.
 
     Every ray sees what ``mj_multiRay`` from the scan origin sees, excluding only the
@@ -267,6 +397,11 @@ def cast_rays(world, spec: ScannerSpec, *, method: str = "culled") -> np.ndarray
         the others with the flat floor in closed form (MuJoCo's plane formula). ``"plain"``
         casts every ray at the physics model. Both give the same ranges (to rounding, ~3e-15 m;
         tests/sim/test_scanner.py); the first is about 7 x faster (docs/benchmarks.md).
+    static : StaticScene, optional
+        The static copy to cast in (``"culled"`` only): one kept across the scans of a world
+        (navigation) is brought up to date here (:meth:`StaticScene.update`) instead of a new
+        copy being compiled, with the same ranges; its ``closed_form_boxes`` choice holds. By
+        default a fresh copy without closed-form boxes, as ever.
 
     Returns
     -------
@@ -276,6 +411,8 @@ def cast_rays(world, spec: ScannerSpec, *, method: str = "culled") -> np.ndarray
     """
     if method not in ("culled", "plain"):
         raise ValueError(f"method must be 'culled' or 'plain', got {method!r}")
+    if static is not None and method != "culled":
+        raise ValueError("a static copy is cast in only by the 'culled' method")
     origin, rotation = world.scan_frame()
     n_rays = spec.raw_shape[0] * spec.raw_shape[1]
     directions = _raw_directions(spec)
@@ -286,10 +423,15 @@ def cast_rays(world, spec: ScannerSpec, *, method: str = "culled") -> np.ndarray
         ranges[hit] = dist[hit]
         return ranges.reshape(spec.raw_shape)
     view = _self_view(world, spec)
-    frozen = StaticScene(world)
+    if static is None:
+        frozen = StaticScene(world)
+    else:
+        static.update(world)
+        frozen = static
     mask = culled_candidates(frozen, origin, rotation, spec)
     ranges = floor_ranges(frozen, origin, rotation, spec, mask)
     cast_candidates(frozen, origin, rotation, spec, mask, ranges)
+    cast_boxes(frozen, origin, rotation, spec, ranges)
     # Rays that meet the robot's own body: the nearer of the body and the world.
     ranges[view.body_rays] = np.minimum(ranges[view.body_rays], view.body_dist)
     return ranges.reshape(spec.raw_shape)
