@@ -139,6 +139,8 @@ def test_try_behaviours_restores_the_state_bit_for_bit():
     ours, theirs = sim.execute(0.0), twin.execute(0.0)
     assert np.array_equal(ours.trajectory, theirs.trajectory)
     assert ours.end_pose == theirs.end_pose
+    assert ours == theirs  # outcomes compare by value, arrays element by element
+    assert ours != sim.execute(0.0)
     assert truly.dtype == bool and truly.shape == (7,)
 
 

@@ -42,7 +42,7 @@ PUSHED_M = 0.05
 TERMINAL_REASONS = ("tipped", "fell")
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class MotionOutcome:
     """What one motion of a navigation run did.
 
@@ -80,6 +80,17 @@ class MotionOutcome:
     pushed: tuple[str, ...]
     terminal: bool
     effect: np.ndarray
+
+    #: Compared by value (arrays element by element), so not hashable.
+    __hash__ = None  # type: ignore[assignment]
+
+    def __eq__(self, other: object) -> bool:
+        """Equal when every field is (arrays: same shape and elements)."""
+        if not isinstance(other, MotionOutcome):
+            return NotImplemented
+        return all(
+            _same(getattr(self, f.name), getattr(other, f.name)) for f in dataclasses.fields(self)
+        )
 
     def as_dict(self) -> dict[str, Any]:
         """Plain-data view for JSON (the trajectory and effect left out)."""
@@ -242,6 +253,12 @@ class NavigationSim:
     def _check_running(self) -> None:
         if self._done:
             raise RuntimeError("the robot tipped over or fell: the navigation run has ended")
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return bool(np.array_equal(a, b))
+    return bool(a == b)
 
 
 def _planar(delta: np.ndarray) -> float:
