@@ -312,6 +312,9 @@ def add_noise_inplace(
 
 #: MuJoCo's mjMINVAL: below it a ray's direction component counts as zero.
 _MINVAL = 1e-15
+#: Relative and absolute margin (m) under a box's distance from the origin before a ray whose
+#: range is shorter skips it.
+_SKIP_MARGIN = 1e-9
 
 
 @numba.njit(cache=True, nogil=True)
@@ -394,14 +397,25 @@ def box_ranges(
     r10, r11, r12 = rotation[1, 0], rotation[1, 1], rotation[1, 2]
     r20, r21, r22 = rotation[2, 0], rotation[2, 1], rotation[2, 2]
     # The sphere around each (widened) box: most rows miss it, which is cheaper to find out
-    # than the cross-section.
+    # than the cross-section. And how near the box comes to the origin: a ray whose range is
+    # already shorter (the floor, a nearer box) cannot meet it first, so the boxes go nearest
+    # first and such rays skip the test. The margin keeps the skip exact (a box's hit is never
+    # nearer than its distance, and the rounding of either is far below 1e-9).
     radii = np.empty(n_boxes)
+    nearest = np.empty(n_boxes)
     for k in range(n_boxes):
         radii[k] = math.sqrt(halves[k, 0] ** 2 + halves[k, 1] ** 2 + halves[k, 2] ** 2)
         radii[k] = radii[k] * (1.0 + _RADIUS_SLACK) + _RADIUS_SLACK
+        outside = 0.0
+        for j in range(3):
+            gap = abs(local[k, j]) - size[k, j]
+            if gap > 0.0:
+                outside += gap * gap
+        nearest[k] = math.sqrt(outside) * (1.0 - _SKIP_MARGIN) - _SKIP_MARGIN
+    order = np.argsort(nearest)
     for row in range(n_rows):
         sb, cb = sin_beta[row], cos_beta[row]
-        for k in range(n_boxes):
+        for k in order:
             if everywhere[k]:
                 a_lo, a_hi = -2.0 * math.pi, 2.0 * math.pi
             elif abs(-sb * centres[k, 0] + cb * centres[k, 1]) > radii[k]:
@@ -417,6 +431,8 @@ def box_ranges(
                 )
                 for col in range(lo_col, hi_col + 1):
                     i = row * n_cols + col
+                    if nearest[k] > ranges[i]:
+                        continue
                     d0, d1, d2 = directions[i, 0], directions[i, 1], directions[i, 2]
                     v0 = d0 * r00 + d1 * r01 + d2 * r02
                     v1 = d0 * r10 + d1 * r11 + d2 * r12
