@@ -62,7 +62,8 @@ class MotionOutcome:
     trajectory : ndarray, shape (T, 3), float64
         Body centre x, y (m) and yaw (deg), world frame, at the start and every control tick.
     pushed : tuple of str
-        Free objects that moved more than :data:`PUSHED_M` horizontally during the motion.
+        Free objects that moved more than :data:`PUSHED_M` horizontally during the motion (a
+        ball still rolling from an earlier push counts again: nothing settles between motions).
     terminal : bool
         The robot tipped over or fell: the run must end.
     effect : ndarray, shape (len(EFFECT_NAMES),), float64
