@@ -102,12 +102,17 @@ class Observation:
     truly_afforded : ndarray, shape (7,), bool, or None
         Whether each behaviour, tried in physics from the current state, succeeds; read by
         ``oracle`` only.
+    failed_here : ndarray, shape (7,), bool, or None
+        The behaviours that head where a motion already failed from about here
+        (:class:`afford.control.memory.FailureMemory`): every controller but ``random`` takes
+        them as not afforded, whatever it perceives.
     """
 
     range_image: np.ndarray | None = None
     afforded: np.ndarray | None = None
     margins: np.ndarray | None = None
     truly_afforded: np.ndarray | None = None
+    failed_here: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.range_image is not None:
@@ -118,7 +123,7 @@ class Observation:
                 )
             image.setflags(write=False)
             object.__setattr__(self, "range_image", image)
-        for name in ("afforded", "truly_afforded"):
+        for name in ("afforded", "truly_afforded", "failed_here"):
             object.__setattr__(self, name, _flags(getattr(self, name), f"observation.{name}"))
         if self.margins is not None:
             margins = np.array(self.margins, dtype=np.float64)
@@ -278,6 +283,15 @@ class Controller:
                 raise InputError(
                     f"observation.{field}", None, f"the {self.name} controller needs it"
                 )
+        if observation.failed_here is not None and observation.failed_here.any():
+            # What the robot felt overrides what it perceives.
+            felt = ~observation.failed_here
+            masked = {
+                name: getattr(observation, name) & felt
+                for name in ("afforded", "truly_afforded")
+                if getattr(observation, name) is not None
+            }
+            observation = dataclasses.replace(observation, **masked)
         return self.choose(observation)
 
     def choose(self, observation: Observation) -> Decision:
@@ -382,6 +396,8 @@ class AvoidController(Controller):
         blocked = corridor_blocked(
             observation.range_image, scanner=self.scanner, body=self.body, corridor=self.corridor
         )
+        if observation.failed_here is not None:
+            blocked = blocked | observation.failed_here
         return self.first_by_priority(~blocked)
 
 

@@ -125,21 +125,37 @@ class ControllerPolicy:
     model : AffordanceModel, optional
         Predicts the affordances from each observation; needed by controllers that read
         predictions.
+    memory : FailureMemory, optional
+        What the robot felt: headings whose motion failed from about here are passed to the
+        controller as ``failed_here`` (default: a :class:`afford.control.memory.FailureMemory`
+        with its defaults).
+    remember : bool
+        Keep the memory (default). ``False``: the paper's architectures as drawn, acting on
+        perception alone at every step.
     """
 
-    def __init__(self, controller: Any, model: Any = None) -> None:
+    def __init__(
+        self, controller: Any, model: Any = None, *, memory: Any = None, remember: bool = True
+    ) -> None:
+        from afford.control.memory import FailureMemory
         from afford.errors import InputError
 
         if "prediction" in controller.needs and model is None:
             raise InputError("model", None, f"the {controller.name} controller needs a model")
         self.controller = controller
         self.model = model
+        self.memory = (memory or FailureMemory()) if remember else None
         #: The last decision and what it saw (for the records).
         self.last: dict[str, Any] = {}
+        self._decided_at: tuple[float, float, float] | None = None
 
     def reset(self, seed: int | None = None) -> None:
-        """Reset the controller (the random one draws from ``seed``)."""
+        """Start a run: reset the controller (the random one draws from ``seed``) and forget
+        what was felt."""
         self.controller.reset(seed)
+        if self.memory is not None:
+            self.memory.reset()
+        self._decided_at = None
 
     def __call__(
         self, observation: np.ndarray, info: dict[str, Any], *, recovery_deg: float
@@ -147,6 +163,16 @@ class ControllerPolicy:
         """The action for ``observation`` (a range image) and the step's ``info``."""
         from afford.control.policies import Observation
 
+        failed_here = None
+        pose = info.get("pose")
+        if self.memory is not None and pose is not None:
+            x, y, yaw = float(pose[0]), float(pose[1]), float(pose[5])
+            if self._decided_at is not None and "success" in info:
+                # The outcome of the motion decided last time, felt where it stopped.
+                heading = self._decided_at[2] + float(info["rotate_deg"])
+                self.memory.record(x, y, heading, info["drive_m"], info["success"])
+            failed_here = self.memory.failed_here(x, y, yaw)
+            self._decided_at = (x, y, yaw)
         afforded = margins = None
         if "prediction" in self.controller.needs:
             afforded, margins = self.model.predict_image(observation, return_margins=True)
@@ -157,9 +183,16 @@ class ControllerPolicy:
                 afforded=afforded,
                 margins=margins,
                 truly_afforded=None if truly is None else np.asarray(truly, dtype=bool),
+                failed_here=failed_here,
             )
         )
-        self.last = {"decision": decision, "afforded": afforded, "margins": margins, "truly": truly}
+        self.last = {
+            "decision": decision,
+            "afforded": afforded,
+            "margins": margins,
+            "truly": truly,
+            "failed_here": failed_here,
+        }
         return motion_action(decision.rotate_deg, decision.drive_m, recovery_deg=recovery_deg)
 
 
