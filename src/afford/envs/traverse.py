@@ -18,7 +18,8 @@ Action
 Reward
     Progress with a penalty for failure: the planar distance from the start to the end of the
     step (m), minus ``failure_penalty`` when the motion failed in physics (blocked, tipped,
-    fell, short of its target or off its line). A turn in place earns nothing.
+    fell, short of its target or off its line). A turn in place earns nothing (0, or minus
+    the penalty if it failed), whatever its skid shifted the body.
 Termination
     ``terminated`` when the robot tipped over or fell; ``truncated`` after ``max_steps`` steps.
 Info
@@ -154,12 +155,18 @@ class TraverseEnv(gym.Env):
             raise InputError("actions", actions, f"must be one of {', '.join(ACTION_MODES)}")
         if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
             raise InputError("max_steps", max_steps, "must be a whole number >= 1")
-        if not (math.isfinite(recovery_deg) and 0 < abs(recovery_deg) <= 180):
-            raise InputError("recovery_deg", recovery_deg, "must be in [-180, 180], not 0")
-        if not (math.isfinite(failure_penalty) and failure_penalty >= 0):
-            raise InputError("failure_penalty", failure_penalty, "must be >= 0")
+        if not (_is_real(recovery_deg) and 0 < abs(recovery_deg) <= 180):
+            raise InputError("recovery_deg", recovery_deg, "must be a number in [-180, 180], not 0")
+        if not (_is_real(failure_penalty) and failure_penalty >= 0):
+            raise InputError("failure_penalty", failure_penalty, "must be a number >= 0")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InputError("render_mode", render_mode, "must be 'rgb_array' or None")
+        _check_scene(scene, "scene")
+        if room_params is not None:
+            if scene is not None:
+                # The sampler is never used with a fixed scene: the parameters would be lost.
+                raise InputError("room_params", room_params, "applies to office rooms, not a scene")
+            _check_room_params(room_params)
         self.fixed_scene = scene
         self.room_params = dict(room_params) if room_params is not None else None
         self.max_steps = max_steps
@@ -201,6 +208,7 @@ class TraverseEnv(gym.Env):
         # Two independent streams from the one seed: the room and the scanner's noise.
         room_seed, noise_seed = (int(v) for v in self.np_random.integers(0, 2**63, size=2))
         scene = options.get("scene", self.fixed_scene)
+        _check_scene(scene, "options.scene")
         if scene is None:
             scene = sample_scene("office", seed=room_seed, params=self.room_params)
         self.scene = scene
@@ -227,7 +235,9 @@ class TraverseEnv(gym.Env):
         self.steps += 1
         self.path.append(np.asarray(outcome.trajectory, dtype=float).reshape(-1, 3))
         start, end = outcome.start_pose, outcome.end_pose
-        progress = math.hypot(end.x - start.x, end.y - start.y)
+        # A turn in place is no progress, though skid steering shifts the body centre
+        # (~13 cm for the 140 deg recovery): rewarding that would pay a policy for spinning.
+        progress = math.hypot(end.x - start.x, end.y - start.y) if drive_m > 0 else 0.0
         reward = progress - (0.0 if outcome.success else self.failure_penalty)
         terminated = bool(outcome.terminal)
         truncated = not terminated and self.steps >= self.max_steps
@@ -254,6 +264,40 @@ class TraverseEnv(gym.Env):
 
     def close(self) -> None:
         self.sim = None
+
+
+def _is_real(value: Any) -> bool:
+    """A finite real number (not a bool, not a string: those would pass or fail by accident)."""
+    return (
+        isinstance(value, int | float | np.integer | np.floating)
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+    )
+
+
+def _check_scene(scene: Any, field: str) -> None:
+    """Refuse anything but a Scene: the world builder reads a scene's fields with defaults, so a
+    file name or a dict would silently become an empty world."""
+    from afford.sim.scene import Scene
+
+    if scene is not None and not isinstance(scene, Scene):
+        raise InputError(
+            field, scene, "must be a Scene (afford.io.scenes.load_scene reads one from a file)"
+        )
+
+
+def _check_room_params(room_params: Mapping[str, Any]) -> None:
+    """Check the office sampler's parameters now, not at the first reset, naming this field."""
+    from afford.sim.samplers.registry import resolve_params
+
+    if not isinstance(room_params, Mapping):
+        raise InputError("room_params", room_params, "must be a mapping of office parameters")
+    try:
+        resolve_params("office", room_params)
+    except InputError as error:
+        field = error.field
+        suffix = field[len("params") :] if field.startswith("params") else f".{field}"
+        raise InputError(f"room_params{suffix}", error.value, error.reason) from None
 
 
 def _pose_list(pose: Any) -> list[float]:
