@@ -220,8 +220,8 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             "",
             f"{sizes['rooms']} office rooms (sampler `office`), {sizes['steps']} steps per "
             f"controller, the same rooms, start poses and scanner noise for all five. The model "
-            f"is the 5.1 clutter model ({sizes['episodes']} episodes, {sizes['n_relevant']} "
-            "features, C = "
+            f"is the `clutter` experiment's model ({sizes['episodes']} episodes, "
+            f"{sizes['n_relevant']} features, C = "
             f"{sizes['C']:g}; mean 5-fold accuracy {100 * learned.mean['accuracy']:.1f} %): "
             "it never met furniture. A collision is an executed motion that failed in physics; "
             "see docs/navigation.md for every definition and the controllers' rules.",
