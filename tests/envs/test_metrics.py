@@ -52,7 +52,8 @@ def test_summary_counts_collisions_recoveries_wrong_acts_and_pushes():
     steps = (
         record(0),
         record(1, success=False, distance=0.1, start=(0.7, 0), end=(0.8, 0)),
-        record(2, kind="recovery", distance=0.0, start=(0.8, 0), end=(0.8, 0)),
+        # A turn in place shifts the body by skid steering: not travel.
+        record(2, kind="recovery", distance=0.2, start=(0.8, 0), end=(0.8, 0)),
         record(3, kind="recovery", success=False, distance=0.0, start=(0.8, 0), end=(0.8, 0)),
     )
     run = NavigationRun(

@@ -163,12 +163,6 @@ def test_a_failed_behaviour_is_not_tried_again_from_the_same_spot():
     assert first.behaviour == 3 and second.kind == "recovery"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="control.memory: a heading between two behaviours (cautious, e.g. +10 deg) is 10 deg "
-    "from both neighbours, beyond the 9 deg tolerance, so its failure masks nothing and the "
-    "cautious controller drives the same heading into the same obstacle step after step",
-)
 def test_a_failed_heading_between_two_behaviours_is_not_tried_again_from_the_same_spot():
     first, second, _ = decisions_after_failures("cautious", [0, 0, 0, 1, 1, 0, 0])
     assert first.kind == "heading" and first.rotate_deg == 10.0

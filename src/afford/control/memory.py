@@ -36,12 +36,14 @@ class FailureMemory:
         The memory holds while the robot stays within this distance of where the first
         remembered failure stopped; beyond it, it is cleared.
     heading_tolerance_deg : float
-        A behaviour counts as failed here if its world heading is within this of a failed one
-        (less than half the 20 deg between behaviours).
+        A behaviour counts as failed here if its world heading is within this of a failed one:
+        a little over half the 20 deg between behaviours, so that a failed behaviour masks
+        itself alone and a failed heading half way between two (the cautious controller's
+        +10 deg) masks both neighbours.
     """
 
     radius_m: float = 0.25
-    heading_tolerance_deg: float = 9.0
+    heading_tolerance_deg: float = 10.5
     place: tuple[float, float] | None = None
     headings_deg: list[float] = dataclasses.field(default_factory=list)
 

@@ -2,6 +2,7 @@
 
 Definitions (docs/navigation.md):
 
+- the *distance* is the body centre's path length over the steps that drive (not turns in place);
 - a *collision* is an executed motion that failed in physics (blocked, tipped, fell, short of
   its target or off its line), the recovery turn included;
 - a *wrong prediction acted on* is a step on which the robot moved because its perception said
@@ -114,7 +115,9 @@ def summarise(run: Any, *, footprint_m: tuple[float, float]) -> dict[str, Any]:
         ``pushed`` (the names) and ``controller``, ``seed``.
     """
     steps = run.steps
-    distance = float(sum(s.distance_m for s in steps))
+    # Travel is what the driving motions covered: a turn in place shifts the body centre ~0.2 m
+    # by skid steering, which would credit a robot that spins.
+    distance = float(sum(s.distance_m for s in steps if s.drive_m > 0))
     collisions = sum(1 for s in steps if not s.success)
     perceives = run.controller not in ("random",)
     # Moves the controller chose because its view (predictions, free corridors, the oracle's
