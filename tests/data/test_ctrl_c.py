@@ -79,15 +79,29 @@ def _handles_sigint(pid: int) -> bool:
     return bool((int(masks["SigCgt"], 16) | int(masks["SigIgn"], 16)) & bit)
 
 
+def _catches_sigint(pid: int) -> bool:
+    """Whether process ``pid`` has a handler for SIGINT (caught, not ignored)."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except FileNotFoundError:
+        return False
+    masks = dict(line.split(":\t", 1) for line in status.splitlines() if ":\t" in line)
+    bit = 1 << (signal.SIGINT - 1)
+    return bool(int(masks["SigCgt"], 16) & bit) and not int(masks["SigIgn"], 16) & bit
+
+
 def _starting(pid: int) -> bool:
-    """Both workers run Python, which has set SIGINT up, before either has run a block.
+    """Both workers run Python, which has set SIGINT up, before either has run a block, and
+    the driver catches SIGINT again.
 
     A worker caught here is importing, before its pool initializer: with SIGINT caught by
     Python's handler (as a worker started with it), a Ctrl-C now raised KeyboardInterrupt in
-    the import and the worker printed its traceback.
+    the import and the worker printed its traceback. The driver ignores SIGINT for the moment
+    it launches a worker (so that the worker starts with it ignored); a Ctrl-C in that moment
+    is dropped (docs/dataset.md), which a loaded machine widens, so it is not pressed then.
     """
     workers = _workers(pid)
-    return len(workers) == 2 and all(_handles_sigint(w) for w in workers)
+    return len(workers) == 2 and all(_handles_sigint(w) for w in workers) and _catches_sigint(pid)
 
 
 def _done(out: Path) -> int:
