@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import multiprocessing
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
 import numpy as np
@@ -153,7 +153,8 @@ def _summaries(ctx: ExperimentContext, model_path: str) -> list[dict[str, Any]]:
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
             futures = {pool.submit(_worker, task): (k, task, key) for k, task, key in todo}
-            for future in futures:
+            # Cached as each finishes (not in order): a killed run keeps every finished room.
+            for future in as_completed(futures):
                 k, task, key = futures[future]
                 summary = future.result()
                 label = f"navigation-{task[2]}-room{task[0]}"
