@@ -26,7 +26,6 @@ __all__ = [
     "MAX_STEPS",
     "ROOMS",
     "check_model_body",
-    "marked_situation",
     "navigate_command",
     "render_navigate",
 ]
@@ -35,8 +34,6 @@ __all__ = [
 ROOMS = ("office",)
 #: The most steps of one run (a run of 10 000 steps takes about 15 minutes).
 MAX_STEPS = 10_000
-#: Situations kept for the range-image figure (Figure 13).
-MAX_SITUATIONS = 6
 
 
 def check_model_body(saved: Any, robot: Any, scanner: Any, *, path: str) -> None:
@@ -54,12 +51,6 @@ def check_model_body(saved: Any, robot: Any, scanner: Any, *, path: str) -> None
     model_scanner = saved.model.perception_configs()[1]
     if model_scanner is not None and model_scanner != scanner:
         raise InputError("--model", path, "was learned with another scanner geometry")
-
-
-def marked_situation(record: Any) -> bool:
-    """Whether a step is worth showing in the range-image figure: a failure, a push, a heading
-    between two behaviours or a step with nothing afforded."""
-    return (not record.success) or bool(record.pushed) or record.kind in ("heading", "recovery")
 
 
 def _load_inputs(
@@ -117,7 +108,7 @@ def navigate_command(
     from afford import versions
     from afford.control.policies import make_controller
     from afford.envs.metrics import summarise
-    from afford.envs.rollout import ControllerPolicy, run_navigation
+    from afford.envs.rollout import ControllerPolicy, SituationPicker, run_navigation
     from afford.envs.traverse import TraverseEnv
     from afford.experiments.report import write_report
     from afford.geometry import ScannerSpec
@@ -174,7 +165,7 @@ def navigate_command(
             seed=seed,
             steps=steps,
             on_step=step_done,
-            keep_image=lambda r: marked_situation(r) and _room_for_more(r),
+            keep_image=SituationPicker(),
         )
         summary = summarise(run, footprint_m=robot.footprint_m)
         summary["out"] = str(out)
@@ -194,14 +185,6 @@ def navigate_command(
             _pictures(folder, run, robot, scanner)
         atomic_write_json(folder / "summary.json", json_ready(summary))
         return summary
-
-    kept: list[int] = []
-
-    def _room_for_more(record: Any) -> bool:
-        if len(kept) >= MAX_SITUATIONS:
-            return False
-        kept.append(record.step)
-        return True
 
     return write_report(
         out, build, overwrite=overwrite, what="an afford navigation run", experiment="navigation"

@@ -18,7 +18,13 @@ import numpy as np
 
 from afford.envs.traverse import TraverseEnv, motion_action
 
-__all__ = ["ControllerPolicy", "NavigationRun", "StepRecord", "run_navigation"]
+__all__ = [
+    "ControllerPolicy",
+    "NavigationRun",
+    "SituationPicker",
+    "StepRecord",
+    "run_navigation",
+]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -114,6 +120,31 @@ class NavigationRun:
     initial_objects: dict[str, np.ndarray]
     final_objects: dict[str, np.ndarray]
     images: dict[int, np.ndarray] = dataclasses.field(default_factory=dict)
+
+
+class SituationPicker:
+    """Which steps' scans to keep for the range-image figure (Figure 13): the first failures,
+    pushes and steps with nothing afforded, and a few headings between two behaviours (the
+    cautious controller heads between two on most steps), ``max_total`` in all.
+
+    Use as ``run_navigation(..., keep_image=SituationPicker())``.
+    """
+
+    def __init__(self, max_total: int = 6, max_headings: int = 2) -> None:
+        self.max_total, self.max_headings = int(max_total), int(max_headings)
+        self.kept: list[int] = []
+        self.headings = 0
+
+    def __call__(self, record: StepRecord) -> bool:
+        if len(self.kept) >= self.max_total:
+            return False
+        eventful = (not record.success) or bool(record.pushed) or record.kind == "recovery"
+        if not eventful:
+            if record.kind != "heading" or self.headings >= self.max_headings:
+                return False
+            self.headings += 1
+        self.kept.append(record.step)
+        return True
 
 
 class ControllerPolicy:

@@ -62,7 +62,7 @@ def run_room(
     (and, with ``keep``, the run itself under ``"run"``)."""
     from afford.control.policies import make_controller
     from afford.envs.metrics import summarise
-    from afford.envs.rollout import ControllerPolicy, run_navigation
+    from afford.envs.rollout import ControllerPolicy, SituationPicker, run_navigation
     from afford.envs.traverse import TraverseEnv
     from afford.io.models import load_model
 
@@ -71,10 +71,8 @@ def run_room(
     model = None if model_path is None else load_model(model_path)
     policy = ControllerPolicy(controller, model if "prediction" in controller.needs else None)
     env = TraverseEnv(max_steps=steps, actions="headings", oracle="physics" in controller.needs)
-    from afford.commands.navigation import marked_situation
-
     run = run_navigation(
-        env, policy, seed=room_seed, steps=steps, keep_image=marked_situation if keep else None
+        env, policy, seed=room_seed, steps=steps, keep_image=SituationPicker() if keep else None
     )
     summary = summarise(run, footprint_m=env.robot.footprint_m)
     summary["room"] = room
