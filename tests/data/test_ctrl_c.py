@@ -68,26 +68,26 @@ def _workers(pid: int) -> list[int]:
     return found
 
 
-def _handles_sigint(pid: int) -> bool:
-    """Whether process ``pid`` has SIGINT caught or ignored: Python in it has set it up."""
+def _sigint_disposition(pid: int) -> tuple[bool, bool]:
+    """Whether process ``pid`` catches SIGINT, and whether it ignores it (False, False once
+    the process is gone)."""
     try:
         status = Path(f"/proc/{pid}/status").read_text()
     except FileNotFoundError:
-        return False
+        return False, False
     masks = dict(line.split(":\t", 1) for line in status.splitlines() if ":\t" in line)
     bit = 1 << (signal.SIGINT - 1)
-    return bool((int(masks["SigCgt"], 16) | int(masks["SigIgn"], 16)) & bit)
+    return bool(int(masks["SigCgt"], 16) & bit), bool(int(masks["SigIgn"], 16) & bit)
+
+
+def _handles_sigint(pid: int) -> bool:
+    """Whether process ``pid`` has SIGINT caught or ignored: Python in it has set it up."""
+    return any(_sigint_disposition(pid))
 
 
 def _catches_sigint(pid: int) -> bool:
     """Whether process ``pid`` has a handler for SIGINT (caught, not ignored)."""
-    try:
-        status = Path(f"/proc/{pid}/status").read_text()
-    except FileNotFoundError:
-        return False
-    masks = dict(line.split(":\t", 1) for line in status.splitlines() if ":\t" in line)
-    bit = 1 << (signal.SIGINT - 1)
-    return bool(int(masks["SigCgt"], 16) & bit) and not int(masks["SigIgn"], 16) & bit
+    return _sigint_disposition(pid) == (True, False)
 
 
 def _starting(pid: int) -> bool:
