@@ -92,6 +92,10 @@ DATA = "{in}/clutter4.zarr"
 MODEL = "{in}/model20.npz"
 RANGE = "{in}/range.npy"
 
+#: A valid navigate command line, for rows that spoil one more option.
+NAVIGATE = ("navigate", "--controller", "avoid", "--room", "office", "--out", "{out}/n")
+NAVIGATE_CAUTIOUS = ("navigate", "--controller", "cautious", "--room", "office", "--out", "{out}/n")
+
 ROWS: dict[str, Row] = {
     # -- scene --------------------------------------------------------------------------------
     "scene unknown sampler": Row(
@@ -500,20 +504,7 @@ ROWS: dict[str, Row] = {
     "navigate neither room nor scene": Row(
         ("navigate", "--controller", "avoid", "--out", "{out}/n"), ("--room", "--scene")
     ),
-    "navigate room and scene": Row(
-        (
-            "navigate",
-            "--controller",
-            "avoid",
-            "--room",
-            "office",
-            "--scene",
-            "{in}/scene.json",
-            "--out",
-            "{out}/n",
-        ),
-        ("--room", "either"),
-    ),
+    "navigate room and scene": Row((*NAVIGATE, "--scene", "{in}/scene.json"), ("--room", "either")),
     "navigate unknown room": Row(
         ("navigate", "--controller", "avoid", "--room", "kitchen", "--out", "{out}/n"),
         ("--room", "kitchen"),
@@ -522,94 +513,21 @@ ROWS: dict[str, Row] = {
         ("navigate", "--controller", "avoid", "--scene", "{in}/bad-room.json", "--out", "{out}/n"),
         ("room.size_m[1]", "must be > 0.0"),
     ),
-    "navigate steps 0": Row(
-        (
-            "navigate",
-            "--controller",
-            "avoid",
-            "--room",
-            "office",
-            "--steps",
-            "0",
-            "--out",
-            "{out}/n",
-        ),
-        ("--steps", "0"),
-    ),
-    "navigate steps too many": Row(
-        (
-            "navigate",
-            "--controller",
-            "avoid",
-            "--room",
-            "office",
-            "--steps",
-            "99999",
-            "--out",
-            "{out}/n",
-        ),
-        ("--steps", "99999"),
-    ),
-    "navigate seed -1": Row(
-        (
-            "navigate",
-            "--controller",
-            "avoid",
-            "--room",
-            "office",
-            "--seed",
-            "-1",
-            "--out",
-            "{out}/n",
-        ),
-        ("--seed", "-1"),
-    ),
+    "navigate steps 0": Row((*NAVIGATE, "--steps", "0"), ("--steps", "0")),
+    "navigate steps too many": Row((*NAVIGATE, "--steps", "99999"), ("--steps", "99999")),
+    "navigate seed -1": Row((*NAVIGATE, "--seed", "-1"), ("--seed", "-1")),
     "navigate aggressive without a model": Row(
         ("navigate", "--controller", "aggressive", "--room", "office", "--out", "{out}/n"),
         ("--model", "needs a model"),
     ),
     "navigate model for another body": Row(
-        (
-            "navigate",
-            "--controller",
-            "cautious",
-            "--model",
-            "{in}/model-tall.npz",
-            "--room",
-            "office",
-            "--out",
-            "{out}/n",
-        ),
+        (*NAVIGATE_CAUTIOUS, "--model", "{in}/model-tall.npz"),
         ("--model", "model-tall.npz", "another robot body", "scanner_height_m"),
     ),
     "navigate model garbage": Row(
-        (
-            "navigate",
-            "--controller",
-            "cautious",
-            "--model",
-            "{in}/garbage.npz",
-            "--room",
-            "office",
-            "--out",
-            "{out}/n",
-        ),
-        ("garbage.npz",),
+        (*NAVIGATE_CAUTIOUS, "--model", "{in}/garbage.npz"), ("garbage.npz",)
     ),
-    "navigate unknown room param": Row(
-        (
-            "navigate",
-            "--controller",
-            "avoid",
-            "--room",
-            "office",
-            "--param",
-            "nope=1",
-            "--out",
-            "{out}/n",
-        ),
-        ("--param", "nope"),
-    ),
+    "navigate unknown room param": Row((*NAVIGATE, "--param", "nope=1"), ("--param", "nope")),
     "navigate out not afford's": Row(
         ("navigate", "--controller", "avoid", "--room", "office", "--out", "{in}/not-afford"),
         ("--out", "not-afford"),
