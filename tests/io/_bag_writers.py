@@ -192,12 +192,19 @@ def camera_info(
     )
 
 
-def write_bag(path: Path, storage: str, messages: Iterable[tuple[str, str, int, Any]]) -> Path:
+def write_bag(
+    path: Path,
+    storage: str,
+    messages: Iterable[tuple[str, str, int, Any]],
+    *,
+    compression: str | None = None,
+) -> Path:
     """Write ``(topic, msgtype, log_time_ns, message)`` tuples to a new bag; return its path.
 
     Messages must come from :func:`typestore_for` ``(storage)``. A ROS 2 bag is a folder
     (``path``, holding ``<name>.db3`` or ``<name>.mcap``); a ROS 1 bag is the file
-    ``path`` with ``.bag`` appended if missing.
+    ``path`` with ``.bag`` appended if missing. ``compression``: ``"message"`` or ``"file"``
+    (zstd) for a ROS 2 bag, ``"bz2"`` or ``"lz4"`` chunks for a ROS 1 bag.
     """
     ts = typestore_for(storage)
     path = Path(path)
@@ -206,12 +213,16 @@ def write_bag(path: Path, storage: str, messages: Iterable[tuple[str, str, int, 
 
         path = path if path.suffix == ".bag" else path.with_name(path.name + ".bag")
         writer = Writer(path)
+        if compression:
+            writer.set_compression(Writer.CompressionFormat[compression.upper()])
         serialize = ts.serialize_ros1
     else:
-        from rosbags.rosbag2 import StoragePlugin, Writer
+        from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 
         plugin = StoragePlugin.SQLITE3 if storage == "sqlite3" else StoragePlugin.MCAP
         writer = Writer(path, version=9, storage_plugin=plugin)
+        if compression:
+            writer.set_compression(CompressionMode[compression.upper()], CompressionFormat.ZSTD)
         serialize = ts.serialize_cdr
     connections: dict[str, Any] = {}
     with writer:
@@ -239,6 +250,7 @@ def write_cloud_bag(
     frame_id: str = "lidar",
     start_ns: int = 1_700_000_000_000_000_000,
     period_ns: int = 100_000_000,
+    compression: str | None = None,
 ) -> Path:
     """A bag of one PointCloud2 topic: cloud k (float32 x, y, z + intensity) stamped (and logged)
     at ``start_ns + k * period_ns``."""
@@ -255,4 +267,5 @@ def write_cloud_bag(
             )
             for k, cloud in enumerate(clouds)
         ),
+        compression=compression,
     )

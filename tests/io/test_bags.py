@@ -236,6 +236,18 @@ def test_a_bare_ros2_storage_file_reads_as_its_folder(tmp_path, storage):
     assert [m.points.shape[0] for m in iter_sensor_messages(bare)] == [20, 30]
 
 
+@pytest.mark.parametrize(
+    "storage, compression",
+    [("sqlite3", "message"), ("mcap", "message"), ("sqlite3", "file"), ("ros1", "bz2")],
+)
+def test_compressed_bags_read_as_plain_ones(tmp_path, storage, compression):
+    clouds = [cloud(20), cloud(30)]
+    bag = write_cloud_bag(tmp_path / "z", clouds, storage=storage, compression=compression)
+    read = [m.points for m in iter_sensor_messages(bag)]
+    for points, expected in zip(read, clouds, strict=True):
+        np.testing.assert_array_equal(points, as_float32(expected))
+
+
 @pytest.mark.parametrize("storage", STORAGES)
 def test_the_only_sensor_topic_is_the_default(tmp_path, storage):
     bag = write_cloud_bag(tmp_path / "run", [cloud(10)] * 3, storage=storage, topic="/os/points")
@@ -272,7 +284,7 @@ def test_a_bag_without_sensor_topics_lists_its_topics(tmp_path):
         iter_sensor_messages(bag, field="INPUT")
     message = one_line(error)
     assert message.startswith("INPUT: has no PointCloud2 topic or depth Image")
-    assert "/chatter (std_msgs/msg/String, 1 messages)" in message and "talk.bag" in message
+    assert "/chatter (std_msgs/msg/String, 1 message)" in message and "talk.bag" in message
 
 
 def test_a_bad_message_names_the_file_topic_and_index(tmp_path):

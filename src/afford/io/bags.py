@@ -184,7 +184,10 @@ def _topics(reader: Any) -> list[BagTopic]:
 
 
 def _listing(topics: list[BagTopic]) -> str:
-    shown = [f"{t.topic} ({t.msgtype}, {t.count} messages)" for t in topics[:_MAX_LISTED]]
+    shown = [
+        f"{t.topic} ({t.msgtype}, {t.count} message{'' if t.count == 1 else 's'})"
+        for t in topics[:_MAX_LISTED]
+    ]
     if len(topics) > _MAX_LISTED:
         shown.append(f"and {len(topics) - _MAX_LISTED} more")
     return ", ".join(shown) if shown else "none"
