@@ -88,6 +88,54 @@ def _worker(task: tuple[int, int, str, str | None, int, bool]) -> dict[str, Any]
     return run_room(task)
 
 
+def start_accuracy(model: Any, room_seeds: Sequence[int]) -> dict[str, Any]:
+    """The model's predictions at each room's start pose against the physics' truth there
+    (each behaviour tried from the start, as the oracle does): how well the clutter model
+    perceives in rooms it was never trained in.
+
+    Returns
+    -------
+    dict
+        ``accuracy``, ``true_rate``, ``predicted_rate`` (per behaviour, lists of 7),
+        ``false_afforded`` and ``missed`` (counts over rooms and behaviours), ``rooms``.
+    """
+    from afford.envs.traverse import TraverseEnv
+
+    predicted, truth = [], []
+    for room_seed in room_seeds:
+        env = TraverseEnv(max_steps=1)
+        observation, _ = env.reset(seed=int(room_seed))
+        predicted.append(np.asarray(model.predict_image(observation), dtype=bool))
+        truth.append(env.sim.try_behaviours())
+    p, t = np.array(predicted), np.array(truth)
+    return {
+        "rooms": len(room_seeds),
+        "accuracy": (p == t).mean(axis=0).tolist(),
+        "mean_accuracy": float((p == t).mean()),
+        "true_rate": t.mean(axis=0).tolist(),
+        "predicted_rate": p.mean(axis=0).tolist(),
+        "false_afforded": int((p & ~t).sum()),
+        "missed": int((~p & t).sum()),
+    }
+
+
+def _start_markdown(start: dict[str, Any]) -> str:
+    from afford.behaviours import BEHAVIOUR_NAMES
+
+    def pct(values: Sequence[float]) -> str:
+        return " | ".join(f"{100 * v:.0f} %" for v in values)
+
+    return "\n".join(
+        [
+            "| at the rooms' start poses | " + " | ".join(BEHAVIOUR_NAMES) + " |",
+            "|---|" + "---:|" * len(BEHAVIOUR_NAMES),
+            f"| accuracy | {pct(start['accuracy'])} |",
+            f"| afforded in physics | {pct(start['true_rate'])} |",
+            f"| predicted afforded | {pct(start['predicted_rate'])} |",
+        ]
+    )
+
+
 def _spread(values: Sequence[Any]) -> dict[str, Any]:
     numbers = [float(v) for v in values if v is not None]
     if not numbers:
@@ -171,6 +219,12 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     sizes = ctx.sizes
     dataset, learned, _ = learn_sampler(ctx, "clutter")
     summaries = _summaries(ctx, str(learned.path))
+    room_seeds = [scene_seed(ctx.seed, ROOM_LABEL, k) for k in range(sizes["rooms"])]
+    start = ctx.memo(
+        "navigation-start-accuracy",
+        {"room_seeds": room_seeds, "sizes": sizes},
+        lambda: start_accuracy(learned.model, room_seeds),
+    )
     rows: dict[str, dict[str, Any]] = {}
     for name in CONTROLLERS:
         runs = [s for s in summaries if s["controller"] == name]
@@ -227,6 +281,18 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             "",
             _table(rows),
             "",
+            "How well the model perceives in the rooms: its predictions at each room's start pose "
+            "against each behaviour tried there in physics (the clutter scenes it learned from "
+            "are objects on an open floor; a room has walls and furniture within range):",
+            "",
+            _start_markdown(start),
+            "",
+            f"Mean accuracy at the start poses: {100 * start['mean_accuracy']:.1f} % over "
+            f"{start['rooms']} rooms, against {100 * learned.mean['accuracy']:.1f} % "
+            "cross-validated on clutter; "
+            f"{start['false_afforded']} predictions of afforded where physics failed, "
+            f"{start['missed']} of not afforded where it succeeded.",
+            "",
             "The paper shows these runs as pictures and describes them (no numbers): the "
             "aggressive robot goes under the high table and between its legs, refuses the "
             "coffee table and the shelf, and errs once at a coat hanger; the cautious one "
@@ -257,6 +323,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             ours=rows["avoid"]["pooled_collisions_per_100m"],
         ),
         Headline(name="avoid: distance", unit="m", ours=mean("avoid", "distance_m")),
+        Headline(name="model accuracy at the rooms' starts", unit="%", ours=start["mean_accuracy"]),
         Headline(name="oracle: distance", unit="m", ours=mean("oracle", "distance_m")),
         Headline(
             name="aggressive: objects pushed aside",
@@ -268,6 +335,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         "dataset": dataset.name,
         "model_accuracy": learned.mean["accuracy"],
         "controllers": rows,
-        "room_seeds": [scene_seed(ctx.seed, ROOM_LABEL, k) for k in range(sizes["rooms"])],
+        "room_seeds": room_seeds,
+        "start_accuracy": start,
     }
     return ExperimentOutput(results=results, markdown=body, headline=headline, figures=figures)
