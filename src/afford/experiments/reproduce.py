@@ -153,6 +153,7 @@ def run_reproduce(
         {
             "scale": scale,
             "seeds": seeds,
+            "only": None if only is None else names,
             "experiments": {name: _aggregate(name, runs[name], seeds) for name in names},
             "skipped": skipped,
             "wall_s": round(time.perf_counter() - started, 1),
@@ -210,7 +211,8 @@ def readme_header(summary: dict[str, Any]) -> str:
             "the seeds, then the value of each seed. Made by",
             "",
             "```",
-            f"afford reproduce --scale {summary['scale']} --seeds {seeds.replace(' ', '')}",
+            f"afford reproduce --scale {summary['scale']} --seeds {seeds.replace(' ', '')}"
+            + ("" if not summary.get("only") else f" --only {','.join(summary['only'])}"),
             "```",
             "",
             f"Versions: {packages}. Wall time of the experiments, summed over the seeds: "
