@@ -75,3 +75,41 @@ def table_mae(
         if predicted is not None and actual is not None
     ]
     return (math.fsum(errors) / len(errors) if errors else math.nan), len(errors)
+
+
+#: Section 5.3 (experiment ``economy``): "at most 10 % of the features was sufficient to
+#: predict traversability" (the 5.1 clutter data).
+ECONOMY_MAX_FEATURE_SHARE = 0.10
+
+#: Section 5.3.2: shares of distance, lateral-shape (latitude, theta) and longitudinal-shape
+#: (longitude, phi) features among go-forward's 20 most relevant.
+ECONOMY_TOP20_SHARES: dict[str, float] = {"distance": 0.65, "theta": 0.30, "phi": 0.05}
+
+#: Table 4: go-forward's 20 most relevant ReliefF features, ranks 1-20, as (group, distance
+#: statistic or "", bin from, bin to in degrees or None); the grid positions are pictures in the
+#: paper. Ranks 9 and 14 are printed "latitude (phi)": counted as latitude (theta), which makes
+#: 13 / 6 / 1 features, the 65 / 30 / 5 % of 5.3.2.
+TABLE4_GO_FORWARD: tuple[tuple[str, str, float | None, float | None], ...] = (
+    ("distance", "min", None, None),
+    ("theta", "", 0.0, 20.0),
+    ("distance", "min", None, None),
+    ("theta", "", 0.0, 20.0),
+    ("theta", "", 60.0, 80.0),
+    ("distance", "min", None, None),
+    ("distance", "mean", None, None),
+    ("distance", "min", None, None),
+    ("theta", "", 0.0, 20.0),
+    ("distance", "mean", None, None),
+    ("distance", "min", None, None),
+    ("distance", "min", None, None),
+    ("distance", "min", None, None),
+    ("theta", "", 60.0, 80.0),
+    ("distance", "mean", None, None),
+    ("distance", "mean", None, None),
+    ("phi", "", 0.0, 20.0),
+    ("distance", "min", None, None),
+    ("distance", "min", None, None),
+    ("theta", "", 60.0, 80.0),
+)
+
+__all__ += ["ECONOMY_MAX_FEATURE_SHARE", "ECONOMY_TOP20_SHARES", "TABLE4_GO_FORWARD"]

@@ -127,6 +127,12 @@ EXPERIMENTS: dict[str, Experiment] = {
             title="Navigation in office rooms: aggressive and cautious against baselines",
             module="afford.experiments.navigation",
         ),
+        Experiment(
+            name="economy",
+            section="paper 5.3, Figure 8, Table 4",
+            title="Perceptual economy: accuracy against the number of features, where and what",
+            module="afford.experiments.economy",
+        ),
     )
 }
 
