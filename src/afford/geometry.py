@@ -34,6 +34,7 @@ reads ``max_range_m``. A pixel is *valid* (a return) when its range is below ``m
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numba
@@ -197,6 +198,9 @@ def _downscale_returns(raw: np.ndarray, k: int, max_range: float, out: np.ndarra
     """One pass over the raw scan: each output pixel is the mean of its block's returns, summed
     row offset by row offset, column offset by column offset."""
     rows, cols = out.shape
+    if k == 2:
+        _downscale_returns_2(raw, max_range, out)
+        return
     for r in range(rows):
         for c in range(cols):
             total = 0.0
@@ -210,7 +214,252 @@ def _downscale_returns(raw: np.ndarray, k: int, max_range: float, out: np.ndarra
             out[r, c] = total / count if count > 0 else max_range
 
 
+@numba.njit(cache=True, nogil=True)
+def _downscale_returns_2(raw: np.ndarray, max_range: float, out: np.ndarray) -> None:
+    """:func:`_downscale_returns` for 2 x 2 blocks, unrolled: the same sums in the same order
+    (so bit for bit the same image), 7 x faster (the loops over a run-time block size kept
+    LLVM from vectorising)."""
+    rows, cols = out.shape
+    for r in range(rows):
+        top = raw[2 * r]
+        bottom = raw[2 * r + 1]
+        for c in range(cols):
+            total = 0.0
+            count = 0.0
+            for value in (top[2 * c], top[2 * c + 1], bottom[2 * c], bottom[2 * c + 1]):
+                if value < max_range:
+                    total = total + value
+                    count = count + 1.0
+            out[r, c] = total / count if count > 0 else max_range
+
+
 def valid_mask(ranges_m: np.ndarray, spec: ScannerSpec) -> np.ndarray:
     """True where a pixel holds a return (range strictly below ``max_range_m``)."""
     ranges_m = np.asarray(ranges_m)
     return (ranges_m > 0) & (ranges_m < spec.max_range_m)
+
+
+# -- the inverse: ray direction -> pixel -------------------------------------------------------
+#
+# A direction's pixel is found without trigonometry (acos and atan2 cost ~50 ns a point, more
+# than the rest of a cloud's projection): both of the scanner's angles are replaced by
+# *pseudo-angles*, rational functions of the direction that increase strictly with the angle,
+# and compared with the pseudo-angles of the pixel edges, computed from the same edge angles as
+# :func:`angles_deg`'s centres. A lookup table over the pseudo-angle gives the first edge to
+# try; the pixel is then one or two comparisons away.
+#
+# * alpha (columns), the angle from scanner +z: with ``rho = hypot(x, y) >= 0``,
+#   ``pa = rho / (rho + z)`` for ``z >= 0`` (0 at alpha = 0, 1 at 90) and
+#   ``pa = 2 - rho / (rho - z)`` for ``z < 0`` (2 at alpha = 180);
+# * beta (rows), ``atan2(y, x)`` on the half space ``x > 0``: ``pb = y / (|y| + x)`` in (-1, 1).
+#   A direction with ``x <= 0`` is outside (``beta_max < 90``), except the poles ``x = y = 0``
+#   (alpha 0 or 180, every row alike), taken as beta = 0.
+#
+# Pixel ``c`` holds ``A[c + 1] <= alpha < A[c]`` with the column edges
+# ``A[k] = alpha_span - k * alpha_span / n_cols``, row ``r`` holds ``B[r + 1] <= beta < B[r]``
+# with ``B[k] = beta_max - k * 2 beta_max / n_rows``; the outer edges belong to the image
+# (alpha = alpha_span is column 0, beta = +beta_max row 0). A direction exactly on an inner edge
+# may fall either side by rounding; a pixel's centre is half a pixel from every edge.
+
+#: Lookup-table bins per pixel edge (4: one or two comparisons find the pixel).
+_LUT_PER_EDGE = 4
+
+
+@dataclasses.dataclass(frozen=True)
+class PixelTables:
+    """The pixel edges of one image layout as pseudo-angles, for :func:`locate_points`.
+
+    Attributes
+    ----------
+    col_edges : ndarray, shape (n_cols + 1,), float64
+        Pseudo-angle ``pa`` of the column edges, increasing (``col_edges[j]`` is the edge at
+        ``alpha = A[n_cols - j]``).
+    col_lut : ndarray, shape (4 n_cols,), int64
+        For lookup bin ``b`` of ``[col_edges[0], col_edges[-1]]``: the last edge index ``j`` with
+        ``col_edges[j] <= col_edges[0] + b / col_scale``.
+    col_scale : float
+        Lookup bins per unit of pseudo-angle.
+    row_edges, row_lut, row_scale
+        The same for rows (pseudo-angle ``pb`` of ``beta``).
+    """
+
+    col_edges: np.ndarray
+    col_lut: np.ndarray
+    col_scale: float
+    row_edges: np.ndarray
+    row_lut: np.ndarray
+    row_scale: float
+
+    @property
+    def arguments(self) -> tuple:
+        """The tables in :func:`locate_points`'s order (after the pose)."""
+        return (
+            self.col_edges,
+            self.col_lut,
+            self.col_scale,
+            self.row_edges,
+            self.row_lut,
+            self.row_scale,
+        )
+
+
+def _pseudo_alpha(rho: np.ndarray, z: np.ndarray) -> np.ndarray:
+    return np.where(z >= 0, rho / (rho + np.abs(z)), 2.0 - rho / (rho + np.abs(z)))
+
+
+def _lookup(edges: np.ndarray) -> np.ndarray:
+    n = edges.size - 1
+    m = _LUT_PER_EDGE * n
+    starts = edges[0] + np.arange(m) * ((edges[-1] - edges[0]) / m)
+    lut = np.searchsorted(edges, starts, side="right") - 1
+    return np.clip(lut, 0, n - 1).astype(np.int64)
+
+
+@functools.lru_cache(maxsize=8)
+def pixel_tables(spec: ScannerSpec, *, raw: bool = False) -> PixelTables:
+    """The edge tables of the raw (``raw=True``) or down-scaled image of ``spec`` (cached)."""
+    rows, cols = spec.raw_shape if raw else spec.image_shape
+    # Edge angles by the formulas of angles_deg (its centres sit at k + 0.5, the edges at k).
+    alpha = np.deg2rad(spec.alpha_span_deg - np.arange(cols + 1) * (spec.alpha_span_deg / cols))
+    beta = np.deg2rad(spec.beta_max_deg - np.arange(rows + 1) * (2.0 * spec.beta_max_deg / rows))
+    col_edges = _pseudo_alpha(np.sin(alpha), np.cos(alpha))[::-1].copy()
+    if spec.alpha_span_deg == 180.0:
+        col_edges[-1] = 2.0  # alpha = 180 exactly (sin(pi) rounds to 1.2e-16, not 0)
+    row_edges = (np.sin(beta) / (np.abs(np.sin(beta)) + np.cos(beta)))[::-1].copy()
+    col_lut, row_lut = _lookup(col_edges), _lookup(row_edges)
+    for edges, lut in ((col_edges, col_lut), (row_edges, row_lut)):
+        # _edge_index relies on it: no lookup bin holds two edges.
+        width = (edges[-1] - edges[0]) / lut.size
+        if np.diff(edges).min() <= width:
+            raise InputError("scanner", spec, "pixel edges too uneven for the lookup table")
+    for array in (col_edges, col_lut, row_edges, row_lut):
+        array.setflags(write=False)
+    return PixelTables(
+        col_edges=col_edges,
+        col_lut=col_lut,
+        col_scale=float(col_lut.size / (col_edges[-1] - col_edges[0])),
+        row_edges=row_edges,
+        row_lut=row_lut,
+        row_scale=float(row_lut.size / (row_edges[-1] - row_edges[0])),
+    )
+
+
+@numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _edge_index(q: float, edges: np.ndarray, lut: np.ndarray, scale: float) -> int:
+    """The ``j`` with ``edges[j] <= q < edges[j + 1]``, clamped to ``0 .. n - 1`` (the caller
+    checks ``q`` against the outer edges). No lookup bin holds more than one edge
+    (:func:`pixel_tables` checks), so the answer is at most two edges up or one down from the
+    table's; the steps are taken without branches, which a cloud's points would mispredict."""
+    n = edges.shape[0] - 1
+    b = int((q - edges[0]) * scale)
+    b = min(max(b, 0), lut.shape[0] - 1)
+    j = lut[b]
+    j += (j < n - 1) & (q >= edges[j + 1])
+    j += (j < n - 1) & (q >= edges[j + 1])
+    j -= (j > 0) & (q < edges[j])
+    return j
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def locate_points(
+    points: np.ndarray,
+    rotation: np.ndarray,
+    offset: np.ndarray,
+    col_edges: np.ndarray,
+    col_lut: np.ndarray,
+    col_scale: float,
+    row_edges: np.ndarray,
+    row_lut: np.ndarray,
+    row_scale: float,
+    rows: np.ndarray,
+    cols: np.ndarray,
+    ranges: np.ndarray,
+) -> None:
+    """The pixel and range of every point seen from the scanner (numba; the tables are
+    ``*pixel_tables(spec).arguments``).
+
+    The one implementation of direction -> pixel (:func:`direction_pixels` is its NumPy entry;
+    ``afford.io.points`` projects clouds with it). Each point ``p`` of its own frame is
+    ``q = rotation @ p + offset`` in the scanner frame. One pass; the per-point code is written
+    in the loop (as a numba function returning ``(row, col)`` it ran 3 x slower), and a division
+    by zero gives NaN (NumPy's error model), not an exception: a zero direction is outside.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 3), float
+        Points (or directions, any length) in their frame.
+    rotation : ndarray, shape (3, 3); offset : ndarray, shape (3,)
+        Their frame's pose in the scanner frame.
+    rows, cols : ndarray, shape (n,), int64
+        Written: the pixel of ``q``'s direction, ``-1`` outside the image.
+    ranges : ndarray, shape (n,), float64
+        Written: ``|q|`` in the points' unit; NaN for a point with a non-finite coordinate or
+        at its frame's origin ``(0, 0, 0)`` (no direction from its sensor), which is outside.
+    """
+    n_rows = row_edges.shape[0] - 1
+    n_cols = col_edges.shape[0] - 1
+    col_lo, col_hi = col_edges[0], col_edges[n_cols]
+    row_lo, row_hi = row_edges[0], row_edges[n_rows]
+    for k in range(points.shape[0]):
+        px, py, pz = float(points[k, 0]), float(points[k, 1]), float(points[k, 2])
+        x = rotation[0, 0] * px + rotation[0, 1] * py + rotation[0, 2] * pz + offset[0]
+        y = rotation[1, 0] * px + rotation[1, 1] * py + rotation[1, 2] * pz + offset[1]
+        z = rotation[2, 0] * px + rotation[2, 1] * py + rotation[2, 2] * pz + offset[2]
+        rho = math.sqrt(x * x + y * y)
+        half = rho / (rho + abs(z))
+        pa = half if z >= 0.0 else 2.0 - half
+        pb = y / (abs(y) + x)
+        # x <= 0: behind (pb = 2, outside), but the poles (x = y = 0) are every row's.
+        pb = pb if x > 0.0 else (0.0 if rho == 0.0 else 2.0)
+        j = _edge_index(pa, col_edges, col_lut, col_scale)
+        i = _edge_index(pb, row_edges, row_lut, row_scale)
+        d = math.sqrt(x * x + y * y + z * z)
+        if not math.isfinite(d) or (px == 0.0 and py == 0.0 and pz == 0.0):
+            d = math.nan
+            pa = math.nan
+        ranges[k] = d
+        # NaN (a zero or non-finite point) fails every comparison: outside.
+        if (pa >= col_lo) and (pa <= col_hi) and (pb >= row_lo) and (pb <= row_hi):
+            rows[k] = n_rows - 1 - i
+            cols[k] = n_cols - 1 - j
+        else:
+            rows[k] = -1
+            cols[k] = -1
+
+
+_IDENTITY = np.eye(3)
+_ZERO = np.zeros(3)
+
+
+def direction_pixels(
+    directions: np.ndarray, spec: ScannerSpec, *, raw: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """The pixel of each ray direction: the inverse of :func:`unit_directions`.
+
+    ``direction_pixels(unit_directions(spec), spec)`` gives every pixel back its own row and
+    column (tested in tests/io/test_points.py).
+
+    Parameters
+    ----------
+    directions : ndarray, shape (..., 3)
+        Directions in the scanner frame (any length).
+    spec : ScannerSpec
+    raw : bool
+        Pixels of the raw scan (``True``) or of the down-scaled image.
+
+    Returns
+    -------
+    rows, cols : ndarray of int64, shape (...)
+        ``-1`` where the direction lies outside the image (behind the scanner, beyond
+        ``beta_max_deg`` or ``alpha_span_deg``), is zero or is not finite.
+    """
+    directions = np.asarray(directions, dtype=np.float64)
+    if directions.shape[-1:] != (3,):
+        raise InputError("directions shape", directions.shape, "must end in 3")
+    flat = directions.reshape(-1, 3)
+    rows = np.empty(flat.shape[0], dtype=np.int64)
+    cols = np.empty(flat.shape[0], dtype=np.int64)
+    ranges = np.empty(flat.shape[0])
+    tables = pixel_tables(spec, raw=raw)
+    locate_points(flat, _IDENTITY, _ZERO, *tables.arguments, rows, cols, ranges)
+    return rows.reshape(directions.shape[:-1]), cols.reshape(directions.shape[:-1])
