@@ -11,6 +11,7 @@ model file (:mod:`afford.io.models`) records it.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import Any
 
@@ -245,7 +246,11 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
         )
 
     def predict_image(
-        self, range_image: np.ndarray, *, return_margins: bool = False
+        self,
+        range_image: np.ndarray,
+        *,
+        coverage: np.ndarray | None = None,
+        return_margins: bool = False,
     ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
         """Afforded or not from a range image, computing only the features the model uses.
 
@@ -256,6 +261,11 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
         ----------
         range_image : (H, W) float
             A down-scaled range image in metres (360 x 360 by default).
+        coverage : (H, W) bool, optional
+            The pixels the sensor saw (:mod:`afford.io.points`). A behaviour is then *unknown*
+            where any of its selected features reads a pixel outside it
+            (:meth:`known_behaviours`): a feature computed over pixels nobody looked at would be
+            a guess presented as an answer.
         return_margins : bool
             Also return the margins.
 
@@ -263,12 +273,16 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
         -------
         (k,) bool, and (k,) float64 margins if asked
             True where the margin is positive (``classes_[1]``, success); equal to
-            ``decision_function(full_features) > 0`` for the same image, exactly.
+            ``decision_function(full_features) > 0`` for the same image, exactly. With
+            ``coverage``: ``numpy.ma.MaskedArray`` s, masked where unknown
+            (``.tolist()`` gives ``True`` / ``False`` / ``None``); the unmasked values are the
+            ones computed without ``coverage``.
         """
         from afford.perception import extract_features
 
         check_is_fitted(self, "behaviours_")
         config, scanner = self.perception_configs()
+        known = None if coverage is None else self.known_behaviours(coverage)
         union = self.union_features_
         values = np.asarray(
             extract_features(range_image, feature_config=config, scanner=scanner, select=union)
@@ -280,7 +294,46 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
         full[0, union] = values
         margins = np.array([b.margins(full)[0] for b in self.behaviours_])
         predicted = margins > 0.0
+        if known is not None:
+            predicted = np.ma.MaskedArray(predicted, mask=~known)
+            margins = np.ma.MaskedArray(margins, mask=~known)
         return (predicted, margins) if return_margins else predicted
+
+    def known_behaviours(self, coverage: np.ndarray) -> np.ndarray:
+        """Which behaviours a range image with this coverage answers.
+
+        A behaviour is known when every pixel its selected features read is covered: a
+        distance statistic reads its cell's pixels; a histogram bin reads the cell's pixels
+        that can have a normal (row and column ``>= neighbour_px``) and their two neighbours,
+        ``neighbour_px`` up and ``neighbour_px`` left (:mod:`afford.perception.features`).
+
+        Parameters
+        ----------
+        coverage : (H, W) bool
+            ``feature_config.image_shape``.
+
+        Returns
+        -------
+        (k,) bool
+        """
+        from afford.perception import FeatureConfig
+
+        check_is_fitted(self, "behaviours_")
+        config, _ = self.perception_configs()
+        config = config or FeatureConfig()
+        coverage = np.asarray(coverage)
+        if coverage.dtype != bool or coverage.shape != tuple(config.image_shape):
+            raise InputError(
+                "coverage",
+                f"{coverage.dtype} {coverage.shape}",
+                f"must be a bool mask of the image's shape {tuple(config.image_shape)}",
+            )
+        union = self.union_features_
+        blind = feature_blindness(~coverage, config, union)
+        return np.array(
+            [not blind[np.searchsorted(union, b.selected)].any() for b in self.behaviours_],
+            dtype=bool,
+        )
 
     def perception_configs(self) -> tuple[Any, Any]:
         """:attr:`feature_config` and :attr:`scanner` as perception's dataclasses (or None)."""
@@ -294,6 +347,71 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
         if isinstance(scanner, dict):
             scanner = from_dict(ScannerSpec, scanner, where="model.scanner")
         return config, scanner
+
+
+def feature_blindness(
+    uncovered: np.ndarray, feature_config: Any, features: np.ndarray | None = None
+) -> np.ndarray:
+    """For each feature, whether it reads a pixel of ``uncovered`` (see
+    :meth:`AffordanceModel.known_behaviours`).
+
+    Parameters
+    ----------
+    uncovered : (H, W) bool
+    feature_config : afford.perception.FeatureConfig
+    features : (m,) int, optional
+        Only these features (all by default).
+
+    Returns
+    -------
+    (vector_length,) or (m,) bool
+    """
+    rects = _feature_rectangles(feature_config)
+    if features is not None:
+        rects = rects[:, np.asarray(features, dtype=np.int64)]
+    # Summed-area table: the uncovered pixels of any rectangle in four lookups.
+    area = np.zeros((uncovered.shape[0] + 1, uncovered.shape[1] + 1), dtype=np.int32)
+    np.cumsum(np.cumsum(uncovered, axis=0, dtype=np.int32), axis=1, out=area[1:, 1:])
+    blind = np.zeros(rects.shape[1], dtype=bool)
+    for r0, r1, c0, c1 in rects.reshape(3, 4, -1):
+        blind |= (area[r1, c1] - area[r0, c1] - area[r1, c0] + area[r0, c0]) > 0
+    return blind
+
+
+@functools.lru_cache(maxsize=8)
+def _feature_rectangles(feature_config: Any) -> np.ndarray:
+    """(12, vector_length) int64: per feature, three pixel rectangles ``(row0, row1, col0,
+    col1)`` whose union is what it reads (an empty rectangle where fewer are needed)."""
+    from afford.perception import feature_table
+
+    table = feature_table(feature_config)
+    n = feature_config.neighbour_px
+    row0, row1 = table["row0"].astype(np.int64), table["row1"].astype(np.int64)
+    col0, col1 = table["col0"].astype(np.int64), table["col1"].astype(np.int64)
+    distance = table["group"] == "distance"
+    # A histogram reads the pixels with a normal (rows and columns from neighbour_px on) and
+    # the neighbours n up and n left; an empty range stays empty when shifted.
+    nr0, nc0 = np.maximum(row0, n), np.maximum(col0, n)
+    nr1, nc1 = np.maximum(row1, nr0), np.maximum(col1, nc0)
+    empty = np.zeros_like(row0)
+    rects = np.stack(
+        [
+            np.where(distance, row0, nr0),
+            np.where(distance, row1, nr1),
+            np.where(distance, col0, nc0),
+            np.where(distance, col1, nc1),
+            np.where(distance, empty, nr0 - n),
+            np.where(distance, empty, nr1 - n),
+            nc0,
+            nc1,
+            nr0,
+            nr1,
+            np.where(distance, empty, nc0 - n),
+            np.where(distance, empty, nc1 - n),
+        ]
+    )
+    rects.setflags(write=False)
+    return rects
 
 
 def shared_classes(classes: Sequence[np.ndarray], *, single_output: bool) -> Any:
