@@ -235,10 +235,11 @@ def _newton_candidate(Z, xc, y, C, v, H0, active0, max_iter):
 
 
 @njit(parallel=True, cache=True)
-def _step_kernel(X, y, candidates, train, n_train, test, n_test, lo, sc, C, Z, warm, H0, A0, out):
+def _step_kernel(XT, y, candidates, train, n_train, test, n_test, lo, sc, C, Z, warm, H0, A0, out):
     """Correct test predictions ``out[c, k]`` of candidate ``c`` added in fold k.
 
-    X (N, F) raw features; ``lo``, ``sc`` (K, F): fold k's min-max scaling ``(x - lo) * sc``;
+    XT (F, N) raw features, one feature a row (a candidate's column is read contiguously);
+    ``lo``, ``sc`` (K, F): fold k's min-max scaling ``(x - lo) * sc``;
     Z (K, N, e): the selected features scaled for fold k, then a column of ones; ``warm``
     (K, e): fold k's optimum on them; H0 (K, e, e) and A0 (K, n_train): its Hessian block and
     active training samples.
@@ -258,7 +259,7 @@ def _step_kernel(X, y, candidates, train, n_train, test, n_test, lo, sc, C, Z, w
             i = train[k, r]
             for a in range(e):
                 Zt[r, a] = Z[k, i, a]
-            xc[r] = (X[i, j] - lo[k, j]) * sc[k, j]
+            xc[r] = (XT[j, i] - lo[k, j]) * sc[k, j]
             yt[r] = y[i]
         v = np.zeros(e + 1)
         for a in range(e):
@@ -267,7 +268,7 @@ def _step_kernel(X, y, candidates, train, n_train, test, n_test, lo, sc, C, Z, w
         correct = 0
         for r in range(n_test[k]):
             i = test[k, r]
-            m = v[0] * (X[i, j] - lo[k, j]) * sc[k, j]
+            m = v[0] * (XT[j, i] - lo[k, j]) * sc[k, j]
             for a in range(e):
                 m += v[a + 1] * Z[k, i, a]
             if (m > 0.0) == (y[i] > 0.0):
@@ -302,7 +303,9 @@ class _Folds:
     """The folds of one problem, computed once: indices and scalings as the kernels take them."""
 
     def __init__(self, X: np.ndarray, y: np.ndarray, splits: list, C: float) -> None:
-        self.X = np.ascontiguousarray(X, dtype=np.float64)
+        self.X = np.asarray(X, dtype=np.float64)
+        # Feature-major: the kernel reads each candidate's values over all samples.
+        self.XT = np.ascontiguousarray(self.X.T)
         self.y = np.where(y > 0, 1.0, -1.0)
         self.train, self.n_train = _padded([np.asarray(tr, np.int64) for tr, _ in splits])
         self.test, self.n_test = _padded([np.asarray(te, np.int64) for _, te in splits])
@@ -330,7 +333,7 @@ class _Folds:
             H0[k] = np.eye(e) + 2.0 * self.C * (D[active].T @ D[active])
         out = np.zeros((candidates.size, K), np.int64)
         _step_kernel(
-            self.X, self.y, candidates, self.train, self.n_train, self.test, self.n_test,
+            self.XT, self.y, candidates, self.train, self.n_train, self.test, self.n_test,
             self.lo, self.sc, self.C, Z, warm, H0, A0, out,
         )  # fmt: skip
         return out
