@@ -355,13 +355,13 @@ def _curve(ctx: ExperimentContext, dataset: Any, grid: list[int]) -> list[dict[s
 
     sizes = ctx.sizes
     config = LearningConfig(n_relevant=sizes["n_relevant"], C=sizes["C"])
+    n_values = sorted({*grid, sizes["n_relevant"]})
     key = {
         "dataset": dataset.name,
         "config": dataclasses.asdict(config),
-        "n_grid": grid,
+        "n_values": n_values,
         "cv": sizes["cv"],
     }
-    n_values = sorted({*grid, sizes["n_relevant"]})
 
     def compute() -> list[dict[str, Any]]:
         data = open_dataset(dataset)
