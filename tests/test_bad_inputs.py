@@ -65,6 +65,7 @@ def prepare_inputs(folder: Path) -> None:
     )
     write_model_for_another_body(folder / "model-tall.npz")
     prepare_bounds_inputs(folder)  # the inputs of the bounds block (end of ROWS)
+    prepare_sensor_inputs(folder)  # the inputs of the sensor block (issue 13, end of ROWS)
 
 
 def write_model_for_another_body(path: Path) -> None:
@@ -532,7 +533,147 @@ ROWS: dict[str, Row] = {
         ("navigate", "--controller", "avoid", "--room", "office", "--out", "{in}/not-afford"),
         ("--out", "not-afford"),
     ),
+    # -- real sensor input: clouds, depth images, bags (issue 13) -------------------------------
+    "predict cloud without x/y/z": Row(
+        ("predict", MODEL, "{in}/abc.npy"), ("INPUT", "abc.npy", "missing x, y, z")
+    ),
+    "predict integer cloud": Row(
+        ("predict", MODEL, "{in}/ints.npy"), ("INPUT dtype", "ints.npy", "float32 or float64")
+    ),
+    "predict non-finite cloud": Row(
+        ("predict", MODEL, "{in}/nans.npy"), ("INPUT points", "nans.npy", "no finite point")
+    ),
+    "predict empty cloud": Row(
+        ("predict", MODEL, "{in}/empty.npy"), ("INPUT points", "empty.npy", "holds no point")
+    ),
+    "predict PLY with a wrong header": Row(
+        ("predict", MODEL, "{in}/bad.ply"), ("INPUT", "bad.ply", "PLY header line 4", "'flaot'")
+    ),
+    "predict PLY that is not PLY": Row(
+        ("predict", MODEL, "{in}/text.ply"), ("text.ply", "is not a PLY file")
+    ),
+    "predict truncated PCD": Row(
+        ("predict", MODEL, "{in}/cut.pcd"), ("INPUT", "cut.pcd", "truncated")
+    ),
+    "predict depth of the wrong dtype": Row(
+        ("predict", MODEL, "{in}/depth64.npy", "--intrinsics", "250,250,160,120"),
+        ("depth dtype", "float64", "float32 metres (32FC1) or uint16 millimetres (16UC1)"),
+    ),
+    "predict 8-bit PNG as depth": Row(
+        ("predict", MODEL, "{in}/grey8.png", "--intrinsics", "250,250,160,120"),
+        ("INPUT dtype", "grey8.png", "16-bit greyscale"),
+    ),
+    "predict depth npy without intrinsics": Row(
+        ("predict", MODEL, "{in}/depth16.npy"), ("--intrinsics", "depth16.npy", "fx,fy,cx,cy")
+    ),
+    "predict depth png without intrinsics": Row(
+        ("predict", MODEL, "{in}/depth16.png"), ("--intrinsics", "depth16.png", "fx,fy,cx,cy")
+    ),
+    "predict sensor pose of three numbers": Row(
+        ("predict", MODEL, "{in}/cloud.npy", "--sensor-pose", "1,2,3"),
+        ("--sensor-pose", "'1,2,3'", "6 finite numbers: x,y,z,roll,pitch,yaw"),
+    ),
+    "predict sensor pose NaN": Row(
+        ("predict", MODEL, "{in}/cloud.npy", "--sensor-pose", "0,0,0,nan,0,0"),
+        ("--sensor-pose", "nan"),
+    ),
+    "predict intrinsics not numbers": Row(
+        ("predict", MODEL, "{in}/depth16.npy", "--intrinsics", "250,250,x,120"),
+        ("--intrinsics", "250,250,x,120", "fx,fy,cx,cy"),
+    ),
+    "predict intrinsics zero focal length": Row(
+        ("predict", MODEL, "{in}/depth16.npy", "--intrinsics", "0,250,160,120"),
+        ("--intrinsics fx", "> 0"),
+    ),
+    "predict fov backwards": Row(
+        ("predict", MODEL, "{in}/cloud.npy", "--fov", "10,-10,-5,5"), ("--fov", "from < to")
+    ),
+    "predict npy of objects": Row(
+        ("predict", MODEL, "{in}/objects.npy"), ("objects.npy", "Python objects")
+    ),
+    "predict cloud npy of objects": Row(
+        ("convert", "{in}/objects.npy", "--out", "{out}/r.npy"), ("objects.npy", "Python objects")
+    ),
+    "predict --topic of a cloud": Row(
+        ("predict", MODEL, "{in}/cloud.npy", "--topic", "/points"),
+        ("--topic", "does not apply to a cloud"),
+    ),
+    "predict bag without the topic": Row(
+        ("predict", MODEL, "{in}/run.bag", "--topic", "/lidar"),
+        ("--topic", "/lidar", "its sensor topics: /points"),
+    ),
+    "predict corrupt bag": Row(
+        ("predict", MODEL, "{in}/corrupt.bag"), ("INPUT", "corrupt.bag", "not a readable ROS bag")
+    ),
+    "predict truncated bag": Row(
+        ("predict", MODEL, "{in}/truncated.bag", "--out", "{out}/p.jsonl"),
+        ("INPUT", "truncated.bag"),
+    ),
+    "predict bag png folder exists": Row(
+        ("predict", MODEL, "{in}/run.bag", "--png", "{in}/a folder"),
+        ("--png", "a folder", "--overwrite"),
+    ),
+    "predict unknown input": Row(
+        ("predict", MODEL, "{in}/scene.json"), ("INPUT", "scene.json", "is not a range image")
+    ),
+    "convert without --out": Row(("convert", "{in}/cloud.npy"), ("--out",)),
+    "convert existing out": Row(
+        ("convert", "{in}/cloud.npy", "--out", "{in}/existing.npy"),
+        ("--out", "existing.npy", "--overwrite"),
+    ),
+    "convert bag without the topic": Row(
+        ("convert", "{in}/run.bag", "--topic", "/lidar", "--out", "{out}/r.npy"),
+        ("--topic", "/lidar"),
+    ),
+    # -- end of real sensor input -----------------------------------------------------------------
 }
+
+
+def prepare_sensor_inputs(folder: Path) -> None:
+    """The sensor block's inputs: small clouds, depth images, a ROS 1 bag and broken files."""
+    from PIL import Image
+
+    cloud = np.random.default_rng(0).normal(size=(50, 3)).astype(np.float32) + [2.0, 0.0, 0.0]
+    np.save(folder / "cloud.npy", cloud)
+    np.save(folder / "abc.npy", np.zeros(4, [("a", "f4"), ("b", "f4"), ("c", "f4")]))
+    np.save(folder / "ints.npy", np.ones((4, 3), np.int32))
+    np.save(folder / "nans.npy", np.full((4, 3), np.nan, np.float32))
+    np.save(folder / "empty.npy", np.zeros((0, 3), np.float32))
+    np.save(folder / "objects.npy", np.array([{"x": 1}], dtype=object), allow_pickle=True)
+    (folder / "bad.ply").write_text(
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty flaot x\nend_header\n1\n"
+    )
+    (folder / "text.ply").write_text("1 2 3\n")
+    (folder / "cut.pcd").write_bytes(
+        b"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\n"
+        b"VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 10\nDATA binary\n" + bytes(20)
+    )
+    np.save(folder / "depth64.npy", np.ones((24, 32)))
+    np.save(folder / "depth16.npy", np.full((24, 32), 2000, np.uint16))
+    Image.fromarray(np.full((24, 32), 2000, np.uint16)).save(folder / "depth16.png")
+    Image.fromarray(np.full((24, 32), 20, np.uint8)).save(folder / "grey8.png")
+    bag = _ros1_bag_bytes(folder)
+    (folder / "run.bag").write_bytes(bag)
+    (folder / "truncated.bag").write_bytes(bag[: len(bag) // 2])
+    (folder / "corrupt.bag").write_bytes(b"#ROSBAG V2.0\n" + bytes(range(256)) * 8)
+
+
+_BAG: list[bytes] = []
+
+
+def _ros1_bag_bytes(folder: Path) -> bytes:
+    """A ROS 1 bag of two small clouds on /points (written once, then copied)."""
+    if not _BAG:
+        import sys
+
+        sys.path.insert(0, str(Path(__file__).parent / "io"))
+        from _bag_writers import write_cloud_bag
+
+        cloud = np.random.default_rng(1).normal(size=(40, 3)) + [2.0, 0.0, 0.0]
+        path = write_cloud_bag(folder / "scratch", [cloud, cloud], storage="ros1")
+        _BAG.append(path.read_bytes())
+        path.unlink()
+    return _BAG[0]
 
 
 def prepare_bounds_inputs(folder: Path) -> None:

@@ -13,6 +13,7 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 
+from afford.commands import sensors
 from afford.commands.messages import is_click, literal, usage_message
 from afford.errors import InputError
 
@@ -245,21 +246,6 @@ def evaluate(
 
 
 @app.command()
-def predict(
-    model: Annotated[str, typer.Argument(metavar="MODEL", help="A model file.")],
-    range_path: Annotated[str, typer.Argument(metavar="RANGE", help="Range image (.npy, m).")],
-    png: Annotated[str | None, typer.Option(help="Draw the image and the seven headings.")] = None,
-    overwrite: Annotated[bool, typer.Option(help="Replace an existing --png.")] = False,
-    as_json: JsonFlag = False,
-) -> None:
-    """Predict, per behaviour, whether a range image affords traversal (and the margin)."""
-    from afford.commands.learning import predict_command, render_predict
-
-    result = predict_command(model, range_path, png=png, overwrite=overwrite)
-    emit(result, as_json, lambda r: print(render_predict(r)))
-
-
-@app.command()
 def features(
     range_path: Annotated[str, typer.Argument(metavar="RANGE", help="Range image (.npy, metres).")],
     out: Annotated[str | None, typer.Option(help="Feature vector to write (.npy).")] = None,
@@ -283,6 +269,10 @@ def progress_bar(total_label: str = "working"):
     from afford.commands.progress import progress_bar as make_bar
 
     return make_bar(console, total_label)
+
+
+# afford predict and afford convert (real sensor data: clouds, depth images, bags).
+sensors.register(app, emit=emit, progress_bar=progress_bar)
 
 
 @app.command()
