@@ -212,8 +212,18 @@ def test_economy_quick_end_to_end(tmp_path, experiment_cache):
     assert missing_numbers(report, saved) == []
     for picture in ("accuracy_vs_n.png", "relevance.png"):
         assert (folder / picture).stat().st_size > 10_000
-    # The curve is memoised: a second report reuses it and gives the same numbers.
+    # The curve is memoised per behaviour: a second report reuses it (same numbers); one
+    # behaviour's memo removed is computed again in this process (workers=1), and equals the
+    # one computed in a worker process.
+    memos = sorted((experiment_cache / "memo").glob("economy-curve-*.json"))
+    assert len(memos) == 7
+    memos[0].unlink()
     again = run_experiment(
-        "economy", scale="quick", seed=0, out=tmp_path / "again", data_dir=experiment_cache
+        "economy",
+        scale="quick",
+        seed=0,
+        out=tmp_path / "again",
+        data_dir=experiment_cache,
+        workers=1,
     )
     assert again["accuracy_vs_n"] == curve and again["top20"] == top20

@@ -68,31 +68,19 @@ SIZES: dict[str, dict[str, Any]] = {
 
 
 def accuracy_curve(
-    X: np.ndarray,
-    Y: np.ndarray,
-    *,
-    config: Any,
-    n_values: Sequence[int],
-    cv: int,
-    names: Sequence[str],
+    X: np.ndarray, Y: np.ndarray, *, config: Any, n_values: Sequence[int], cv: int, names: Sequence
 ) -> list[dict[str, Any]]:
     """Cross-validated accuracy of each behaviour with the top ``n`` ReliefF features.
 
     Parameters
     ----------
-    X : (N, F) float
-        Features.
-    Y : (N, k) 0/1
-        Outcomes.
+    X : (N, F) float, the features; Y : (N, k) 0/1, the outcomes
     config : afford.learning.LearningConfig
         ReliefF's ``m``, ``k``, the seed of ReliefF and the folds, the SVM's ``C``; its
         ``n_relevant`` is replaced by each of ``n_values``.
-    n_values : sequence of int
-        The numbers of features.
+    n_values : sequence of int, the numbers of features; names : the behaviours' names
     cv : int
         Folds (``cross_validate``'s: the curve at the model's ``n`` is ``clutter``'s accuracy).
-    names : sequence of str
-        The behaviours' names.
 
     Returns
     -------
@@ -122,17 +110,12 @@ def accuracy_curve(
         )
         accuracy, balanced = scores["accuracy"][:, :, 0], scores["balanced_accuracy"][:, :, 0]
         baseline = float(scores["baseline"].mean())
-        for s, n in enumerate(n_values):
-            rows.append(
-                {
-                    "behaviour": name,
-                    "n": int(n),
-                    "accuracy": float(accuracy[:, s].mean()),
-                    "accuracy_std": float(accuracy[:, s].std()),
-                    "balanced_accuracy": float(balanced[:, s].mean()),
-                    "baseline": baseline,
-                }
-            )
+        rows += [
+            {"behaviour": name, "n": int(n), "accuracy": float(accuracy[:, s].mean())}
+            | {"accuracy_std": float(accuracy[:, s].std()), "baseline": baseline}
+            | {"balanced_accuracy": float(balanced[:, s].mean())}
+            for s, n in enumerate(n_values)
+        ]
     return rows
 
 
@@ -180,11 +163,7 @@ def _ranking(weights: np.ndarray) -> np.ndarray:
 
 
 def top_features(
-    relevance: np.ndarray,
-    names: Sequence[str],
-    feature_config: FeatureConfig,
-    *,
-    top: int = 20,
+    relevance: np.ndarray, names: Sequence[str], feature_config: FeatureConfig, *, top: int = 20
 ) -> list[dict[str, Any]]:
     """The ``top`` most relevant features of each behaviour (Table 4), named by the layout.
 
@@ -193,8 +172,6 @@ def top_features(
     relevance : (k, F) float
         ReliefF weights per behaviour (``AffordanceModel.relevance_``); a behaviour whose
         weights are all 0 (one outcome only) has no rows.
-    names : sequence of str
-    feature_config : FeatureConfig
 
     Returns
     -------
@@ -280,8 +257,7 @@ def time_predictions(model: Any, images: np.ndarray, *, repeats: int) -> dict[st
     Parameters
     ----------
     model : afford.learning.AffordanceModel
-    images : (n, H, W) float32, range images
-    repeats : int
+    images : (n, H, W) float32, range images; repeats : int
 
     Returns
     -------
@@ -345,40 +321,65 @@ def time_extraction(
     return float(np.median(runs))
 
 
-def _curve(ctx: ExperimentContext, dataset: Any, grid: list[int]) -> list[dict[str, Any]]:
-    """:func:`accuracy_curve` of the dataset at ``grid`` and the model's ``n_relevant`` (one more
-    SVM per fold, to check against ``clutter``), memoised (the same settings as ``clutter``)."""
-    import dataclasses
-
+def _behaviour_curve(task: tuple[str, int, str, Any, list[int], int]) -> list[dict[str, Any]]:
+    """One behaviour's :func:`accuracy_curve` on the dataset at ``task[0]``."""
     from afford.io.datasets import open_dataset
+
+    path, b, name, config, n_values, cv = task
+    data = open_dataset(path)
+    X, Y = data.features[data.done], data.outcomes[data.done][:, [b]]
+    return accuracy_curve(X, Y, config=config, n_values=n_values, cv=cv, names=[name])
+
+
+def _worker(task: tuple[str, int, str, Any, list[int], int]) -> list[dict[str, Any]]:
+    from afford.data.backends import limit_threads
+
+    limit_threads()
+    return _behaviour_curve(task)
+
+
+def _curve(
+    ctx: ExperimentContext, dataset: Any, grid: list[int], names: list[str]
+) -> list[dict[str, Any]]:
+    """:func:`accuracy_curve` at ``grid`` and the model's ``n_relevant`` (to check against
+    ``clutter``), one behaviour per worker process, each memoised as it finishes."""
+    import dataclasses
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from afford.data.preflight import available_cores
     from afford.learning import LearningConfig
 
     sizes = ctx.sizes
     config = LearningConfig(n_relevant=sizes["n_relevant"], C=sizes["C"])
     n_values = sorted({*grid, sizes["n_relevant"]})
-    key = {
-        "dataset": dataset.name,
-        "config": dataclasses.asdict(config),
-        "n_values": n_values,
-        "cv": sizes["cv"],
-    }
-
-    def compute() -> list[dict[str, Any]]:
-        data = open_dataset(dataset)
-        done = data.done
-        ctx.say(0, 1, f"accuracy against n ({len(n_values)} values, {sizes['cv']} folds)")
-        rows = accuracy_curve(
-            data.features[done],
-            data.outcomes[done],
-            config=config,
-            n_values=n_values,
-            cv=sizes["cv"],
-            names=data.attrs["behaviour_names"],
+    tasks, keys, done = [], [], {}
+    for b, name in enumerate(names):
+        tasks.append((str(dataset), b, name, config, n_values, sizes["cv"]))
+        keys.append(
+            {"dataset": dataset.name, "behaviour": name, "config": dataclasses.asdict(config)}
+            | {"n_values": n_values, "cv": sizes["cv"]}
         )
-        ctx.say(1, 1, "accuracy against n")
-        return rows
-
-    return ctx.memo("economy-curve", key, compute)
+        if ctx.memo_path(f"economy-curve-{b}", keys[b]).exists():
+            done[b] = ctx.memo(f"economy-curve-{b}", keys[b], list)
+    todo = [b for b in range(len(names)) if b not in done]
+    workers = available_cores() if ctx.workers is None else ctx.workers
+    ctx.say(len(done), len(names), f"accuracy against n ({len(n_values)} values)")
+    if workers <= 1 or len(todo) <= 1:
+        for b in todo:
+            done[b] = ctx.memo(
+                f"economy-curve-{b}", keys[b], lambda b=b: _behaviour_curve(tasks[b])
+            )
+            ctx.say(len(done), len(names), f"accuracy against n ({len(n_values)} values)")
+    else:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            futures = {pool.submit(_worker, tasks[b]): b for b in todo}
+            for future in as_completed(futures):
+                b, rows = futures[future], future.result()
+                done[b] = ctx.memo(f"economy-curve-{b}", keys[b], lambda r=rows: r)
+                ctx.say(len(done), len(names), f"accuracy against n ({len(n_values)} values)")
+    return [row for b in range(len(names)) for row in done[b]]
 
 
 def run(ctx: ExperimentContext) -> ExperimentOutput:
@@ -407,7 +408,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     model = learned.model
     names = [row["name"] for row in accuracy]
     feature_config = model.perception_configs()[0] or FeatureConfig()
-    rows = _curve(ctx, dataset, grid)
+    rows = _curve(ctx, dataset, grid, names)
     curve = [r for r in rows if r["n"] in grid]
     at_model = [r for r in rows if r["n"] == sizes["n_relevant"]]
     smallest = smallest_within(curve, names, vector_length=length)
