@@ -113,3 +113,32 @@ TABLE4_GO_FORWARD: tuple[tuple[str, str, float | None, float | None], ...] = (
 )
 
 __all__ += ["ECONOMY_MAX_FEATURE_SHARE", "ECONOMY_TOP20_SHARES", "TABLE4_GO_FORWARD"]
+
+#: Figure 14 (7.2, text): go-forward accuracy with the first n features of each method,
+#: fractions ("64 % (72 %) using the most relevant feature ... the next three features raise
+#: the performance to 78 % (80 % for sequentialfs) ... reaches 87 % with 320"; 82 % at 20, 7.2).
+FIGURE14_ACCURACY: dict[str, dict[int, float]] = {
+    "seqfs": {1: 0.72, 4: 0.80, 20: 0.82},
+    "relieff": {1: 0.64, 4: 0.78, 320: 0.87},
+}
+
+#: Table 5: the ReliefF rank of each of sequentialfs' 20 features, in sequentialfs' order.
+TABLE5_RELIEFF_RANKS: tuple[int, ...] = (
+    3, 113, 70, 428, 243, 423, 290, 438, 302, 14, 256, 291, 280, 585, 167, 293, 232, 196, 131, 46,
+)  # fmt: skip
+
+#: Table 6: right (1) or wrong (0) per classifier in the paper's eight setups 1..8.
+TABLE6_RIGHT: dict[str, tuple[int, ...]] = {
+    "Seqfs(1)": (1, 1, 1, 0, 1, 0, 1, 0),
+    "Seqfs(2)": (1, 1, 1, 0, 1, 1, 1, 0),
+    "Seqfs(3)": (1, 1, 1, 1, 1, 1, 1, 0),
+    "Seqfs(4)": (1, 1, 1, 1, 1, 1, 1, 0),
+    "Seqfs(20)": (1, 1, 1, 1, 1, 1, 1, 0),
+    "ReliefF(1)": (1, 1, 1, 0, 1, 0, 1, 0),
+    "ReliefF(2)": (1, 1, 1, 1, 1, 0, 1, 0),
+    "ReliefF(3)": (1, 1, 1, 0, 1, 0, 1, 0),
+    "ReliefF(4)": (1, 1, 1, 1, 1, 1, 1, 0),
+    "ReliefF(320)": (1, 1, 1, 1, 1, 1, 1, 1),
+}
+
+__all__ += ["FIGURE14_ACCURACY", "TABLE5_RELIEFF_RANKS", "TABLE6_RIGHT"]

@@ -133,6 +133,12 @@ EXPERIMENTS: dict[str, Experiment] = {
             title="Perceptual economy: accuracy against the number of features, where and what",
             module="afford.experiments.economy",
         ),
+        Experiment(
+            name="selection",
+            section="paper 7.1-7.2, Table 5, Figure 14, Table 6",
+            title="A wrapper (sequential forward selection) beside ReliefF, and eight setups",
+            module="afford.experiments.selection",
+        ),
     )
 }
 
