@@ -114,6 +114,48 @@ TABLE4_GO_FORWARD: tuple[tuple[str, str, float | None, float | None], ...] = (
 
 __all__ += ["ECONOMY_MAX_FEATURE_SHARE", "ECONOMY_TOP20_SHARES", "TABLE4_GO_FORWARD"]
 
+#: Table 3's test types, in its column order. The paper draws the types as pictures, which its
+#: text does not carry; the order is read from the text: case 4 (only traversable objects,
+#: spheres) scores 100 % in the last column, cases 2 and 3 (one non-traversable type each) score
+#: 97 / 99 % in the second / third, and the first is the type that is sometimes traversable
+#: (lying cylinders, case 1). Cases 5-15 are then the pairs, triples and all four in this order,
+#: which matches the text (lying cylinders in cases 5, 6, 7, 11, 12, 13 and 15; box and sphere
+#: in case 9).
+TABLE3_TYPES: tuple[str, ...] = ("lying_cylinder", "box", "cylinder", "sphere")
+
+#: Table 3 (5.4.1): go-forward accuracy per case (row, case 1 first) and test type
+#: (:data:`TABLE3_TYPES`), fractions.
+TABLE3_ACCURACY: tuple[tuple[float, float, float, float], ...] = tuple(
+    tuple(v / 100 for v in row)  # type: ignore[misc]
+    for row in (
+        (96, 95, 86, 100),
+        (66, 97, 94, 31),
+        (75, 98, 99, 30),
+        (55, 30, 34, 100),
+        (96, 98, 91, 88),
+        (97, 98, 96, 80),
+        (95, 83, 78, 100),
+        (70, 97, 97, 30),
+        (93, 93, 86, 100),
+        (95, 93, 91, 100),
+        (95, 98, 93, 81),
+        (97, 92, 87, 100),
+        (95, 98, 94, 100),
+        (95, 96, 90, 100),
+        (95, 97, 92, 100),
+    )
+)
+
+#: 5.4.2: per furniture family, the prediction success rate and the share of traversable
+#: objects, fractions.
+FURNITURE: dict[str, dict[str, float]] = {
+    "wooden_table": {"accuracy": 0.855, "traversable": 0.649},
+    "iron_table": {"accuracy": 0.817, "traversable": 0.742},
+    "chair": {"accuracy": 0.947, "traversable": 0.684},
+}
+
+__all__ += ["FURNITURE", "TABLE3_ACCURACY", "TABLE3_TYPES"]
+
 #: Figure 14 (7.2, text): go-forward accuracy with the first n features of each method,
 #: fractions ("64 % (72 %) using the most relevant feature ... the next three features raise
 #: the performance to 78 % (80 % for sequentialfs) ... reaches 87 % with 320"; 82 % at 20, 7.2).

@@ -134,6 +134,18 @@ EXPERIMENTS: dict[str, Experiment] = {
             module="afford.experiments.economy",
         ),
         Experiment(
+            name="objects",
+            section="paper 5.4.1, Table 3",
+            title="Generalisation to object types never interacted with (go-forward)",
+            module="afford.experiments.objects",
+        ),
+        Experiment(
+            name="furniture",
+            section="paper 5.4.2",
+            title="Furniture never seen: the clutter model on tables and a chair",
+            module="afford.experiments.furniture_transfer",
+        ),
+        Experiment(
             name="selection",
             section="paper 7.1-7.2, Table 5, Figure 14, Table 6",
             title="A wrapper (sequential forward selection) beside ReliefF, and eight setups",
