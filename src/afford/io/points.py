@@ -147,7 +147,10 @@ def _deposit(
             counts[1] += 1
             continue
         c = cols[i]
-        seen[r // k, c // k] = True
+        if k == 2:  # a shift, not an integer division (~30 cycles a point)
+            seen[r >> 1, c >> 1] = True
+        else:
+            seen[r // k, c // k] = True
         if d < max_range:
             counts[2] += 1
             if d < raw[r, c]:

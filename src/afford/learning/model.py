@@ -328,6 +328,8 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
                 f"{coverage.dtype} {coverage.shape}",
                 f"must be a bool mask of the image's shape {tuple(config.image_shape)}",
             )
+        if coverage.all():
+            return np.ones(len(self.behaviours_), dtype=bool)
         union = self.union_features_
         blind = feature_blindness(~coverage, config, union)
         return np.array(
