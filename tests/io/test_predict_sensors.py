@@ -9,7 +9,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _bag_writers import IMAGE, camera_info, depth_image, typestore_for, write_bag, write_cloud_bag
+from _bag_writers import (
+    IMAGE,
+    POINTCLOUD2,
+    camera_info,
+    depth_image,
+    pointcloud2,
+    typestore_for,
+    write_bag,
+    write_cloud_bag,
+)
 
 from afford.cli import main
 from afford.geometry import SCANNER_TO_ROBOT, ScannerSpec, points, valid_mask
@@ -139,9 +148,15 @@ def test_predict_writes_one_line_and_a_picture_and_convert_the_image(
     assert (tmp_path / "p.png").read_bytes()[:4] == b"\x89PNG"
     run(["convert", tmp_path / "scan.npy", "--out", tmp_path / "range.npy", "--fov", FULL], capsys)
     np.testing.assert_array_max_ulp(np.load(tmp_path / "range.npy"), scan_image, maxulp=1)
-    # The old form is unchanged: a range image, --png a picture file.
-    run(["predict", MODEL, tmp_path / "range.npy", "--png", tmp_path / "old.png"], capsys)
+    # The old form is unchanged: a range image, --png a picture file; --out adds its line.
+    out = run(
+        ["predict", MODEL, tmp_path / "range.npy", "--png", tmp_path / "old.png", "--json"], capsys
+    )
+    assert set(json.loads(out)) >= {"model", "image", "behaviours", "n_features_computed", "png"}
     assert (tmp_path / "old.png").is_file()
+    run(["predict", MODEL, tmp_path / "range.npy", "--out", tmp_path / "r.jsonl"], capsys)
+    (line,) = (tmp_path / "r.jsonl").read_text().splitlines()
+    assert json.loads(line)["afforded"] == expected[0] and json.loads(line)["coverage"] == 1.0
 
 
 def test_the_sensor_pose_is_given_on_the_robot(tmp_path, cloud, capsys):
@@ -274,3 +289,24 @@ def test_predict_a_bag_of_depth_images_with_its_camera_info(tmp_path, capsys):
     assert None in lines[0]["afforded"] and 0.03 < lines[0]["coverage"] < 0.2
     run(["convert", bag, "--out", tmp_path / "first.npy"], capsys)
     assert (np.load(tmp_path / "first.npy") < SPEC.max_range_m).any()
+
+
+def test_a_bag_that_fails_part_way_leaves_nothing(tmp_path, cloud, capsys):
+    """Message 1 has integer coordinates: exit 2, one line, no --out file, no --png folder
+    (the pictures of message 0 were made beside it and are removed)."""
+    ts = typestore_for("sqlite3")
+    t0 = 1_700_000_000_000_000_000
+    bag = write_bag(
+        tmp_path / "bad",
+        "sqlite3",
+        [
+            ("/points", POINTCLOUD2, t0, pointcloud2(ts, cloud, stamp_ns=t0)),
+            ("/points", POINTCLOUD2, t0 + 1, pointcloud2(ts, cloud, xyz="i2", stamp_ns=t0 + 1)),
+        ],
+    )
+    before = sorted(p.name for p in tmp_path.iterdir())
+    argv = ["predict", MODEL, bag, "--out", tmp_path / "p.jsonl", "--png", tmp_path / "pics"]
+    assert main([str(a) for a in argv]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and "/points[1]" in err[0], err
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
