@@ -175,7 +175,8 @@ def situations_figure(
         draw_range_image(ax, image, scanner)
         flags = afforded[k]
         for i, column in enumerate(columns):
-            ok = None if flags is None else bool(flags[i])
+            # A behaviour the sensor could not judge (None: a partial field of view) is grey.
+            ok = None if flags is None or flags[i] is None else bool(flags[i])
             colour = "0.6" if ok is None else ("#2e9e44" if ok else "#d62728")
             ax.annotate(
                 "",
