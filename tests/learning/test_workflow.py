@@ -265,3 +265,23 @@ def test_cli_learn_defaults_are_the_library_defaults():
     assert params["solver"].default == default.solver
     assert int(params["iterations"].default) == default.n_iterations
     assert params["seed"].default == default.random_state
+
+
+def test_prediction_figure_draws_unknown_behaviours_grey_and_uncovered_pixels_blank():
+    import matplotlib.colors as mcolors
+
+    from afford.learning.plot import prediction_figure
+
+    image = np.full((360, 360), 3.0, np.float32)
+    coverage = np.zeros((360, 360), dtype=bool)
+    coverage[:, 120:240] = True
+    rows = [
+        {"rotation_deg": -20.0, "afforded": False},
+        {"rotation_deg": 0.0, "afforded": True},
+        {"rotation_deg": 20.0, "afforded": None},
+    ]
+    axis = prediction_figure(image, rows, coverage=coverage).axes[0]
+    colours = [mcolors.to_hex(line.get_color()) for line in axis.lines]
+    assert colours == [mcolors.to_hex(c) for c in ("red", "limegreen", "0.6")]
+    shown = axis.images[0].get_array()
+    assert np.ma.is_masked(shown) and shown.mask[:, :120].all() and not shown.mask[:, 120:240].any()

@@ -246,13 +246,11 @@ def prediction_rows(saved: Any, projected: Any) -> tuple[list[dict[str, Any]], A
 
 
 def save_picture(path: Path, projected: Any, rows: list[dict[str, Any]], scanner: Any) -> None:
-    """The range image (pixels not covered left blank) with the known behaviours' headings."""
+    """The range image (pixels not covered left blank) with every behaviour's heading: afforded
+    (green), not (red), unknown (grey)."""
     from afford.learning.plot import save_prediction_figure
 
-    shown = np.where(projected.coverage, projected.image, np.nan).astype(np.float32)
-    # The picture draws afforded (green) or not (red): an unknown behaviour is left out.
-    drawn = [row if row["afforded"] is not None else {**row, "rotation_deg": None} for row in rows]
-    save_prediction_figure(path, shown, drawn, scanner)
+    save_prediction_figure(path, projected.image, rows, scanner, coverage=projected.coverage)
 
 
 def json_line(rows: list[dict[str, Any]], coverage: np.ndarray | None, **fields: Any) -> str:

@@ -51,7 +51,11 @@ def heading_columns(
 
 
 def prediction_figure(
-    image: np.ndarray, behaviours: Sequence[dict[str, Any]], scanner: ScannerSpec | None = None
+    image: np.ndarray,
+    behaviours: Sequence[dict[str, Any]],
+    scanner: ScannerSpec | None = None,
+    *,
+    coverage: np.ndarray | None = None,
 ) -> Any:
     """The range image with each behaviour's heading as a vertical line.
 
@@ -61,9 +65,12 @@ def prediction_figure(
         The down-scaled range image, metres.
     behaviours : sequence of dict
         :func:`afford.learning.predict`'s rows: ``rotation_deg`` (None: not drawn) and
-        ``afforded`` (green) or not (red).
+        ``afforded`` (green), not (red) or unknown (None: grey; the sensor did not see what
+        the behaviour's features read).
     scanner : ScannerSpec, optional
         The scanner of the image (the paper's by default).
+    coverage : (H, W) bool, optional
+        The pixels the sensor saw; the others are shown blank (white).
 
     Returns
     -------
@@ -74,12 +81,16 @@ def prediction_figure(
     scanner = scanner or ScannerSpec()
     figure = Figure(figsize=(6, 6))
     axis = figure.add_subplot()
-    shown = axis.imshow(image, cmap="viridis")
+    shown_image = np.asarray(image, dtype=float)
+    if coverage is not None:
+        shown_image = np.ma.masked_array(shown_image, mask=~np.asarray(coverage, dtype=bool))
+    shown = axis.imshow(shown_image, cmap="viridis")
     figure.colorbar(shown, ax=axis, label="range (m)", fraction=0.046)
     rows = [row for row in behaviours if row.get("rotation_deg") is not None]
     columns = heading_columns([row["rotation_deg"] for row in rows], image.shape[1], scanner)
     for row, column in zip(rows, columns, strict=True):
-        colour = "limegreen" if row["afforded"] else "red"
+        afforded = row["afforded"]
+        colour = "0.6" if afforded is None else ("limegreen" if afforded else "red")
         axis.axvline(column, color=colour, linewidth=2)
         axis.text(
             column,
@@ -91,7 +102,8 @@ def prediction_figure(
             fontsize=8,
         )
     axis.set_title(
-        "afforded (green) / not (red), per behaviour heading (deg, left positive)", fontsize=10
+        "afforded (green) / not (red) / unknown (grey), per behaviour heading (deg, left +)",
+        fontsize=10,
     )
     axis.set_xticks([])
     axis.set_yticks([])
@@ -103,7 +115,9 @@ def save_prediction_figure(
     image: np.ndarray,
     behaviours: Sequence[dict[str, Any]],
     scanner: ScannerSpec | None = None,
+    *,
+    coverage: np.ndarray | None = None,
 ) -> Path:
     """Write :func:`prediction_figure` to ``path`` (PNG by its suffix), atomically."""
-    figure = prediction_figure(image, behaviours, scanner)
+    figure = prediction_figure(image, behaviours, scanner, coverage=coverage)
     return atomic_savefig(path, figure, dpi=100, bbox_inches="tight")
