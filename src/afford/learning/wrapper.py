@@ -72,6 +72,26 @@ def _cholesky_solve(H, g, p):
 
 
 @njit(cache=True)
+def _backtrack(v, p, m, dm, y, C, f, slope, d, n):
+    """Backtracking (Armijo) from the full Newton step ``p`` on the squared-hinge objective
+    ``0.5 |v|^2 + C sum max(0, 1 - y m)^2``, margins ``m`` moving by ``dm`` per unit step:
+    the step taken and the objective there."""
+    step = 1.0
+    while True:
+        fn = 0.0
+        for a in range(d):
+            va = v[a] + step * p[a]
+            fn += 0.5 * va * va
+        for i in range(n):
+            r = 1.0 - y[i] * (m[i] + step * dm[i])
+            if r > 0.0:
+                fn += C * r * r
+        if fn <= f + 1e-4 * step * slope or step < 1e-12:
+            return step, fn
+        step *= 0.5
+
+
+@njit(cache=True)
 def _newton(D, y, C, v, max_iter):
     """Minimise 0.5 |v|^2 + C sum max(0, 1 - y (D v))^2 in place from ``v``; iterations used."""
     n, d = D.shape
@@ -112,19 +132,7 @@ def _newton(D, y, C, v, max_iter):
         for a in range(d):
             slope += g[a] * p[a]
         # Backtracking (Armijo) from the full Newton step.
-        step = 1.0
-        while True:
-            fn = 0.0
-            for a in range(d):
-                va = v[a] + step * p[a]
-                fn += 0.5 * va * va
-            for i in range(n):
-                r = 1.0 - y[i] * (m[i] + step * dm[i])
-                if r > 0.0:
-                    fn += C * r * r
-            if fn <= f + 1e-4 * step * slope or step < 1e-12:
-                break
-            step *= 0.5
+        step, fn = _backtrack(v, p, m, dm, y, C, f, slope, d, n)
         same = step == 1.0
         for a in range(d):
             v[a] += step * p[a]
@@ -209,19 +217,7 @@ def _newton_candidate(Z, xc, y, C, v, H0, active0, max_iter):
             for a in range(e):
                 t += Z[i, a] * p[a + 1]
             dm[i] = t
-        step = 1.0
-        while True:
-            fn = 0.0
-            for a in range(d):
-                va = v[a] + step * p[a]
-                fn += 0.5 * va * va
-            for i in range(n):
-                r = 1.0 - y[i] * (m[i] + step * dm[i])
-                if r > 0.0:
-                    fn += C * r * r
-            if fn <= f + 1e-4 * step * slope or step < 1e-12:
-                break
-            step *= 0.5
+        step, fn = _backtrack(v, p, m, dm, y, C, f, slope, d, n)
         same = step == 1.0
         for a in range(d):
             v[a] += step * p[a]
