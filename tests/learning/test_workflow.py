@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -285,3 +286,18 @@ def test_prediction_figure_draws_unknown_behaviours_grey_and_uncovered_pixels_bl
     assert colours == [mcolors.to_hex(c) for c in ("red", "limegreen", "0.6")]
     shown = axis.images[0].get_array()
     assert np.ma.is_masked(shown) and shown.mask[:, :120].all() and not shown.mask[:, 120:240].any()
+
+
+def test_predict_with_a_coverage_answers_unknown_where_the_sensor_did_not_see():
+    from afford.io.models import load_model
+    from afford.learning.workflow import predict
+
+    model = load_model(Path(__file__).parents[1] / "fixtures" / "v020" / "model20.npz")
+    image = np.full((360, 360), 3.0, np.float32)
+    everything = predict(model, image)["behaviours"]
+    seen_all = predict(model, image, coverage=np.ones((360, 360), bool))["behaviours"]
+    assert seen_all == everything
+    rows = predict(model, image, coverage=np.zeros((360, 360), bool))["behaviours"]
+    assert all(r["afforded"] is None and r["margin"] is None for r in rows)
+    known = model.known_behaviours(np.zeros((360, 360), bool))
+    assert not np.any(known)

@@ -224,19 +224,27 @@ def predict(
     *,
     names: Sequence[str] | None = None,
     rotations_deg: Sequence[float | None] | None = None,
+    coverage: np.ndarray | None = None,
 ) -> dict[str, Any]:
     """Afforded or not, and the margin, per behaviour, for one down-scaled range image.
 
     Only the features the model uses are computed (perceptual economy, paper 5.3).
 
+    Parameters
+    ----------
+    coverage : (H, W) bool, optional
+        The pixels the sensor saw (a partial field of view): a behaviour whose selected
+        features read a pixel it did not see is unknown (``afforded`` and ``margin`` None).
+
     Returns
     -------
     dict
-        ``behaviours`` (``behaviour``, ``name``, ``rotation_deg``, ``afforded``, ``margin``),
-        ``n_features_computed``.
+        ``behaviours`` (``behaviour``, ``name``, ``rotation_deg``, ``afforded`` (True, False or
+        None), ``margin`` (None where unknown)), ``n_features_computed``.
     """
-    predicted, margins = model.predict_image(image, return_margins=True)
-    k = margins.size
+    predicted, margins = model.predict_image(image, coverage=coverage, return_margins=True)
+    unknown = np.ma.getmaskarray(predicted)
+    k = np.size(margins)
     names = list(names) if names is not None else default_behaviour_names(k)
     rotations = list(rotations_deg) if rotations_deg is not None else default_rotations_deg(k)
     rows = [
@@ -244,8 +252,8 @@ def predict(
             "behaviour": b,
             "name": names[b],
             "rotation_deg": rotations[b],
-            "afforded": bool(predicted[b]),
-            "margin": float(margins[b]),
+            "afforded": None if unknown[b] else bool(predicted[b]),
+            "margin": None if unknown[b] else float(margins[b]),
         }
         for b in range(k)
     ]
