@@ -25,8 +25,7 @@ from afford.geometry import SCANNER_TO_ROBOT, ScannerSpec, points, valid_mask
 from afford.io.frames import FieldOfView, SensorPose
 from afford.io.models import load_model
 from afford.io.points import range_image_from_points
-from afford.learning.model import feature_blindness
-from afford.perception import FeatureConfig, feature_table
+from afford.perception import FeatureConfig, feature_blindness, feature_table
 
 SPEC = ScannerSpec()
 MODEL = Path(__file__).resolve().parents[1] / "fixtures" / "v020" / "model20.npz"

@@ -11,7 +11,6 @@ model file (:mod:`afford.io.models`) records it.
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from typing import Any
 
@@ -330,6 +329,8 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
             )
         if coverage.all():
             return np.ones(len(self.behaviours_), dtype=bool)
+        from afford.perception import feature_blindness
+
         union = self.union_features_
         blind = feature_blindness(~coverage, config, union)
         return np.array(
@@ -349,71 +350,6 @@ class AffordanceModel(ClassifierMixin, BaseEstimator):
         if isinstance(scanner, dict):
             scanner = from_dict(ScannerSpec, scanner, where="model.scanner")
         return config, scanner
-
-
-def feature_blindness(
-    uncovered: np.ndarray, feature_config: Any, features: np.ndarray | None = None
-) -> np.ndarray:
-    """For each feature, whether it reads a pixel of ``uncovered`` (see
-    :meth:`AffordanceModel.known_behaviours`).
-
-    Parameters
-    ----------
-    uncovered : (H, W) bool
-    feature_config : afford.perception.FeatureConfig
-    features : (m,) int, optional
-        Only these features (all by default).
-
-    Returns
-    -------
-    (vector_length,) or (m,) bool
-    """
-    rects = _feature_rectangles(feature_config)
-    if features is not None:
-        rects = rects[:, np.asarray(features, dtype=np.int64)]
-    # Summed-area table: the uncovered pixels of any rectangle in four lookups.
-    area = np.zeros((uncovered.shape[0] + 1, uncovered.shape[1] + 1), dtype=np.int32)
-    np.cumsum(np.cumsum(uncovered, axis=0, dtype=np.int32), axis=1, out=area[1:, 1:])
-    blind = np.zeros(rects.shape[1], dtype=bool)
-    for r0, r1, c0, c1 in rects.reshape(3, 4, -1):
-        blind |= (area[r1, c1] - area[r0, c1] - area[r1, c0] + area[r0, c0]) > 0
-    return blind
-
-
-@functools.lru_cache(maxsize=8)
-def _feature_rectangles(feature_config: Any) -> np.ndarray:
-    """(12, vector_length) int64: per feature, three pixel rectangles ``(row0, row1, col0,
-    col1)`` whose union is what it reads (an empty rectangle where fewer are needed)."""
-    from afford.perception import feature_table
-
-    table = feature_table(feature_config)
-    n = feature_config.neighbour_px
-    row0, row1 = table["row0"].astype(np.int64), table["row1"].astype(np.int64)
-    col0, col1 = table["col0"].astype(np.int64), table["col1"].astype(np.int64)
-    distance = table["group"] == "distance"
-    # A histogram reads the pixels with a normal (rows and columns from neighbour_px on) and
-    # the neighbours n up and n left; an empty range stays empty when shifted.
-    nr0, nc0 = np.maximum(row0, n), np.maximum(col0, n)
-    nr1, nc1 = np.maximum(row1, nr0), np.maximum(col1, nc0)
-    empty = np.zeros_like(row0)
-    rects = np.stack(
-        [
-            np.where(distance, row0, nr0),
-            np.where(distance, row1, nr1),
-            np.where(distance, col0, nc0),
-            np.where(distance, col1, nc1),
-            np.where(distance, empty, nr0 - n),
-            np.where(distance, empty, nr1 - n),
-            nc0,
-            nc1,
-            nr0,
-            nr1,
-            np.where(distance, empty, nc0 - n),
-            np.where(distance, empty, nc1 - n),
-        ]
-    )
-    rects.setflags(write=False)
-    return rects
 
 
 def shared_classes(classes: Sequence[np.ndarray], *, single_output: bool) -> Any:

@@ -92,6 +92,20 @@ def _backtrack(v, p, m, dm, y, C, f, slope, d, n):
 
 
 @njit(cache=True)
+def _take_step(v, p, m, dm, y, step, active, d, n):
+    """Move ``v`` by ``step * p`` and the margins ``m`` by ``step * dm``; whether it was a full
+    step that left the active set (samples inside the margin, ``active``) unchanged."""
+    same = step == 1.0
+    for a in range(d):
+        v[a] += step * p[a]
+    for i in range(n):
+        m[i] += step * dm[i]
+        if same and ((1.0 - y[i] * m[i]) > 0.0) != active[i]:
+            same = False
+    return same
+
+
+@njit(cache=True)
 def _newton(D, y, C, v, max_iter):
     """Minimise 0.5 |v|^2 + C sum max(0, 1 - y (D v))^2 in place from ``v``; iterations used."""
     n, d = D.shape
@@ -133,17 +147,8 @@ def _newton(D, y, C, v, max_iter):
             slope += g[a] * p[a]
         # Backtracking (Armijo) from the full Newton step.
         step, fn = _backtrack(v, p, m, dm, y, C, f, slope, d, n)
-        same = step == 1.0
-        for a in range(d):
-            v[a] += step * p[a]
-        for i in range(n):
-            m[i] += step * dm[i]
-            if same and ((1.0 - y[i] * m[i]) > 0.0) != active[i]:
-                same = False
-        if same:
-            # A full step with an unchanged active set solved the quadratic of that set: exact.
-            return it + 1
-        if fn >= f:
+        # A full step with an unchanged active set solved the quadratic of that set: exact.
+        if _take_step(v, p, m, dm, y, step, active, d, n) or fn >= f:
             return it + 1
     return max_iter
 
@@ -218,14 +223,7 @@ def _newton_candidate(Z, xc, y, C, v, H0, active0, max_iter):
                 t += Z[i, a] * p[a + 1]
             dm[i] = t
         step, fn = _backtrack(v, p, m, dm, y, C, f, slope, d, n)
-        same = step == 1.0
-        for a in range(d):
-            v[a] += step * p[a]
-        for i in range(n):
-            m[i] += step * dm[i]
-            if same and ((1.0 - y[i] * m[i]) > 0.0) != inH[i]:
-                same = False
-        if same or fn >= f:
+        if _take_step(v, p, m, dm, y, step, inH, d, n) or fn >= f:
             return it + 1
     return max_iter
 

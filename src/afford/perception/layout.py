@@ -410,3 +410,69 @@ def feature_index(
             raise InputError("bin", bin, f"must be an integer in 0..{feature_config.n_bins - 1}")
         return base + 3 + (0 if group == "theta" else feature_config.n_bins) + int(bin)
     raise InputError("group", group, f"must be one of {GROUPS}")
+
+
+def feature_blindness(
+    uncovered: np.ndarray, feature_config: FeatureConfig, features: np.ndarray | None = None
+) -> np.ndarray:
+    """For each feature, whether it reads a pixel of ``uncovered`` (what
+    :meth:`afford.learning.AffordanceModel.known_behaviours` tests): a distance statistic reads
+    its cell's pixels; a histogram bin the cell's pixels that can have a normal (row and
+    column ``>= neighbour_px``) and their two neighbours, ``neighbour_px`` up and left
+    (:mod:`afford.perception.features`).
+
+    Parameters
+    ----------
+    uncovered : (H, W) bool
+    feature_config : afford.perception.FeatureConfig
+    features : (m,) int, optional
+        Only these features (all by default).
+
+    Returns
+    -------
+    (vector_length,) or (m,) bool
+    """
+    rects = _feature_rectangles(feature_config)
+    if features is not None:
+        rects = rects[:, np.asarray(features, dtype=np.int64)]
+    # Summed-area table: the uncovered pixels of any rectangle in four lookups.
+    area = np.zeros((uncovered.shape[0] + 1, uncovered.shape[1] + 1), dtype=np.int32)
+    np.cumsum(np.cumsum(uncovered, axis=0, dtype=np.int32), axis=1, out=area[1:, 1:])
+    blind = np.zeros(rects.shape[1], dtype=bool)
+    for r0, r1, c0, c1 in rects.reshape(3, 4, -1):
+        blind |= (area[r1, c1] - area[r0, c1] - area[r1, c0] + area[r0, c0]) > 0
+    return blind
+
+
+@functools.lru_cache(maxsize=8)
+def _feature_rectangles(feature_config: FeatureConfig) -> np.ndarray:
+    """(12, vector_length) int64: per feature, three pixel rectangles ``(row0, row1, col0,
+    col1)`` whose union is what it reads (an empty rectangle where fewer are needed)."""
+    table = feature_table(feature_config)
+    n = feature_config.neighbour_px
+    row0, row1 = table["row0"].astype(np.int64), table["row1"].astype(np.int64)
+    col0, col1 = table["col0"].astype(np.int64), table["col1"].astype(np.int64)
+    distance = table["group"] == "distance"
+    # A histogram reads the pixels with a normal (rows and columns from neighbour_px on) and
+    # the neighbours n up and n left; an empty range stays empty when shifted.
+    nr0, nc0 = np.maximum(row0, n), np.maximum(col0, n)
+    nr1, nc1 = np.maximum(row1, nr0), np.maximum(col1, nc0)
+    empty = np.zeros_like(row0)
+    rects = np.stack(
+        [
+            np.where(distance, row0, nr0),
+            np.where(distance, row1, nr1),
+            np.where(distance, col0, nc0),
+            np.where(distance, col1, nc1),
+            np.where(distance, empty, nr0 - n),
+            np.where(distance, empty, nr1 - n),
+            nc0,
+            nc1,
+            nr0,
+            nr1,
+            np.where(distance, empty, nc0 - n),
+            np.where(distance, empty, nc1 - n),
+        ]
+    )
+    rects.setflags(write=False)
+    return rects

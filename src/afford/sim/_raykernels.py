@@ -443,6 +443,21 @@ def box_ranges(
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
+def _nearer_face(x, d, p, half, da, pa, half_a, db, pb, half_b) -> float:
+    """The nearer of ``x`` (-1: none yet) and the two faces of a box normal to one axis, hit
+    along a ray at ``p + t d`` on that axis (half-size ``half``) and within the box on the
+    other two axes ``a`` and ``b`` (all floats); MuJoCo's ``ray_box`` per axis, in its order."""
+    if abs(d) > _MINVAL:
+        for side in (-1.0, 1.0):
+            sol = (side * half - p) / d
+            if sol >= 0.0:
+                if abs(pa + sol * da) <= half_a and abs(pb + sol * db) <= half_b:
+                    if x < 0.0 or sol < x:
+                        x = sol
+    return x
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _ray_box(
     v0: float,
     v1: float,
@@ -471,27 +486,8 @@ def _ray_box(
     l2 = mat[2] * v0 + mat[5] * v1 + mat[8] * v2
     p0, p1, p2 = local[0], local[1], local[2]
     s0, s1, s2 = size[0], size[1], size[2]
-    x = -1.0
     # The faces normal to each axis with a non-zero direction component, -size then +size.
-    if abs(l0) > _MINVAL:
-        for side in (-1.0, 1.0):
-            sol = (side * s0 - p0) / l0
-            if sol >= 0.0:
-                if abs(p1 + sol * l1) <= s1 and abs(p2 + sol * l2) <= s2:
-                    if x < 0.0 or sol < x:
-                        x = sol
-    if abs(l1) > _MINVAL:
-        for side in (-1.0, 1.0):
-            sol = (side * s1 - p1) / l1
-            if sol >= 0.0:
-                if abs(p0 + sol * l0) <= s0 and abs(p2 + sol * l2) <= s2:
-                    if x < 0.0 or sol < x:
-                        x = sol
-    if abs(l2) > _MINVAL:
-        for side in (-1.0, 1.0):
-            sol = (side * s2 - p2) / l2
-            if sol >= 0.0:
-                if abs(p0 + sol * l0) <= s0 and abs(p1 + sol * l1) <= s1:
-                    if x < 0.0 or sol < x:
-                        x = sol
+    x = _nearer_face(-1.0, l0, p0, s0, l1, p1, s1, l2, p2, s2)
+    x = _nearer_face(x, l1, p1, s1, l0, p0, s0, l2, p2, s2)
+    x = _nearer_face(x, l2, p2, s2, l0, p0, s0, l1, p1, s1)
     return x

@@ -191,6 +191,8 @@ class StaticScene:
             model.geom_group[self.box_geoms] = _CLOSED_FORM_GROUP
             self.cast_groups = _WITHOUT_CLOSED_FORM
         self._cast_geoms = np.array(objects, dtype=int)
+        # The boxes' half-sizes (their geom frame): fixed, unlike their poses.
+        self.box_size = np.ascontiguousarray(model.geom_size[self.box_geoms].reshape(-1, 3))
         # The frozen free objects: static geom and the world's body of the same name.
         self._world_model = world.model
         self._free = [
@@ -210,7 +212,6 @@ class StaticScene:
         self.box_centres, self.box_box_axes, self.box_box_half = _bounds(model, data, boxes)
         self.box_pos = np.ascontiguousarray(data.geom_xpos[boxes].reshape(-1, 3))
         self.box_mat = np.ascontiguousarray(data.geom_xmat[boxes].reshape(-1, 9))
-        self.box_size = np.ascontiguousarray(model.geom_size[boxes].reshape(-1, 3))
 
     def update(self, world) -> None:
         """Move the frozen free objects to where they stand now in ``world`` (the world this
@@ -276,15 +277,22 @@ def _grid(spec: ScannerSpec) -> tuple[np.ndarray, np.ndarray, float, float]:
     return np.sin(beta), np.cos(beta), float(alpha[0]), float(step)
 
 
+def _in_scanner_frame(
+    centres: np.ndarray, axes: np.ndarray, origin: np.ndarray, rotation: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """World-frame bounds in the scanner frame: centres ``R^T (c - o)`` (k, 3) and axes
+    ``R^T A`` (k, 3, 3), contiguous for the kernels."""
+    local = np.einsum("ji,kj->ki", rotation, centres - origin)
+    return local, np.ascontiguousarray(np.einsum("ji,kjl->kil", rotation, axes))
+
+
 def culled_candidates(
     frozen: StaticScene, origin: np.ndarray, rotation: np.ndarray, spec: ScannerSpec
 ) -> np.ndarray:
     """Rays that could meet an object, (n_rays,) bool (see ``_raykernels.candidate_mask``)."""
     mask = np.zeros(spec.raw_shape, dtype=bool)
     sin_b, cos_b, alpha0, alpha_step = _grid(spec)
-    # Bounds in the scanner frame: centres R^T (c - o), axes R^T A.
-    centres = np.einsum("ji,kj->ki", rotation, frozen.centres - origin)
-    axes = np.einsum("ji,kjl->kil", rotation, frozen.box_axes)
+    centres, axes = _in_scanner_frame(frozen.centres, frozen.box_axes, origin, rotation)
     _raykernels.candidate_mask(
         sin_b,
         cos_b,
@@ -292,7 +300,7 @@ def culled_candidates(
         alpha_step,
         centres,
         frozen.sphere_radii,
-        np.ascontiguousarray(axes),
+        axes,
         frozen.box_half,
         mask,
     )
@@ -357,15 +365,14 @@ def cast_boxes(
     if not frozen.box_geoms.size:
         return
     sin_b, cos_b, alpha0, alpha_step = _grid(spec)
-    centres = np.einsum("ji,kj->ki", rotation, frozen.box_centres - origin)
-    axes = np.einsum("ji,kjl->kil", rotation, frozen.box_box_axes)
+    centres, axes = _in_scanner_frame(frozen.box_centres, frozen.box_box_axes, origin, rotation)
     _raykernels.box_ranges(
         sin_b,
         cos_b,
         alpha0,
         alpha_step,
         centres,
-        np.ascontiguousarray(axes),
+        axes,
         frozen.box_box_half,
         frozen.box_pos,
         frozen.box_mat,
