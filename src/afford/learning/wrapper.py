@@ -71,7 +71,7 @@ def _cholesky_solve(H, g, p):
         p[a] = s / L[a, a]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _backtrack(v, p, m, dm, y, C, f, slope, d, n):
     """Backtracking (Armijo) from the full Newton step ``p`` on the squared-hinge objective
     ``0.5 |v|^2 + C sum max(0, 1 - y m)^2``, margins ``m`` moving by ``dm`` per unit step:
@@ -91,7 +91,7 @@ def _backtrack(v, p, m, dm, y, C, f, slope, d, n):
         step *= 0.5
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _take_step(v, p, m, dm, y, step, active, d, n):
     """Move ``v`` by ``step * p`` and the margins ``m`` by ``step * dm``; whether it was a full
     step that left the active set (samples inside the margin, ``active``) unchanged."""
