@@ -40,7 +40,13 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from afford.geometry import SCANNER_TO_ROBOT, ScannerSpec, points  # noqa: E402
+from afford.geometry import (  # noqa: E402
+    SCANNER_TO_ROBOT,
+    ScannerSpec,
+    locate_points,
+    pixel_tables,
+    points,
+)
 from afford.io.frames import pixel_angles_deg  # noqa: E402
 from afford.io.models import read_model  # noqa: E402
 from afford.io.points import range_image_from_points  # noqa: E402
@@ -105,6 +111,17 @@ def obvious(cloud: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     band = (el >= el[seen].min()) & (el <= el[seen].max())
     band &= (az >= az[seen].min()) & (az <= az[seen].max())
     return image, seen | band
+
+
+def locating(cloud: np.ndarray):
+    """A call of the projection's first pass alone (the pixel of every point), no pose."""
+    flat = np.ascontiguousarray(cloud, dtype=np.float64)
+    rows = np.empty(len(flat), dtype=np.int32)
+    cols = np.empty(len(flat), dtype=np.int32)
+    ranges = np.empty(len(flat))
+    tables = pixel_tables(SPEC, raw=True).arguments
+    rotation = np.ascontiguousarray(SCANNER_TO_ROBOT.T)
+    return lambda: locate_points(flat, rotation, np.zeros(3), *tables, rows, cols, ranges)
 
 
 def timed(fn, repeat: int) -> tuple[float, float]:
@@ -185,15 +202,16 @@ def main() -> None:
     )
     print()
     print(
-        "| cloud (points) | afford: to range image | obvious NumPy | same image | "
-        "afford: to 7 predictions (fixture / paper-sized model) |"
+        "| cloud (points) | afford: to range image | of which the pixel of every point | "
+        "obvious NumPy | same image | afford: to 7 predictions (fixture / paper-sized model) |"
     )
-    print("|---|---:|---:|---|---:|")
+    print("|---|---:|---:|---:|---|---:|")
     for name, cloud in clouds.items():
         ours = range_image_from_points(cloud)
         image, _ = obvious(cloud)
         same = np.array_equal(ours.image, image)
         t_ours = timed(lambda c=cloud: range_image_from_points(c), args.repeat)
+        t_locate = timed(locating(cloud), args.repeat)
         t_obvious = timed(lambda c=cloud: obvious(c), max(3, args.repeat // 5))
 
         def predictions(model, c=cloud):
@@ -204,6 +222,7 @@ def main() -> None:
         t_paper = timed(lambda: predictions(paper), args.repeat)
         print(
             f"| {name} ({len(cloud)}) | {t_ours[0]:.2f} ({t_ours[1]:.2f}) | "
+            f"{t_locate[0]:.2f} ({t_locate[1]:.2f}) | "
             f"{t_obvious[0]:.1f} ({t_obvious[1]:.1f}) | {'yes' if same else 'NO'} | "
             f"{t_small[0]:.2f} ({t_small[1]:.2f}) / {t_paper[0]:.2f} ({t_paper[1]:.2f}) |"
         )

@@ -261,7 +261,7 @@ def valid_mask(ranges_m: np.ndarray, spec: ScannerSpec) -> np.ndarray:
 # (alpha = alpha_span is column 0, beta = +beta_max row 0). A direction exactly on an inner edge
 # may fall either side by rounding; a pixel's centre is half a pixel from every edge.
 
-#: Lookup-table bins per pixel edge (4: one or two comparisons find the pixel).
+#: Lookup-table bins per pixel edge (4: no bin holds two edges, so one comparison finds the pixel).
 _LUT_PER_EDGE = 4
 
 
@@ -269,25 +269,37 @@ _LUT_PER_EDGE = 4
 class PixelTables:
     """The pixel edges of one image layout as pseudo-angles, for :func:`locate_points`.
 
+    The lookup bin of a pseudo-angle ``q`` is ``b(q) = int((q - edges[0]) * scale)`` clamped to
+    the table, computed in float64 by :func:`locate_points` and by :func:`pixel_tables` alike,
+    so ``b`` is monotone in ``q`` and the same for both. No bin holds two edges (checked), so
+    the pixel of ``q`` is ``first[b] + (q >= next[b])``: two loads indexed by ``b`` alone and
+    one comparison (a search stepping from edge to edge chains its loads, each waiting on the
+    last: twice as slow).
+
     Attributes
     ----------
     col_edges : ndarray, shape (n_cols + 1,), float64
         Pseudo-angle ``pa`` of the column edges, increasing (``col_edges[j]`` is the edge at
         ``alpha = A[n_cols - j]``).
-    col_lut : ndarray, shape (4 n_cols,), int64
-        For lookup bin ``b`` of ``[col_edges[0], col_edges[-1]]``: the last edge index ``j`` with
-        ``col_edges[j] <= col_edges[0] + b / col_scale``.
+    col_first : ndarray, shape (4 n_cols,), int64
+        For lookup bin ``b``: the last edge index ``j`` whose edge lies in a bin before ``b``
+        (-1 for none): every such edge is at most any ``q`` of bin ``b``.
+    col_next : ndarray, shape (4 n_cols,), float64
+        ``col_edges[col_first[b] + 1]``, the one edge that can lie in bin ``b``, or ``+inf``
+        where that would be the outer edge (which belongs to the last pixel).
     col_scale : float
         Lookup bins per unit of pseudo-angle.
-    row_edges, row_lut, row_scale
+    row_edges, row_first, row_next, row_scale
         The same for rows (pseudo-angle ``pb`` of ``beta``).
     """
 
     col_edges: np.ndarray
-    col_lut: np.ndarray
+    col_first: np.ndarray
+    col_next: np.ndarray
     col_scale: float
     row_edges: np.ndarray
-    row_lut: np.ndarray
+    row_first: np.ndarray
+    row_next: np.ndarray
     row_scale: float
 
     @property
@@ -295,10 +307,12 @@ class PixelTables:
         """The tables in :func:`locate_points`'s order (after the pose)."""
         return (
             self.col_edges,
-            self.col_lut,
+            self.col_first,
+            self.col_next,
             self.col_scale,
             self.row_edges,
-            self.row_lut,
+            self.row_first,
+            self.row_next,
             self.row_scale,
         )
 
@@ -307,12 +321,20 @@ def _pseudo_alpha(rho: np.ndarray, z: np.ndarray) -> np.ndarray:
     return np.where(z >= 0, rho / (rho + np.abs(z)), 2.0 - rho / (rho + np.abs(z)))
 
 
-def _lookup(edges: np.ndarray) -> np.ndarray:
+def _lookup(edges: np.ndarray, spec: ScannerSpec) -> tuple[np.ndarray, np.ndarray, float]:
+    """``(first, next, scale)`` of one axis' increasing ``edges`` (see :class:`PixelTables`)."""
     n = edges.size - 1
     m = _LUT_PER_EDGE * n
-    starts = edges[0] + np.arange(m) * ((edges[-1] - edges[0]) / m)
-    lut = np.searchsorted(edges, starts, side="right") - 1
-    return np.clip(lut, 0, n - 1).astype(np.int64)
+    scale = float(m / (edges[-1] - edges[0]))
+    # The kernel's bin of each edge, in the same float64 operations (int() truncates).
+    bins = np.clip(np.trunc((edges - edges[0]) * scale), 0, m - 1).astype(np.int64)
+    # The outer edge may share the last bin: q <= edges[-1] is the last pixel either way.
+    if np.bincount(bins[:-1], minlength=m).max() > 1:
+        raise InputError("scanner", spec, "pixel edges too uneven for the lookup table")
+    first = np.searchsorted(bins, np.arange(m), side="left") - 1
+    following = np.minimum(first + 1, n - 1)
+    nxt = np.where(first + 1 < n, edges[following], np.inf)
+    return first.astype(np.int64), nxt, scale
 
 
 @functools.lru_cache(maxsize=8)
@@ -326,38 +348,29 @@ def pixel_tables(spec: ScannerSpec, *, raw: bool = False) -> PixelTables:
     if spec.alpha_span_deg == 180.0:
         col_edges[-1] = 2.0  # alpha = 180 exactly (sin(pi) rounds to 1.2e-16, not 0)
     row_edges = (np.sin(beta) / (np.abs(np.sin(beta)) + np.cos(beta)))[::-1].copy()
-    col_lut, row_lut = _lookup(col_edges), _lookup(row_edges)
-    for edges, lut in ((col_edges, col_lut), (row_edges, row_lut)):
-        # _edge_index relies on it: no lookup bin holds two edges.
-        width = (edges[-1] - edges[0]) / lut.size
-        if np.diff(edges).min() <= width:
-            raise InputError("scanner", spec, "pixel edges too uneven for the lookup table")
-    for array in (col_edges, col_lut, row_edges, row_lut):
+    col_first, col_next, col_scale = _lookup(col_edges, spec)
+    row_first, row_next, row_scale = _lookup(row_edges, spec)
+    for array in (col_edges, col_first, col_next, row_edges, row_first, row_next):
         array.setflags(write=False)
     return PixelTables(
         col_edges=col_edges,
-        col_lut=col_lut,
-        col_scale=float(col_lut.size / (col_edges[-1] - col_edges[0])),
+        col_first=col_first,
+        col_next=col_next,
+        col_scale=col_scale,
         row_edges=row_edges,
-        row_lut=row_lut,
-        row_scale=float(row_lut.size / (row_edges[-1] - row_edges[0])),
+        row_first=row_first,
+        row_next=row_next,
+        row_scale=row_scale,
     )
 
 
 @numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
-def _edge_index(q: float, edges: np.ndarray, lut: np.ndarray, scale: float) -> int:
-    """The ``j`` with ``edges[j] <= q < edges[j + 1]``, clamped to ``0 .. n - 1`` (the caller
-    checks ``q`` against the outer edges). No lookup bin holds more than one edge
-    (:func:`pixel_tables` checks), so the answer is at most two edges up or one down from the
-    table's; the steps are taken without branches, which a cloud's points would mispredict."""
-    n = edges.shape[0] - 1
-    b = int((q - edges[0]) * scale)
-    b = min(max(b, 0), lut.shape[0] - 1)
-    j = lut[b]
-    j += (j < n - 1) & (q >= edges[j + 1])
-    j += (j < n - 1) & (q >= edges[j + 1])
-    j -= (j > 0) & (q < edges[j])
-    return j
+def _edge_index(q: float, low: float, first: np.ndarray, nxt: np.ndarray, scale: float) -> int:
+    """The ``j`` with ``edges[j] <= q < edges[j + 1]`` for ``q`` inside the outer edges
+    (the caller checks; outside, any value): see :class:`PixelTables`."""
+    b = int((q - low) * scale)
+    b = min(max(b, 0), first.shape[0] - 1)
+    return first[b] + (q >= nxt[b])
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -366,10 +379,12 @@ def locate_points(
     rotation: np.ndarray,
     offset: np.ndarray,
     col_edges: np.ndarray,
-    col_lut: np.ndarray,
+    col_first: np.ndarray,
+    col_next: np.ndarray,
     col_scale: float,
     row_edges: np.ndarray,
-    row_lut: np.ndarray,
+    row_first: np.ndarray,
+    row_next: np.ndarray,
     row_scale: float,
     rows: np.ndarray,
     cols: np.ndarray,
@@ -411,20 +426,18 @@ def locate_points(
         pb = y / (abs(y) + x)
         # x <= 0: behind (pb = 2, outside), but the poles (x = y = 0) are every row's.
         pb = pb if x > 0.0 else (0.0 if rho == 0.0 else 2.0)
-        j = _edge_index(pa, col_edges, col_lut, col_scale)
-        i = _edge_index(pb, row_edges, row_lut, row_scale)
+        j = _edge_index(pa, col_lo, col_first, col_next, col_scale)
+        i = _edge_index(pb, row_lo, row_first, row_next, row_scale)
         d = math.sqrt(x * x + y * y + z * z)
         if not math.isfinite(d) or (px == 0.0 and py == 0.0 and pz == 0.0):
             d = math.nan
             pa = math.nan
         ranges[k] = d
-        # NaN (a zero or non-finite point) fails every comparison: outside.
-        if (pa >= col_lo) and (pa <= col_hi) and (pb >= row_lo) and (pb <= row_hi):
-            rows[k] = n_rows - 1 - i
-            cols[k] = n_cols - 1 - j
-        else:
-            rows[k] = -1
-            cols[k] = -1
+        # NaN (a zero or non-finite point) fails every comparison: outside. Selects, not
+        # branches: in a shuffled cloud "inside" is a coin toss the predictor loses.
+        inside = (pa >= col_lo) and (pa <= col_hi) and (pb >= row_lo) and (pb <= row_hi)
+        rows[k] = n_rows - 1 - i if inside else -1
+        cols[k] = n_cols - 1 - j if inside else -1
 
 
 _IDENTITY = np.eye(3)

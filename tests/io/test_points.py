@@ -16,6 +16,7 @@ from afford.geometry import (
     angles_deg,
     direction_pixels,
     downscale,
+    pixel_tables,
     points,
     unit_directions,
     valid_mask,
@@ -78,6 +79,32 @@ def test_the_pixel_of_any_direction_is_the_angles_formula_floored(spec):
     assert np.allclose(
         np.tan(np.radians(beta_c)), (lambda d: d[:, 0, 1] / d[:, 0, 0])(unit_directions(spec))
     )
+
+
+@pytest.mark.parametrize("raw", [False, True])
+@pytest.mark.parametrize("spec", SPECS, ids=["paper", "narrow", "tiny"])
+def test_the_lookup_tables_find_the_edge_below_with_one_comparison(spec, raw):
+    """``first[b] + (q >= next[b])`` (the kernel's step, here in NumPy's same float64 operations)
+    is the last edge at or below ``q``, for ``q`` on every edge, beside it, and at random."""
+    tables = pixel_tables(spec, raw=raw)
+    for edges, first, nxt, scale in (
+        (tables.col_edges, tables.col_first, tables.col_next, tables.col_scale),
+        (tables.row_edges, tables.row_first, tables.row_next, tables.row_scale),
+    ):
+        n = edges.size - 1
+        rng = np.random.default_rng(3)
+        q = np.concatenate(
+            [
+                edges,
+                np.nextafter(edges, -np.inf)[1:],
+                np.nextafter(edges, np.inf)[:-1],
+                rng.uniform(edges[0], edges[-1], 50_000),
+            ]
+        )
+        b = np.clip(np.trunc((q - edges[0]) * scale), 0, first.size - 1).astype(np.int64)
+        found = first[b] + (q >= nxt[b])
+        expected = np.minimum(np.searchsorted(edges, q, side="right") - 1, n - 1)
+        np.testing.assert_array_equal(found, expected)
 
 
 def test_directions_outside_the_image_are_minus_one():
