@@ -1,5 +1,6 @@
 """Results equal afford 0.2.0's: same data, seed and settings give the same predictions, margins,
-selected features, cross-validated accuracies and search choices.
+selected features, cross-validated accuracies and search choices (the SVM's weights and margins
+to the last bits, which differ between CPU families).
 
 ``fixtures/v020_learning.json`` holds 0.2.0's outputs (its ``AffordanceModel``,
 ``cross_validate`` and ``search_behaviour``, run at commit 79b3cb9) on ``planted_problem``
@@ -56,12 +57,17 @@ def test_models_equal_020(data, name):
     start, stop = expected["train"]
     model = AffordanceModel(config_of(expected["params"])).fit(X[start:stop], Y[start:stop])
     held_out = X[180:]
-    np.testing.assert_array_equal(model.decision_function(held_out), expected["decision"])
+    # The SVM's weights to the last bits only: the SVM solvers' floating-point sums differ in
+    # them between CPU families (the fixtures are from an Intel Xeon; on an AMD EPYC the
+    # weights and margins differ by up to 1.5e-10, every prediction and selection the same).
+    np.testing.assert_allclose(
+        model.decision_function(held_out), expected["decision"], rtol=1e-8, atol=1e-9
+    )
     np.testing.assert_array_equal(model.predict(held_out), expected["predict"])
     for b, behaviour in enumerate(model.behaviours_):
         np.testing.assert_array_equal(behaviour.selected, expected["selected"][b])
-        np.testing.assert_array_equal(behaviour.coef, expected["coef"][b])
-        assert behaviour.intercept == expected["intercept"][b]
+        np.testing.assert_allclose(behaviour.coef, expected["coef"][b], rtol=1e-8, atol=1e-9)
+        assert behaviour.intercept == pytest.approx(expected["intercept"][b], rel=1e-8, abs=1e-9)
         np.testing.assert_array_equal(behaviour.relevance, expected["relevance"][b])
     np.testing.assert_array_equal(model.scaler_min_, expected["scaler_min"])
     np.testing.assert_array_equal(model.scaler_scale_, expected["scaler_scale"])
