@@ -212,6 +212,10 @@ def learn(
         ),
     ] = "1000",
     seed: Annotated[int, typer.Option(help="Seed of ReliefF's draws and the folds.")] = 0,
+    false_afforded_cost: Annotated[
+        float,
+        typer.Option(help="SVM weight of a failed outcome against an afforded one (1: paper)."),
+    ] = 1.0,
     overwrite: Annotated[bool, typer.Option(help="Replace an existing model file.")] = False,
     as_json: JsonFlag = False,
 ) -> None:
@@ -219,7 +223,12 @@ def learn(
     from afford.commands.learning import config_from_flags, learn_command, render_learn
 
     config = config_from_flags(
-        features=features, C=cost, solver=solver, iterations=iterations, seed=seed
+        features=features,
+        C=cost,
+        solver=solver,
+        iterations=iterations,
+        seed=seed,
+        false_afforded_cost=false_afforded_cost,
     )
     result = learn_command(
         data,

@@ -63,11 +63,18 @@ FLAGS = {
     "solver": "--solver",
     "n_iterations": "--iterations",
     "random_state": "--seed",
+    "false_afforded_cost": "--false-afforded-cost",
 }
 
 
 def config_from_flags(
-    *, features: int, C: float, solver: str, iterations: str, seed: int
+    *,
+    features: int,
+    C: float,
+    solver: str,
+    iterations: str,
+    seed: int,
+    false_afforded_cost: float = 1.0,
 ) -> LearningConfig:
     """The :class:`LearningConfig` of ``afford learn``'s flags; errors name the flag."""
     with named_as_flags(FLAGS):
@@ -77,6 +84,7 @@ def config_from_flags(
             solver=solver,
             n_iterations=parse_iterations(iterations),
             random_state=seed,
+            false_afforded_cost=false_afforded_cost,
         )
 
 

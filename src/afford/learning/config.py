@@ -80,6 +80,12 @@ class LearningConfig:
         ReliefF's ``k``, nearest hits and misses per sample (the paper: 10).
     random_state : int in [0, 2**32) or None, default 0
         Seed of ReliefF's draws and of the cross-validation folds.
+    false_afforded_cost : float, default 1
+        Weight, in the SVM's loss, of an outcome of the negative class (``classes_[0]``: the
+        behaviour failed) against one of the positive (afforded). Above 1 the SVM pays more for
+        calling afforded what fails, the error that makes a robot crash, and so makes fewer of
+        them, at the price of more false "not afforded" (docs/generalisation.md). 1: the
+        paper's unweighted SVM, bit for bit.
     """
 
     n_relevant: PositiveInt | None = 320
@@ -89,6 +95,7 @@ class LearningConfig:
     n_iterations: Iterations | Literal["all"] | None = PAPER_ITERATIONS
     n_neighbors: PositiveInt = 10
     random_state: Seed | None = 0
+    false_afforded_cost: PositiveFloat = 1.0
 
 
 def max_iterations(n_samples: int) -> int:
@@ -127,12 +134,16 @@ def check_iterations(
 
 
 def make_svm(config: LearningConfig) -> LinearSVC | SVC:
-    """The unfitted linear SVM of ``config`` (its ``solver`` and ``C``)."""
+    """The unfitted linear SVM of ``config`` (its ``solver``, ``C`` and
+    ``false_afforded_cost``), for labels coded 0 (failed) and 1 (afforded)."""
+    cost = config.false_afforded_cost
+    # No class_weight at all at cost 1: the paper's SVM exactly, as before the option existed.
+    weights = None if cost == 1.0 else {0: cost, 1: 1.0}
     if config.solver == "liblinear":
         # Primal trust-region Newton on the squared hinge: converges where the dual hinge
         # stops at max_iter, and is ~80 x faster than libsvm at these sizes (bench_svm.py).
-        return LinearSVC(C=config.C, dual=False)
-    return SVC(kernel="linear", C=config.C, cache_size=1000)
+        return LinearSVC(C=config.C, dual=False, class_weight=weights)
+    return SVC(kernel="linear", C=config.C, cache_size=1000, class_weight=weights)
 
 
 @frozen

@@ -2,6 +2,7 @@
 
 - :mod:`~afford.sim.samplers.params`: each sampler's frozen, validated parameters;
 - :mod:`~afford.sim.samplers.draws`: the draws (all randomness from the seed given);
+- :mod:`~afford.sim.samplers.simple`: ``simple``, clutter with fixed boxes (generalisation);
 - :mod:`~afford.sim.samplers.registry`: the names, :func:`sample_scene`, :func:`resolve_params`.
 """
 
@@ -22,6 +23,7 @@ from afford.sim.samplers.registry import (
     resolve_params,
     sample_scene,
 )
+from afford.sim.samplers.simple import FIXED_TYPES, SimpleParams
 
 __all__ = [
     "ClutterParams",
@@ -30,6 +32,8 @@ __all__ = [
     "GapParams",
     "FurnitureParams",
     "OfficeParams",
+    "SimpleParams",
+    "FIXED_TYPES",
     "CLUTTER_TYPES",
     "FURNITURE_TYPES",
     "Sampler",

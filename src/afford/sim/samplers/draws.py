@@ -44,6 +44,8 @@ __all__ = [
     "DrawnRoom",
     "draw_uniform",
     "clear_of_others",
+    "clutter_maker",
+    "min_x",
     "draw_clutter",
     "draw_hanging",
     "draw_ramp",
@@ -59,7 +61,8 @@ def draw_uniform(rng: np.random.Generator, bounds: tuple[float, float]) -> float
     return float(hi - (hi - lo) * rng.random())
 
 
-def _min_x(obj: SceneObject) -> float:
+def min_x(obj: SceneObject) -> float:
+    """The smallest x of an object's footprint (how far ahead of the robot it begins), metres."""
     return min(x for x, _ in footprint_corners(obj))
 
 
@@ -77,10 +80,10 @@ def _count(rng: np.random.Generator, p: ClutterParams | HangingParams) -> int:
     return int(rng.integers(p.min_objects, p.max_objects, endpoint=True))
 
 
-def _clutter_maker(
+def clutter_maker(
     rng: np.random.Generator, p: ClutterParams, kind: str
 ) -> Callable[[tuple[float, float]], SceneObject]:
-    """Draw the size (and yaw) of one ``kind``; return what builds it at a centre."""
+    """Draw the size (and yaw) of one clutter ``kind``; return what builds it at a centre."""
     if kind == "box":
         size = (
             draw_uniform(rng, p.box_side_range_m),
@@ -107,10 +110,10 @@ def draw_clutter(rng: np.random.Generator, p: ClutterParams) -> list[SceneObject
     placed: list[SceneObject] = []
     for _ in range(_count(rng, p)):
         kind = p.types[int(rng.integers(len(p.types)))]
-        make = _clutter_maker(rng, p, kind)
+        make = clutter_maker(rng, p, kind)
         for _try in range(p.max_tries_per_object):
             obj = make((draw_uniform(rng, p.x_range_m), draw_uniform(rng, p.y_range_m)))
-            if _min_x(obj) >= p.keep_clear_x_m and clear_of_others(obj, placed, p.min_spacing_m):
+            if min_x(obj) >= p.keep_clear_x_m and clear_of_others(obj, placed, p.min_spacing_m):
                 placed.append(obj)
                 break
     return placed
@@ -228,10 +231,10 @@ def draw_furniture(rng: np.random.Generator, p: FurnitureParams) -> list[SceneOb
     obj = None
     for _try in range(p.max_tries):
         obj = make((draw_uniform(rng, p.x_range_m), draw_uniform(rng, p.y_range_m)))
-        if _min_x(obj) >= p.keep_clear_x_m:
+        if min_x(obj) >= p.keep_clear_x_m:
             return [obj]
     # No position kept the robot clear: push the last one forward until it does.
-    shift = p.keep_clear_x_m - _min_x(obj)
+    shift = p.keep_clear_x_m - min_x(obj)
     return [make((obj.center[0] + shift, obj.center[1]))]
 
 

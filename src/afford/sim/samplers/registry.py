@@ -32,6 +32,7 @@ from afford.sim.samplers.params import (
     OfficeParams,
     RampParams,
 )
+from afford.sim.samplers.simple import SimpleParams, draw_simple
 from afford.sim.scene import Scene, SceneObject
 from afford.validation import NonNegativeInt, from_dict, to_dict, validate
 
@@ -69,6 +70,12 @@ SAMPLERS: dict[str, Sampler] = {
         Sampler("ramp", RampParams, draw_ramp, "one ramp at a random pose and slope (paper 5.2.2)"),
         Sampler(
             "gap", GapParams, draw_gap, "one trench 10-100 cm ahead, 0-45 cm wide (paper 5.2.3)"
+        ),
+        Sampler(
+            "simple",
+            SimpleParams,
+            draw_simple,
+            "clutter's objects with fixed posts, bars, slabs and blocks ahead (generalisation)",
         ),
         Sampler(
             "furniture",
@@ -131,8 +138,8 @@ def sample_scene(name: str, *, seed: SeedLike, params: Mapping[str, object] | No
     Parameters
     ----------
     name : str
-        A key of :data:`SAMPLERS`: ``clutter``, ``hanging``, ``ramp``, ``gap``, ``furniture`` or
-        ``office``.
+        A key of :data:`SAMPLERS`: ``clutter``, ``hanging``, ``ramp``, ``gap``, ``simple``,
+        ``furniture`` or ``office``.
     seed : int, numpy.random.SeedSequence or numpy.random.Generator
         The only source of randomness. A Generator is used (and advanced) as given.
     params : mapping, optional
