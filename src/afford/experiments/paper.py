@@ -184,3 +184,18 @@ TABLE6_RIGHT: dict[str, tuple[int, ...]] = {
 }
 
 __all__ += ["FIGURE14_ACCURACY", "TABLE5_RELIEFF_RANKS", "TABLE6_RIGHT"]
+
+#: The Appendix (Figures 16-18) gives its results as figures, without numbers; what its text
+#: finds, as the keys :func:`afford.experiments.parameters.findings` checks on our numbers.
+APPENDIX_FINDINGS: dict[str, str] = {
+    "medium_best": "medium resolutions (5x5 or 10x10) are best (body size, Figure 16)",
+    "no_single_best": "no single resolution is best for all behaviours (boxes, Figure 17(a))",
+    "overlap_even_boxes": "overlapping layers: better, more even over behaviours (Figure 17(a))",
+    "overlap_even_simple": "the same with all simple objects (Figure 17(b))",
+    "overlap_more_evident": "the overlap's effect is more evident with all simple objects",
+    "more_features_simple": "with all simple objects more features should be used (Figure 18)",
+}
+#: The medium resolutions of the Appendix's first finding.
+APPENDIX_MEDIUM_GRIDS: tuple[str, ...] = ("5x5", "10x10")
+
+__all__ += ["APPENDIX_FINDINGS", "APPENDIX_MEDIUM_GRIDS"]

@@ -151,6 +151,12 @@ EXPERIMENTS: dict[str, Experiment] = {
             title="A wrapper (sequential forward selection) beside ReliefF, and eight setups",
             module="afford.experiments.selection",
         ),
+        Experiment(
+            name="parameters",
+            section="paper Appendix, Figures 16-18",
+            title="Grid resolution, overlapping layers and the number of features",
+            module="afford.experiments.parameters",
+        ),
     )
 }
 
