@@ -168,17 +168,28 @@ class ExperimentContext:
 
     # -- models ---------------------------------------------------------------------------------
     def learned(
-        self, dataset: Path, *, n_relevant: int = 160, C: float = 250.0, cv: int = 5
+        self,
+        dataset: Path,
+        *,
+        n_relevant: int = 160,
+        C: float = 250.0,
+        cv: int = 5,
+        false_afforded_cost: float = 1.0,
     ) -> Learned:
-        """The model learned from ``dataset`` (ReliefF top ``n_relevant``, linear SVM ``C``),
-        with its ``cv``-fold cross-validated scores; cached under ``data_dir/models``."""
+        """The model learned from ``dataset`` (ReliefF top ``n_relevant``, linear SVM ``C``,
+        ``false_afforded_cost``), with its ``cv``-fold cross-validated scores; cached under
+        ``data_dir/models``."""
         from afford.io.datasets import open_dataset
         from afford.io.json import json_ready
         from afford.io.models import read_model, save_model
         from afford.learning import LearningConfig, learn
 
-        config = LearningConfig(n_relevant=n_relevant, C=C)
-        key = cache_key({"dataset": dataset.name, "config": dataclasses.asdict(config), "cv": cv})
+        config = LearningConfig(n_relevant=n_relevant, C=C, false_afforded_cost=false_afforded_cost)
+        settings = dataclasses.asdict(config)
+        if false_afforded_cost == 1.0:
+            # Keyed as before the setting existed: models cached then are still found.
+            del settings["false_afforded_cost"]
+        key = cache_key({"dataset": dataset.name, "config": settings, "cv": cv})
         folder = self.data_dir / "models"
         folder.mkdir(parents=True, exist_ok=True)
         stem = f"{dataset.stem}-n{n_relevant}-{key}"

@@ -157,6 +157,12 @@ EXPERIMENTS: dict[str, Experiment] = {
             title="Grid resolution, overlapping layers and the number of features",
             module="afford.experiments.parameters",
         ),
+        Experiment(
+            name="generalisation",
+            section="after paper 5.4.2",
+            title="From simple objects to furniture never seen: each cause measured",
+            module="afford.experiments.generalisation",
+        ),
     )
 }
 

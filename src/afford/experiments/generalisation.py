@@ -1,0 +1,339 @@
+"""``generalisation`` (after paper 5.4.2): from simple objects to furniture never seen.
+
+The clutter model (5.1) calls "afforded" much of what its body in fact hits on tables and
+chairs (docs/generalisation.md). This experiment measures, on the same held-out furniture
+episodes and a held-out clutter set, what each candidate cause is worth:
+
+* the **training scenes**: ``clutter`` (5.1) against ``simple`` (clutter's objects with fixed
+  posts, bars, slabs and blocks; :mod:`afford.sim.samplers.simple`) and both together;
+* the **amount of data**: the clutter model from a quarter and a half of its episodes;
+* the **class balance and decision threshold**: a cost on false "afforded"
+  (``LearningConfig.false_afforded_cost``);
+* the **feature normalisation**: the min-max scaling fitted on the training scenes, clipped to
+  [0, 1] at prediction so that a new scene's features cannot leave the range the SVM saw;
+* the **number of features** n;
+* a **stronger learner**: gradient-boosted trees on all 3900 features.
+
+Furniture never enters training; tables and chairs are only ever test scenes, explored with
+seeds apart from those the recipe was chosen on (the ``furniture`` experiment's). Every label
+is what the robot achieved in the physics.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from afford.experiments.clutter import SIZES as CLUTTER_SIZES
+from afford.experiments.context import ExperimentContext
+from afford.experiments.furniture_transfer import FAMILIES, GO_FORWARD
+from afford.experiments.paper import FURNITURE
+from afford.experiments.registry import ExperimentOutput, Headline
+
+__all__ = ["RECIPE", "SIZES", "TESTS", "clipped_margins", "run", "scores"]
+
+#: The test sets: the three furniture families and held-out clutter.
+TESTS: tuple[str, ...] = (*FAMILIES, "clutter")
+
+#: The recommended recipe's variant (docs/generalisation.md): ``simple`` scenes, the paper's
+#: learner and settings.
+RECIPE = "simple"
+
+#: Sizes per scale. ``episodes``, ``n_relevant``, ``C``, ``cv``: the clutter experiment's, so
+#: its dataset and model are shared; the simple dataset has as many episodes. Test sets:
+#: ``test_per_family`` episodes of each family and ``clutter_test`` of clutter, explored at the
+#: run's seed plus ``held_out_offset`` (quick: the furniture experiment's own sets).
+SIZES: dict[str, dict[str, Any]] = {
+    "quick": {
+        **CLUTTER_SIZES["quick"],
+        "test_per_family": 40,
+        "clutter_test": 40,
+        "held_out_offset": 0,
+        "subsets": (100,),
+        "costs": (4.0,),
+        "features": (40,),
+        "trees": True,
+    },
+    "paper": {
+        **CLUTTER_SIZES["paper"],
+        "test_per_family": 500,
+        "clutter_test": 1000,
+        "held_out_offset": 100,
+        "subsets": (1250, 2500),
+        "costs": (2.0, 4.0),
+        "features": (80, 1000),
+        "trees": True,
+    },
+}
+
+
+def clipped_margins(model: Any, X: np.ndarray) -> np.ndarray:
+    """(n, k) SVM margins of ``model`` (an :class:`~afford.learning.AffordanceModel`) with each
+    selected feature's min-max scaling clipped to [0, 1] (the range of the training scenes)."""
+    X = np.asarray(X)
+    out = np.empty((X.shape[0], len(model.behaviours_)))
+    for b, m in enumerate(model.behaviours_):
+        if m.constant:
+            out[:, b] = m.intercept
+            continue
+        scaled = X[:, m.selected].astype(np.float64) * m.scale + m.offset
+        np.clip(scaled, 0.0, 1.0, out=scaled)
+        out[:, b] = scaled @ m.coef + m.intercept
+    return out
+
+
+def scores(predicted: np.ndarray, actual: np.ndarray) -> dict[str, Any]:
+    """Go-forward's accuracy, confusion ``[[TN, FP], [FN, TP]]`` and false-afforded rate
+    (FP / failures), and the mean accuracy over the behaviours.
+
+    Parameters
+    ----------
+    predicted, actual : (n, k) bool
+    """
+    p, a = predicted[:, GO_FORWARD], actual[:, GO_FORWARD]
+    tn, fp = int(np.sum(~p & ~a)), int(np.sum(p & ~a))
+    fn, tp = int(np.sum(~p & a)), int(np.sum(p & a))
+    return {
+        "go_forward": float(np.mean(p == a)),
+        "mean_of_seven": float(np.mean(predicted == actual)),
+        "confusion": [[tn, fp], [fn, tp]],
+        "false_afforded_rate": fp / (tn + fp) if tn + fp else None,
+        "traversable_share": float(np.mean(a)),
+        "n": int(a.shape[0]),
+    }
+
+
+def _arrays(path: Any) -> tuple[np.ndarray, np.ndarray]:
+    from afford.io.datasets import open_dataset
+
+    data = open_dataset(path)
+    done = data.done
+    return np.asarray(data.features[done]), np.asarray(data.outcomes[done]).astype(bool)
+
+
+def _fit_svm(X: np.ndarray, Y: np.ndarray, config: Any) -> Any:
+    from afford.learning import AffordanceModel
+
+    return AffordanceModel(config).fit(X, Y.astype(np.int8))
+
+
+def _fit_trees(X: np.ndarray, Y: np.ndarray, seed: int) -> Callable[[np.ndarray], np.ndarray]:
+    """Gradient-boosted trees per behaviour (scikit-learn's defaults, no early stopping)."""
+    from sklearn.ensemble import HistGradientBoostingClassifier
+
+    models: list[Any] = []
+    for b in range(Y.shape[1]):
+        y = Y[:, b]
+        if y.all() or not y.any():
+            models.append(bool(y[0]))
+            continue
+        tree = HistGradientBoostingClassifier(early_stopping=False, random_state=seed)
+        models.append(tree.fit(X, y))
+
+    def predict(features: np.ndarray) -> np.ndarray:
+        columns = [
+            np.full(features.shape[0], m) if isinstance(m, bool) else m.predict(features)
+            for m in models
+        ]
+        return np.stack(columns, axis=1).astype(bool)
+
+    return predict
+
+
+def _variants(sizes: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """Every variant: its name, the study it belongs to, training set, subset, settings."""
+    n, C = int(sizes["n_relevant"]), float(sizes["C"])
+    base = {"n_relevant": n, "C": C, "cost": 1.0, "clip": False, "learner": "svm", "subset": None}
+    out = [
+        {"name": "clutter", "study": "baseline", "train": "clutter", **base},
+        {"name": "simple", "study": "training scenes", "train": "simple", **base},
+        {"name": "clutter + simple", "study": "training scenes", "train": "both", **base},
+    ]
+    for subset in sizes["subsets"]:
+        out.append(
+            {
+                "name": f"clutter, {subset} episodes",
+                "study": "amount of data",
+                "train": "clutter",
+                **{**base, "subset": int(subset)},
+            }
+        )
+    for train in ("clutter", "simple"):
+        for cost in sizes["costs"]:
+            out.append(
+                {
+                    "name": f"{train}, false-afforded cost {cost:g}",
+                    "study": "class balance",
+                    "train": train,
+                    **{**base, "cost": float(cost)},
+                }
+            )
+        out.append(
+            {
+                "name": f"{train}, clipped scaling",
+                "study": "normalisation",
+                "train": train,
+                **{**base, "clip": True},
+            }
+        )
+    for k in sizes["features"]:
+        out.append(
+            {
+                "name": f"clutter, n = {k}",
+                "study": "number of features",
+                "train": "clutter",
+                **{**base, "n_relevant": int(k)},
+            }
+        )
+    if sizes["trees"]:
+        for train in ("clutter", "simple"):
+            out.append(
+                {
+                    "name": f"{train}, gradient-boosted trees",
+                    "study": "stronger learner",
+                    "train": train,
+                    **{**base, "learner": "trees", "n_relevant": None, "C": None},
+                }
+            )
+    return out
+
+
+def _evaluate(
+    variant: Mapping[str, Any],
+    train: tuple[np.ndarray, np.ndarray],
+    tests: Mapping[str, tuple[np.ndarray, np.ndarray]],
+    seed: int,
+    cached: Any = None,
+) -> dict[str, Any]:
+    """The variant's scores on every test set (a model is fit unless ``cached`` is given)."""
+    from afford.learning import LearningConfig
+
+    X, Y = train
+    if variant["subset"] is not None:
+        X, Y = X[: variant["subset"]], Y[: variant["subset"]]
+    if variant["learner"] == "trees":
+        predict = _fit_trees(X, Y, seed)
+    else:
+        model = cached
+        if model is None:
+            config = LearningConfig(
+                n_relevant=variant["n_relevant"],
+                C=variant["C"],
+                false_afforded_cost=variant["cost"],
+            )
+            model = _fit_svm(X, Y, config)
+        if variant["clip"]:
+
+            def predict(features: np.ndarray, model: Any = model) -> np.ndarray:
+                return clipped_margins(model, features) > 0
+
+        else:
+
+            def predict(features: np.ndarray, model: Any = model) -> np.ndarray:
+                return np.asarray(model.decision_function(features)) > 0
+
+    result = {name: scores(predict(Xt), Yt) for name, (Xt, Yt) in tests.items()}
+    return {"n_train": int(X.shape[0]), "tests": result}
+
+
+def run(ctx: ExperimentContext) -> ExperimentOutput:
+    """Explore (or reuse) the training and test sets, fit every variant, score it."""
+    from afford.experiments.generalisation_report import body, figure
+
+    sizes = ctx.sizes
+    episodes = int(sizes["episodes"])
+    held_out = ctx.seed + int(sizes["held_out_offset"])
+    paths = {
+        "clutter": ctx.dataset("clutter", episodes),
+        "simple": ctx.dataset("simple", episodes),
+    }
+    test_paths = {
+        family: ctx.dataset(
+            "furniture", int(sizes["test_per_family"]), params={"types": [family]}, seed=held_out
+        )
+        for family in FAMILIES
+    }
+    test_paths["clutter"] = ctx.dataset("clutter", int(sizes["clutter_test"]), seed=held_out + 1)
+    tests = {name: _arrays(path) for name, path in test_paths.items()}
+    train = {name: _arrays(path) for name, path in paths.items()}
+    train["both"] = tuple(
+        np.concatenate([train["clutter"][i], train["simple"][i]]) for i in range(2)
+    )
+    learned = {
+        name: ctx.learned(paths[name], n_relevant=sizes["n_relevant"], C=sizes["C"], cv=sizes["cv"])
+        for name in ("clutter", "simple")
+    }
+    rows = []
+    variants = _variants(sizes)
+    for k, variant in enumerate(variants):
+        ctx.say(k, len(variants), f"generalisation: {variant['name']}")
+        reuse = (
+            variant["train"] in learned
+            and variant["learner"] == "svm"
+            and variant["subset"] is None
+            and variant["cost"] == 1.0
+            and variant["n_relevant"] == sizes["n_relevant"]
+        )
+        key = {
+            "variant": variant,
+            "train": [p.name for p in paths.values()],
+            "tests": {name: p.name for name, p in test_paths.items()},
+        }
+
+        def compute(variant: Mapping[str, Any] = variant, reuse: bool = reuse) -> Any:
+            cached = learned[variant["train"]].model if reuse else None
+            return _evaluate(variant, train[variant["train"]], tests, ctx.seed, cached)
+
+        rows.append({**variant, **ctx.memo(f"generalisation-{variant['name']}", key, compute)})
+    ctx.say(len(variants), len(variants), "generalisation: scored")
+    figure(rows, ctx.folder / "generalisation.png")
+    cv = {name: learned[name].mean for name in learned}
+    recipe = next(r for r in rows if r["name"] == RECIPE)
+    headline = [
+        Headline(
+            name=f"{RECIPE} model, {family.replace('_', ' ')}: go-forward accuracy",
+            unit="%",
+            ours=recipe["tests"][family]["go_forward"],
+            paper=FURNITURE[family]["accuracy"],
+        )
+        for family in FAMILIES
+    ]
+    headline += [
+        Headline(
+            name=f"{RECIPE} model, {family.replace('_', ' ')}: mean accuracy of seven",
+            unit="%",
+            ours=recipe["tests"][family]["mean_of_seven"],
+        )
+        for family in FAMILIES
+    ]
+    baseline = next(r for r in rows if r["name"] == "clutter")
+    headline += [
+        Headline(
+            name=f"{name} model, held-out clutter: mean accuracy of seven",
+            unit="%",
+            ours=r["tests"]["clutter"]["mean_of_seven"],
+        )
+        for name, r in (("clutter", baseline), (RECIPE, recipe))
+    ]
+    results = {
+        "datasets": {name: p.name for name, p in paths.items()},
+        "tests": {name: p.name for name, p in test_paths.items()},
+        "held_out_seed": held_out,
+        "recipe": RECIPE,
+        "cv": cv,
+        "rows": rows,
+        "paper": {family: FURNITURE[family] for family in FAMILIES},
+    }
+    return ExperimentOutput(
+        results=results,
+        markdown=body(rows, sizes, cv, seed=ctx.seed, held_out=held_out, recipe=RECIPE),
+        headline=headline,
+        figures=["generalisation.png"],
+    )
+
+
+def study_rows(rows: Sequence[Mapping[str, Any]], study: str) -> list[Mapping[str, Any]]:
+    """The baseline and the rows of one ``study``."""
+    return [r for r in rows if r["study"] in ("baseline", study)]

@@ -1,0 +1,157 @@
+"""The report and figure of ``generalisation`` (:mod:`afford.experiments.generalisation`)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from afford.experiments.furniture_transfer import FAMILIES
+from afford.experiments.paper import FURNITURE
+
+__all__ = ["body", "figure", "goal_lines"]
+
+
+def _pct(value: float | None) -> str:
+    return "-" if value is None else f"{100 * value:.1f} %"
+
+
+def _pooled_false_afforded(row: Mapping[str, Any]) -> float | None:
+    """FP / (TN + FP) of go-forward over the three furniture families together."""
+    tn = sum(row["tests"][f]["confusion"][0][0] for f in FAMILIES)
+    fp = sum(row["tests"][f]["confusion"][0][1] for f in FAMILIES)
+    return fp / (tn + fp) if tn + fp else None
+
+
+def goal_lines(rows: Sequence[Mapping[str, Any]], recipe: str) -> list[str]:
+    """The issue's goal, checked: the recipe's go-forward accuracy per family against the
+    paper's, and its held-out clutter accuracy against the clutter model's (within 1 point)."""
+    by_name = {r["name"]: r for r in rows}
+    ours, base = by_name[recipe], by_name["clutter"]
+    lines = []
+    for family in FAMILIES:
+        got, paper = ours["tests"][family]["go_forward"], FURNITURE[family]["accuracy"]
+        verdict = "at or above" if got >= paper else "below"
+        lines.append(
+            f"- {family.replace('_', ' ')}: {_pct(got)} go-forward, {verdict} the paper's "
+            f"{_pct(paper)} (the clutter model: {_pct(base['tests'][family]['go_forward'])})."
+        )
+    got = ours["tests"]["clutter"]["mean_of_seven"]
+    was = base["tests"]["clutter"]["mean_of_seven"]
+    within = "within" if got >= was - 0.01 else "not within"
+    lines.append(
+        f"- held-out clutter, mean of seven: {_pct(got)} against the clutter model's "
+        f"{_pct(was)}: {within} 1 point."
+    )
+    return lines
+
+
+def body(
+    rows: Sequence[Mapping[str, Any]],
+    sizes: Mapping[str, Any],
+    cv: Mapping[str, Mapping[str, Any]],
+    *,
+    seed: int,
+    held_out: int,
+    recipe: str,
+) -> str:
+    """The report's Markdown body (``held_out``: the test sets' seed, ``seed``: the run's)."""
+    header = (
+        "| variant | study | training episodes | "
+        + " | ".join(f"{f.replace('_', ' ')}: go-forward / mean of 7" for f in FAMILIES)
+        + " | held-out clutter: go-forward / mean of 7 | furniture false-afforded rate |"
+    )
+    lines = [header, "|---|---|---:|" + "---:|" * (len(FAMILIES) + 2)]
+    for r in rows:
+        cells = " | ".join(
+            f"{_pct(r['tests'][t]['go_forward'])} / {_pct(r['tests'][t]['mean_of_seven'])}"
+            for t in (*FAMILIES, "clutter")
+        )
+        lines.append(
+            f"| {r['name']} | {r['study']} | {r['n_train']} | {cells} | "
+            f"{_pct(_pooled_false_afforded(r))} |"
+        )
+    paper = " | ".join(f"{_pct(FURNITURE[f]['accuracy'])} / -" for f in FAMILIES)
+    lines.append(f"| paper (clutter-trained) | - | - | {paper} | - | - |")
+    confusion = [
+        "| variant | " + " | ".join(f.replace("_", " ") for f in FAMILIES) + " |",
+        "|---|" + "---|" * len(FAMILIES),
+    ]
+    for r in rows:
+        if r["name"] in ("clutter", recipe):
+            cells = " | ".join(str(r["tests"][f]["confusion"]) for f in FAMILIES)
+            confusion.append(f"| {r['name']} | {cells} |")
+    shares = ", ".join(
+        f"{f.replace('_', ' ')} {_pct(rows[0]['tests'][f]['traversable_share'])} "
+        f"(paper {_pct(FURNITURE[f]['traversable'])})"
+        for f in FAMILIES
+    )
+    cv_text = ", ".join(
+        f"{name} {_pct(scores['accuracy'])}" for name, scores in cv.items() if scores
+    )
+    return "\n".join(
+        [
+            "## Every cause, on the same held-out sets",
+            "",
+            f"Training: {sizes['episodes']} episodes of `clutter` (5.1) or of `simple` "
+            "(clutter's objects with fixed posts, bars, slabs and blocks; never a table or a "
+            f"chair), ReliefF top n = {sizes['n_relevant']} and a linear SVM with C = "
+            f"{sizes['C']:g} unless the row says otherwise. Tests: {sizes['test_per_family']} "
+            f"`furniture` episodes per family and {sizes['clutter_test']} `clutter` episodes, "
+            f"explored at seed {held_out} (and {held_out + 1} for clutter), "
+            + (
+                "apart from every training set and from the `furniture` experiment's sets, on "
+                "which the recipe was chosen. "
+                if held_out != seed
+                else "apart from every training set (at this scale the furniture sets are the "
+                "`furniture` experiment's own). "
+            )
+            + f"Traversable (go-forward succeeded in the physics): {shares}. "
+            f"{sizes['cv']}-fold cross-validated mean accuracy on the training scenes: "
+            f"{cv_text}.",
+            "",
+            "\n".join(lines),
+            "",
+            "The false-afforded rate is the share of the furniture episodes in which going "
+            "forward failed that the model called afforded: the errors that make a robot crash.",
+            "",
+            "![go-forward accuracy per variant](generalisation.png)",
+            "",
+            f"## The recipe (`{recipe}`) against the goal",
+            "",
+            "\n".join(goal_lines(rows, recipe)),
+            "",
+            "## Go-forward confusion [[TN, FP], [FN, TP]]",
+            "",
+            "\n".join(confusion),
+        ]
+    )
+
+
+def figure(rows: Sequence[Mapping[str, Any]], path: Any) -> None:
+    """Go-forward accuracy of every variant on each test set, the paper's as lines."""
+    from matplotlib.figure import Figure
+
+    from afford._files import atomic_savefig
+
+    tests = (*FAMILIES, "clutter")
+    fig = Figure(figsize=(10, 0.32 * len(rows) + 1.8))
+    axes = fig.subplots(1, len(tests), sharey=True)
+    y = np.arange(len(rows))
+    for ax, test in zip(axes, tests, strict=True):
+        values = [100 * r["tests"][test]["go_forward"] for r in rows]
+        colours = ["tab:gray" if r["study"] == "baseline" else "tab:blue" for r in rows]
+        ax.barh(y, values, color=colours)
+        if test in FURNITURE:
+            ax.axvline(100 * FURNITURE[test]["accuracy"], color="tab:red", lw=1, label="paper")
+            ax.legend(fontsize=7, loc="lower left")
+        ax.set_xlim(40, 100)
+        ax.set_title(test.replace("_", " "), fontsize=9)
+        ax.set_xlabel("go-forward accuracy (%)", fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[0].set_yticks(y, [r["name"] for r in rows])
+    axes[0].invert_yaxis()
+    fig.suptitle("furniture never seen in training, and held-out clutter", fontsize=10)
+    fig.tight_layout()
+    atomic_savefig(path, fig, dpi=110)
