@@ -42,29 +42,33 @@ TESTS: tuple[str, ...] = (*FAMILIES, "clutter")
 RECIPE = "simple"
 
 #: Sizes per scale. ``episodes``, ``n_relevant``, ``C``, ``cv``: the clutter experiment's, so
-#: its dataset and model are shared; the simple dataset has as many episodes. Test sets:
-#: ``test_per_family`` episodes of each family and ``clutter_test`` of clutter, explored at the
-#: run's seed plus ``held_out_offset`` (quick: the furniture experiment's own sets).
+#: its dataset and model are shared; ``simple_episodes`` of ``simple`` (as many at paper scale;
+#: fewer at quick, for the test suite's time). Test sets: ``test_per_family`` episodes of each
+#: family and ``clutter_test`` of clutter, explored at the run's seed plus ``held_out_offset``
+#: (quick: the furniture experiment's own sets). ``tree_iterations``: the boosted trees'
+#: ``max_iter`` (scikit-learn's default 100 at paper scale).
 SIZES: dict[str, dict[str, Any]] = {
     "quick": {
         **CLUTTER_SIZES["quick"],
+        "simple_episodes": 100,
         "test_per_family": 40,
         "clutter_test": 40,
         "held_out_offset": 0,
         "subsets": (100,),
         "costs": (4.0,),
         "features": (40,),
-        "trees": True,
+        "tree_iterations": 20,
     },
     "paper": {
         **CLUTTER_SIZES["paper"],
+        "simple_episodes": 5000,
         "test_per_family": 500,
         "clutter_test": 1000,
         "held_out_offset": 100,
         "subsets": (1250, 2500),
         "costs": (2.0, 4.0),
         "features": (80, 1000),
-        "trees": True,
+        "tree_iterations": 100,
     },
 }
 
@@ -119,8 +123,11 @@ def _fit_svm(X: np.ndarray, Y: np.ndarray, config: Any) -> Any:
     return AffordanceModel(config).fit(X, Y.astype(np.int8))
 
 
-def _fit_trees(X: np.ndarray, Y: np.ndarray, seed: int) -> Callable[[np.ndarray], np.ndarray]:
-    """Gradient-boosted trees per behaviour (scikit-learn's defaults, no early stopping)."""
+def _fit_trees(
+    X: np.ndarray, Y: np.ndarray, seed: int, iterations: int
+) -> Callable[[np.ndarray], np.ndarray]:
+    """Gradient-boosted trees per behaviour (scikit-learn's defaults but ``max_iter``, no early
+    stopping)."""
     from sklearn.ensemble import HistGradientBoostingClassifier
 
     models: list[Any] = []
@@ -129,7 +136,9 @@ def _fit_trees(X: np.ndarray, Y: np.ndarray, seed: int) -> Callable[[np.ndarray]
         if y.all() or not y.any():
             models.append(bool(y[0]))
             continue
-        tree = HistGradientBoostingClassifier(early_stopping=False, random_state=seed)
+        tree = HistGradientBoostingClassifier(
+            max_iter=iterations, early_stopping=False, random_state=seed
+        )
         models.append(tree.fit(X, y))
 
     def predict(features: np.ndarray) -> np.ndarray:
@@ -187,14 +196,20 @@ def _variants(sizes: Mapping[str, Any]) -> list[dict[str, Any]]:
                 **{**base, "n_relevant": int(k)},
             }
         )
-    if sizes["trees"]:
+    if sizes["tree_iterations"]:
         for train in ("clutter", "simple"):
             out.append(
                 {
                     "name": f"{train}, gradient-boosted trees",
                     "study": "stronger learner",
                     "train": train,
-                    **{**base, "learner": "trees", "n_relevant": None, "C": None},
+                    **{
+                        **base,
+                        "learner": "trees",
+                        "n_relevant": None,
+                        "C": None,
+                        "iterations": int(sizes["tree_iterations"]),
+                    },
                 }
             )
     return out
@@ -214,7 +229,7 @@ def _evaluate(
     if variant["subset"] is not None:
         X, Y = X[: variant["subset"]], Y[: variant["subset"]]
     if variant["learner"] == "trees":
-        predict = _fit_trees(X, Y, seed)
+        predict = _fit_trees(X, Y, seed, variant["iterations"])
     else:
         model = cached
         if model is None:
@@ -247,7 +262,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     held_out = ctx.seed + int(sizes["held_out_offset"])
     paths = {
         "clutter": ctx.dataset("clutter", episodes),
-        "simple": ctx.dataset("simple", episodes),
+        "simple": ctx.dataset("simple", int(sizes["simple_episodes"])),
     }
     test_paths = {
         family: ctx.dataset(

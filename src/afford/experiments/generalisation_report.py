@@ -94,7 +94,8 @@ def body(
         [
             "## Every cause, on the same held-out sets",
             "",
-            f"Training: {sizes['episodes']} episodes of `clutter` (5.1) or of `simple` "
+            f"Training: {sizes['episodes']} episodes of `clutter` (5.1) or "
+            f"{sizes['simple_episodes']} of `simple` "
             "(clutter's objects with fixed posts, bars, slabs and blocks; never a table or a "
             f"chair), ReliefF top n = {sizes['n_relevant']} and a linear SVM with C = "
             f"{sizes['C']:g} unless the row says otherwise. Tests: {sizes['test_per_family']} "
