@@ -158,6 +158,12 @@ EXPERIMENTS: dict[str, Experiment] = {
             module="afford.experiments.parameters",
         ),
         Experiment(
+            name="learners",
+            section="beyond the paper, after 5.1",
+            title="The paper's learner beside stronger ones, on the same folds",
+            module="afford.experiments.learners",
+        ),
+        Experiment(
             name="generalisation",
             section="after paper 5.4.2",
             title="From simple objects to furniture never seen: each cause measured",
