@@ -196,6 +196,8 @@ def test_summary_and_verdict_on_hand_made_rows():
     assert v["winner"] == "hgb-all" and v["gain"] == pytest.approx(0.05)
     assert v["fit_ratio"] == pytest.approx(10.0) and v["predict_ratio"] == pytest.approx(2 / 3)
     assert (v["behaviours_won"], v["behaviours_scored"]) == (1, 2)
+    # hgb-all fits in 10 x the paper learner's time: too dear to be the cheap choice.
+    assert v["cheap"] == "paper" and v["cheap_gain"] == 0.0
     assert learner_summary(rows, "mlp-all")["accuracy"] is None
 
 

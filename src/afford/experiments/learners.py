@@ -127,9 +127,9 @@ def make_learner(name: str, sizes: Mapping[str, Any], seed: int) -> Any:
             max_iter=int(sizes["hgb_max_iter"]),
             learning_rate=float(sizes["hgb_learning_rate"]),
             # A tenth of the training part held out, stopping after 10 rounds without a
-            # better loss there: on 800 x 3900 it stops after 40-50 trees, as accurate as
-            # 100 without stopping at less than half the time (one fit is ~2 s of binning
-            # and ~0.4 s a tree on one contended core).
+            # better loss there: on 800 x 3900 (go-forward, one split) it stopped after 37
+            # trees at 86.5 % held-out accuracy where 100 trees without stopping gave 85.0 %
+            # in several times the time (~2 s of binning, then ~0.4 s a tree, one core).
             early_stopping=True,
             random_state=int(seed),
         )
@@ -270,6 +270,10 @@ def learner_summary(rows: Sequence[Mapping[str, Any]], name: str) -> dict[str, A
     }
 
 
+#: "At about the paper learner's cost": a fit time at most this many times its own.
+CHEAP = 2.0
+
+
 def verdict(
     summary: Sequence[Mapping[str, Any]], rows: Sequence[Mapping[str, Any]]
 ) -> dict[str, Any]:
@@ -282,7 +286,8 @@ def verdict(
         accuracy minus the paper learner's, a fraction), ``balanced_gain``, ``fit_ratio`` and
         ``predict_ratio`` (winner's cost over the paper learner's), ``behaviours_won`` (the
         behaviours where the winner's accuracy beats the paper learner's) and
-        ``behaviours_scored``.
+        ``behaviours_scored``; ``cheap`` and ``cheap_gain``: the most accurate learner that fits
+        in at most ``cheap_limit`` (:data:`CHEAP`) times the paper learner's time, and its gain.
     """
     scored = [s for s in summary if s["accuracy"] is not None]
     if not scored:
@@ -293,6 +298,8 @@ def verdict(
     acc = {(r["learner"], r["behaviour"]): r["accuracy"] for r in rows}
     names = [r["behaviour"] for r in rows if r["learner"] == "paper" and r["accuracy"] is not None]
     won = sum(acc[(best["learner"], b)] > acc[("paper", b)] for b in names)
+    affordable = [s for s in scored if s["fit_s"] <= CHEAP * paper["fit_s"]]
+    cheap = max(affordable, key=lambda s: (s["accuracy"], -s["fit_s"]))
 
     def ratio(key: str) -> float | None:
         a, b = best[key], paper[key]
@@ -307,6 +314,9 @@ def verdict(
         "predict_ratio": ratio("predict_ms_per_image"),
         "behaviours_won": int(won),
         "behaviours_scored": len(names),
+        "cheap": cheap["learner"],
+        "cheap_limit": CHEAP,
+        "cheap_gain": float(cheap["accuracy"] - paper["accuracy"]),
     }
 
 

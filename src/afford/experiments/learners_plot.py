@@ -124,13 +124,24 @@ def verdict_text(results: Mapping[str, Any]) -> str:
             f"({_num(best['predict_ms_per_image'], 2)} ms against "
             f"{_num(paper['predict_ms_per_image'], 2)} ms per image)."
         )
+    cheap = summary[v["cheap"]]
+    if v["cheap"] not in (v["winner"], "paper"):
+        text += (
+            f" At about the paper learner's cost (a fit at most {v['cheap_limit']:g} x its "
+            f"time), `{v['cheap']}` is the most accurate: {_pct(cheap['accuracy'])} "
+            f"({100 * v['cheap_gain']:+.1f} points) in {_num(cheap['fit_s'], 2)} s."
+        )
     bal = summary[v["winner_balanced"]]
-    text += (
+    if v["winner_balanced"] == "paper":
+        return text + (
+            " On mean balanced accuracy the paper's learner is best, with "
+            f"{_pct(paper['balanced_accuracy'])}."
+        )
+    return text + (
         f" On mean balanced accuracy `{v['winner_balanced']}` is best with "
         f"{_pct(bal['balanced_accuracy'])} (paper learner {_pct(paper['balanced_accuracy'])}, "
         f"{100 * v['balanced_gain']:+.1f} points)."
     )
-    return text
 
 
 def learners_markdown(results: Mapping[str, Any], sizes: Mapping[str, Any]) -> str:
@@ -161,6 +172,11 @@ def learners_markdown(results: Mapping[str, Any], sizes: Mapping[str, Any]) -> s
             f"{_num(s['predict_ms_per_image'], 2)} |"
         )
     lines += [
+        "",
+        "The times are wall times on one thread of a shared machine: compare them with each "
+        "other, not across runs. A prediction here is each behaviour's scikit-learn model "
+        "called on one row, whose per-call overhead is most of it; the project's own model "
+        "(`AffordanceModel`, plain arrays) predicts the paper learner's answers faster.",
         "",
         f"The paper reports about {_pct(results['paper_accuracy'])} for its learner on its "
         "own clutter data (5.1).",
