@@ -39,6 +39,7 @@ from afford.experiments.paper import APPENDIX_FINDINGS, APPENDIX_MEDIUM_GRIDS
 from afford.experiments.registry import ExperimentOutput, Headline
 from afford.experiments.representations import (
     CONFIGS,
+    ENVIRONMENTS,
     OVERLAP,
     config_features,
     representations,
@@ -60,11 +61,6 @@ __all__ = [
 
 #: Go-forward's name (drawn beside the best / median / worst of Figure 16).
 GO_FORWARD = behaviour_name(0.0)
-#: The environments: name -> (sampler, what the paper calls it).
-ENVIRONMENTS: dict[str, tuple[str, str]] = {
-    "boxes": ("hanging", "only boxes (the body-size data, hanging boxes)"),
-    "simple": ("clutter", "all simple objects (the 5.1 clutter data)"),
-}
 
 #: Sizes per scale. The episodes are ``body-size``'s and ``clutter``'s, so the cached datasets
 #: are shared. ``n_grid`` is capped per representation by :func:`n_values`; ``n_iterations`` is

@@ -13,8 +13,7 @@ from typing import Any
 import numpy as np
 
 from afford._files import atomic_savefig
-from afford.experiments.parameters import ENVIRONMENTS
-from afford.experiments.representations import CONFIGS, OVERLAP
+from afford.experiments.representations import CONFIGS, ENVIRONMENTS, OVERLAP
 
 __all__ = ["parameters_markdown", "save_figure16", "save_figure17", "save_figure18"]
 

@@ -21,12 +21,20 @@ from afford.perception.layout import FeatureConfig
 
 __all__ = [
     "CONFIGS",
+    "ENVIRONMENTS",
     "OVERLAP",
     "compute_features",
     "config_features",
     "feature_config",
     "representations",
 ]
+
+#: The environments of the parameter study: name -> (sampler, what the paper calls it). Here
+#: rather than in :mod:`afford.experiments.parameters` so that its plots can read it too.
+ENVIRONMENTS: dict[str, tuple[str, str]] = {
+    "boxes": ("hanging", "only boxes (the body-size data, hanging boxes)"),
+    "simple": ("clutter", "all simple objects (the 5.1 clutter data)"),
+}
 
 #: The Appendix's representations: name -> :class:`FeatureConfig` fields (the rest default).
 CONFIGS: dict[str, dict[str, Any]] = {
