@@ -517,10 +517,6 @@ ROWS: dict[str, Row] = {
     "navigate steps 0": Row((*NAVIGATE, "--steps", "0"), ("--steps", "0")),
     "navigate steps too many": Row((*NAVIGATE, "--steps", "99999"), ("--steps", "99999")),
     "navigate seed -1": Row((*NAVIGATE, "--seed", "-1"), ("--seed", "-1")),
-    "navigate aggressive without a model": Row(
-        ("navigate", "--controller", "aggressive", "--room", "office", "--out", "{out}/n"),
-        ("--model", "needs a model"),
-    ),
     "navigate model for another body": Row(
         (*NAVIGATE_CAUTIOUS, "--model", "{in}/model-tall.npz"),
         ("--model", "model-tall.npz", "another robot body", "scanner_height_m"),

@@ -372,7 +372,9 @@ def navigate(
         typer.Option(help="aggressive, cautious, avoid, random or oracle (docs/navigation.md)."),
     ],
     out: Annotated[str, typer.Option(help="Run folder: summary, steps, trajectory, pictures.")],
-    model: Annotated[str | None, typer.Option(help="Model file (needed to perceive).")] = None,
+    model: Annotated[
+        str | None, typer.Option(help="Model file to perceive with (default: the general model).")
+    ] = None,
     room: Annotated[str | None, typer.Option(help="Draw a room: office.")] = None,
     scene: Annotated[str | None, typer.Option(help="Or drive in this room (scene JSON).")] = None,
     seed: Annotated[int, typer.Option(help="Seed of the room, the noise, random choices.")] = 0,

@@ -102,8 +102,8 @@ def navigate_command(
     Raises
     ------
     InputError
-        Naming the flag: an unknown controller, a model for another body, a missing model, a
-        bad room, scene, seed or step count, an output that exists (without ``overwrite``).
+        Naming the flag: an unknown controller, a model for another body, a bad model, a bad
+        room, scene, seed or step count, an output that exists (without ``overwrite``).
     """
     from afford import versions
     from afford.control.policies import make_controller
@@ -123,9 +123,8 @@ def navigate_command(
     with named_as_flags({"controller": "--controller"}):
         policy_controller = make_controller(controller, seed=seed)
     if "prediction" in policy_controller.needs and model is None:
-        raise InputError(
-            "--model", None, f"the {controller} controller needs a model to perceive (afford learn)"
-        )
+        # The packaged general model (afford.io.pretrained), learned on simple objects only.
+        model = "general"
     saved, the_scene = _load_inputs(model, room, scene, params, seed)
     robot, scanner = RobotSpec(), ScannerSpec()
     if saved is not None:

@@ -247,8 +247,15 @@ def read_model(path: str | os.PathLike) -> SavedModel:
     InputError
         If the file is missing, not an afford model, of another schema version, truncated,
         corrupt, tampered with (checksum) or inconsistent. The message says which.
+
+    Notes
+    -----
+    A name of :data:`afford.io.pretrained.PACKAGED_MODELS` (``"general"``) with no file of that
+    name reads the model that ships with afford.
     """
-    path = Path(path)
+    from afford.io.pretrained import model_path
+
+    path = model_path(path)
     if not path.is_file():
         raise _refuse(path, "no such model file")
     try:

@@ -1,0 +1,47 @@
+"""Models that ship with afford, by name: ``general``, the recommended recipe's model.
+
+Wherever a model file is expected (``afford predict MODEL``, ``afford evaluate MODEL``,
+``afford navigate --model``, :func:`afford.io.models.read_model`), a name of
+:data:`PACKAGED_MODELS` with no file of that name reads the packaged model instead.
+
+``general`` is learned from 5000 episodes of the ``simple`` sampler (clutter's objects with
+fixed posts, bars, slabs and blocks; no furniture), seed 0, with the paper's learner and
+settings (ReliefF top 320, linear SVM C = 250), by
+
+.. code-block:: bash
+
+    afford explore --sampler simple --episodes 5000 --seed 0 --out simple.zarr
+    afford learn simple.zarr --out general.npz
+
+It is the model that generalises to furniture never seen in training (docs/generalisation.md):
+``afford navigate`` uses it when no ``--model`` is given. Its file records its training data,
+settings and the versions that made it, like every model file.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+__all__ = ["GENERAL_DATASET_ID", "PACKAGED_MODELS", "model_path"]
+
+#: Name -> file in ``afford/pretrained/``.
+PACKAGED_MODELS: dict[str, str] = {"general": "general.npz"}
+
+#: The ``dataset_id`` of the 5000 ``simple`` episodes of seed 0 that ``general`` was learned
+#: from (``afford info simple.zarr`` prints it; the model file records it as its training data).
+GENERAL_DATASET_ID = "27e1f180b82d2292"
+
+_FOLDER = Path(__file__).resolve().parents[1] / "pretrained"
+
+
+def model_path(path: str | os.PathLike) -> Path:
+    """``path`` as a :class:`~pathlib.Path`, or the packaged model it names.
+
+    A name of :data:`PACKAGED_MODELS` is the packaged file unless a file of that name exists
+    (a user's own file always wins).
+    """
+    text = os.fspath(path)
+    if text in PACKAGED_MODELS and not Path(text).exists():
+        return _FOLDER / PACKAGED_MODELS[text]
+    return Path(text)
