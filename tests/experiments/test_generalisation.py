@@ -10,7 +10,14 @@ import numpy as np
 import pytest
 
 from afford.experiments.furniture_transfer import FAMILIES, GO_FORWARD
-from afford.experiments.generalisation import RECIPE, SIZES, TESTS, clipped_margins, scores
+from afford.experiments.generalisation import (
+    RECIPE,
+    SIZES,
+    TESTS,
+    clipped_margins,
+    depth_bands,
+    scores,
+)
 from afford.experiments.runner import run_experiment
 from afford.experiments.sweeps import simulate_scenes
 from afford.io.datasets import open_dataset
@@ -34,6 +41,17 @@ def test_scores_on_hand_made_outcomes():
     assert got["mean_of_seven"] == pytest.approx(1 - 3 / 42)
     assert got["traversable_share"] == pytest.approx(2 / 6) and got["n"] == 6
     assert scores(np.ones((2, 7), bool), np.ones((2, 7), bool))["false_afforded_rate"] is None
+
+
+def test_depth_bands_count_each_error_once():
+    near = np.array([0.35, 0.5, 0.65, 0.89, 0.9, 1.4])
+    actual = np.array([False, False, True, False, True, True])
+    predicted = np.array([True, False, False, False, True, True])
+    near_band, end_band, far_band = depth_bands(near, predicted, actual)
+    assert (near_band["n"], near_band["errors"], near_band["false_afforded"]) == (2, 1, 1)
+    assert (end_band["n"], end_band["errors"], end_band["false_not_afforded"]) == (2, 1, 1)
+    assert end_band["traversable_share"] == 0.5 and end_band["to_m"] == 0.9
+    assert (far_band["n"], far_band["errors"], far_band["to_m"]) == (2, 0, None)
 
 
 def test_clipped_margins_clip_only_outside_the_training_range():
@@ -105,7 +123,15 @@ def test_generalisation_quick_end_to_end(quick_run, experiment_cache, quick_clut
         for got in row["tests"].values():
             (tn, fp), (fn, tp) = got["confusion"]
             assert got["go_forward"] == pytest.approx((tn + tp) / (tn + fp + fn + tp))
+    for name in ("clutter", RECIPE):
+        for family in FAMILIES:
+            bands = results["depth_bands"][name][family]
+            assert sum(b["n"] for b in bands) == sizes["test_per_family"]
+            (tn, fp), (fn, tp) = rows[name]["tests"][family]["confusion"]
+            assert sum(b["errors"] for b in bands) == fp + fn
+            assert sum(b["false_afforded"] for b in bands) == fp
     report = (folder / "report.md").read_text()
+    assert "## Where the errors are" in report
     assert "## The recipe (`simple`) against the goal" in report
     assert (folder / "generalisation.png").stat().st_size > 10_000
 

@@ -32,7 +32,16 @@ from afford.experiments.furniture_transfer import FAMILIES, GO_FORWARD
 from afford.experiments.paper import FURNITURE
 from afford.experiments.registry import ExperimentOutput, Headline
 
-__all__ = ["RECIPE", "SIZES", "TESTS", "clipped_margins", "run", "scores"]
+__all__ = [
+    "DEPTH_BANDS_M",
+    "RECIPE",
+    "SIZES",
+    "TESTS",
+    "clipped_margins",
+    "depth_bands",
+    "run",
+    "scores",
+]
 
 #: The test sets: the three furniture families and held-out clutter.
 TESTS: tuple[str, ...] = (*FAMILIES, "clutter")
@@ -107,6 +116,50 @@ def scores(predicted: np.ndarray, actual: np.ndarray) -> dict[str, Any]:
         "traversable_share": float(np.mean(a)),
         "n": int(a.shape[0]),
     }
+
+
+#: Bands of the distance ahead (m) of a test object's nearest footprint corner: nearer than the
+#: 0.7 m drive, where the drive ends, beyond it.
+DEPTH_BANDS_M: tuple[tuple[float, float], ...] = ((0.0, 0.6), (0.6, 0.9), (0.9, float("inf")))
+
+
+def depth_bands(
+    near_x: np.ndarray, predicted: np.ndarray, actual: np.ndarray
+) -> list[dict[str, Any]]:
+    """Go-forward's errors by how far ahead the test object begins (:data:`DEPTH_BANDS_M`).
+
+    Parameters
+    ----------
+    near_x : (n,) float
+        Metres ahead of the body's centre of each scene's nearest footprint corner.
+    predicted, actual : (n,) bool
+        Go-forward's prediction and physics outcome.
+    """
+    rows = []
+    for low, high in DEPTH_BANDS_M:
+        sel = (near_x >= low) & (near_x < high)
+        p, a = predicted[sel], actual[sel]
+        rows.append(
+            {
+                "from_m": low,
+                "to_m": None if high == float("inf") else high,
+                "n": int(sel.sum()),
+                "traversable_share": float(a.mean()) if sel.any() else None,
+                "errors": int(np.sum(p != a)),
+                "false_afforded": int(np.sum(p & ~a)),
+                "false_not_afforded": int(np.sum(~p & a)),
+            }
+        )
+    return rows
+
+
+def _near_x(path: Any) -> np.ndarray:
+    """(n,) the nearest footprint corner's x of each done episode's first object."""
+    from afford.io.datasets import open_dataset
+    from afford.sim.samplers.draws import min_x
+
+    data = open_dataset(path)
+    return np.array([min_x(data.scene(int(k)).objects[0]) for k in np.flatnonzero(data.done)])
 
 
 def _arrays(path: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -303,6 +356,17 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
 
         rows.append({**variant, **ctx.memo(f"generalisation-{variant['name']}", key, compute)})
     ctx.say(len(variants), len(variants), "generalisation: scored")
+    bands = {
+        name: {
+            family: depth_bands(
+                _near_x(test_paths[family]),
+                np.asarray(learned[name].model.predict(tests[family][0]))[:, GO_FORWARD] > 0,
+                tests[family][1][:, GO_FORWARD],
+            )
+            for family in FAMILIES
+        }
+        for name in ("clutter", RECIPE)
+    }
     figure(rows, ctx.folder / "generalisation.png")
     cv = {name: learned[name].mean for name in learned}
     recipe = next(r for r in rows if r["name"] == RECIPE)
@@ -339,11 +403,14 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         "recipe": RECIPE,
         "cv": cv,
         "rows": rows,
+        "depth_bands": bands,
         "paper": {family: FURNITURE[family] for family in FAMILIES},
     }
     return ExperimentOutput(
         results=results,
-        markdown=body(rows, sizes, cv, seed=ctx.seed, held_out=held_out, recipe=RECIPE),
+        markdown=body(
+            rows, sizes, cv, seed=ctx.seed, held_out=held_out, recipe=RECIPE, bands=bands
+        ),
         headline=headline,
         figures=["generalisation.png"],
     )

@@ -10,7 +10,7 @@ import numpy as np
 from afford.experiments.furniture_transfer import FAMILIES
 from afford.experiments.paper import FURNITURE
 
-__all__ = ["body", "figure", "goal_lines"]
+__all__ = ["band_lines", "body", "figure", "goal_lines"]
 
 
 def _pct(value: float | None) -> str:
@@ -55,6 +55,7 @@ def body(
     seed: int,
     held_out: int,
     recipe: str,
+    bands: Mapping[str, Mapping[str, Sequence[Mapping[str, Any]]]],
 ) -> str:
     """The report's Markdown body (``held_out``: the test sets' seed, ``seed``: the run's)."""
     header = (
@@ -126,8 +127,35 @@ def body(
             "## Go-forward confusion [[TN, FP], [FN, TP]]",
             "",
             "\n".join(confusion),
+            "",
+            "## Where the errors are: how far ahead the object begins",
+            "",
+            "Go-forward's errors by the distance ahead of the test object's nearest footprint "
+            "corner (the drive is 0.7 m): errors (false afforded / false not afforded) of n "
+            "episodes, and the traversable share there.",
+            "",
+            "\n".join(band_lines(bands)),
         ]
     )
+
+
+def band_lines(bands: Mapping[str, Mapping[str, Sequence[Mapping[str, Any]]]]) -> list[str]:
+    """The depth-band table: per model and family, errors per band."""
+    first = next(iter(next(iter(bands.values())).values()))
+    names = [
+        f"{b['from_m']:g}-{b['to_m']:g} m" if b["to_m"] is not None else f">= {b['from_m']:g} m"
+        for b in first
+    ]
+    lines = ["| model | family | " + " | ".join(names) + " |", "|---|---|" + "---:|" * len(names)]
+    for model, families in bands.items():
+        for family, rows in families.items():
+            cells = " | ".join(
+                f"{b['errors']} ({b['false_afforded']} / {b['false_not_afforded']}) of {b['n']}, "
+                f"{_pct(b['traversable_share'])}"
+                for b in rows
+            )
+            lines.append(f"| {model} | {family.replace('_', ' ')} | {cells} |")
+    return lines
 
 
 def figure(rows: Sequence[Mapping[str, Any]], path: Any) -> None:
