@@ -180,25 +180,29 @@ def _fit_trees(
     X: np.ndarray, Y: np.ndarray, seed: int, iterations: int
 ) -> Callable[[np.ndarray], np.ndarray]:
     """Gradient-boosted trees per behaviour (scikit-learn's defaults but ``max_iter``, no early
-    stopping)."""
+    stopping), on one OpenMP thread: on a shared 2-core machine its threads' spin-waits made
+    seven small fits take 291 s instead of 17 s."""
     from sklearn.ensemble import HistGradientBoostingClassifier
+    from threadpoolctl import threadpool_limits
 
     models: list[Any] = []
-    for b in range(Y.shape[1]):
-        y = Y[:, b]
-        if y.all() or not y.any():
-            models.append(bool(y[0]))
-            continue
-        tree = HistGradientBoostingClassifier(
-            max_iter=iterations, early_stopping=False, random_state=seed
-        )
-        models.append(tree.fit(X, y))
+    with threadpool_limits(1):
+        for b in range(Y.shape[1]):
+            y = Y[:, b]
+            if y.all() or not y.any():
+                models.append(bool(y[0]))
+                continue
+            tree = HistGradientBoostingClassifier(
+                max_iter=iterations, early_stopping=False, random_state=seed
+            )
+            models.append(tree.fit(X, y))
 
     def predict(features: np.ndarray) -> np.ndarray:
-        columns = [
-            np.full(features.shape[0], m) if isinstance(m, bool) else m.predict(features)
-            for m in models
-        ]
+        with threadpool_limits(1):
+            columns = [
+                np.full(features.shape[0], m) if isinstance(m, bool) else m.predict(features)
+                for m in models
+            ]
         return np.stack(columns, axis=1).astype(bool)
 
     return predict
