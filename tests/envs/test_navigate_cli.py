@@ -247,12 +247,11 @@ def test_the_same_seed_gives_the_same_steps_with_a_model(first_run):
     )
 
 
-def test_a_perceiving_controller_without_a_model_exits_2(tmp_path, capsys):
+def test_a_perceiving_controller_without_a_model_uses_the_general_model(tmp_path, capsys):
     out = tmp_path / "run"
-    code, _, stderr = navigate(
-        capsys, "--room", "office", "--controller", "aggressive", "--out", out
+    code, _, _ = navigate(
+        capsys, "--room", "office", "--controller", "aggressive", "--steps", "2", "--out", out
     )
-    assert code == 2
-    lines = stderr.strip().splitlines()
-    assert len(lines) == 1 and "--model" in lines[0]
-    assert not out.exists()
+    assert code == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["config"]["model"] == "general"
