@@ -58,9 +58,7 @@ class FailureMemory:
         ):
             self.reset()
 
-    def record(
-        self, x: float, y: float, heading_deg: float, drive_m: float, success: bool
-    ) -> None:
+    def record(self, x: float, y: float, heading_deg: float, drive_m: float, success: bool) -> None:
         """Remember a motion that headed ``heading_deg`` (world frame) and stopped at (x, y), if
         it failed while driving forward (a failed turn in place has no heading to avoid)."""
         self._forget_if_moved(x, y)
