@@ -179,7 +179,7 @@ def learners_markdown(results: Mapping[str, Any], sizes: Mapping[str, Any]) -> s
         "(`AffordanceModel`, plain arrays) predicts the paper learner's answers faster.",
         "",
         f"The paper reports about {_pct(results['paper_accuracy'])} for its learner on its "
-        "own clutter data (5.1).",
+        "own clutter data.",
         "",
         "![accuracy per learner and behaviour](learners_accuracy.png)",
         "",
