@@ -21,7 +21,7 @@ is what the robot achieved in the physics.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -418,8 +418,3 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         headline=headline,
         figures=["generalisation.png"],
     )
-
-
-def study_rows(rows: Sequence[Mapping[str, Any]], study: str) -> list[Mapping[str, Any]]:
-    """The baseline and the rows of one ``study``."""
-    return [r for r in rows if r["study"] in ("baseline", study)]

@@ -111,20 +111,23 @@ GapTypes = _types(("gap",))
 
 
 def check_ranges(params: Any) -> None:
-    """Refuse a ``*_range_*`` field whose low exceeds its high, and ``types`` naming a kind twice.
+    """Refuse a ``*_range_*`` field whose low exceeds its high, and ``types`` (or any
+    ``*_types``) naming a kind twice.
 
     Raises
     ------
     InputError
-        Naming the field (``x_range_m``, ``types``).
+        Naming the field (``x_range_m``, ``types``, ``fixed_types``).
     """
     for field in dataclasses.fields(params):
         value = getattr(params, field.name)
         if "_range_" in field.name and value[0] > value[1]:
             raise InputError(field.name, value, "low must not exceed high")
-    types = getattr(params, "types", ())
-    if len(set(types)) != len(types):
-        raise InputError("types", types, "names a type twice")
+    for field in dataclasses.fields(params):
+        if field.name == "types" or field.name.endswith("_types"):
+            kinds = getattr(params, field.name)
+            if len(set(kinds)) != len(kinds):
+                raise InputError(field.name, kinds, "names a type twice")
 
 
 def _check_counts(params: Any) -> None:

@@ -105,10 +105,6 @@ class SimpleParams:
                 raise InputError(f"min_{kind}", low, f"must not exceed max_{kind}")
             if high > 0 and not getattr(self, f"{kind}_types"):
                 raise InputError(f"{kind}_types", (), f"is empty while max_{kind} is {high}")
-        for name in ("free_types", "fixed_types"):
-            kinds = getattr(self, name)
-            if len(set(kinds)) != len(kinds):
-                raise InputError(name, kinds, "names a type twice")
         check_ranges(self)
 
 
