@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from afford.cli import main
+from afford.io.pretrained import GENERAL_DATASET_ID
 from afford.io.scenes import load_scene, save_scene
 from afford.sim.room import Room, Start
 from afford.sim.scene import Box, Scene, Sphere
@@ -255,3 +256,4 @@ def test_a_perceiving_controller_without_a_model_uses_the_general_model(tmp_path
     assert code == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["config"]["model"] == "general"
+    assert summary["config"]["model_training"]["dataset_id"] == GENERAL_DATASET_ID

@@ -1,15 +1,13 @@
 """The packaged ``general`` model: read by name wherever a model file is expected, a user's own
-file of that name winning, and the default of ``afford navigate``."""
+file of that name winning (``afford navigate``'s default: tests/envs/test_navigate_cli.py)."""
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 
 import numpy as np
 
-from afford.cli import main
 from afford.io.models import read_model
 from afford.io.pretrained import GENERAL_DATASET_ID, PACKAGED_MODELS, model_path
 
@@ -42,12 +40,3 @@ def test_a_file_of_that_name_wins(tmp_path):
         assert str(model_path("model.npz")) == "model.npz"
     finally:
         os.chdir(here)
-
-
-def test_navigate_perceives_with_the_general_model_by_default(tmp_path, capsys):
-    out = tmp_path / "nav"
-    argv = ["navigate", "--controller", "aggressive", "--room", "office", "--steps", "2"]
-    assert main([*argv, "--out", str(out), "--json"]) == 0
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["config"]["model"] == "general"
-    assert summary["config"]["model_training"]["dataset_id"] == GENERAL_DATASET_ID
