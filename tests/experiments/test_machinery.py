@@ -231,9 +231,13 @@ def test_context_sweep_is_cached_and_workers_do_not_change_it(tmp_path):
     assert np.array_equal(again.features, first.features)
 
 
-def test_experiment_command_runs_and_prints_json(tmp_path):
-    # The clutter headline at quick scale, through the installed command, end to end.
+def test_experiment_command_runs_and_prints_json(tmp_path, quick_clutter_model, experiment_cache):
+    # The clutter headline at quick scale, through the installed command, end to end. Its cache
+    # (OUT/data) is the session's, where the quick clutter dataset and model already are: the
+    # exploration and the learning are tested elsewhere, and the suite's time is a budget.
     out = tmp_path / "exp"
+    out.mkdir()
+    (out / "data").symlink_to(experiment_cache, target_is_directory=True)
     done = subprocess.run(
         [
             sys.executable,
