@@ -41,6 +41,7 @@ from afford.experiments.registry import ExperimentOutput, Headline
 __all__ = [
     "LEARNERS",
     "SIZES",
+    "behaviour_splits",
     "evaluate_behaviour",
     "learner_summary",
     "make_learner",
@@ -320,51 +321,120 @@ def verdict(
     }
 
 
+def behaviour_splits(
+    y: np.ndarray, cv: int, seed: int
+) -> list[tuple[np.ndarray, np.ndarray]] | None:
+    """The stratified folds of one behaviour's outcomes ``y`` ((N,) 0/1), or None when there is
+    nothing to cross-validate (one outcome, or a single example of the other)."""
+    from afford.learning.search import stratified_folds
+
+    if np.bincount(y, minlength=2).min() < 2:
+        return None
+    return list(stratified_folds(y, cv, seed).split(np.zeros((y.size, 1)), y))
+
+
+def _load(path: str) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """The done episodes' features (N, 3900) float64, outcomes (N, 7) and behaviour names."""
+    from afford.io.datasets import open_dataset
+    from afford.learning.evaluation import outcome_matrix
+
+    data = open_dataset(path)
+    X = np.asarray(data.features[data.done], dtype=np.float64)
+    return (
+        X,
+        outcome_matrix(data.outcomes[data.done], X.shape[0]),
+        list(data.attrs["behaviour_names"]),
+    )
+
+
+def _behaviour_scores(task: tuple[str, int, dict[str, Any], int, int]) -> dict[str, Any]:
+    """:func:`evaluate_behaviour` of behaviour ``task[1]`` on the dataset at ``task[0]``, in a
+    worker process of its own (it loads the features itself: nothing large is pickled)."""
+    from afford.data.backends import limit_threads
+
+    limit_threads()
+    path, b, sizes, seed, n_timed = task
+    X, Y, _ = _load(path)
+    y = Y[:, b]
+    splits = behaviour_splits(y, sizes["cv"], seed)
+    assert splits is not None  # the parent sends only behaviours that can be cross-validated
+    factories = {name: (lambda name=name: make_learner(name, sizes, seed)) for name in LEARNERS}
+    return evaluate_behaviour(
+        X, y, splits, factories, timing_rows=range(n_timed), repeats=int(sizes["timing_repeats"])
+    )
+
+
+def _all_scores(
+    ctx: ExperimentContext, dataset: Any, keys: dict[int, dict[str, Any]], n_timed: int
+) -> dict[int, dict[str, Any]]:
+    """Each behaviour's scores (keys: the behaviours that can be cross-validated), memoised as
+    each finishes; with more than one worker, one behaviour per worker process. Each learner
+    still fits on one thread, so its times are those of one core either way."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from afford.data.preflight import available_cores
+
+    def label(b: int) -> str:
+        return f"learners-behaviour{b}"
+
+    def task(b: int) -> tuple[str, int, dict[str, Any], int, int]:
+        return (str(dataset), b, dict(ctx.sizes), ctx.seed, n_timed)
+
+    done = {b: ctx.memo(label(b), k, dict) for b, k in keys.items()
+            if ctx.memo_path(label(b), k).exists()}  # fmt: skip
+    todo = [b for b in keys if b not in done]
+    workers = available_cores() if ctx.workers is None else ctx.workers
+    message = f"{len(LEARNERS)} learners x {ctx.sizes['cv']} folds per behaviour"
+    ctx.say(len(done), len(keys), message)
+    if workers <= 1 or len(todo) <= 1:
+        for b in todo:
+            done[b] = ctx.memo(label(b), keys[b], lambda b=b: _behaviour_scores(task(b)))
+            ctx.say(len(done), len(keys), message)
+    else:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context) as pool:
+            futures = {pool.submit(_behaviour_scores, task(b)): b for b in todo}
+            for future in as_completed(futures):
+                b, scores = futures[future], future.result()
+                done[b] = ctx.memo(label(b), keys[b], lambda s=scores: s)
+                ctx.say(len(done), len(keys), message)
+    return done
+
+
 def run(ctx: ExperimentContext) -> ExperimentOutput:
     """Cross-validate the five learners on the same folds, time them, compare them."""
     from afford.experiments.learners_plot import learners_markdown, save_figures
-    from afford.io.datasets import open_dataset
-    from afford.learning.evaluation import outcome_matrix
-    from afford.learning.search import stratified_folds
 
     sizes = ctx.sizes
     dataset = ctx.dataset("clutter", sizes["episodes"])
-    data = open_dataset(dataset)
-    done = data.done
-    X = np.asarray(data.features[done], dtype=np.float64)
-    Y = outcome_matrix(data.outcomes[done], X.shape[0])
-    names = list(data.attrs["behaviour_names"])
+    X, Y, names = _load(str(dataset))
     n_timed = min(int(sizes["timing_images"]), X.shape[0])
-    factories = {name: (lambda name=name: make_learner(name, sizes, ctx.seed)) for name in LEARNERS}
+    splits_of = {b: behaviour_splits(Y[:, b], sizes["cv"], ctx.seed) for b in range(len(names))}
+    keys = {
+        b: {
+            "dataset": dataset.name,
+            "behaviour": b,
+            "sizes": dict(sizes),
+            "learners": list(LEARNERS),
+        }  # fmt: skip
+        for b, splits in splits_of.items()
+        if splits is not None
+    }
+    all_scores = _all_scores(ctx, dataset, keys, n_timed)
     rows: list[dict[str, Any]] = []
     folds: list[dict[str, Any]] = []
     predictions: list[dict[str, Any]] = []
     for b, behaviour in enumerate(names):
-        y = Y[:, b]
-        if np.bincount(y, minlength=2).min() < 2:
-            # One outcome (or one example of the other): nothing to cross-validate.
+        splits = splits_of[b]
+        if splits is None:
             for name in LEARNERS:
                 rows.append({"learner": name, "behaviour": behaviour} | dict.fromkeys(EMPTY))
             continue
-        splits = list(stratified_folds(y, sizes["cv"], ctx.seed).split(np.zeros((y.size, 1)), y))
-        fold_of = np.zeros(y.size, np.int64)
+        fold_of = np.zeros(Y.shape[0], np.int64)
         for f, (_, test) in enumerate(splits):
             fold_of[test] = f
-        key = {"dataset": dataset.name, "behaviour": b, "sizes": dict(sizes),
-               "learners": list(LEARNERS)}  # fmt: skip
-        ctx.say(b, len(names), f"{behaviour}: {len(LEARNERS)} learners x {len(splits)} folds")
-        scores = ctx.memo(
-            f"learners-behaviour{b}",
-            key,
-            lambda y=y, splits=splits: evaluate_behaviour(
-                X,
-                y,
-                splits,
-                factories,
-                timing_rows=range(n_timed),
-                repeats=int(sizes["timing_repeats"]),
-            ),
-        )
+        scores = all_scores[b]
         folds.append({"behaviour": behaviour, "fold": "".join(map(str, fold_of.tolist()))})
         baseline = float(np.mean(scores["fold_baseline"]))
         for name, s in scores["learners"].items():
