@@ -138,7 +138,7 @@ _LEARNING = {"n_relevant": 160, "C": 250.0, "cv": 5, "orientations_deg": [0.0]}
 SIZES: dict[str, dict[str, Any]] = {
     "quick": {
         "bodies": ["default", "taller", "wider"],
-        **{"episodes_default": 300, "episodes_other": 100, **_LEARNING},
+        **{"episodes_default": 300, "episodes_other": 60, **_LEARNING},
         **{"step_m": 0.08, "slope_max_deg": 40.0, "slope_step_deg": 2.0},
         **{"width_max_m": 0.60, "width_step_m": 0.02},
     },
