@@ -349,10 +349,8 @@ def _load(path: str) -> tuple[np.ndarray, np.ndarray, list[str]]:
 
 def _behaviour_scores(task: tuple[str, int, dict[str, Any], int, int]) -> dict[str, Any]:
     """:func:`evaluate_behaviour` of behaviour ``task[1]`` on the dataset at ``task[0]``, in a
-    worker process of its own (it loads the features itself: nothing large is pickled)."""
-    from afford.data.backends import limit_threads
-
-    limit_threads()
+    worker process of its own or in this one (it loads the features itself: nothing large is
+    pickled to a worker)."""
     path, b, sizes, seed, n_timed = task
     X, Y, _ = _load(path)
     y = Y[:, b]
@@ -362,6 +360,13 @@ def _behaviour_scores(task: tuple[str, int, dict[str, Any], int, int]) -> dict[s
     return evaluate_behaviour(
         X, y, splits, factories, timing_rows=range(n_timed), repeats=int(sizes["timing_repeats"])
     )
+
+
+def _worker(task: tuple[str, int, dict[str, Any], int, int]) -> dict[str, Any]:
+    from afford.data.backends import limit_threads
+
+    limit_threads()
+    return _behaviour_scores(task)
 
 
 def _all_scores(
@@ -394,7 +399,7 @@ def _all_scores(
     else:
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context) as pool:
-            futures = {pool.submit(_behaviour_scores, task(b)): b for b in todo}
+            futures = {pool.submit(_worker, task(b)): b for b in todo}
             for future in as_completed(futures):
                 b, scores = futures[future], future.result()
                 done[b] = ctx.memo(label(b), keys[b], lambda s=scores: s)
