@@ -340,11 +340,8 @@ def _load(path: str) -> tuple[np.ndarray, np.ndarray, list[str]]:
 
     data = open_dataset(path)
     X = np.asarray(data.features[data.done], dtype=np.float64)
-    return (
-        X,
-        outcome_matrix(data.outcomes[data.done], X.shape[0]),
-        list(data.attrs["behaviour_names"]),
-    )
+    Y = outcome_matrix(data.outcomes[data.done], X.shape[0])
+    return X, Y, list(data.attrs["behaviour_names"])
 
 
 def _behaviour_scores(task: tuple[str, int, dict[str, Any], int, int]) -> dict[str, Any]:
