@@ -14,6 +14,7 @@ from sklearn.model_selection import cross_val_score
 from afford.experiments.learners import (
     LEARNERS,
     SIZES,
+    behaviour_splits,
     evaluate_behaviour,
     learner_summary,
     make_learner,
@@ -210,3 +211,16 @@ def test_single_thread_restores_numba_and_unknown_learners_are_refused():
     assert numba.get_num_threads() == before
     with pytest.raises(KeyError):
         make_learner("forest", SIZES["quick"], 0)
+
+
+def test_behaviour_splits_are_the_stratified_folds_or_none():
+    y = np.array([0, 1] * 10)
+    splits = behaviour_splits(y, 5, 3)
+    expected = list(stratified_folds(y, 5, 3).split(np.zeros((y.size, 1)), y))
+    assert len(splits) == 5
+    for (train, test), (train_e, test_e) in zip(splits, expected, strict=True):
+        np.testing.assert_array_equal(train, train_e)
+        np.testing.assert_array_equal(test, test_e)
+    # One outcome, or a single example of the other: nothing to cross-validate.
+    assert behaviour_splits(np.ones(20, np.int64), 5, 3) is None
+    assert behaviour_splits(np.array([0] + [1] * 19), 5, 3) is None
