@@ -231,6 +231,21 @@ def test_context_sweep_is_cached_and_workers_do_not_change_it(tmp_path):
     assert np.array_equal(again.features, first.features)
 
 
+@pytest.mark.parametrize("workers", [1, 2])
+def test_memo_map_keeps_each_job_and_reads_it_back(tmp_path, workers):
+    def context() -> ExperimentContext:
+        return ExperimentContext(name="t", scale="quick", seed=0, folder=tmp_path,
+                                 data_dir=tmp_path / "data", sizes={}, workers=workers)  # fmt: skip
+
+    jobs = [(f"job-{k}", {"k": k}, -k) for k in range(3)]
+    ctx = context()
+    assert ctx.memo_map(abs, jobs, "jobs") == [0, 1, 2]
+    assert all(ctx.memo_path(label, key).exists() for label, key, _ in jobs)
+    # Read back, not computed again: a stored value wins over what compute would give now.
+    ctx.memo_path("job-1", {"k": 1}).write_text("7")
+    assert context().memo_map(abs, jobs, "jobs") == [0, 7, 2]
+
+
 def test_experiment_command_runs_and_prints_json(tmp_path, quick_clutter_model, experiment_cache):
     # The clutter headline at quick scale, through the installed command, end to end. Its cache
     # (OUT/data) is the session's, where the quick clutter dataset and model already are: the

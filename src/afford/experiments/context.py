@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -294,6 +294,59 @@ class ExperimentContext:
         value = json_ready(compute(), where=label)
         atomic_write_json(path, value)
         return value
+
+    def memo_map(
+        self,
+        compute: Callable[[Any], Any],
+        jobs: Sequence[tuple[str, Mapping[str, Any], Any]],
+        message: str,
+    ) -> list[Any]:
+        """``compute(task)`` of every job ``(label, key, task)``, each kept by :meth:`memo` under
+        its label and key as it finishes (in any order: a killed run keeps every finished job).
+
+        With more than one worker and more than one job missing, the missing ones run in up to
+        ``workers`` spawned processes of one compute thread each; ``compute`` is then pickled by
+        name, so it must be a module-level function, and ``task`` should be small (a path, not
+        the arrays). Returns the values in the order of ``jobs``.
+        """
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        from afford.data.preflight import available_cores
+
+        values: dict[int, Any] = {}
+        todo = []
+        for i, (label, key, _task) in enumerate(jobs):
+            if self.memo_path(label, key).exists():
+                values[i] = self.memo(label, key, dict)  # read back; nothing to compute
+            else:
+                todo.append(i)
+        self.say(len(values), len(jobs), message)
+        workers = available_cores() if self.workers is None else self.workers
+        if workers <= 1 or len(todo) <= 1:
+            for i in todo:
+                label, key, task = jobs[i]
+                values[i] = self.memo(label, key, lambda task=task: compute(task))
+                self.say(len(values), len(jobs), message)
+        else:
+            spawn = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=spawn) as pool:
+                futures = {pool.submit(_in_worker, compute, jobs[i][2]): i for i in todo}
+                for future in as_completed(futures):
+                    i, value = futures[future], future.result()
+                    label, key, _task = jobs[i]
+                    values[i] = self.memo(label, key, lambda value=value: value)
+                    self.say(len(values), len(jobs), message)
+        return [values[i] for i in range(len(jobs))]
+
+
+def _in_worker(compute: Callable[[Any], Any], task: Any) -> Any:
+    """``compute(task)`` in a worker process, on one compute thread (the processes are the
+    parallelism)."""
+    from afford.data.backends import limit_threads
+
+    limit_threads()
+    return compute(task)
 
 
 def _result_versions() -> dict[str, str]:

@@ -331,55 +331,29 @@ def _behaviour_curve(task: tuple[str, int, str, Any, list[int], int]) -> list[di
     return accuracy_curve(X, Y, config=config, n_values=n_values, cv=cv, names=[name])
 
 
-def _worker(task: tuple[str, int, str, Any, list[int], int]) -> list[dict[str, Any]]:
-    from afford.data.backends import limit_threads
-
-    limit_threads()
-    return _behaviour_curve(task)
-
-
 def _curve(
     ctx: ExperimentContext, dataset: Any, grid: list[int], names: list[str]
 ) -> list[dict[str, Any]]:
     """:func:`accuracy_curve` at ``grid`` and the model's ``n_relevant`` (to check against
     ``clutter``), one behaviour per worker process, each memoised as it finishes."""
     import dataclasses
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    from afford.data.preflight import available_cores
     from afford.learning import LearningConfig
 
     sizes = ctx.sizes
     config = LearningConfig(n_relevant=sizes["n_relevant"], C=sizes["C"])
     n_values = sorted({*grid, sizes["n_relevant"]})
-    tasks, keys, done = [], [], {}
-    for b, name in enumerate(names):
-        tasks.append((str(dataset), b, name, config, n_values, sizes["cv"]))
-        keys.append(
+    jobs = [
+        (
+            f"economy-curve-{b}",
             {"dataset": dataset.name, "behaviour": name, "config": dataclasses.asdict(config)}
-            | {"n_values": n_values, "cv": sizes["cv"]}
+            | {"n_values": n_values, "cv": sizes["cv"]},
+            (str(dataset), b, name, config, n_values, sizes["cv"]),
         )
-        if ctx.memo_path(f"economy-curve-{b}", keys[b]).exists():
-            done[b] = ctx.memo(f"economy-curve-{b}", keys[b], list)
-    todo = [b for b in range(len(names)) if b not in done]
-    workers = available_cores() if ctx.workers is None else ctx.workers
-    ctx.say(len(done), len(names), f"accuracy against n ({len(n_values)} values)")
-    if workers <= 1 or len(todo) <= 1:
-        for b in todo:
-            done[b] = ctx.memo(
-                f"economy-curve-{b}", keys[b], lambda b=b: _behaviour_curve(tasks[b])
-            )
-            ctx.say(len(done), len(names), f"accuracy against n ({len(n_values)} values)")
-    else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = {pool.submit(_worker, tasks[b]): b for b in todo}
-            for future in as_completed(futures):
-                b, rows = futures[future], future.result()
-                done[b] = ctx.memo(f"economy-curve-{b}", keys[b], lambda r=rows: r)
-                ctx.say(len(done), len(names), f"accuracy against n ({len(n_values)} values)")
-    return [row for b in range(len(names)) for row in done[b]]
+        for b, name in enumerate(names)
+    ]
+    curves = ctx.memo_map(_behaviour_curve, jobs, f"accuracy against n ({len(n_values)} values)")
+    return [row for rows in curves for row in rows]
 
 
 def run(ctx: ExperimentContext) -> ExperimentOutput:

@@ -359,51 +359,6 @@ def _behaviour_scores(task: tuple[str, int, dict[str, Any], int, int]) -> dict[s
     )
 
 
-def _worker(task: tuple[str, int, dict[str, Any], int, int]) -> dict[str, Any]:
-    from afford.data.backends import limit_threads
-
-    limit_threads()
-    return _behaviour_scores(task)
-
-
-def _all_scores(
-    ctx: ExperimentContext, dataset: Any, keys: dict[int, dict[str, Any]], n_timed: int
-) -> dict[int, dict[str, Any]]:
-    """Each behaviour's scores (keys: the behaviours that can be cross-validated), memoised as
-    each finishes; with more than one worker, one behaviour per worker process. Each learner
-    still fits on one thread, so its times are those of one core either way."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    from afford.data.preflight import available_cores
-
-    def label(b: int) -> str:
-        return f"learners-behaviour{b}"
-
-    def task(b: int) -> tuple[str, int, dict[str, Any], int, int]:
-        return (str(dataset), b, dict(ctx.sizes), ctx.seed, n_timed)
-
-    done = {b: ctx.memo(label(b), k, dict) for b, k in keys.items()
-            if ctx.memo_path(label(b), k).exists()}  # fmt: skip
-    todo = [b for b in keys if b not in done]
-    workers = available_cores() if ctx.workers is None else ctx.workers
-    message = f"{len(LEARNERS)} learners x {ctx.sizes['cv']} folds per behaviour"
-    ctx.say(len(done), len(keys), message)
-    if workers <= 1 or len(todo) <= 1:
-        for b in todo:
-            done[b] = ctx.memo(label(b), keys[b], lambda b=b: _behaviour_scores(task(b)))
-            ctx.say(len(done), len(keys), message)
-    else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context) as pool:
-            futures = {pool.submit(_worker, task(b)): b for b in todo}
-            for future in as_completed(futures):
-                b, scores = futures[future], future.result()
-                done[b] = ctx.memo(label(b), keys[b], lambda s=scores: s)
-                ctx.say(len(done), len(keys), message)
-    return done
-
-
 def run(ctx: ExperimentContext) -> ExperimentOutput:
     """Cross-validate the five learners on the same folds, time them, compare them."""
     from afford.experiments.learners_plot import learners_markdown, save_figures
@@ -413,17 +368,24 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     X, Y, names = _load(str(dataset))
     n_timed = min(int(sizes["timing_images"]), X.shape[0])
     splits_of = {b: behaviour_splits(Y[:, b], sizes["cv"], ctx.seed) for b in range(len(names))}
-    keys = {
-        b: {
-            "dataset": dataset.name,
-            "behaviour": b,
-            "sizes": dict(sizes),
-            "learners": list(LEARNERS),
-        }  # fmt: skip
-        for b, splits in splits_of.items()
-        if splits is not None
-    }
-    all_scores = _all_scores(ctx, dataset, keys, n_timed)
+    # One job per behaviour that can be cross-validated; each learner still fits on one thread,
+    # so its times are those of one core whether the behaviours run in one process or in two.
+    scored = [b for b, splits in splits_of.items() if splits is not None]
+    jobs = [
+        (
+            f"learners-behaviour{b}",
+            {
+                "dataset": dataset.name,
+                "behaviour": b,
+                "sizes": dict(sizes),
+                "learners": list(LEARNERS),
+            },  # fmt: skip
+            (str(dataset), b, dict(sizes), ctx.seed, n_timed),
+        )
+        for b in scored
+    ]
+    message = f"{len(LEARNERS)} learners x {sizes['cv']} folds per behaviour"
+    all_scores = dict(zip(scored, ctx.memo_map(_behaviour_scores, jobs, message), strict=True))
     rows: list[dict[str, Any]] = []
     folds: list[dict[str, Any]] = []
     predictions: list[dict[str, Any]] = []

@@ -12,9 +12,7 @@ are :func:`afford.envs.metrics.summarise`'s; the report gives their mean and spr
 
 from __future__ import annotations
 
-import multiprocessing
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
 import numpy as np
@@ -79,13 +77,6 @@ def run_room(
     if keep:
         summary["run"] = run
     return summary
-
-
-def _worker(task: tuple[int, int, str, str | None, int, bool]) -> dict[str, Any]:
-    from afford.data.backends import limit_threads
-
-    limit_threads()
-    return run_room(task)
 
 
 def start_accuracy(model: Any, room_seeds: Sequence[int]) -> dict[str, Any]:
@@ -174,39 +165,16 @@ def _summaries(ctx: ExperimentContext, model_path: str) -> list[dict[str, Any]]:
         for room in range(sizes["rooms"])
         for name in CONTROLLERS
     ]
-    done: dict[int, dict[str, Any]] = {}
-    todo = []
-    for k, task in enumerate(tasks):
-        key = {"room_seed": task[1], "controller": task[2], "steps": task[4], "sizes": sizes}
-        path = ctx.memo_path(f"navigation-{task[2]}-room{task[0]}", key)
-        if path.exists():
-            done[k] = ctx.memo(f"navigation-{task[2]}-room{task[0]}", key, dict)
-        else:
-            todo.append((k, task, key))
-    ctx.say(len(done), len(tasks), "navigating")
-    if ctx.workers is None:
-        from afford.data.preflight import available_cores
-
-        workers = available_cores()
-    else:
-        workers = ctx.workers
-    if workers <= 1 or len(todo) <= 1:
-        for k, task, key in todo:
-            summary = run_room(task)
-            done[k] = ctx.memo(f"navigation-{task[2]}-room{task[0]}", key, lambda s=summary: s)
-            ctx.say(len(done), len(tasks), "navigating")
-    else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = {pool.submit(_worker, task): (k, task, key) for k, task, key in todo}
-            # Cached as each finishes (not in order): a killed run keeps every finished room.
-            for future in as_completed(futures):
-                k, task, key = futures[future]
-                summary = future.result()
-                label = f"navigation-{task[2]}-room{task[0]}"
-                done[k] = ctx.memo(label, key, lambda s=summary: s)
-                ctx.say(len(done), len(tasks), "navigating")
-    return [done[k] for k in range(len(tasks))]
+    jobs = [
+        (
+            f"navigation-{task[2]}-room{task[0]}",
+            {"room_seed": task[1], "controller": task[2], "steps": task[4], "sizes": sizes},
+            task,
+        )
+        for task in tasks
+    ]
+    # Cached as each finishes (not in order): a killed run keeps every finished room.
+    return ctx.memo_map(run_room, jobs, "navigating")
 
 
 def run(ctx: ExperimentContext) -> ExperimentOutput:
