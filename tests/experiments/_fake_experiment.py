@@ -25,3 +25,8 @@ def run(ctx):
         headline=[Headline(name="value", unit="%", ours=value, paper=0.6)],
         figures=["figure.png"],
     )
+
+
+def across_seeds(runs):
+    """What only several seeds give: here each seed's value, in seed order."""
+    return "Across seeds: " + ", ".join(f"{run['value']:.2f}" for run in runs) + "\n"

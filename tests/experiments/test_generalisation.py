@@ -178,3 +178,41 @@ def test_a_false_afforded_cost_lowers_false_afforded_on_table_scenes(quick_run, 
     np.testing.assert_array_equal(
         plain.decision_function(sweep.features), weighted.decision_function(sweep.features)
     )
+
+
+def _run_with(seed, rows):
+    """A results.json of ``generalisation`` reduced to what the spread table reads."""
+    families = ("wooden_table", "iron_table", "chair")
+
+    def tests(go, mean, tn, fp):
+        test = {"go_forward": go, "mean_of_seven": mean, "confusion": [[tn, fp], [0, 1]]}
+        return {**{f: test for f in families}, "clutter": test}
+
+    return {
+        "seed": seed,
+        "recipe": "simple",
+        "rows": [{"name": name, "tests": tests(*values)} for name, values in rows.items()],
+    }
+
+
+def test_spread_lines_give_mean_std_and_each_seed_of_every_variant():
+    from afford.experiments.generalisation import across_seeds
+    from afford.experiments.generalisation_report import spread_lines
+
+    runs = [
+        _run_with(0, {"clutter": (0.60, 0.90, 1, 3), "simple": (0.80, 0.92, 3, 1)}),
+        _run_with(1, {"clutter": (0.70, 0.80, 3, 1), "simple": (0.90, 0.96, 1, 0)}),
+        _run_with(2, {"simple": (1.00, 1.00, 1, 0)}),  # "clutter" missing: its row is left out
+    ]
+    lines = spread_lines(runs[:2])
+    assert lines[0].startswith("| variant | wooden table | iron table | chair |")
+    # Pooled false afforded, clutter: 3 FP of 4 per family in seed 0, 1 of 4 in seed 1.
+    assert lines[2] == (
+        "| clutter | "
+        + "65.0 ± 7.1 (60.0, 70.0) | " * 3
+        + "85.0 ± 7.1 (90.0, 80.0) | 50.0 ± 35.4 (75.0, 25.0) |"
+    )
+    assert lines[3].startswith("| **simple (the recipe)** | 85.0 ± 7.1 (80.0, 90.0) |")
+    three = spread_lines(runs)
+    assert len(three) == 3 and three[2].startswith("| **simple (the recipe)** | 90.0 ± 10.0 ")
+    assert "over seeds 0, 1, 2" in across_seeds(runs)

@@ -123,6 +123,8 @@ def test_a_killed_reproduce_resumes_without_redoing_finished_parts(fakes, tmp_pa
     readme = (out / "README.md").read_text()
     assert "| value | 60.0 % | 55.0 % ± 7.1 | 50.0 %, 60.0 % |" in readme
     assert "runs/seed-0/fake-b/figure.png" in readme
+    # The experiment's own part over the seeds, from each seed's results in seed order.
+    assert readme.count("Across seeds: 0.50, 0.60\n") == 2
     # Another scale into the same folder is refused, nothing run.
     with pytest.raises(InputError, match="--scale"):
         run_reproduce(scale="paper", seeds=[0], out=out, only=["fake-a"])
@@ -297,6 +299,7 @@ def test_publish_writes_one_page_with_the_figures_and_replaces_only_its_own(fake
     assert "![a figure](figures/fake-b-figure.png)" in page
     assert (docs / "figures" / "fake-a-figure.png").read_text() == "not really a png"
     assert len(written["figures"]) == 2
+    assert "Across seeds" not in page  # one seed: nothing across seeds
     publish_reproduction(out, docs)  # its own page and figures: replaced
     (docs / "figures" / "fake-a-figure.png").unlink()
     (docs / "figures" / "fake-a-figure.png").write_text("a user's picture")

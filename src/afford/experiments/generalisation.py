@@ -29,6 +29,7 @@ import numpy as np
 from afford.experiments.clutter import SIZES as CLUTTER_SIZES
 from afford.experiments.context import ExperimentContext
 from afford.experiments.furniture_transfer import FAMILIES, GO_FORWARD
+from afford.experiments.generalisation_report import across_seeds
 from afford.experiments.paper import FURNITURE
 from afford.experiments.registry import ExperimentOutput, Headline
 
@@ -37,6 +38,7 @@ __all__ = [
     "RECIPE",
     "SIZES",
     "TESTS",
+    "across_seeds",
     "clipped_margins",
     "depth_bands",
     "run",

@@ -10,7 +10,7 @@ import numpy as np
 from afford.experiments.furniture_transfer import FAMILIES
 from afford.experiments.paper import FURNITURE
 
-__all__ = ["band_lines", "body", "figure", "goal_lines"]
+__all__ = ["across_seeds", "band_lines", "body", "figure", "goal_lines", "spread_lines"]
 
 
 def _pct(value: float | None) -> str:
@@ -22,6 +22,69 @@ def _pooled_false_afforded(row: Mapping[str, Any]) -> float | None:
     tn = sum(row["tests"][f]["confusion"][0][0] for f in FAMILIES)
     fp = sum(row["tests"][f]["confusion"][0][1] for f in FAMILIES)
     return fp / (tn + fp) if tn + fp else None
+
+
+def _mean_std(values: Sequence[float]) -> tuple[float, float | None]:
+    mean = float(np.mean(values))
+    return mean, (float(np.std(values, ddof=1)) if len(values) > 1 else None)
+
+
+def _spread_cell(values: Sequence[float | None]) -> str:
+    """``mean ± std (each seed's)`` in percent; ``-`` where a seed has no value."""
+    if not values or any(v is None for v in values):
+        return "-"
+    mean, std = _mean_std([100 * v for v in values])
+    each = ", ".join(f"{100 * v:.1f}" for v in values)
+    if std is None:
+        return f"{mean:.1f} ({each})"
+    return f"{mean:.1f} ± {std:.1f} ({each})"
+
+
+def spread_lines(runs: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Every variant over the seeds: go-forward accuracy per family, held-out clutter (mean of
+    seven) and the pooled false-afforded rate, as mean ± standard deviation (each seed's).
+
+    Parameters
+    ----------
+    runs : sequence of dict
+        The ``results.json`` of each seed's run (at one scale), in seed order; the variants
+        are those of the first run, matched by name.
+    """
+    recipe = runs[0]["recipe"]
+    header = (
+        "| variant | "
+        + " | ".join(f.replace("_", " ") for f in FAMILIES)
+        + " | held-out clutter (mean of seven) | false afforded |"
+    )
+    lines = [header, "|---|" + "---:|" * (len(FAMILIES) + 2)]
+    for first in runs[0]["rows"]:
+        name = first["name"]
+        rows = [next((r for r in run["rows"] if r["name"] == name), None) for run in runs]
+        if any(r is None for r in rows):
+            continue
+        cells = [_spread_cell([r["tests"][f]["go_forward"] for r in rows]) for f in FAMILIES]
+        cells.append(_spread_cell([r["tests"]["clutter"]["mean_of_seven"] for r in rows]))
+        cells.append(_spread_cell([_pooled_false_afforded(r) for r in rows]))
+        label = f"**{name} (the recipe)**" if name == recipe else name
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def across_seeds(runs: Sequence[Mapping[str, Any]]) -> str:
+    """The part of ``afford reproduce``'s README that only several seeds give: every variant's
+    mean and spread (:func:`spread_lines`)."""
+    seeds = ", ".join(str(run["seed"]) for run in runs)
+    return "\n".join(
+        [
+            f"Every variant over seeds {seeds}: go-forward accuracy (%) on each furniture "
+            "family, the mean accuracy of the seven behaviours on held-out clutter, and "
+            "go-forward's false-afforded rate pooled over the three families; mean ± standard "
+            "deviation over the seeds, then each seed's value.",
+            "",
+            *spread_lines(runs),
+            "",
+        ]
+    )
 
 
 def goal_lines(rows: Sequence[Mapping[str, Any]], recipe: str) -> list[str]:

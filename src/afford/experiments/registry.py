@@ -5,7 +5,10 @@ Each experiment is a module of :mod:`afford.experiments` with
 * ``SIZES``: ``{"quick": {...}, "paper": {...}}``, the sizes of its datasets and sweeps per scale;
 * ``run(ctx) -> ExperimentOutput``: computes everything from an
   :class:`~afford.experiments.context.ExperimentContext`, writes its figures (PNG) into
-  ``ctx.folder`` and returns its numbers and the body of its report.
+  ``ctx.folder`` and returns its numbers and the body of its report;
+* optionally ``across_seeds(runs) -> str``: Markdown that only several seeds give (a table of
+  every variant's spread, say), from each seed's ``results.json`` in seed order; ``afford
+  reproduce`` puts it in the experiment's part of its README when it has two seeds or more.
 
 Modules are imported only when their experiment runs, so ``afford experiment --list`` is quick.
 """

@@ -188,6 +188,7 @@ def _aggregate(name: str, runs: list[dict[str, Any]], seeds: list[int]) -> dict[
             }
         )
     first = runs[0]
+    across = getattr(get_experiment(name).load(), "across_seeds", None)
     return {
         "title": first["title"],
         "section": first["section"],
@@ -196,6 +197,7 @@ def _aggregate(name: str, runs: list[dict[str, Any]], seeds: list[int]) -> dict[
         "wall_s": [r["wall_s"] for r in runs],
         "figures": [f"runs/seed-{seeds[0]}/{name}/{f}" for f in first["figures"]],
         "reports": [f"runs/seed-{s}/{name}/report.md" for s in seeds],
+        "across_seeds": across(runs) if across is not None and len(runs) > 1 else None,
     }
 
 
@@ -249,6 +251,8 @@ def readme_section(
             f"| {row['name']} | {format_value(row['paper'], row['unit'])} | {ours} | {per_seed} |"
         )
     lines.append("")
+    if entry.get("across_seeds"):
+        lines += [entry["across_seeds"].rstrip("\n"), ""]
     if figures:
         for figure in entry["figures"]:
             lines += [f"![{name}]({figure})", ""]
