@@ -417,6 +417,12 @@ def reproduce(
     publish: Annotated[
         str | None, typer.Option(help="Also write DIR/reproduction.md and DIR/figures/.")
     ] = None,
+    finished_only: Annotated[
+        bool,
+        typer.Option(
+            "--finished-only", help="Run nothing: write the README from the finished reports."
+        ),
+    ] = False,
     as_json: JsonFlag = False,
 ) -> None:
     """Run every experiment over the seeds; OUT/README.md sets ours beside the paper's."""
@@ -438,6 +444,7 @@ def reproduce(
                 workers=workers,
                 only=names,
                 progress=update,
+                finished_only=finished_only,
             )
     except KeyboardInterrupt:
         console.print(literal(f"interrupted: run the same command to resume {out}"))

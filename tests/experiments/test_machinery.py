@@ -320,3 +320,46 @@ def test_an_interrupted_experiment_says_what_is_left(fakes, tmp_path, capsys):
     assert "stays cached in" in err and not (tmp_path / "fake-a").exists()
     assert main(["experiment", "fake-a", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "fake-a" / "report.md").is_file()
+
+
+def test_finished_only_writes_the_readme_from_finished_reports_and_runs_nothing(fakes, tmp_path):
+    out = tmp_path / "repro"
+    with pytest.raises(InputError, match="--out"):  # no reproduction there yet
+        run_reproduce(scale="quick", seeds=[0], out=out, finished_only=True, only=["fake-a"])
+    assert not out.exists()
+    run_reproduce(scale="quick", seeds=[0, 1], out=out, only=["fake-a"])
+    run_reproduce(scale="quick", seeds=[1], out=out, only=["fake-b"])
+    runs = dict(fakes.RUNS)
+    summary = run_reproduce(
+        scale="quick", seeds=[0, 1, 2], out=out, only=["fake-a", "fake-b"], finished_only=True
+    )
+    assert fakes.RUNS == runs  # nothing run
+    assert summary["missing"] == ["fake-a seed 2", "fake-b seed 0", "fake-b seed 2"]
+    assert summary["experiments"]["fake-a"]["seeds"] == [0, 1]
+    assert summary["experiments"]["fake-b"]["headline"][0]["values"] == pytest.approx([0.6])
+    readme = (out / "README.md").read_text()
+    assert (
+        "--finished-only" in readme
+        and "Not finished yet, so not in this page: fake-a seed 2" in readme
+    )
+    assert "[seed 1](runs/seed-1/fake-b/report.md)" in readme and "Seeds finished: 1." in readme
+    assert "runs/seed-1/fake-b/figure.png" in readme  # its first finished seed's figure
+    with pytest.raises(InputError, match="no finished report"):
+        run_reproduce(scale="quick", seeds=[5], out=out, only=["fake-a"], finished_only=True)
+    assert (
+        main(
+            [
+                "reproduce",
+                "--out",
+                str(out),
+                "--seeds",
+                "0,1,2",
+                "--only",
+                "fake-a,fake-b",
+                "--finished-only",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    assert fakes.RUNS == runs

@@ -46,5 +46,7 @@ def render_reproduce(summary: dict[str, Any]) -> str:
         lines.append(f"{name}: " + "; ".join(parts))
     if summary["skipped"]:
         lines.append(f"already complete, not rerun: {', '.join(summary['skipped'])}")
+    if summary.get("missing"):
+        lines.append(f"not finished, left out: {', '.join(summary['missing'])}")
     lines.append(f"README: {summary['out']}/README.md ({summary['wall_s']:.0f} s)")
     return "\n".join(lines)

@@ -111,7 +111,8 @@ def publish_reproduction(out: str | os.PathLike, docs: str | os.PathLike) -> dic
             return f"![{match.group(1)}](figures/{target})"
 
         section = readme_section(name, entry, summary["seeds"], figures=False, reports=False)
-        parts += [section, f"### The report of seed {summary['seeds'][0]}", ""]
+        first_seed = entry.get("seeds", summary["seeds"])[0]
+        parts += [section, f"### The report of seed {first_seed}", ""]
         parts.append(_IMAGE.sub(relink, _report_body(report)))
         parts.append("")
     for target in copies:

@@ -109,26 +109,34 @@ def run_reproduce(
     workers: int | None = None,
     only: Sequence[str] | None = None,
     progress: Any = None,
+    finished_only: bool = False,
 ) -> dict[str, Any]:
     """Run every registered experiment (or ``only`` these) for each seed; write ``out/README.md``.
+
+    With ``finished_only`` nothing is run: the README is written from the reports already
+    complete, each experiment over the seeds it has, and names the runs still missing (an
+    interim README of a reproduction run in pieces).
 
     Returns
     -------
     dict
         ``out/results.json``: per experiment, the headline rows with the paper's value and the
-        mean, standard deviation and values of ours over the seeds; the runs skipped as already
-        complete; wall times; versions.
+        mean, standard deviation and values of ours over its seeds; the runs skipped as already
+        complete; with ``finished_only`` the runs ``missing``; wall times; versions.
     """
     scale = check_scale(scale)
     seeds = parse_seeds(list(seeds))
     names = list(EXPERIMENTS) if only is None else [get_experiment(n).name for n in only]
     out = Path(out)
     _check_out(out, scale)
+    if finished_only and path_kind(out / MARKER) != "regular file":
+        raise InputError("--out", str(out), "holds no reproduction to write a README from")
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_json(out / MARKER, {"format": "afford-reproduce", "scale": scale})
     started = time.perf_counter()
     runs: dict[str, list[dict[str, Any]]] = {name: [] for name in names}
     skipped: list[str] = []
+    missing: list[str] = []
     for name in names:
         for seed in seeds:
             folder = out / "runs" / f"seed-{seed}"
@@ -136,6 +144,9 @@ def run_reproduce(
             if done is not None:
                 skipped.append(f"{name} seed {seed}")
                 runs[name].append(done)
+                continue
+            if finished_only:
+                missing.append(f"{name} seed {seed}")
                 continue
             folder.mkdir(parents=True, exist_ok=True)
             results = run_experiment(
@@ -149,13 +160,21 @@ def run_reproduce(
                 progress=progress,
             )
             runs[name].append(results)
+    if not any(runs.values()):
+        raise InputError("--out", str(out), "has no finished report of these experiments and seeds")
     summary = json_ready(
         {
             "scale": scale,
             "seeds": seeds,
             "only": None if only is None else names,
-            "experiments": {name: _aggregate(name, runs[name], seeds) for name in names},
+            "finished_only": finished_only,
+            "experiments": {
+                name: _aggregate(name, runs[name], [r["seed"] for r in runs[name]])
+                for name in names
+                if runs[name]
+            },
             "skipped": skipped,
+            "missing": missing,
             "wall_s": round(time.perf_counter() - started, 1),
             "versions": versions(),
         },
@@ -190,6 +209,7 @@ def _aggregate(name: str, runs: list[dict[str, Any]], seeds: list[int]) -> dict[
     first = runs[0]
     across = getattr(get_experiment(name).load(), "across_seeds", None)
     return {
+        "seeds": seeds,
         "title": first["title"],
         "section": first["section"],
         "headline": rows,
@@ -214,9 +234,15 @@ def readme_header(summary: dict[str, Any]) -> str:
             "",
             "```",
             f"afford reproduce --scale {summary['scale']} --seeds {seeds.replace(' ', '')}"
-            + ("" if not summary.get("only") else f" --only {','.join(summary['only'])}"),
+            + ("" if not summary.get("only") else f" --only {','.join(summary['only'])}")
+            + (" --finished-only" if summary.get("finished_only") else ""),
             "```",
             "",
+            *(
+                [f"Not finished yet, so not in this page: {', '.join(summary['missing'])}.", ""]
+                if summary.get("missing")
+                else []
+            ),
             f"Versions: {packages}. Wall time of the experiments, summed over the seeds: "
             f"{_experiments_wall(summary):.0f} s (datasets explored inside an experiment "
             "count in its time; datasets it found in the cache do not). This call: "
@@ -238,8 +264,12 @@ def readme_section(
     figures: bool = True,
     reports: bool = True,
 ) -> str:
-    """One experiment's part of the README: its headline beside the paper's over the seeds."""
+    """One experiment's part of the README: its headline beside the paper's over the seeds
+    (``entry["seeds"]``, its finished ones, where given; else ``seeds``)."""
+    own = entry.get("seeds", seeds)
     lines = [f"## {name}: {entry['title']} ({entry['section']})", ""]
+    if list(own) != list(seeds):
+        lines += [f"Seeds finished: {', '.join(str(s) for s in own)}.", ""]
     lines += ["| quantity | paper | ours | per seed |", "|---|---:|---:|---|"]
     for row in entry["headline"]:
         ours = format_value(row["mean"], row["unit"])
@@ -258,7 +288,7 @@ def readme_section(
             lines += [f"![{name}]({figure})", ""]
     walls = ", ".join(f"{w:.0f} s" for w in entry["wall_s"])
     if reports:
-        pairs = zip(seeds, entry["reports"], strict=True)
+        pairs = zip(own, entry["reports"], strict=True)
         links = ", ".join(f"[seed {s}]({r})" for s, r in pairs)
         lines += [f"Reports: {links}. Wall time per seed: {walls}.", ""]
     else:
