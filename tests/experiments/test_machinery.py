@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
@@ -363,3 +364,45 @@ def test_finished_only_writes_the_readme_from_finished_reports_and_runs_nothing(
         == 0
     )
     assert fakes.RUNS == runs
+
+
+def test_a_report_removes_only_the_building_folders_of_dead_processes(tmp_path):
+    import socket
+
+    from afford.experiments.report import BUILDER_FILE, REPORT_MARKER, write_report
+
+    gone = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    dead_pid, host = int(gone.stdout), socket.gethostname()
+    out = tmp_path / "exp"
+    owners = {
+        "dead": {"host": host, "pid": dead_pid},  # a killed run: removed
+        "alive": {"host": host, "pid": os.getppid()},  # another run building now: kept
+        "elsewhere": {"host": host + "-other", "pid": dead_pid},  # another host's: kept
+        "unknown": None,  # no builder file (an older afford): kept
+    }
+    for name, owner in owners.items():
+        folder = tmp_path / f".exp.building-{name}"
+        folder.mkdir()
+        if owner is not None:
+            (folder / BUILDER_FILE).write_text(json.dumps(owner))
+
+    def build(work):
+        assert (work / BUILDER_FILE).is_file()
+        (work / "report.md").write_text("# done\n")
+        return "built"
+
+    assert write_report(out, build, experiment="exp") == "built"
+    left = sorted(p.name for p in tmp_path.iterdir())
+    assert left == [
+        ".exp.building-alive",
+        ".exp.building-elsewhere",
+        ".exp.building-unknown",
+        "exp",
+    ]
+    # The builder file is not part of the finished report.
+    assert sorted(p.name for p in out.iterdir()) == [REPORT_MARKER, "report.md"]
