@@ -17,6 +17,7 @@ def run(ctx):
         FAIL_ONCE.discard(ctx.name)
         raise KeyboardInterrupt
     RUNS[ctx.name] = RUNS.get(ctx.name, 0) + 1
+    ctx.memo("fake-memo", {"experiment": ctx.name, "seed": ctx.seed}, lambda: {"kept": True})
     atomic_write_text(ctx.folder / "figure.png", "not really a png")
     value = ctx.sizes["value"] + ctx.seed / 10
     return ExperimentOutput(

@@ -102,10 +102,17 @@ def test_run_experiment_writes_report_results_and_refuses_to_overwrite(fakes, tm
     report = (folder / "report.md").read_text()
     assert "| value | 60.0 % | 95.0 % |" in report and "## Body" in report
     assert results["report"] == str(folder)
+    # The wall time by part: the memo computed, the rest "other"; they add up to the wall.
+    parts = stored["wall_parts_s"]
+    assert set(parts) == {"memo", "other"}
+    assert sum(parts.values()) == pytest.approx(stored["wall_s"], abs=0.2)
+    assert "- wall time: " in report and "other " in report
     with pytest.raises(InputError, match="exists"):
         run_experiment("fake-a", scale="paper", seed=2, out=tmp_path)
     run_experiment("fake-a", scale="paper", seed=2, out=tmp_path, overwrite=True)
     assert fakes.RUNS["fake-a"] == 2
+    again = json.loads((folder / "results.json").read_text())
+    assert set(again["wall_parts_s"]) == {"other"}  # the memo came from the cache
 
 
 def test_a_killed_reproduce_resumes_without_redoing_finished_parts(fakes, tmp_path):

@@ -11,10 +11,12 @@ block by block, models and sweeps are written whole or not at all.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
-from collections.abc import Callable, Mapping, Sequence
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -84,6 +86,14 @@ class ExperimentContext:
         Processes for exploration and sweeps (default: the cores).
     progress : callable or None
         ``progress(done, total, message)``.
+
+    Attributes
+    ----------
+    wall_parts_s : dict of str to float
+        Wall seconds spent computing what the cache did not hold, per part: ``explore``
+        (datasets), ``learn`` (models and their cross-validation), ``sweep`` (hand-made
+        scenes) and ``memo`` (the experiment's own memoised jobs); models, sweeps and memos
+        found in the cache count nowhere, a dataset found complete the moment its check takes.
     """
 
     name: str
@@ -94,6 +104,16 @@ class ExperimentContext:
     sizes: dict[str, Any]
     workers: int | None = None
     progress: Callable[[int, int, str], None] | None = None
+    wall_parts_s: dict[str, float] = dataclasses.field(default_factory=dict, compare=False)
+
+    @contextlib.contextmanager
+    def _timed(self, part: str) -> Iterator[None]:
+        started = time.perf_counter()
+        try:
+            yield
+        finally:
+            spent = time.perf_counter() - started
+            self.wall_parts_s[part] = self.wall_parts_s.get(part, 0.0) + spent
 
     # -- progress -------------------------------------------------------------------------------
     def say(self, done: int, total: int, message: str) -> None:
@@ -153,17 +173,18 @@ class ExperimentContext:
         def bar(done: int, total: int, message: str) -> None:
             self.say(done, total, label)
 
-        explore(
-            sampler=sampler,
-            episodes=episodes,
-            seed=seed,
-            out=path,
-            params=params,
-            robot=robot,
-            resume=True,
-            workers=self.workers,
-            progress=bar,
-        )
+        with self._timed("explore"):  # a complete dataset: the moment it takes to check it
+            explore(
+                sampler=sampler,
+                episodes=episodes,
+                seed=seed,
+                out=path,
+                params=params,
+                robot=robot,
+                resume=True,
+                workers=self.workers,
+                progress=bar,
+            )
         return path
 
     # -- models ---------------------------------------------------------------------------------
@@ -200,6 +221,7 @@ class ExperimentContext:
             scores = json.loads(scores_path.read_text(encoding="utf-8"))
         else:
             self.say(0, 1, f"learning from {dataset.name} ({n_relevant} features)")
+            started = time.perf_counter()
             data = open_dataset(dataset)
             done, attrs = data.done, data.attrs
             result = learn(
@@ -219,6 +241,9 @@ class ExperimentContext:
             scores = json_ready(scores, where="scores")
             # The scores last: a model file without them is learned again.
             atomic_write_json(scores_path, scores)
+            self.wall_parts_s["learn"] = (
+                self.wall_parts_s.get("learn", 0.0) + time.perf_counter() - started
+            )
             self.say(1, 1, f"learned from {dataset.name}")
         return Learned(
             model=model,
@@ -261,16 +286,17 @@ class ExperimentContext:
             with np.load(path, allow_pickle=False) as stored:
                 return SweepResult.from_arrays({k: stored[k] for k in stored.files})
         text = f"{label}: {len(scenes)} scenes"
-        result = simulate_scenes(
-            scenes,
-            seed=self.seed,
-            label=label,
-            behaviours=behaviours,
-            robot=robot,
-            scan=scan,
-            workers=self.workers,
-            progress=lambda done, total: self.say(done, total, text),
-        )
+        with self._timed("sweep"):
+            result = simulate_scenes(
+                scenes,
+                seed=self.seed,
+                label=label,
+                behaviours=behaviours,
+                robot=robot,
+                scan=scan,
+                workers=self.workers,
+                progress=lambda done, total: self.say(done, total, text),
+            )
         import io
 
         buffer = io.BytesIO()
@@ -291,7 +317,8 @@ class ExperimentContext:
         path.parent.mkdir(parents=True, exist_ok=True)
         if path.exists():
             return json.loads(path.read_text(encoding="utf-8"))
-        value = json_ready(compute(), where=label)
+        with self._timed("memo"):
+            value = json_ready(compute(), where=label)
         atomic_write_json(path, value)
         return value
 
@@ -330,7 +357,10 @@ class ExperimentContext:
                 self.say(len(values), len(jobs), message)
         else:
             spawn = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=spawn) as pool:
+            with (
+                self._timed("memo"),
+                ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=spawn) as pool,
+            ):
                 futures = {pool.submit(_in_worker, compute, jobs[i][2]): i for i in todo}
                 for future in as_completed(futures):
                     i, value = futures[future], future.result()

@@ -130,6 +130,7 @@ def run_experiment(
             "sizes": sizes,
             "command": command,
             "wall_s": wall,
+            "wall_parts_s": _wall_parts(ctx.wall_parts_s, wall),
             "versions": versions(),
             "headline": [
                 {"name": h.name, "unit": h.unit, "ours": h.ours, "paper": h.paper}
@@ -192,8 +193,21 @@ def _report_markdown(results: dict[str, Any], body: str) -> str:
             "",
             f"- command: `{results['command']}`",
             f"- sizes: {sizes}",
-            f"- wall time: {results['wall_s']:.0f} s",
+            f"- wall time: {results['wall_s']:.0f} s ({_parts_text(results['wall_parts_s'])})",
             f"- versions: {packages}",
             "",
         ]
     )
+
+
+def _wall_parts(parts: dict[str, float], wall: float) -> dict[str, float]:
+    """The run's wall seconds by part (``ExperimentContext.wall_parts_s``), ``other`` the rest
+    (the experiment's own computing, its figures and report)."""
+    known = ("explore", "learn", "sweep", "memo")
+    rounded = {part: round(parts[part], 1) for part in known if part in parts}
+    rounded["other"] = round(max(0.0, wall - sum(parts.values())), 1)
+    return rounded
+
+
+def _parts_text(parts: dict[str, float]) -> str:
+    return ", ".join(f"{part} {value:.0f} s" for part, value in parts.items())
