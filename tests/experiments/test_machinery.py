@@ -139,6 +139,26 @@ def test_a_killed_reproduce_resumes_without_redoing_finished_parts(fakes, tmp_pa
     assert fakes.RUNS == {"fake-a": 2, "fake-b": 2}
 
 
+def test_equal_values_over_seeds_have_a_spread_of_exactly_zero():
+    from afford.experiments.reproduce import aggregate_runs
+
+    head = {"name": "x", "unit": "m", "ours": 0.19, "paper": None}
+    runs = [
+        {
+            "headline": [head],
+            "title": "t",
+            "section": "s",
+            "command": "c",
+            "wall_s": 1.0,
+            "figures": [],
+            "seed": seed,
+        }
+        for seed in (0, 1, 2)
+    ]
+    row = aggregate_runs("clutter", runs, [0, 1, 2])["headline"][0]
+    assert row["std"] == 0.0 and row["mean"] == pytest.approx(0.19)
+
+
 def test_parse_seeds():
     assert parse_seeds("0, 1,2") == [0, 1, 2]
     for bad in ("", "a", "-1", "1,1", str(2**32)):

@@ -25,7 +25,7 @@ from afford.experiments.registry import EXPERIMENTS, get_experiment
 from afford.experiments.runner import SEED_LIMIT, format_value, run_experiment
 from afford.io.json import json_ready
 
-__all__ = ["MARKER", "parse_seeds", "run_reproduce"]
+__all__ = ["MARKER", "aggregate_runs", "parse_seeds", "run_reproduce"]
 
 #: Marks a folder as an ``afford reproduce`` folder, and records its scale.
 MARKER = ".afford-reproduce.json"
@@ -169,7 +169,7 @@ def run_reproduce(
             "only": None if only is None else names,
             "finished_only": finished_only,
             "experiments": {
-                name: _aggregate(name, runs[name], [r["seed"] for r in runs[name]])
+                name: aggregate_runs(name, runs[name], [r["seed"] for r in runs[name]])
                 for name in names
                 if runs[name]
             },
@@ -185,7 +185,10 @@ def run_reproduce(
     return {**summary, "out": str(out)}
 
 
-def _aggregate(name: str, runs: list[dict[str, Any]], seeds: list[int]) -> dict[str, Any]:
+def aggregate_runs(name: str, runs: list[dict[str, Any]], seeds: list[int]) -> dict[str, Any]:
+    """One experiment over its seeds: each headline row's mean, standard deviation and values
+    (``runs``: each seed's ``results.json``, in the order of ``seeds``), its commands, wall
+    times, first seed's figures, reports and, where it has one, its ``across_seeds`` part."""
     rows = []
     for i, head in enumerate(runs[0]["headline"]):
         values = [r["headline"][i]["ours"] for r in runs if i < len(r["headline"])]
@@ -196,6 +199,8 @@ def _aggregate(name: str, runs: list[dict[str, Any]], seeds: list[int]) -> dict[
             if len(finite) > 1 and mean is not None
             else None
         )
+        if spread is not None and len(set(finite)) == 1:
+            spread = 0.0  # equal values: not the mean's rounding residue (3e-17)
         rows.append(
             {
                 "name": head["name"],
