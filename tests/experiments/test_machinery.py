@@ -433,3 +433,22 @@ def test_a_report_removes_only_the_building_folders_of_dead_processes(tmp_path):
     ]
     # The builder file is not part of the finished report.
     assert sorted(p.name for p in out.iterdir()) == [REPORT_MARKER, "report.md"]
+
+
+def test_wall_parts_count_each_second_once_in_the_innermost_part(tmp_path, monkeypatch):
+    from afford.experiments import context as context_module
+    from afford.experiments.context import ExperimentContext
+
+    clock = iter([0.0, 1.0, 4.0, 10.0]).__next__  # memo starts, explore 1-4 s, memo ends
+    monkeypatch.setattr(context_module.time, "perf_counter", clock)
+    ctx = ExperimentContext(
+        name="x", scale="quick", seed=0, folder=tmp_path, data_dir=tmp_path, sizes={}
+    )
+
+    def compute():
+        with ctx.timed("explore"):
+            pass
+        return {"done": True}
+
+    assert ctx.memo("nested", {"a": 1}, compute) == {"done": True}
+    assert ctx.wall_parts_s == {"explore": 3.0, "memo": 7.0}

@@ -105,15 +105,26 @@ class ExperimentContext:
     workers: int | None = None
     progress: Callable[[int, int, str], None] | None = None
     wall_parts_s: dict[str, float] = dataclasses.field(default_factory=dict, compare=False)
+    _timing: list[str] = dataclasses.field(
+        default_factory=list, init=False, repr=False, compare=False
+    )
 
     @contextlib.contextmanager
-    def _timed(self, part: str) -> Iterator[None]:
+    def timed(self, part: str) -> Iterator[None]:
+        """Add the block's wall time to ``part``; a part timed inside another (a memo that
+        explores a dataset) keeps its own time, the outer one the rest, so no second counts
+        twice."""
         started = time.perf_counter()
+        self._timing.append(part)
         try:
             yield
         finally:
+            self._timing.pop()
             spent = time.perf_counter() - started
             self.wall_parts_s[part] = self.wall_parts_s.get(part, 0.0) + spent
+            if self._timing:
+                outer = self._timing[-1]
+                self.wall_parts_s[outer] = self.wall_parts_s.get(outer, 0.0) - spent
 
     # -- progress -------------------------------------------------------------------------------
     def say(self, done: int, total: int, message: str) -> None:
@@ -173,7 +184,7 @@ class ExperimentContext:
         def bar(done: int, total: int, message: str) -> None:
             self.say(done, total, label)
 
-        with self._timed("explore"):  # a complete dataset: the moment it takes to check it
+        with self.timed("explore"):  # a complete dataset: the moment it takes to check it
             explore(
                 sampler=sampler,
                 episodes=episodes,
@@ -221,29 +232,26 @@ class ExperimentContext:
             scores = json.loads(scores_path.read_text(encoding="utf-8"))
         else:
             self.say(0, 1, f"learning from {dataset.name} ({n_relevant} features)")
-            started = time.perf_counter()
-            data = open_dataset(dataset)
-            done, attrs = data.done, data.attrs
-            result = learn(
-                data.features[done],
-                data.outcomes[done],
-                config=config,
-                cv=cv,
-                names=attrs["behaviour_names"],
-                feature_config=attrs["feature_config"],
-                scanner=attrs["scanner"],
-                robot=attrs["robot"],
-                dataset_id=attrs["dataset_id"],
-            )
-            model, provenance = result.model, result.provenance
-            save_model(model, model_path, provenance=provenance, overwrite=True)
-            scores = {"behaviours": result.behaviours, "mean": result.mean}
-            scores = json_ready(scores, where="scores")
-            # The scores last: a model file without them is learned again.
-            atomic_write_json(scores_path, scores)
-            self.wall_parts_s["learn"] = (
-                self.wall_parts_s.get("learn", 0.0) + time.perf_counter() - started
-            )
+            with self.timed("learn"):
+                data = open_dataset(dataset)
+                done, attrs = data.done, data.attrs
+                result = learn(
+                    data.features[done],
+                    data.outcomes[done],
+                    config=config,
+                    cv=cv,
+                    names=attrs["behaviour_names"],
+                    feature_config=attrs["feature_config"],
+                    scanner=attrs["scanner"],
+                    robot=attrs["robot"],
+                    dataset_id=attrs["dataset_id"],
+                )
+                model, provenance = result.model, result.provenance
+                save_model(model, model_path, provenance=provenance, overwrite=True)
+                scores = {"behaviours": result.behaviours, "mean": result.mean}
+                scores = json_ready(scores, where="scores")
+                # The scores last: a model file without them is learned again.
+                atomic_write_json(scores_path, scores)
             self.say(1, 1, f"learned from {dataset.name}")
         return Learned(
             model=model,
@@ -286,7 +294,7 @@ class ExperimentContext:
             with np.load(path, allow_pickle=False) as stored:
                 return SweepResult.from_arrays({k: stored[k] for k in stored.files})
         text = f"{label}: {len(scenes)} scenes"
-        with self._timed("sweep"):
+        with self.timed("sweep"):
             result = simulate_scenes(
                 scenes,
                 seed=self.seed,
@@ -317,7 +325,7 @@ class ExperimentContext:
         path.parent.mkdir(parents=True, exist_ok=True)
         if path.exists():
             return json.loads(path.read_text(encoding="utf-8"))
-        with self._timed("memo"):
+        with self.timed("memo"):
             value = json_ready(compute(), where=label)
         atomic_write_json(path, value)
         return value
@@ -358,7 +366,7 @@ class ExperimentContext:
         else:
             spawn = multiprocessing.get_context("spawn")
             with (
-                self._timed("memo"),
+                self.timed("memo"),
                 ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=spawn) as pool,
             ):
                 futures = {pool.submit(_in_worker, compute, jobs[i][2]): i for i in todo}
