@@ -151,24 +151,26 @@ SIZES: dict[str, dict[str, Any]] = {
 }
 
 
-#: The paper-scale budget the other bodies' episodes are sized by (estimates from the rates,
-#: not measurements: minutes, episodes per second on 2 cores, scenes per second of a grid).
+#: The paper-scale budget the other bodies' episodes are sized by (estimates from the rates:
+#: minutes, episodes per second on 2 cores, scenes per second of a grid; measured since, see
+#: ``EPISODES_REASON`` and docs/benchmarks.md "Paper scale, one seed").
 BUDGET = {"minutes": 60, "episodes_per_s": 9, "grid_scenes_per_s": 20, "shared_episodes": 15000}
 BUDGET |= {"other_bodies": 3, "other_episodes": 600, "other_grid_scenes": 6300, "grid_step_cm": 3}
 BUDGET |= {"shared_minutes": 28, "rest_minutes": 10, "explore_minutes": 10, "grid_minutes": 5}
 BUDGET |= {"sweep_minutes": 2}
 EPISODES_REASON = (
     "Paper scale: the five experiments of issue 11 have {minutes} minutes on 2 cores; at about "
-    "{episodes_per_s} episodes/s the default body's shared {shared_episodes} episodes take about "
-    "{shared_minutes} of them and the other experiments' learning and sweeps about {rest_minutes} "
-    "more, so the {other_bodies} other bodies get {other_episodes} episodes per sampler (about "
-    "{explore_minutes} minutes), their grids at {grid_step_cm} cm (about {other_grid_scenes} "
-    "scenes at {grid_scenes_per_s} per second, {grid_minutes} minutes) and ramp and gap sweeps "
-    "(about {sweep_minutes} minutes): an estimate from the rates, to be "
-    "measured. The default body's models then learn from more episodes than the others': part "
-    "of an accuracy difference is the data, not the body (the cross-body accuracies use the "
-    "same models). Quick scale: the models learn from few episodes and are weak; the actual "
-    "critical values come from the physics and do not depend on them."
+    "{episodes_per_s} episodes/s the default body's shared {shared_episodes} episodes take "
+    "about {shared_minutes} of them and the other experiments' learning and sweeps about "
+    "{rest_minutes} more, so the {other_bodies} other bodies get {other_episodes} episodes per "
+    "sampler (about {explore_minutes} minutes), their grids at {grid_step_cm} cm (about "
+    "{other_grid_scenes} scenes at {grid_scenes_per_s} per second, {grid_minutes} minutes) and "
+    "ramp and gap sweeps (about {sweep_minutes} minutes): an estimate from the rates (the walls"
+    " measured since are in docs/benchmarks.md, 'Paper scale, one seed'). The default body's "
+    "models then learn from more episodes than the others': part of an accuracy difference is "
+    "the data, not the body (the cross-body accuracies use the same models). Quick scale: the "
+    "models learn from few episodes and are weak; the actual critical values come from the "
+    "physics and do not depend on them."
 ).format(**BUDGET)
 
 
