@@ -152,8 +152,7 @@ SIZES: dict[str, dict[str, Any]] = {
 
 
 #: The paper-scale budget the other bodies' episodes are sized by (estimates from the rates:
-#: minutes, episodes per second on 2 cores, scenes per second of a grid; measured since, see
-#: ``EPISODES_REASON`` and docs/benchmarks.md "Paper scale, one seed").
+#: minutes, episodes/s on 2 cores, grid scenes/s; measured since: docs/benchmarks.md).
 BUDGET = {"minutes": 60, "episodes_per_s": 9, "grid_scenes_per_s": 20, "shared_episodes": 15000}
 BUDGET |= {"other_bodies": 3, "other_episodes": 600, "other_grid_scenes": 6300, "grid_step_cm": 3}
 BUDGET |= {"shared_minutes": 28, "rest_minutes": 10, "explore_minutes": 10, "grid_minutes": 5}
