@@ -155,7 +155,7 @@ def test_equal_values_over_seeds_have_a_spread_of_exactly_zero():
         }
         for seed in (0, 1, 2)
     ]
-    row = aggregate_runs("clutter", runs, [0, 1, 2])["headline"][0]
+    row = aggregate_runs("clutter", runs)["headline"][0]
     assert row["std"] == 0.0 and row["mean"] == pytest.approx(0.19)
 
 
@@ -394,9 +394,8 @@ def test_finished_only_writes_the_readme_from_finished_reports_and_runs_nothing(
 
 
 def test_a_report_removes_only_the_building_folders_of_dead_processes(tmp_path):
-    import socket
-
-    from afford.experiments.report import BUILDER_FILE, REPORT_MARKER, write_report
+    from afford.data.preflight import owned_name
+    from afford.experiments.report import REPORT_MARKER, write_report
 
     gone = subprocess.run(
         [sys.executable, "-c", "import os; print(os.getpid())"],
@@ -404,34 +403,32 @@ def test_a_report_removes_only_the_building_folders_of_dead_processes(tmp_path):
         capture_output=True,
         text=True,
     )
-    dead_pid, host = int(gone.stdout), socket.gethostname()
+    dead_pid = int(gone.stdout)
     out = tmp_path / "exp"
-    owners = {
-        "dead": {"host": host, "pid": dead_pid},  # a killed run: removed
-        "alive": {"host": host, "pid": os.getppid()},  # another run building now: kept
-        "elsewhere": {"host": host + "-other", "pid": dead_pid},  # another host's: kept
-        "unknown": None,  # no builder file (an older afford): kept
+    mine = owned_name(out, ".building-")  # .exp.building-<host>-<this pid>-<random>
+    host = mine[len(".exp.building-") :].rsplit("-", 2)[0]
+
+    def named(owner_host, pid):
+        return f".exp.building-{owner_host}-{pid}-0123abcd"
+
+    folders = {
+        "dead": named(host, dead_pid),  # a killed run: removed
+        "alive": named(host, os.getppid()),  # another run building now: kept
+        "elsewhere": named(host + "-other", dead_pid),  # another host's: kept
+        "unknown": ".exp.building-0123abcd",  # no owner in the name (an older afford): kept
     }
-    for name, owner in owners.items():
-        folder = tmp_path / f".exp.building-{name}"
-        folder.mkdir()
-        if owner is not None:
-            (folder / BUILDER_FILE).write_text(json.dumps(owner))
+    for name in folders.values():
+        (tmp_path / name).mkdir()
 
     def build(work):
-        assert (work / BUILDER_FILE).is_file()
+        assert work.name.startswith(f".exp.building-{host}-{os.getpid()}-")
         (work / "report.md").write_text("# done\n")
         return "built"
 
     assert write_report(out, build, experiment="exp") == "built"
     left = sorted(p.name for p in tmp_path.iterdir())
-    assert left == [
-        ".exp.building-alive",
-        ".exp.building-elsewhere",
-        ".exp.building-unknown",
-        "exp",
-    ]
-    # The builder file is not part of the finished report.
+    assert left == sorted([folders["alive"], folders["elsewhere"], folders["unknown"], "exp"])
+    # Nothing of the building is part of the finished report.
     assert sorted(p.name for p in out.iterdir()) == [REPORT_MARKER, "report.md"]
 
 

@@ -46,7 +46,9 @@ __all__ = [
     "leftovers",
     "max_block_size",
     "max_workers",
+    "owned_name",
     "plan_workers",
+    "remove_stale",
     "remove_stale_creating",
     "remove_stale_deleting",
 ]
@@ -272,8 +274,25 @@ def _host() -> str:
     return re.sub(r"[^A-Za-z0-9.]", "_", socket.gethostname()) or "host"
 
 
-def _owned_name(path: Path, kind: str) -> str:
+def owned_name(path: Path, kind: str) -> str:
+    """A hidden name beside ``path`` that records its owner: ``.<name><kind><host>-<pid>-<random>``.
+
+    ``kind`` says what the folder is for (``".creating-"``, ``".deleting-"``; a report being
+    built, ``".building-"``), so that a later run can tell a folder left by a killed process
+    (:func:`remove_stale`) from one its live owner is working in.
+    """
     return f".{path.name}{kind}{_host()}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+
+
+def remove_stale(path: Path, kind: str) -> list[Path]:
+    """Delete the folders beside ``path`` named by :func:`owned_name` with ``kind`` whose owner
+    was a process of this host that is gone; those of live processes, of other hosts and with
+    no owner in the name (older afford versions) are left. Returns the folders deleted."""
+    return [
+        folder
+        for folder, host, pid in _hidden_folders(path, kind)
+        if _stale(host, pid) and _remove(folder)
+    ]
 
 
 def creating_name(path: Path) -> str:
@@ -283,7 +302,7 @@ def creating_name(path: Path) -> str:
     run can tell a folder left by a killed process (:func:`remove_stale_creating`) from one
     being built right now.
     """
-    return _owned_name(path, _CREATING)
+    return owned_name(path, _CREATING)
 
 
 def deleting_name(path: Path) -> str:
@@ -293,7 +312,7 @@ def deleting_name(path: Path) -> str:
     midway (kill -9, a power cut) leaves it, and a later run clears it
     (:func:`remove_stale_deleting`) once its process is gone.
     """
-    return _owned_name(path, _DELETING)
+    return owned_name(path, _DELETING)
 
 
 def _alive(pid: int) -> bool:
@@ -373,11 +392,7 @@ def remove_stale_creating(path: Path) -> list[Path]:
     list of Path
         The folders deleted.
     """
-    return [
-        folder
-        for folder, host, pid in _hidden_folders(path, _CREATING)
-        if _stale(host, pid) and _remove(folder)
-    ]
+    return remove_stale(path, _CREATING)
 
 
 def remove_stale_deleting(path: Path) -> list[Path]:

@@ -12,16 +12,15 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import socket
 import uuid
 from collections.abc import Callable
 from pathlib import Path
 from typing import TypeVar
 
 from afford._files import atomic_write_json, check_folder_writable, path_kind
+from afford.data.preflight import owned_name, remove_stale
 
 __all__ = [
-    "BUILDER_FILE",
     "REPORT_FORMAT",
     "REPORT_FORMAT_VERSION",
     "REPORT_MARKER",
@@ -37,9 +36,9 @@ REPORT_MARKER = ".afford-report.json"
 REPORT_FORMAT = "afford-report"
 REPORT_FORMAT_VERSION = 1
 
-#: Inside a report being built: which process builds it, so that a later run can tell a
-#: folder left by a killed run (its process gone) from one another run is building now.
-BUILDER_FILE = ".afford-building.json"
+#: The kind of the hidden folder a report is built in (:func:`afford.data.preflight.owned_name`:
+#: its name records the building process, so a later run can remove one a killed run left).
+_BUILDING = ".building-"
 
 T = TypeVar("T")
 
@@ -156,14 +155,12 @@ def write_report(
     out = check_folder_writable(out, overwrite=overwrite, foreign=foreign_report, what=what)
     had_report = path_kind(out) is not None
     remove_abandoned(out)
-    work = out.parent / f".{out.name}.building-{uuid.uuid4().hex[:8]}"
+    work = out.parent / owned_name(out, _BUILDING)
     work.mkdir()  # the umask's mode, as the report's folder will have (not mkdtemp's 0700)
-    atomic_write_json(work / BUILDER_FILE, {"host": socket.gethostname(), "pid": os.getpid()})
     old: Path | None = None
     swapped = False
     try:
         result = build(work)
-        (work / BUILDER_FILE).unlink()
         _write_marker(work, experiment)
         old = _swap_in(work, out, what)
         swapped = True
@@ -186,39 +183,17 @@ def write_report(
     return result
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # another user's process: alive
-        return True
-    return True
-
-
 def remove_abandoned(out: str | os.PathLike) -> list[Path]:
     """Delete the hidden folders beside ``out`` in which a killed run was building its report.
 
     A run stopped by Ctrl-C removes its own; one killed outright (a session's hard stop, the
-    OOM killer) cannot. A folder is removed only if its :data:`BUILDER_FILE` names this host
-    and a process that no longer runs; one without it, or of a live process, is left alone.
+    OOM killer) cannot. Only a folder whose name records this host and a process that no longer
+    runs is removed (:func:`afford.data.preflight.remove_stale`, as for datasets); one of a live
+    process, of another host or without an owner (an older afford's) is left alone.
 
     Returns
     -------
     list of Path
         The folders removed.
     """
-    out = Path(out)
-    removed = []
-    for folder in sorted(out.parent.glob(f".{out.name}.building-*")):
-        if folder.is_symlink() or not folder.is_dir():
-            continue
-        try:
-            owner = json.loads((folder / BUILDER_FILE).read_text(encoding="utf-8"))
-            host, pid = owner["host"], int(owner["pid"])
-        except (OSError, ValueError, KeyError, TypeError):
-            continue
-        if host == socket.gethostname() and pid != os.getpid() and not _alive(pid):
-            shutil.rmtree(folder, ignore_errors=True)
-            removed.append(folder)
-    return removed
+    return remove_stale(Path(out), _BUILDING)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import statistics
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -168,11 +169,7 @@ def run_reproduce(
             "seeds": seeds,
             "only": None if only is None else names,
             "finished_only": finished_only,
-            "experiments": {
-                name: aggregate_runs(name, runs[name], [r["seed"] for r in runs[name]])
-                for name in names
-                if runs[name]
-            },
+            "experiments": {name: aggregate_runs(name, runs[name]) for name in names if runs[name]},
             "skipped": skipped,
             "missing": missing,
             "wall_s": round(time.perf_counter() - started, 1),
@@ -185,22 +182,18 @@ def run_reproduce(
     return {**summary, "out": str(out)}
 
 
-def aggregate_runs(name: str, runs: list[dict[str, Any]], seeds: list[int]) -> dict[str, Any]:
+def aggregate_runs(name: str, runs: list[dict[str, Any]]) -> dict[str, Any]:
     """One experiment over its seeds: each headline row's mean, standard deviation and values
-    (``runs``: each seed's ``results.json``, in the order of ``seeds``), its commands, wall
-    times, first seed's figures, reports and, where it has one, its ``across_seeds`` part."""
+    (``runs``: each seed's ``results.json``, in seed order), its seeds, commands, wall times,
+    first seed's figures, reports and, where it has one, its ``across_seeds`` part."""
+    seeds = [int(r["seed"]) for r in runs]
     rows = []
     for i, head in enumerate(runs[0]["headline"]):
         values = [r["headline"][i]["ours"] for r in runs if i < len(r["headline"])]
         finite = [float(v) for v in values if v is not None and math.isfinite(float(v))]
-        mean = sum(finite) / len(finite) if finite else None
-        spread = (
-            math.sqrt(sum((v - mean) ** 2 for v in finite) / (len(finite) - 1))
-            if len(finite) > 1 and mean is not None
-            else None
-        )
-        if spread is not None and len(set(finite)) == 1:
-            spread = 0.0  # equal values: not the mean's rounding residue (3e-17)
+        mean = statistics.fmean(finite) if finite else None
+        # statistics' exact sums: equal values have a spread of exactly 0, not a rounding residue.
+        spread = statistics.stdev(finite) if len(finite) > 1 else None
         rows.append(
             {
                 "name": head["name"],

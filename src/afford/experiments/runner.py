@@ -201,10 +201,12 @@ def _report_markdown(results: dict[str, Any], body: str) -> str:
 
 
 def _wall_parts(parts: dict[str, float], wall: float) -> dict[str, float]:
-    """The run's wall seconds by part (``ExperimentContext.wall_parts_s``), ``other`` the rest
-    (the experiment's own computing, its figures and report)."""
+    """The run's wall seconds by part (``ExperimentContext.wall_parts_s``: the context's own
+    parts first, then any the experiment timed itself), ``other`` the rest (the experiment's
+    own computing, its figures and report)."""
     known = ("explore", "learn", "sweep", "memo")
-    rounded = {part: round(parts[part], 1) for part in known if part in parts}
+    order = [p for p in known if p in parts] + [p for p in parts if p not in known]
+    rounded = {part: round(parts[part], 1) for part in order}
     rounded["other"] = round(max(0.0, wall - sum(parts.values())), 1)
     return rounded
 
