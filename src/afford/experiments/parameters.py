@@ -16,7 +16,7 @@ Environments (:data:`ENVIRONMENTS`), the other experiments' cached datasets:
   cylinders (``clutter``'s dataset): Figures 17(b) and 18(b) ("all simple objects").
 
 Features of the other representations are recomputed from the datasets' stored range images
-(:func:`afford.experiments.representations.config_features`, cached per dataset and
+(:func:`afford.experiments.representations.feature_paths`, cached per dataset and
 representation); the one a dataset stores (the paper's 5 x 5 with overlap) is read as stored.
 Figure 17: per behaviour the best accuracy over ``n`` and ``C``; Figure 18: the 5 x 5-overlap
 accuracy against ``n`` per behaviour and its best ``n``. The Appendix's findings are checked by
@@ -41,7 +41,9 @@ from afford.experiments.representations import (
     CONFIGS,
     ENVIRONMENTS,
     OVERLAP,
-    config_features,
+    feature_config,
+    feature_paths,
+    load_features,
     representations,
 )
 
@@ -147,18 +149,23 @@ def cv_rows(
 
 def accuracy_table(ctx: ExperimentContext, env: str, dataset: Path) -> list[dict[str, Any]]:
     """Every (config, behaviour, n, C) score of ``env`` (rows with ``environment``, ``config``,
-    ``behaviour`` and :func:`cv_rows`' keys), each behaviour's cross-validation cached."""
+    ``behaviour`` and :func:`cv_rows`' keys), each behaviour's cross-validation cached.
+
+    The 6 x 7 cross-validations run on ``ctx.workers`` processes (:meth:`ExperimentContext.
+    memo_map`): ReliefF is parallel already, but the SVM fits, two thirds of the time at
+    paper scale, are one thread each. The largest representations go first, so that the last
+    round does not leave a core waiting on one 20 x 20 job.
+    """
     from afford.io.datasets import open_dataset
 
     sizes = ctx.sizes
-    data = open_dataset(dataset)
-    names = data.behaviour_names
-    Y = (np.asarray(data.outcomes[:])[np.asarray(data.done, bool)] > 0).astype(np.int64)
-    features = config_features(ctx, dataset, list(CONFIGS))
-    rows = []
-    for k, (config, X) in enumerate(features.items()):
-        ns = n_values(sizes["n_grid"], X.shape[1])
-        for b, behaviour in enumerate(names):
+    names = open_dataset(dataset).behaviour_names
+    paths = feature_paths(ctx, dataset, list(CONFIGS))
+    largest_first = sorted(CONFIGS, key=lambda c: -feature_config(c).vector_length)
+    jobs, order = [], []
+    for config in largest_first:
+        ns = n_values(sizes["n_grid"], feature_config(config).vector_length)
+        for b in range(len(names)):
             key = {
                 "dataset": dataset.name,
                 "config": CONFIGS[config],
@@ -168,24 +175,38 @@ def accuracy_table(ctx: ExperimentContext, env: str, dataset: Path) -> list[dict
                 "cv": sizes["cv"],
                 "m": sizes["n_iterations"],
             }
-            ctx.say(k * len(names) + b, len(CONFIGS) * len(names), f"{env}: {config}, {behaviour}")
-            scored = ctx.memo(
-                "parameters-cv",
-                key,
-                lambda X=X, b=b, ns=ns: cv_rows(
-                    X,
-                    Y[:, b],
-                    ns=ns,
-                    C_grid=sizes["C_grid"],
-                    cv=sizes["cv"],
-                    n_iterations=sizes["n_iterations"],
-                    seed=ctx.seed,
-                ),
-            )
-            rows += [
-                {"environment": env, "config": config, "behaviour": behaviour, **r} for r in scored
-            ]
-    return rows
+            path = paths[config]
+            task = (str(dataset), None if path is None else str(path), b, ns, dict(sizes), ctx.seed)
+            jobs.append(("parameters-cv", key, task))
+            order.append((config, b))
+    scored = dict(zip(order, ctx.memo_map(_cv_job, jobs, f"{env}: cross-validations"), strict=True))
+    return [
+        {"environment": env, "config": config, "behaviour": behaviour, **r}
+        for config in CONFIGS
+        for b, behaviour in enumerate(names)
+        for r in scored[config, b]
+    ]
+
+
+def _cv_job(task: tuple) -> list[dict[str, Any]]:
+    """:func:`cv_rows` of one (representation, behaviour), in a worker: the features are read
+    back from their cache, so that no array is pickled."""
+    from afford.io.datasets import open_dataset
+
+    dataset, path, b, ns, sizes, seed = task
+    dataset = Path(dataset)
+    X = load_features(dataset, None if path is None else Path(path))
+    data = open_dataset(dataset)
+    y = np.asarray(data.outcomes[:, b])[np.asarray(data.done, bool)] > 0
+    return cv_rows(
+        X,
+        y.astype(np.int64),
+        ns=ns,
+        C_grid=sizes["C_grid"],
+        cv=sizes["cv"],
+        n_iterations=sizes["n_iterations"],
+        seed=seed,
+    )
 
 
 # -- summaries --------------------------------------------------------------------------------

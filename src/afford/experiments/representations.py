@@ -26,6 +26,8 @@ __all__ = [
     "compute_features",
     "config_features",
     "feature_config",
+    "feature_paths",
+    "load_features",
     "representations",
 ]
 
@@ -112,41 +114,57 @@ def compute_features(
     return out
 
 
-def config_features(ctx: ExperimentContext, dataset: Path, names: Sequence[str]) -> dict:
-    """Per representation of ``names``, the (n_done, F) float32 features of ``dataset``'s done
-    episodes: as stored for the dataset's own representation, else recomputed from its range
-    images and cached as ``data_dir/features/<dataset>-<config>-<key>.npy``."""
+def feature_paths(ctx: ExperimentContext, dataset: Path, names: Sequence[str]) -> dict:
+    """Per representation of ``names``, where its features of ``dataset``'s done episodes lie:
+    None for the dataset's own representation (read as stored), else the cache file
+    ``data_dir/features/<dataset>-<config>-<key>.npy``, recomputed from the range images
+    where missing (all missing representations in one pass over the images)."""
     from afford import versions
     from afford._files import atomic_save_npy
     from afford.config import to_dict
     from afford.io.datasets import open_dataset
 
     data = open_dataset(dataset)
-    done = np.asarray(data.done, bool)
-    configs = data.configs()
+    stored = data.configs()["features"]
     folder = ctx.data_dir / "features"
-    out: dict[str, np.ndarray] = {}
-    missing: dict[str, Path] = {}
+    paths: dict[str, Path | None] = {}
     for name in names:
         config = feature_config(name)
-        if config == configs["features"]:
-            out[name] = np.asarray(data.features[:], np.float32)[done]
+        if config == stored:
+            paths[name] = None
             continue
         key = cache_key(
             {"dataset": dataset.name, "features": to_dict(config), "afford": versions()["afford"]}
         )
-        path = folder / f"{dataset.stem}-{name.replace(' ', '-')}-{key}.npy"
-        if path.exists():
-            out[name] = np.load(path, allow_pickle=False)
-        else:
-            missing[name] = path
+        paths[name] = folder / f"{dataset.stem}-{name.replace(' ', '-')}-{key}.npy"
+    missing = {name: path for name, path in paths.items() if path and not path.exists()}
     if missing:
         ctx.say(0, 1, f"features of {', '.join(missing)} for {dataset.name}")
+        done = np.asarray(data.done, bool)
         arrays = compute_features(
-            data.range_images, done, [feature_config(n) for n in missing], configs["scanner"]
+            data.range_images, done, [feature_config(n) for n in missing], data.configs()["scanner"]
         )
         folder.mkdir(parents=True, exist_ok=True)
-        for (name, path), array in zip(missing.items(), arrays, strict=True):
+        for path, array in zip(missing.values(), arrays, strict=True):
             atomic_save_npy(path, array)
-            out[name] = array
-    return {name: out[name] for name in names}
+    return paths
+
+
+def load_features(dataset: Path, path: Path | None) -> np.ndarray:
+    """The (n_done, F) float32 features at ``path`` of :func:`feature_paths` (None: those
+    ``dataset`` stores, of its done episodes)."""
+    if path is not None:
+        return np.load(path, allow_pickle=False)
+    from afford.io.datasets import open_dataset
+
+    data = open_dataset(dataset)
+    return np.asarray(data.features[:], np.float32)[np.asarray(data.done, bool)]
+
+
+def config_features(ctx: ExperimentContext, dataset: Path, names: Sequence[str]) -> dict:
+    """Per representation of ``names``, the (n_done, F) float32 features of ``dataset``'s done
+    episodes (:func:`feature_paths`, then :func:`load_features`)."""
+    return {
+        name: load_features(dataset, path)
+        for name, path in feature_paths(ctx, dataset, names).items()
+    }
