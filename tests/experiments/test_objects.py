@@ -11,6 +11,7 @@ import pytest
 from _report_numbers import missing_numbers
 
 from afford.experiments.objects import (
+    LATERAL_BANDS_M,
     SIZES,
     TYPES,
     X_RANGE_M,
@@ -110,6 +111,20 @@ def test_table3_quick_end_to_end(saved):
     ours = results["observations"]["ours"]
     assert [o["name"] for o in ours] == [o["name"] for o in results["observations"]["paper"]]
     assert all(o["holds"] for o in results["observations"]["paper"])
+    # Case 15's errors by lateral band: every test episode in one band, the errors those of
+    # its Table 3 cell, the shares those of the pool.
+    n_test = sizes["test_per_type"]
+    for kind, bands in results["lateral_errors"].items():
+        assert [(b["from_m"], b["to_m"]) for b in bands] == [
+            (low, None if high == float("inf") else high) for low, high in LATERAL_BANDS_M
+        ]
+        assert sum(b["n"] for b in bands) == n_test
+        cell = next(r for r in rows if r["case"] == 15 and r["test_type"] == kind)
+        assert sum(b["errors"] for b in bands) == round((1 - cell["accuracy"]) * n_test)
+        assert all(b["errors"] == b["false_afforded"] + b["false_not_afforded"] for b in bands)
+        traversable = sum(b["traversable_share"] * b["n"] for b in bands if b["n"])
+        assert traversable == pytest.approx(shares[kind] * n_test)
+    assert "## Where the errors lie" in (folder / "report.md").read_text()
     headline = results["headline"]
     assert len(headline) == 62 and headline[0]["paper"] == 0.96
     assert (folder / "table3.png").stat().st_size > 10_000

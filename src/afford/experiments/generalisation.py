@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from afford.experiments.bands import error_bands
 from afford.experiments.clutter import SIZES as CLUTTER_SIZES
 from afford.experiments.context import ExperimentContext
 from afford.experiments.furniture_transfer import FAMILIES, GO_FORWARD
@@ -128,7 +129,8 @@ DEPTH_BANDS_M: tuple[tuple[float, float], ...] = ((0.0, 0.6), (0.6, 0.9), (0.9, 
 def depth_bands(
     near_x: np.ndarray, predicted: np.ndarray, actual: np.ndarray
 ) -> list[dict[str, Any]]:
-    """Go-forward's errors by how far ahead the test object begins (:data:`DEPTH_BANDS_M`).
+    """Go-forward's errors by how far ahead the test object begins (:data:`DEPTH_BANDS_M`;
+    the rows of :func:`afford.experiments.bands.error_bands`).
 
     Parameters
     ----------
@@ -137,22 +139,7 @@ def depth_bands(
     predicted, actual : (n,) bool
         Go-forward's prediction and physics outcome.
     """
-    rows = []
-    for low, high in DEPTH_BANDS_M:
-        sel = (near_x >= low) & (near_x < high)
-        p, a = predicted[sel], actual[sel]
-        rows.append(
-            {
-                "from_m": low,
-                "to_m": None if high == float("inf") else high,
-                "n": int(sel.sum()),
-                "traversable_share": float(a.mean()) if sel.any() else None,
-                "errors": int(np.sum(p != a)),
-                "false_afforded": int(np.sum(p & ~a)),
-                "false_not_afforded": int(np.sum(~p & a)),
-            }
-        )
-    return rows
+    return error_bands(near_x, predicted, actual, DEPTH_BANDS_M)
 
 
 def _near_x(path: Any) -> np.ndarray:

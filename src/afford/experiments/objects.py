@@ -22,11 +22,20 @@ from typing import Any
 import numpy as np
 
 from afford.experiments.context import ExperimentContext
+from afford.experiments.objects_report import (
+    SHORT,
+    figure,
+    lateral_markdown,
+    observations_markdown,
+    pct,
+    table_markdown,
+)
 from afford.experiments.paper import TABLE3_ACCURACY, TABLE3_TYPES
 from afford.experiments.registry import ExperimentOutput, Headline
 
 __all__ = [
     "GO_FORWARD",
+    "LATERAL_BANDS_M",
     "SIZES",
     "TYPES",
     "X_RANGE_M",
@@ -50,6 +59,15 @@ GO_FORWARD = 3
 #: out of the way.
 X_RANGE_M = (0.35, 1.0)
 Y_RANGE_M = (-0.4, 0.4)
+#: Bands of how far aside of the straight path a test object begins (its footprint's smallest
+#: |y|, 0 where it lies across the path), metres: the body's half width (0.16 m, wheels
+#: included) falls in the third, where touching or passing is a matter of centimetres.
+LATERAL_BANDS_M: tuple[tuple[float, float], ...] = (
+    (0.0, 0.0),
+    (0.0, 0.1),
+    (0.1, 0.2),
+    (0.2, float("inf")),
+)
 
 #: Sizes per scale: episodes per type for training and for testing, the training set of one
 #: case (drawn evenly from its types: divisible by 1, 2, 3 and 4), the model, and the scenes
@@ -111,18 +129,23 @@ def single_object_scenes(seed: int, label: str, kind: str, n: int) -> list[Any]:
     return scenes
 
 
-def _pool(ctx: ExperimentContext, split: str, kind: str, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Features (n, F) and go-forward outcomes (n,) of ``n`` scenes of ``kind``, simulated in
-    cached blocks."""
+def _pool(
+    ctx: ExperimentContext, split: str, kind: str, n: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Features (n, F), go-forward outcomes (n,) and the object's lateral offset (n,), metres,
+    of ``n`` scenes of ``kind``, simulated in cached blocks."""
+    from afford.sim.samplers.draws import lateral_offset
+
     label = f"objects-{split}-{kind}"
     scenes = single_object_scenes(ctx.seed, label, kind, n)
+    offsets = np.array([lateral_offset(scene.objects[0]) for scene in scenes])
     block = int(ctx.sizes["block"])
     features, success = [], []
     for b, start in enumerate(range(0, n, block)):
         result = ctx.sweep(f"{label}-{b}", scenes[start : start + block], behaviours=(GO_FORWARD,))
         features.append(result.features)
         success.append(result.success[:, GO_FORWARD])
-    return np.concatenate(features), np.concatenate(success)
+    return np.concatenate(features), np.concatenate(success), offsets
 
 
 def _fit(features: np.ndarray, success: np.ndarray, sizes: Mapping[str, Any]) -> Any:
@@ -135,7 +158,9 @@ def _fit(features: np.ndarray, success: np.ndarray, sizes: Mapping[str, Any]) ->
 
 def table3(
     ctx: ExperimentContext,
-) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, float]]:
+) -> tuple[
+    list[dict[str, Any]], list[dict[str, Any]], dict[str, float], dict[str, list[dict[str, Any]]]
+]:
     """Train one model per case and test it on every type.
 
     Returns
@@ -148,11 +173,18 @@ def table3(
         training episodes that went forward), ``constant`` (one outcome in training).
     shares : dict
         Per type the traversable share of its test pool.
+    lateral : dict
+        Per test type, the errors of the case trained on all four types by how far aside of
+        the path the object begins (:data:`LATERAL_BANDS_M`; rows of
+        :func:`afford.experiments.bands.error_bands`).
     """
+    from afford.experiments.bands import error_bands
+
     sizes = ctx.sizes
     train = {t: _pool(ctx, "train", t, int(sizes["train_per_type"])) for t in TYPES}
     test = {t: _pool(ctx, "test", t, int(sizes["test_per_type"])) for t in TYPES}
     rows, case_rows = [], []
+    lateral: dict[str, list[dict[str, Any]]] = {}
     for number, subset in enumerate(cases(), start=1):
         each = int(sizes["train_episodes"]) // len(subset)
         X = np.concatenate([train[t][0][:each] for t in subset])
@@ -169,6 +201,10 @@ def table3(
         )
         for column, kind in enumerate(TYPES):
             predicted = model.predict(test[kind][0]).astype(bool)
+            if len(subset) == len(TYPES):
+                lateral[kind] = error_bands(
+                    test[kind][2], predicted, test[kind][1].astype(bool), LATERAL_BANDS_M
+                )
             rows.append(
                 {
                     "case": number,
@@ -181,7 +217,7 @@ def table3(
             )
         ctx.say(number, 15, f"case {number} of 15")
     shares = {t: float(test[t][1].mean()) for t in TYPES}
-    return rows, case_rows, shares
+    return rows, case_rows, shares, lateral
 
 
 def _grid(rows: Sequence[Mapping[str, Any]], key: str) -> np.ndarray:
@@ -295,75 +331,14 @@ def observations(
     return out
 
 
-#: Short names of the types for tables.
-SHORT = {
-    "lying_cylinder": "lying cyl.",
-    "box": "box",
-    "cylinder": "upright cyl.",
-    "sphere": "sphere",
-}
-
-
-#: One letter per type for the figure's rows.
-CODE = {"lying_cylinder": "L", "box": "B", "cylinder": "U", "sphere": "S"}
-
-
-def _pct(value: float | None) -> str:
-    return "-" if value is None else f"{100 * value:.1f}"
-
-
-def _table_markdown(rows: Sequence[Mapping[str, Any]]) -> str:
-    head = " | ".join(f"{SHORT[t]} ours (paper)" for t in TYPES)
-    lines = [f"| case | trained on | {head} |", "|---:|---|" + "---:|" * len(TYPES)]
-    for number, subset in enumerate(cases(), start=1):
-        cells = [r for r in rows if r["case"] == number]
-        shown = " | ".join(f"{_pct(r['accuracy'])} ({_pct(r['paper'])})" for r in cells)
-        lines.append(f"| {number} | {', '.join(SHORT[t] for t in subset)} | {shown} |")
-    return "\n".join(lines)
-
-
-def _observations_markdown(ours: Sequence[Mapping[str, Any]], paper: Sequence[Any]) -> str:
-    lines = ["| observation | rule | paper's table | ours |", "|---|---|---|---|"]
-    for o, p in zip(ours, paper, strict=True):
-
-        def said(entry: Mapping[str, Any]) -> str:
-            values = ", ".join(
-                f"{k}: {_pct(v) if not isinstance(v, list) else '/'.join(map(_pct, v))}"
-                for k, v in entry["values"].items()
-            )
-            return f"{'holds' if entry['holds'] else 'does not hold'} ({values or 'no case'})"
-
-        lines.append(f"| {o['name']} | {o['rule']} | {said(p)} | {said(o)} |")
-    return "\n".join(lines)
-
-
-def _figure(rows: Sequence[Mapping[str, Any]], path: Any) -> None:
-    from matplotlib.figure import Figure
-
-    from afford._files import atomic_savefig
-
-    fig = Figure(figsize=(9.0, 6.0))
-    for i, (key, title) in enumerate((("accuracy", "ours"), ("paper", "paper (Table 3)"))):
-        ax = fig.add_subplot(1, 2, i + 1)
-        grid = 100 * _grid(rows, key)
-        ax.imshow(grid, vmin=0, vmax=100, cmap="viridis", aspect="auto")
-        for (r, c), v in np.ndenumerate(grid):
-            ax.text(c, r, f"{v:.0f}", ha="center", va="center", fontsize=7, color="w")
-        ax.set_xticks(range(len(TYPES)), [SHORT[t] for t in TYPES], rotation=30, fontsize=8)
-        labels = ["".join(CODE[t] for t in s) for s in cases()]
-        ax.set_yticks(range(15), [f"{n} {lab}" for n, lab in enumerate(labels, 1)], fontsize=7)
-        ax.set_title(f"go-forward accuracy (%), {title}", fontsize=9)
-        ax.set_xlabel("test type")
-    fig.suptitle("trained on: L lying cylinder, B box, U upright cylinder, S sphere", fontsize=9)
-    fig.tight_layout()
-    atomic_savefig(path, fig, dpi=110)
-
-
 def run(ctx: ExperimentContext) -> ExperimentOutput:
     """Simulate the single-object pools, train the 15 cases, test them, check the
     observations, report Table 3."""
     sizes = ctx.sizes
-    rows, case_rows, shares = table3(ctx)
+    from afford.sim.robot import RobotSpec
+
+    rows, case_rows, shares, lateral = table3(ctx)
+    half_width = RobotSpec().footprint_m[1] / 2
     ours_grid, paper_grid = _grid(rows, "accuracy"), np.asarray(TABLE3_ACCURACY)
     all_traversable = [r["case"] for r in case_rows if r["train_traversable"] == 1.0]
     ours_obs = observations(ours_grid, all_traversable=all_traversable)
@@ -381,15 +356,15 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         "mean_abs_difference": float(differences.mean()),
         "max_abs_difference": float(differences.max()),
     }
-    _figure(rows, ctx.folder / "table3.png")
-    share_text = ", ".join(f"{SHORT[t]} {_pct(shares[t])} %" for t in TYPES)
+    figure(ours_grid, paper_grid, cases(), ctx.folder / "table3.png")
+    share_text = ", ".join(f"{SHORT[t]} {pct(shares[t])} %" for t in TYPES)
     n_each = ", ".join(
         f"{n} types: {sizes['train_episodes'] // n} per type" for n in range(1, len(TYPES) + 1)
     )
     constant_text = (
         "Cases whose training episodes all went forward: "
         + ", ".join(
-            f"{c} (lowest predicted-traversable share over the test types: {_pct(v)} %)"
+            f"{c} (lowest predicted-traversable share over the test types: {pct(v)} %)"
             for c, v in everywhere.items()
         )
         + "."
@@ -409,12 +384,12 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             f"{sizes['C']:g}. Traversable share of the test episodes: {share_text}. The "
             "paper's column order is read from its text (its table draws the types).",
             "",
-            _table_markdown(rows),
+            table_markdown(rows, cases()),
             "",
-            f"Mean over the 60 cells: ours {_pct(summary['mean_accuracy'])} %, the paper's "
-            f"{_pct(summary['paper_mean_accuracy'])} %; mean absolute difference "
-            f"{_pct(summary['mean_abs_difference'])} points (largest "
-            f"{_pct(summary['max_abs_difference'])}).",
+            f"Mean over the 60 cells: ours {pct(summary['mean_accuracy'])} %, the paper's "
+            f"{pct(summary['paper_mean_accuracy'])} %; mean absolute difference "
+            f"{pct(summary['mean_abs_difference'])} points (largest "
+            f"{pct(summary['max_abs_difference'])}).",
             "",
             "![Table 3](table3.png)",
             "",
@@ -422,9 +397,18 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             "",
             "Each rule is computed on the paper's table and on ours alike.",
             "",
-            _observations_markdown(ours_obs, paper_obs),
+            observations_markdown(ours_obs, paper_obs),
             "",
             constant_text,
+            "",
+            "## Where the errors lie",
+            "",
+            "Case 15 (all four types in training) on each test type, by how far aside of the "
+            "straight path the object begins (its footprint's smallest |y|; 0: across the path; "
+            f"the body's half width is {half_width:.2f} m): errors (false afforded / false "
+            "not afforded) of n episodes, and the traversable share there.",
+            "",
+            lateral_markdown(lateral),
         ]
     )
     headline = [
@@ -459,6 +443,8 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             "all_traversable_cases": all_traversable,
             "all_traversable_min_predicted": everywhere,
             "observations": {"ours": ours_obs, "paper": paper_obs},
+            "lateral_errors": lateral,
+            "body_half_width_m": half_width,
             "summary": summary,
         },
         markdown=body,

@@ -46,6 +46,7 @@ __all__ = [
     "clear_of_others",
     "clutter_maker",
     "min_x",
+    "lateral_offset",
     "draw_clutter",
     "draw_hanging",
     "draw_ramp",
@@ -64,6 +65,13 @@ def draw_uniform(rng: np.random.Generator, bounds: tuple[float, float]) -> float
 def min_x(obj: SceneObject) -> float:
     """The smallest x of an object's footprint (how far ahead of the robot it begins), metres."""
     return min(x for x, _ in footprint_corners(obj))
+
+
+def lateral_offset(obj: SceneObject) -> float:
+    """How far aside of the robot's straight path (the line y = 0) an object's footprint
+    begins: the smallest |y| of its footprint, 0 where the footprint spans the line, metres."""
+    ys = [y for _, y in footprint_corners(obj)]
+    return 0.0 if min(ys) <= 0.0 <= max(ys) else min(abs(y) for y in ys)
 
 
 def clear_of_others(obj: SceneObject, placed: list[SceneObject], spacing: float) -> bool:
