@@ -6,12 +6,12 @@ its single-object errors by how far aside of the straight path; both count the s
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-__all__ = ["error_bands"]
+__all__ = ["band_cell", "band_name", "error_bands"]
 
 
 def error_bands(
@@ -59,3 +59,24 @@ def error_bands(
             }
         )
     return rows
+
+
+def band_name(row: Mapping[str, Any], zero: str = "0 m") -> str:
+    """A band's column name in a report: ``"0.1-0.2 m"``, ``">= 0.9 m"``, or ``zero`` for a
+    band of one value."""
+    if row["from_m"] == row["to_m"]:
+        return zero
+    if row["to_m"] is None:
+        return f">= {row['from_m']:g} m"
+    return f"{row['from_m']:g}-{row['to_m']:g} m"
+
+
+def band_cell(row: Mapping[str, Any]) -> str:
+    """A band's cell in a report: errors (false afforded / false not afforded) of n, and the
+    traversable share there."""
+    share = row["traversable_share"]
+    shown = "-" if share is None else f"{100 * share:.1f} %"
+    return (
+        f"{row['errors']} ({row['false_afforded']} / {row['false_not_afforded']}) of {row['n']}, "
+        f"{shown}"
+    )

@@ -204,19 +204,13 @@ def body(
 
 def band_lines(bands: Mapping[str, Mapping[str, Sequence[Mapping[str, Any]]]]) -> list[str]:
     """The depth-band table: per model and family, errors per band."""
-    first = next(iter(next(iter(bands.values())).values()))
-    names = [
-        f"{b['from_m']:g}-{b['to_m']:g} m" if b["to_m"] is not None else f">= {b['from_m']:g} m"
-        for b in first
-    ]
+    from afford.experiments.bands import band_cell, band_name
+
+    names = [band_name(b) for b in next(iter(next(iter(bands.values())).values()))]
     lines = ["| model | family | " + " | ".join(names) + " |", "|---|---|" + "---:|" * len(names)]
     for model, families in bands.items():
         for family, rows in families.items():
-            cells = " | ".join(
-                f"{b['errors']} ({b['false_afforded']} / {b['false_not_afforded']}) of {b['n']}, "
-                f"{_pct(b['traversable_share'])}"
-                for b in rows
-            )
+            cells = " | ".join(band_cell(b) for b in rows)
             lines.append(f"| {model} | {family.replace('_', ' ')} | {cells} |")
     return lines
 

@@ -69,23 +69,12 @@ def observations_markdown(ours: Sequence[Mapping[str, Any]], paper: Sequence[Any
 
 def lateral_markdown(lateral: Mapping[str, Sequence[Mapping[str, Any]]]) -> str:
     """The errors per test type and lateral band (``table3``'s ``lateral``)."""
-    first = next(iter(lateral.values()))
-    names = [
-        "across the path"
-        if b["from_m"] == b["to_m"]
-        else f">= {b['from_m']:g} m"
-        if b["to_m"] is None
-        else f"{b['from_m']:g}-{b['to_m']:g} m"
-        for b in first
-    ]
+    from afford.experiments.bands import band_cell, band_name
+
+    names = [band_name(b, zero="across the path") for b in next(iter(lateral.values()))]
     lines = ["| test type | " + " | ".join(names) + " |", "|---|" + "---:|" * len(names)]
     for kind, bands in lateral.items():
-        cells = " | ".join(
-            f"{b['errors']} ({b['false_afforded']} / {b['false_not_afforded']}) of {b['n']}, "
-            f"{pct(b['traversable_share'])} %"
-            for b in bands
-        )
-        lines.append(f"| {SHORT[kind]} | {cells} |")
+        lines.append(f"| {SHORT[kind]} | {' | '.join(band_cell(b) for b in bands)} |")
     return "\n".join(lines)
 
 
