@@ -41,7 +41,8 @@ def test_band_names_and_cells_read_as_the_reports_show_them():
         np.array([False, False, True]),
         ((0.0, 0.0), (0.0, 0.1), (0.2, float("inf"))),
     )
-    assert band_name(across) == "0 m" and band_name(across, zero="across the path") != "0 m"
+    assert band_name(across) == "0 m"
+    assert band_name(across, zero="across the path") == "across the path"
     assert (band_name(near), band_name(far)) == ("0-0.1 m", ">= 0.2 m")
     assert band_cell(across) == "1 (1 / 0) of 1, 0.0 %"
     one = np.ones(1, bool)

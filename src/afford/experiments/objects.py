@@ -334,9 +334,9 @@ def observations(
 def run(ctx: ExperimentContext) -> ExperimentOutput:
     """Simulate the single-object pools, train the 15 cases, test them, check the
     observations, report Table 3."""
-    sizes = ctx.sizes
     from afford.sim.robot import RobotSpec
 
+    sizes = ctx.sizes
     rows, case_rows, shares, lateral = table3(ctx)
     half_width = RobotSpec().footprint_m[1] / 2
     ours_grid, paper_grid = _grid(rows, "accuracy"), np.asarray(TABLE3_ACCURACY)

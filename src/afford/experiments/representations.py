@@ -125,12 +125,12 @@ def feature_paths(ctx: ExperimentContext, dataset: Path, names: Sequence[str]) -
     from afford.io.datasets import open_dataset
 
     data = open_dataset(dataset)
-    stored = data.configs()["features"]
+    configs = data.configs()
     folder = ctx.data_dir / "features"
     paths: dict[str, Path | None] = {}
     for name in names:
         config = feature_config(name)
-        if config == stored:
+        if config == configs["features"]:
             paths[name] = None
             continue
         key = cache_key(
@@ -142,7 +142,7 @@ def feature_paths(ctx: ExperimentContext, dataset: Path, names: Sequence[str]) -
         ctx.say(0, 1, f"features of {', '.join(missing)} for {dataset.name}")
         done = np.asarray(data.done, bool)
         arrays = compute_features(
-            data.range_images, done, [feature_config(n) for n in missing], data.configs()["scanner"]
+            data.range_images, done, [feature_config(n) for n in missing], configs["scanner"]
         )
         folder.mkdir(parents=True, exist_ok=True)
         for path, array in zip(missing.values(), arrays, strict=True):
