@@ -172,6 +172,12 @@ EXPERIMENTS: dict[str, Experiment] = {
             title="From simple objects to furniture never seen: each cause measured",
             module="afford.experiments.generalisation",
         ),
+        Experiment(
+            name="rooms",
+            section="after paper 5.5",
+            title="Where the shipped model errs in office rooms, and the single-object situations",
+            module="afford.experiments.rooms",
+        ),
     )
 }
 
