@@ -380,6 +380,10 @@ def navigate(
     seed: Annotated[int, typer.Option(help="Seed of the room, the noise, random choices.")] = 0,
     steps: Annotated[int, typer.Option(help="Steps to drive.")] = 200,
     param: Annotated[list[str] | None, typer.Option(help="Room parameter key=value.")] = None,
+    goal: Annotated[
+        str | None,
+        typer.Option(help="Drive to X,Y (m, room frame); the run ends within 0.35 m of it."),
+    ] = None,
     png: Annotated[bool, typer.Option(help="Draw run.png and situations.png.")] = False,
     overwrite: Annotated[bool, typer.Option(help="Replace an earlier run folder.")] = False,
     as_json: JsonFlag = False,
@@ -398,6 +402,7 @@ def navigate(
             seed=seed,
             steps=steps,
             params=param or (),
+            goal=goal,
             png=png,
             overwrite=overwrite,
             progress=update,

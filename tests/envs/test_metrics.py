@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from afford.control.recovery import BACKOFF_M, N_ESCAPES
 from afford.envs.metrics import PUSHED_M, area_covered_m2, summarise
 from afford.envs.rollout import NavigationRun, StepRecord
 from afford.envs.traverse import (
@@ -87,9 +88,17 @@ def test_summary_counts_collisions_recoveries_wrong_acts_and_pushes():
 
 def test_heading_actions_map_both_ways():
     assert HEADING_ACTIONS_DEG == (-50.0, -30.0, -10.0, 10.0, 30.0, 50.0)
-    for action in range(RECOVERY_ACTION + 1):
+    for action in range(RECOVERY_ACTION + N_ESCAPES):
         rotate, drive = action_motion(action, actions="headings", recovery_deg=140.0, drive_m=0.7)
         assert motion_action(rotate, drive, recovery_deg=140.0) == action
+    # The last escape backs off.
+    assert action_motion(
+        RECOVERY_ACTION + N_ESCAPES - 1, actions="headings", recovery_deg=140.0, drive_m=0.7
+    ) == (0.0, -BACKOFF_M)
+    with pytest.raises(ValueError):
+        action_motion(
+            RECOVERY_ACTION + N_ESCAPES, actions="headings", recovery_deg=140.0, drive_m=0.7
+        )
     assert action_motion(3, actions="behaviours", recovery_deg=140.0, drive_m=0.7) == (0.0, 0.7)
     with pytest.raises(ValueError):
         action_motion(7, actions="behaviours", recovery_deg=140.0, drive_m=0.7)

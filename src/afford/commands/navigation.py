@@ -9,6 +9,7 @@ half-written.
 from __future__ import annotations
 
 import json
+import math
 import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -27,6 +28,7 @@ __all__ = [
     "ROOMS",
     "check_model_body",
     "navigate_command",
+    "parse_goal",
     "render_navigate",
 ]
 
@@ -51,6 +53,28 @@ def check_model_body(saved: Any, robot: Any, scanner: Any, *, path: str) -> None
     model_scanner = saved.model.perception_configs()[1]
     if model_scanner is not None and model_scanner != scanner:
         raise InputError("--model", path, "was learned with another scanner geometry")
+
+
+def parse_goal(text: str | None, scene: Any) -> tuple[float, float] | None:
+    """``--goal X,Y`` (metres, the room's frame) as a pair; inside the room when there is one."""
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        x, y = (float(v) for v in parts)
+    except ValueError:
+        raise InputError("--goal", text, "must be X,Y in metres (two numbers)") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise InputError("--goal", text, "must be X,Y in metres (two finite numbers)")
+    room = getattr(scene, "room", None)
+    if room is not None and not room.contains(x, y):
+        x0, x1, y0, y1 = room.bounds()
+        raise InputError(
+            "--goal",
+            text,
+            f"must lie inside the room (x in {x0:g}..{x1:g}, y in {y0:g}..{y1:g} m)",
+        )
+    return x, y
 
 
 def _load_inputs(
@@ -87,6 +111,7 @@ def navigate_command(
     seed: int = 0,
     steps: int = 200,
     params: Sequence[str] = (),
+    goal: str | None = None,
     png: bool = False,
     overwrite: bool = False,
     progress: Callable[[int, int, str], None] | None = None,
@@ -99,11 +124,16 @@ def navigate_command(
     (the room as it was at the start) and, with ``png``, ``run.png`` (the path from above) and
     ``situations.png`` (the range images of marked steps).
 
+    With ``goal`` (``"X,Y"``, metres in the room's frame) the run ends when the robot comes
+    within 0.35 m of it; the summary adds ``goal_reached``, ``steps_to_goal``,
+    ``path_length_m``, ``shortest_path_m`` (the shortest collision-free path for the robot's
+    width among the static objects) and ``spl``.
+
     Raises
     ------
     InputError
         Naming the flag: an unknown controller, a model for another body, a bad model, a bad
-        room, scene, seed or step count, an output that exists (without ``overwrite``).
+        room, scene, seed, step count or goal, an output that exists (without ``overwrite``).
     """
     from afford import versions
     from afford.control.policies import make_controller
@@ -126,6 +156,7 @@ def navigate_command(
         # The packaged general model (afford.io.pretrained), learned on simple objects only.
         model = "general"
     saved, the_scene = _load_inputs(model, room, scene, params, seed)
+    the_goal = parse_goal(goal, the_scene)
     robot, scanner = RobotSpec(), ScannerSpec()
     if saved is not None:
         check_model_body(saved, robot, scanner, path=str(model))
@@ -135,6 +166,7 @@ def navigate_command(
         max_steps=steps,
         actions="headings",
         oracle="physics" in policy_controller.needs,
+        goal=the_goal,
         robot=robot,
         scanner=scanner,
     )
@@ -147,7 +179,10 @@ def navigate_command(
         "params": list(params),
         "seed": seed,
         "steps": steps,
+        "goal": None if the_goal is None else list(the_goal),
+        "goal_radius_m": env.goal_radius_m,
         "recovery_deg": env.recovery_deg,
+        "backoff_m": env.backoff_m,
         "robot": to_dict(robot),
         "scanner": to_dict(scanner),
         "sim": to_dict(env.sim_config),
@@ -166,7 +201,10 @@ def navigate_command(
             on_step=step_done,
             keep_image=SituationPicker(),
         )
-        summary = summarise(run, footprint_m=robot.footprint_m)
+        shortest = None
+        if the_goal is not None:
+            shortest = goal_shortest_path_m(the_scene, the_goal, robot, env.goal_radius_m)
+        summary = summarise(run, footprint_m=robot.footprint_m, shortest_path_m=shortest)
         summary["out"] = str(out)
         summary["config"] = config
         summary["versions"] = versions()
@@ -190,6 +228,22 @@ def navigate_command(
     )
 
 
+def goal_shortest_path_m(
+    scene: Any, goal: tuple[float, float], robot: Any, goal_radius_m: float
+) -> float | None:
+    """The shortest collision-free path (m) from the scene's start to within ``goal_radius_m``
+    of ``goal``, for the robot's width among the static objects (None: none exists)."""
+    from afford.control.paths import shortest_path_m
+    from afford.sim.occupancy import static_occupancy
+
+    start = getattr(scene, "start", None)
+    start_xy = (0.0, 0.0) if start is None else (start.x, start.y)
+    grid = static_occupancy(scene, robot=robot)
+    return shortest_path_m(
+        grid, start_xy, goal, clearance_m=robot.footprint_m[1] / 2, goal_radius_m=goal_radius_m
+    )
+
+
 def _pictures(folder: Path, run: Any, robot: Any, scanner: Any) -> None:
     from afford.envs.plot import run_figure, situations_figure
 
@@ -209,17 +263,35 @@ def _pictures(folder: Path, run: Any, robot: Any, scanner: Any) -> None:
 
 def render_navigate(summary: dict[str, Any]) -> str:
     """The run's numbers for people."""
-    per_100m = summary["collisions_per_100m"]
     wrong = summary["wrong_predictions_acted_on"]
+
+    def rate(key: str) -> str:
+        value = summary[f"{key}_per_100m"]
+        return "" if value is None else f" ({value:.1f} per 100 m)"
+
     lines = [
         f"{summary['config']['controller']}: {summary['steps']} steps, "
         f"{summary['distance_m']:.2f} m travelled, {summary['area_covered_m2']:.2f} m^2 covered",
-        f"  collisions {summary['collisions']}"
-        + ("" if per_100m is None else f" ({per_100m:.1f} per 100 m)")
+        f"  failed moves {summary['move_failures']}{rate('move_failures')}, "
+        f"failed recoveries {summary['recovery_failures']}{rate('recovery_failures')}"
         + ("" if wrong is None else f", wrong predictions acted on {wrong}"),
         f"  nothing afforded on {summary['nothing_afforded_steps']} steps; "
         f"pushed out of the way: {summary['pushed_objects']}"
         + (" ; the robot tipped over or fell" if summary["terminated"] else ""),
-        f"run: {summary['out']}",
     ]
+    if summary.get("goal") is not None:
+        gx, gy = summary["goal"]
+        shortest, score = summary["shortest_path_m"], summary["spl"]
+        lines.append(
+            f"  goal ({gx:g}, {gy:g}): "
+            + (
+                f"reached in {summary['steps_to_goal']} steps"
+                if summary["goal_reached"]
+                else "not reached"
+            )
+            + f", path {summary['path_length_m']:.2f} m"
+            + ("" if shortest is None else f", shortest {shortest:.2f} m")
+            + ("" if score is None else f", SPL {score:.2f}")
+        )
+    lines.append(f"run: {summary['out']}")
     return "\n".join(lines)

@@ -1,80 +1,220 @@
-"""What the robot felt: the headings in which a motion failed from about where it stands.
+"""What the robot felt: the motions that failed from about where it stands.
 
-A failed behaviour is felt (the wheels turn and the body does not follow, or it tips): that is
+A failed motion is felt (the wheels turn and the body does not follow, or it tips): that is
 the very signal exploration labels with. Perception alone would send a robot whose model calls
-an obstacle traversable into it again and again from the same spot; with this memory a
-controller takes, near the place where a motion failed, the headings that failed as not
-afforded, whatever its perception says. The memory holds world headings, not behaviour indices:
-a behaviour that turned before it was blocked left the robot facing elsewhere, and the same
-index then points another way. The place is where the failed motion stopped (where the robot
-felt the obstacle); moving away from it forgets it.
+an obstacle traversable into it again and again from the same spot, and a robot wedged against
+a wall would repeat the same blocked recovery turn for ever. With this memory a controller
+takes, near the place where a motion failed, what failed as not afforded, whatever its
+perception says:
+
+* a failed **drive** (a behaviour, a heading between two, or a back-off) is remembered by its
+  world heading of travel, at the place where it stopped: from within ``radius_m`` of there, a
+  motion that would drive along that heading (within ``heading_tolerance_deg``) counts as
+  failed. World headings, not behaviour indices: a behaviour that turned before it was blocked
+  left the robot facing elsewhere, and the same index then points another way.
+* a failed **turn** (a recovery turn in place, or the turn of a behaviour that never got to its
+  drive) is remembered by its direction and the world yaw where it was stopped, at the place
+  where it stopped: from within ``turn_radius_m`` of there, a turn in the same direction whose
+  arc reaches that yaw counts as failed. So the next try turns the other way, or less far, or
+  backs off first; ``turn_radius_m`` is smaller than the back-off, so that a turn blocked by a
+  corner is tried again once the robot has backed away from it.
+
+Each failure is forgotten once the robot is farther than its radius from where it stopped (past
+the obstacle, the headings mean nothing).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
-from afford.behaviours import BEHAVIOUR_ANGLES_DEG, N_BEHAVIOURS
+from afford.behaviours import BEHAVIOUR_ANGLES_DEG, DRIVE_DISTANCE_M
 
-__all__ = ["FailureMemory"]
+__all__ = ["Failure", "FailureMemory", "wrap_deg"]
+
+#: A turn counts as reaching a blocked yaw when its arc ends within this of it (deg): the
+#: rotation controller stops a blocked turn a few degrees short of where the contact holds it.
+TURN_REACH_TOLERANCE_DEG = 5.0
 
 
-def _wrap_deg(angle: float) -> float:
+def wrap_deg(angle: float) -> float:
+    """``angle`` (deg) wrapped to [-180, 180)."""
     return (angle + 180.0) % 360.0 - 180.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Failure:
+    """One failed motion: where it stopped and what it tried.
+
+    Attributes
+    ----------
+    x_m, y_m : float
+        Where the body centre stopped (world frame, m).
+    start_yaw_deg, end_yaw_deg : float
+        The yaw (deg, world frame) the motion started from and stopped at.
+    rotate_deg, drive_m : float
+        The motion: turn in place (deg, positive = left), then drive (m; negative backwards,
+        0 for a turn in place).
+    reason : str
+        Why it failed (:data:`afford.sim.execution.REASONS`).
+    """
+
+    x_m: float
+    y_m: float
+    start_yaw_deg: float
+    end_yaw_deg: float
+    rotate_deg: float
+    drive_m: float
+    reason: str = ""
+
+    @property
+    def failed_turning(self) -> bool:
+        """Whether it was stopped before its drive began (a turn in place, or a blocked turn)."""
+        return self.drive_m == 0 or self.reason == "blocked_rotation"
+
+    @property
+    def travel_heading_deg(self) -> float:
+        """The world heading it drove along (backwards: the heading behind the robot)."""
+        heading = self.start_yaw_deg + self.rotate_deg
+        return wrap_deg(heading + (180.0 if self.drive_m < 0 else 0.0))
 
 
 @dataclasses.dataclass
 class FailureMemory:
-    """Headings (world frame) whose motion failed near one place.
+    """Motions that failed near where the robot stands (see the module).
 
     Parameters
     ----------
     radius_m : float
-        The memory holds while the robot stays within this distance of where the first
-        remembered failure stopped; beyond it, it is cleared.
+        A failed drive is remembered while the robot stays within this distance of where it
+        stopped; larger than the recovery's back-off, so that backing away from an obstacle
+        does not forget it.
+    turn_radius_m : float
+        The same for a failed turn; smaller than the back-off, so that backing away from the
+        corner that blocked a turn lets the turn be tried again.
     heading_tolerance_deg : float
-        A behaviour counts as failed here if its world heading is within this of a failed one:
-        a little over half the 20 deg between behaviours, so that a failed behaviour masks
+        A drive counts as failed here if its world heading is within this of a failed one: a
+        little over half the 20 deg between behaviours, so that a failed behaviour masks
         itself alone and a failed heading half way between two (the cautious controller's
         +10 deg) masks both neighbours.
+    capacity : int
+        The most failures kept (the oldest are dropped first).
     """
 
-    radius_m: float = 0.25
+    radius_m: float = 0.45
+    turn_radius_m: float = 0.15
     heading_tolerance_deg: float = 10.5
-    place: tuple[float, float] | None = None
-    headings_deg: list[float] = dataclasses.field(default_factory=list)
+    capacity: int = 64
+    failures: list[Failure] = dataclasses.field(default_factory=list)
 
     def reset(self) -> None:
         """Forget everything (a new run)."""
-        self.place = None
-        self.headings_deg = []
+        self.failures = []
 
-    def _forget_if_moved(self, x: float, y: float) -> None:
-        if self.place is not None and math.hypot(x - self.place[0], y - self.place[1]) > (
-            self.radius_m
-        ):
-            self.reset()
+    def _radius(self, failure: Failure) -> float:
+        return self.turn_radius_m if failure.failed_turning else self.radius_m
 
-    def record(self, x: float, y: float, heading_deg: float, drive_m: float, success: bool) -> None:
-        """Remember a motion that headed ``heading_deg`` (world frame) and stopped at (x, y), if
-        it failed while driving forward (a failed turn in place has no heading to avoid)."""
-        self._forget_if_moved(x, y)
-        if success or drive_m <= 0:
+    def _forget_far(self, x: float, y: float) -> None:
+        self.failures = [
+            f for f in self.failures if math.hypot(x - f.x_m, y - f.y_m) <= self._radius(f)
+        ]
+
+    def record(
+        self,
+        *,
+        start_yaw_deg: float,
+        end_pose: Sequence[float],
+        rotate_deg: float,
+        drive_m: float,
+        success: bool,
+        reason: str = "",
+    ) -> None:
+        """Remember a motion that failed, where it stopped; forget what is far from there.
+
+        Parameters
+        ----------
+        start_yaw_deg : float
+            The robot's yaw (deg, world frame) when the motion began.
+        end_pose : (x, y, yaw) or the environment's 6-element pose
+            Where it stopped (m, m, deg); a 6-element pose is x, y, z, roll, pitch, yaw.
+        rotate_deg, drive_m : float
+            The motion.
+        success : bool
+            Successes are not remembered (they only make the memory forget what is far).
+        reason : str
+            Why it failed (a blocked turn is remembered as a turn even when a drive followed).
+        """
+        x, y, yaw = _xy_yaw(end_pose)
+        self._forget_far(x, y)
+        if success:
             return
-        if self.place is None:
-            self.place = (float(x), float(y))
-        self.headings_deg.append(_wrap_deg(heading_deg))
+        self.failures.append(
+            Failure(
+                x_m=x,
+                y_m=y,
+                start_yaw_deg=float(start_yaw_deg),
+                end_yaw_deg=yaw,
+                rotate_deg=float(rotate_deg),
+                drive_m=float(drive_m),
+                reason=str(reason),
+            )
+        )
+        del self.failures[: -self.capacity]
+
+    def failures_of(
+        self, x: float, y: float, yaw_deg: float, motions: Sequence[tuple[float, float]]
+    ) -> np.ndarray:
+        """How many remembered failures each motion repeats from here.
+
+        Parameters
+        ----------
+        x, y, yaw_deg : float
+            The robot's pose now (m, m, deg; world frame).
+        motions : sequence of (rotate_deg, drive_m)
+            The motions to judge (turn in place, then drive; negative = backwards).
+
+        Returns
+        -------
+        ndarray, shape (len(motions),), int
+            0 where nothing that failed near here says the motion would fail again.
+        """
+        self._forget_far(x, y)
+        counts = np.zeros(len(motions), dtype=np.int64)
+        for k, (rotate, drive) in enumerate(motions):
+            for failure in self.failures:
+                if failure.failed_turning:
+                    counts[k] += _turn_reaches(yaw_deg, rotate, failure)
+                elif drive != 0:
+                    travel = wrap_deg(yaw_deg + rotate + (180.0 if drive < 0 else 0.0))
+                    gap = abs(wrap_deg(travel - failure.travel_heading_deg))
+                    counts[k] += gap <= self.heading_tolerance_deg
+        return counts
 
     def failed_here(self, x: float, y: float, yaw_deg: float) -> np.ndarray:
-        """(7,) bool: the behaviours that would head where a motion failed from here."""
-        self._forget_if_moved(x, y)
-        failed = np.zeros(N_BEHAVIOURS, dtype=bool)
-        for i, angle in enumerate(BEHAVIOUR_ANGLES_DEG):
-            heading = _wrap_deg(yaw_deg + angle)
-            failed[i] = any(
-                abs(_wrap_deg(heading - h)) <= self.heading_tolerance_deg for h in self.headings_deg
-            )
-        return failed
+        """(7,) bool: the behaviours that would repeat a motion that failed from about here
+        (drive along a failed heading, or turn into a blocked yaw)."""
+        behaviours = [(angle, DRIVE_DISTANCE_M) for angle in BEHAVIOUR_ANGLES_DEG]
+        return self.failures_of(x, y, yaw_deg, behaviours) > 0
+
+
+def _turn_reaches(yaw_deg: float, rotate_deg: float, failure: Failure) -> bool:
+    """Whether turning by ``rotate_deg`` from ``yaw_deg`` sweeps into the yaw where
+    ``failure``'s turn (in the same direction) was stopped."""
+    direction = math.copysign(1.0, failure.rotate_deg)
+    if rotate_deg == 0 or math.copysign(1.0, rotate_deg) != direction:
+        return False
+    # How far, in the turn's direction, the blocked yaw lies ahead of the robot's yaw.
+    ahead = wrap_deg(direction * (failure.end_yaw_deg - yaw_deg))
+    return -TURN_REACH_TOLERANCE_DEG <= ahead <= abs(rotate_deg) + TURN_REACH_TOLERANCE_DEG
+
+
+def _xy_yaw(pose: Sequence[float]) -> tuple[float, float, float]:
+    values = [float(v) for v in pose]
+    if len(values) == 6:
+        return values[0], values[1], values[5]
+    if len(values) == 3:
+        return values[0], values[1], values[2]
+    raise ValueError(f"a pose is (x, y, yaw) or (x, y, z, roll, pitch, yaw), got {len(values)}")

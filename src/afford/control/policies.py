@@ -17,8 +17,14 @@ The controllers (docs/navigation.md gives the reasons for each rule):
 * ``random``: a uniformly random behaviour each step (seeded).
 * ``oracle``: the aggressive priority over what truly succeeds in physics from this state.
 
-When nothing usable is afforded every controller recovers the same way: it turns in place by
-``recovery_deg`` (:data:`RECOVERY_DEG`, 140 deg left) and drives nothing.
+With a goal (``Observation.goal_bearing_deg``), the aggressive controllers take the afforded
+behaviour nearest the goal's bearing instead of the fixed priority, and the cautious one heads
+for the afforded neighbours nearest it.
+
+When nothing usable is afforded every controller recovers the same way
+(:mod:`afford.control.recovery`): the recovery turn ``recovery_deg`` (:data:`RECOVERY_DEG`,
+140 deg left), or, where that already failed from about here, the other direction, shorter
+turns, or a short back-off.
 """
 
 from __future__ import annotations
@@ -31,6 +37,15 @@ import numpy as np
 
 from afford.behaviours import BEHAVIOUR_ANGLES_DEG, DRIVE_DISTANCE_M, N_BEHAVIOURS
 from afford.control.corridor import BodyShape, CorridorConfig, body_shape, corridor_blocked
+from afford.control.decisions import (
+    DECISION_KINDS,
+    Decision,
+    Observation,
+    afforded_runs,
+    behaviour_decision,
+    recovery_decision,
+)
+from afford.control.recovery import BACKOFF_M, check_backoff, choose_escape, escape_motions
 from afford.errors import InputError
 from afford.geometry import ScannerSpec
 
@@ -50,6 +65,7 @@ __all__ = [
     "RandomController",
     "afforded_runs",
     "behaviour_decision",
+    "goal_priority",
     "make_controller",
     "recovery_decision",
 ]
@@ -62,177 +78,9 @@ PRIORITY: tuple[int, ...] = (3, 4, 2, 5, 1, 6, 0)
 #: heading, 80..200 deg of the old), and since gcd(140, 360) = 20 successive recoveries visit
 #: every heading of the 20 deg lattice (all 18 after 18 turns) before repeating any view.
 RECOVERY_DEG = 140.0
-#: What a decision is: one of the seven behaviours, a heading between two of them (rotate,
-#: then drive the behaviours' distance), or the recovery turn (rotate only).
-DECISION_KINDS = ("behaviour", "heading", "recovery")
 #: The observation fields each ``needs`` entry names.
 NEEDS = {"prediction": "afforded", "physics": "truly_afforded", "image": "range_image"}
 CONTROLLER_NAMES = ("aggressive", "cautious", "avoid", "random", "oracle")
-
-
-def _flags(value: Any, field: str) -> np.ndarray | None:
-    """``value`` as a read-only (7,) bool array: booleans, or numbers that are 0 or 1."""
-    if value is None:
-        return None
-    array = np.asarray(value)
-    numeric = np.issubdtype(array.dtype, np.number) and bool(np.isin(array, (0, 1)).all())
-    if array.shape != (N_BEHAVIOURS,) or not (array.dtype == bool or numeric):
-        raise InputError(field, value, f"must be {N_BEHAVIOURS} booleans")
-    flags = array.astype(bool)
-    flags.setflags(write=False)
-    return flags
-
-
-@dataclasses.dataclass(frozen=True, kw_only=True)
-class Observation:
-    """What a controller sees at one step (any field may be absent: ``None``).
-
-    A plain frozen dataclass (not a validated :func:`afford.validation.frozen` one): it holds
-    arrays, built once a step; its fields are checked and stored as read-only copies here.
-
-    Parameters
-    ----------
-    range_image : ndarray, shape (360, 360) float32, or None
-        The scan (metres; ``max_range_m`` = no return), read by ``avoid``.
-    afforded : ndarray, shape (7,), bool, or None
-        The model's predictions, behaviour 0 (turn -60) to 6 (turn +60); read by
-        ``aggressive`` and ``cautious``.
-    margins : ndarray, shape (7,), float, or None
-        The model's margins (positive = afforded), for the records; no controller reads them.
-    truly_afforded : ndarray, shape (7,), bool, or None
-        Whether each behaviour, tried in physics from the current state, succeeds; read by
-        ``oracle`` only.
-    failed_here : ndarray, shape (7,), bool, or None
-        The behaviours that head where a motion already failed from about here
-        (:class:`afford.control.memory.FailureMemory`): every controller but ``random`` takes
-        them as not afforded, whatever it perceives.
-    """
-
-    range_image: np.ndarray | None = None
-    afforded: np.ndarray | None = None
-    margins: np.ndarray | None = None
-    truly_afforded: np.ndarray | None = None
-    failed_here: np.ndarray | None = None
-
-    def __post_init__(self) -> None:
-        if self.range_image is not None:
-            image = np.array(self.range_image, dtype=np.float32)
-            if image.ndim != 2:
-                raise InputError(
-                    "observation.range_image", image.shape, "must be a 2-D range image"
-                )
-            image.setflags(write=False)
-            object.__setattr__(self, "range_image", image)
-        for name in ("afforded", "truly_afforded", "failed_here"):
-            object.__setattr__(self, name, _flags(getattr(self, name), f"observation.{name}"))
-        if self.margins is not None:
-            margins = np.array(self.margins, dtype=np.float64)
-            if margins.shape != (N_BEHAVIOURS,) or not np.isfinite(margins).all():
-                raise InputError(
-                    "observation.margins", self.margins, f"must be {N_BEHAVIOURS} finite numbers"
-                )
-            margins.setflags(write=False)
-            object.__setattr__(self, "margins", margins)
-
-
-@dataclasses.dataclass(frozen=True, kw_only=True)
-class Decision:
-    """What a controller decided: turn in place by ``rotate_deg``, then drive ``drive_m``.
-
-    Parameters
-    ----------
-    rotate_deg : float
-        Turn in place about the body centre (deg, positive = left), relative to the current
-        heading.
-    drive_m : float
-        Straight drive after the turn (m): the behaviours' 0.70, or 0 for the recovery.
-    behaviour : int or None
-        The behaviour index (0..6) when the decision is exactly one of the seven, else None.
-    kind : {"behaviour", "heading", "recovery"}
-        One of the seven behaviours; a heading between behaviours (the cautious controller's
-        average of an even run, e.g. +10 deg); the recovery turn.
-    considered : tuple of 7 bool
-        What the controller took as afforded (for the records): the predictions, the oracle's
-        physics, the avoider's unblocked corridors, all True for ``random``. Any 7 booleans
-        (an array too) are accepted and stored as a tuple, so that a decision is plain,
-        comparable, hashable data.
-    group : tuple of int
-        The behaviours the decision stands for: ``(behaviour,)``, the cautious controller's
-        run (``(3, 4)`` for +10 deg), or ``()`` for the recovery.
-    """
-
-    rotate_deg: float
-    drive_m: float
-    behaviour: int | None
-    kind: str
-    considered: tuple[bool, ...]
-    group: tuple[int, ...] = ()
-
-    def __post_init__(self) -> None:
-        if self.kind not in DECISION_KINDS:
-            raise InputError("decision.kind", self.kind, f"must be one of {DECISION_KINDS}")
-        motion = (self.rotate_deg, self.drive_m)
-        if not all(
-            isinstance(v, int | float | np.number) and not isinstance(v, bool) and math.isfinite(v)
-            for v in motion
-        ):
-            raise InputError("decision", motion, "rotate_deg and drive_m must be finite numbers")
-        object.__setattr__(self, "rotate_deg", float(self.rotate_deg))
-        object.__setattr__(self, "drive_m", float(self.drive_m))
-        if (self.behaviour is None) == (self.kind == "behaviour"):
-            raise InputError(
-                "decision.behaviour", self.behaviour, "is set exactly when kind is 'behaviour'"
-            )
-        if self.behaviour is not None and (
-            isinstance(self.behaviour, bool) or self.behaviour not in range(N_BEHAVIOURS)
-        ):
-            raise InputError("decision.behaviour", self.behaviour, "must be 0..6 or None")
-        if self.behaviour is not None:
-            object.__setattr__(self, "behaviour", int(self.behaviour))
-        considered = _flags(self.considered, "decision.considered")
-        object.__setattr__(self, "considered", tuple(bool(f) for f in considered))
-        object.__setattr__(self, "group", tuple(int(i) for i in self.group))
-
-
-def behaviour_decision(index: int, considered: np.ndarray) -> Decision:
-    """Execute behaviour ``index`` as it is: its turn, then the drive."""
-    return Decision(
-        rotate_deg=BEHAVIOUR_ANGLES_DEG[index],
-        drive_m=DRIVE_DISTANCE_M,
-        behaviour=int(index),
-        kind="behaviour",
-        considered=considered,
-        group=(int(index),),
-    )
-
-
-def recovery_decision(rotate_deg: float, considered: np.ndarray) -> Decision:
-    """The recovery: turn in place by ``rotate_deg``, drive nothing."""
-    return Decision(
-        rotate_deg=float(rotate_deg),
-        drive_m=0.0,
-        behaviour=None,
-        kind="recovery",
-        considered=considered,
-    )
-
-
-def afforded_runs(afforded: np.ndarray) -> list[tuple[int, ...]]:
-    """Maximal runs of adjacent afforded behaviours, in index order.
-
-    ``[F, T, F, T, T, T, F]`` -> ``[(1,), (3, 4, 5)]``.
-    """
-    runs: list[tuple[int, ...]] = []
-    current: list[int] = []
-    for index, flag in enumerate(afforded):
-        if flag:
-            current.append(index)
-        elif current:
-            runs.append(tuple(current))
-            current = []
-    if current:
-        runs.append(tuple(current))
-    return runs
 
 
 def _check_recovery(recovery_deg: float) -> float:
@@ -249,6 +97,31 @@ def _check_recovery(recovery_deg: float) -> float:
     return float(recovery_deg)
 
 
+def goal_priority(bearing_deg: float | None) -> tuple[int, ...]:
+    """The behaviours in the order an aggressive controller queries them towards a goal.
+
+    Nearest the goal's bearing first; between two equally near, the smaller turn, then the
+    left one (as :data:`PRIORITY`, which this is for a goal straight ahead and without one).
+
+    Parameters
+    ----------
+    bearing_deg : float or None
+        The goal's bearing (deg, body frame, positive = left); None: no goal (:data:`PRIORITY`).
+    """
+    if bearing_deg is None:
+        return PRIORITY
+    return tuple(
+        sorted(
+            range(N_BEHAVIOURS),
+            key=lambda i: (
+                abs(BEHAVIOUR_ANGLES_DEG[i] - bearing_deg),
+                abs(BEHAVIOUR_ANGLES_DEG[i]),
+                -BEHAVIOUR_ANGLES_DEG[i],
+            ),
+        )
+    )
+
+
 class Controller:
     """A navigation controller: ``decide(observation) -> Decision``.
 
@@ -262,13 +135,20 @@ class Controller:
         oracle's trials in physics are costly).
     recovery_deg : float
         The recovery turn (deg, positive = left).
+    backoff_m : float
+        The recovery's back-off (m, driven backwards).
+    escapes : tuple of (rotate_deg, drive_m)
+        The recovery's escapes in the order they are tried
+        (:func:`afford.control.recovery.escape_motions`).
     """
 
     name: ClassVar[str] = "controller"
     needs: ClassVar[frozenset[str]] = frozenset()
 
-    def __init__(self, *, recovery_deg: float = RECOVERY_DEG) -> None:
+    def __init__(self, *, recovery_deg: float = RECOVERY_DEG, backoff_m: float = BACKOFF_M) -> None:
         self.recovery_deg = _check_recovery(recovery_deg)
+        self.backoff_m = check_backoff(backoff_m)
+        self.escapes = escape_motions(self.recovery_deg, self.backoff_m)
 
     def reset(self, seed: int | None = None) -> None:
         """Start a new run (``seed``: see :class:`RandomController`; the others keep no
@@ -298,29 +178,49 @@ class Controller:
         """The decision, once :meth:`decide` has checked the observation (override this)."""
         raise NotImplementedError
 
-    def recover(self, considered: np.ndarray) -> Decision:
-        """The recovery turn, the same for every controller."""
-        return recovery_decision(self.recovery_deg, considered)
+    def recover(self, considered: np.ndarray, observation: Observation) -> Decision:
+        """The recovery, the same for every controller: the first escape that did not fail
+        from about here (:func:`afford.control.recovery.choose_escape`).
 
-    def first_by_priority(self, considered: np.ndarray) -> Decision:
-        """The first behaviour of :data:`PRIORITY` in ``considered``, or the recovery."""
-        for index in PRIORITY:
+        Not towards a goal's side: the bearing changes sign as the robot turns, so a recovery
+        that turned towards it would turn back and forth between two views; always the same way
+        first, successive recoveries visit every heading (docs/navigation.md).
+        """
+        index = choose_escape(
+            observation.escape_failures,
+            after_failed_drive=observation.after_failed_drive,
+            blocked=observation.escape_blocked,
+        )
+        rotate, drive = self.escapes[index]
+        return recovery_decision(rotate, considered, drive_m=drive)
+
+    def first_by_priority(self, considered: np.ndarray, observation: Observation) -> Decision:
+        """The first behaviour in ``considered`` in the priority order (towards the goal when
+        there is one: :func:`goal_priority`), or the recovery."""
+        for index in goal_priority(observation.goal_bearing_deg):
             if considered[index]:
                 return behaviour_decision(index, considered)
-        return self.recover(considered)
+        return self.recover(considered, observation)
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(recovery_deg={self.recovery_deg})"
+        return (
+            f"{type(self).__name__}(recovery_deg={self.recovery_deg}, backoff_m={self.backoff_m})"
+        )
 
 
 class AggressiveController(Controller):
-    """Figure 10a: execute the first afforded behaviour in :data:`PRIORITY`."""
+    """Figure 10a: execute the first afforded behaviour in :data:`PRIORITY` (with a goal: the
+    afforded behaviour nearest the goal's bearing)."""
 
     name = "aggressive"
     needs = frozenset({"prediction"})
 
     def choose(self, observation: Observation) -> Decision:
-        return self.first_by_priority(observation.afforded)
+        return self.first_by_priority(observation.afforded, observation)
+
+
+def _run_heading(run: tuple[int, ...]) -> float:
+    return float(np.mean([BEHAVIOUR_ANGLES_DEG[i] for i in run]))
 
 
 class CautiousController(Controller):
@@ -331,6 +231,11 @@ class CautiousController(Controller):
     behaviours' 0.70 m. Runs of equal length: the one of smallest turn, then the left one
     (positive heading). No such run (nothing afforded, or only lone behaviours such as
     ``{3}`` or ``{1, 3, 5}``): the recovery.
+
+    With a goal: the run nearest the goal's bearing (its angular span, 0 when the bearing lies
+    in it; equals: the longest), and within it the part of >= 2 neighbours whose average
+    direction is nearest the bearing (equals: the longest part): every heading it takes still
+    has afforded neighbours on both sides, as without a goal.
     """
 
     name = "cautious"
@@ -340,18 +245,34 @@ class CautiousController(Controller):
         afforded = observation.afforded
         runs = [run for run in afforded_runs(afforded) if len(run) >= 2]
         if not runs:
-            return self.recover(afforded)
+            return self.recover(afforded, observation)
+        bearing = observation.goal_bearing_deg
+        if bearing is None:
+            best = min(
+                runs, key=lambda run: (-len(run), abs(_run_heading(run)), -_run_heading(run))
+            )
+        else:
 
-        def heading(run: tuple[int, ...]) -> float:
-            return float(np.mean([BEHAVIOUR_ANGLES_DEG[i] for i in run]))
+            def span_gap(run: tuple[int, ...]) -> float:
+                low, high = BEHAVIOUR_ANGLES_DEG[run[0]], BEHAVIOUR_ANGLES_DEG[run[-1]]
+                return max(low - bearing, 0.0, bearing - high)
 
-        best = min(runs, key=lambda run: (-len(run), abs(heading(run)), -heading(run)))
+            chosen = min(runs, key=lambda run: (span_gap(run), -len(run)))
+            parts = [chosen[a:b] for a in range(len(chosen)) for b in range(a + 2, len(chosen) + 1)]
+            best = min(
+                parts,
+                key=lambda part: (
+                    abs(_run_heading(part) - bearing),
+                    -len(part),
+                    abs(_run_heading(part)),
+                ),
+            )
         if len(best) % 2:
             middle = best[len(best) // 2]
             decision = behaviour_decision(middle, afforded)
             return dataclasses.replace(decision, group=best)
         return Decision(
-            rotate_deg=heading(best),
+            rotate_deg=_run_heading(best),
             drive_m=DRIVE_DISTANCE_M,
             behaviour=None,
             kind="heading",
@@ -363,7 +284,8 @@ class CautiousController(Controller):
 class AvoidController(Controller):
     """The costmap baseline: blocked where any return lies in a behaviour's swept corridor
     (:func:`afford.control.corridor.corridor_blocked`, from the range image alone), then the
-    aggressive priority over the unblocked ones.
+    aggressive priority over the unblocked ones (with a goal: the unblocked behaviour nearest
+    the goal's bearing, so that it steers to the goal around everything it sees).
 
     Parameters
     ----------
@@ -373,7 +295,7 @@ class AvoidController(Controller):
         The scanner that took the images (default ``ScannerSpec()``).
     corridor : CorridorConfig, optional
         The thresholds (margin, floor, height margin).
-    recovery_deg : float
+    recovery_deg, backoff_m : float
     """
 
     name = "avoid"
@@ -386,8 +308,9 @@ class AvoidController(Controller):
         scanner: ScannerSpec | None = None,
         corridor: CorridorConfig | None = None,
         recovery_deg: float = RECOVERY_DEG,
+        backoff_m: float = BACKOFF_M,
     ) -> None:
-        super().__init__(recovery_deg=recovery_deg)
+        super().__init__(recovery_deg=recovery_deg, backoff_m=backoff_m)
         self.body = BodyShape() if body is None else body_shape(body)
         self.scanner = scanner or ScannerSpec()
         self.corridor = corridor or CorridorConfig()
@@ -398,7 +321,7 @@ class AvoidController(Controller):
         )
         if observation.failed_here is not None:
             blocked = blocked | observation.failed_here
-        return self.first_by_priority(~blocked)
+        return self.first_by_priority(~blocked, observation)
 
 
 class RandomController(Controller):
@@ -410,8 +333,10 @@ class RandomController(Controller):
 
     name = "random"
 
-    def __init__(self, seed: int = 0, *, recovery_deg: float = RECOVERY_DEG) -> None:
-        super().__init__(recovery_deg=recovery_deg)
+    def __init__(
+        self, seed: int = 0, *, recovery_deg: float = RECOVERY_DEG, backoff_m: float = BACKOFF_M
+    ) -> None:
+        super().__init__(recovery_deg=recovery_deg, backoff_m=backoff_m)
         self.seed = 0
         self.reset(seed)
 
@@ -435,7 +360,7 @@ class OracleController(Controller):
     needs = frozenset({"physics"})
 
     def choose(self, observation: Observation) -> Decision:
-        return self.first_by_priority(observation.truly_afforded)
+        return self.first_by_priority(observation.truly_afforded, observation)
 
 
 def make_controller(
@@ -446,6 +371,7 @@ def make_controller(
     scanner: ScannerSpec | None = None,
     corridor: CorridorConfig | None = None,
     recovery_deg: float = RECOVERY_DEG,
+    backoff_m: float = BACKOFF_M,
 ) -> Controller:
     """The controller called ``name`` (one of :data:`CONTROLLER_NAMES`).
 
@@ -458,17 +384,18 @@ def make_controller(
         The avoider's robot outline, scanner and thresholds (the others ignore them).
     recovery_deg : float
         The recovery turn (deg, positive = left; default :data:`RECOVERY_DEG`).
+    backoff_m : float
+        The recovery's back-off (m; default :data:`afford.control.recovery.BACKOFF_M`).
     """
+    common = {"recovery_deg": recovery_deg, "backoff_m": backoff_m}
     if name == "aggressive":
-        return AggressiveController(recovery_deg=recovery_deg)
+        return AggressiveController(**common)
     if name == "cautious":
-        return CautiousController(recovery_deg=recovery_deg)
+        return CautiousController(**common)
     if name == "avoid":
-        return AvoidController(
-            body=body, scanner=scanner, corridor=corridor, recovery_deg=recovery_deg
-        )
+        return AvoidController(body=body, scanner=scanner, corridor=corridor, **common)
     if name == "random":
-        return RandomController(seed, recovery_deg=recovery_deg)
+        return RandomController(seed, **common)
     if name == "oracle":
-        return OracleController(recovery_deg=recovery_deg)
+        return OracleController(**common)
     raise InputError("controller", name, f"must be one of {', '.join(CONTROLLER_NAMES)}")

@@ -2,16 +2,23 @@
 
 Definitions (docs/navigation.md):
 
-- the *distance* is the body centre's path length over the steps that drive (not turns in place);
+- the *distance* is the body centre's path length over the steps that drive forward (not
+  turns in place, not the recovery's back-off);
 - a *collision* is an executed motion that failed in physics (blocked, tipped, fell, short of
-  its target or off its line), the recovery turn included;
+  its target or off its line), the recovery included; split into *move failures* (behaviours
+  and headings between two) and *recovery failures* (the recovery's turns and back-offs),
+  each also per 100 m of distance;
 - a *wrong prediction acted on* is a step on which the robot moved because its perception said
   the way was free (the model's predictions, or the avoider's free corridor) and the motion
   failed;
 - a *pushed object* is a free object (ball, lying cylinder) that ended the run more than
   :data:`PUSHED_M` from where it started: moved out of the way;
 - the *area covered* is the floor swept by the robot's footprint, counted on a grid of
-  :data:`COVERAGE_CELL_M` cells.
+  :data:`COVERAGE_CELL_M` cells;
+- with a goal: whether it was reached, the steps it took, the *path length* (the body centre's
+  whole path, back-offs and the skid of turns included) and the *SPL*, success weighted by path
+  length (Anderson et al. 2018): ``reached * shortest / max(path, shortest)``, against the
+  shortest collision-free path (:func:`afford.control.paths.shortest_path_m`).
 """
 
 from __future__ import annotations
@@ -22,7 +29,15 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["COVERAGE_CELL_M", "PUSHED_M", "area_covered_m2", "summarise", "SUMMARY_KEYS"]
+__all__ = [
+    "COVERAGE_CELL_M",
+    "PUSHED_M",
+    "SUMMARY_KEYS",
+    "area_covered_m2",
+    "per_100m",
+    "spl",
+    "summarise",
+]
 
 #: A free object that ended this far (m, horizontally) from its start was pushed out of the way.
 PUSHED_M = 0.10
@@ -35,12 +50,22 @@ SUMMARY_KEYS = (
     "distance_m",
     "collisions",
     "collisions_per_100m",
+    "move_failures",
+    "move_failures_per_100m",
+    "recovery_failures",
+    "recovery_failures_per_100m",
     "wrong_predictions_acted_on",
     "nothing_afforded_steps",
     "pushed_objects",
     "area_covered_m2",
     "terminated",
     "final_pose",
+    "goal",
+    "goal_reached",
+    "steps_to_goal",
+    "path_length_m",
+    "shortest_path_m",
+    "spl",
 )
 
 
@@ -102,23 +127,55 @@ def _thinned(pose: np.ndarray, step_m: float, step_deg: float) -> np.ndarray:
     return pose[np.unique(keep)]
 
 
-def summarise(run: Any, *, footprint_m: tuple[float, float]) -> dict[str, Any]:
+def per_100m(count: int, distance_m: float) -> float | None:
+    """``count`` per 100 m of ``distance_m`` (None before any distance)."""
+    return None if distance_m <= 0 else 100.0 * count / distance_m
+
+
+def spl(reached: bool, path_length_m: float, shortest_m: float | None) -> float | None:
+    """Success weighted by path length (Anderson et al. 2018) of one run: 0 when the goal was
+    not reached, else ``shortest / max(path, shortest)``; None when no shortest path is known
+    (the goal cannot be reached at all)."""
+    if shortest_m is None:
+        return None
+    if not reached:
+        return 0.0
+    longest = max(path_length_m, shortest_m)
+    return 1.0 if longest <= 0 else float(shortest_m / longest)
+
+
+def summarise(
+    run: Any, *, footprint_m: tuple[float, float], shortest_path_m: float | None = None
+) -> dict[str, Any]:
     """The numbers of one :class:`~afford.envs.rollout.NavigationRun` (see the module).
+
+    Parameters
+    ----------
+    run : NavigationRun
+    footprint_m : (length, width)
+        The robot's footprint (m), for the area covered.
+    shortest_path_m : float, optional
+        The shortest collision-free path to the run's goal (m), for the SPL.
 
     Returns
     -------
     dict
         :data:`SUMMARY_KEYS`: ``steps``, ``distance_m``, ``collisions``,
-        ``collisions_per_100m`` (None before any distance), ``wrong_predictions_acted_on``
+        ``collisions_per_100m`` (None before any distance), ``move_failures``,
+        ``recovery_failures`` and each ``..._per_100m``, ``wrong_predictions_acted_on``
         (None for a controller that does not perceive), ``nothing_afforded_steps``,
-        ``pushed_objects``, ``area_covered_m2``, ``terminated``, ``final_pose``; plus
-        ``pushed`` (the names) and ``controller``, ``seed``.
+        ``pushed_objects``, ``area_covered_m2``, ``terminated``, ``final_pose``, and for a
+        goal (None without one) ``goal``, ``goal_reached``, ``steps_to_goal`` (None if not
+        reached), ``path_length_m``, ``shortest_path_m``, ``spl``; plus ``pushed`` (the names)
+        and ``controller``, ``seed``.
     """
     steps = run.steps
-    # Travel is what the driving motions covered: a turn in place shifts the body centre ~0.2 m
-    # by skid steering, which would credit a robot that spins.
+    # Travel is what the forward drives covered: a turn in place shifts the body centre ~0.2 m
+    # by skid steering, which would credit a robot that spins, and a back-off goes back.
     distance = float(sum(s.distance_m for s in steps if s.drive_m > 0))
     collisions = sum(1 for s in steps if not s.success)
+    move_failures = sum(1 for s in steps if not s.success and s.kind != "recovery")
+    recovery_failures = collisions - move_failures
     perceives = run.controller not in ("random",)
     # Moves the controller chose because its view (predictions, free corridors, the oracle's
     # truth) said the way was free, and that failed; the random controller sees nothing.
@@ -140,7 +197,11 @@ def summarise(run: Any, *, footprint_m: tuple[float, float]) -> dict[str, Any]:
         "steps": len(steps),
         "distance_m": distance,
         "collisions": collisions,
-        "collisions_per_100m": None if distance <= 0 else 100.0 * collisions / distance,
+        "collisions_per_100m": per_100m(collisions, distance),
+        "move_failures": move_failures,
+        "move_failures_per_100m": per_100m(move_failures, distance),
+        "recovery_failures": recovery_failures,
+        "recovery_failures_per_100m": per_100m(recovery_failures, distance),
         "wrong_predictions_acted_on": wrong if perceives else None,
         "nothing_afforded_steps": sum(1 for s in steps if s.kind == "recovery"),
         "pushed_objects": len(pushed),
@@ -148,4 +209,23 @@ def summarise(run: Any, *, footprint_m: tuple[float, float]) -> dict[str, Any]:
         "area_covered_m2": area_covered_m2([s.trajectory for s in steps], footprint_m),
         "terminated": bool(run.terminated),
         "final_pose": final_pose,
+        **_goal_numbers(run, shortest_path_m),
+    }
+
+
+def _goal_numbers(run: Any, shortest_m: float | None) -> dict[str, Any]:
+    goal = getattr(run, "goal", None)
+    if goal is None:
+        return dict.fromkeys(
+            ("goal", "goal_reached", "steps_to_goal", "path_length_m", "shortest_path_m", "spl")
+        )
+    reached = bool(run.goal_reached)
+    path = float(sum(s.distance_m for s in run.steps))
+    return {
+        "goal": [float(goal[0]), float(goal[1])],
+        "goal_reached": reached,
+        "steps_to_goal": len(run.steps) if reached else None,
+        "path_length_m": path,
+        "shortest_path_m": shortest_m,
+        "spl": spl(reached, path, shortest_m),
     }

@@ -119,6 +119,14 @@ def draw_run(ax: Any, run: Any, *, marks: Sequence[int] = ()) -> None:
         ),
         Line2D([], [], color=EVENT_COLOURS["pushed"], label="object pushed"),
     ]
+    goal = getattr(run, "goal", None)
+    if goal is not None:
+        reached = bool(getattr(run, "goal_reached", False))
+        label = "goal (reached)" if reached else "goal (not reached)"
+        ax.plot(*goal, marker="*", ms=14, color="gold", mec="black", ls="", zorder=10)
+        handles.append(
+            Line2D([], [], marker="*", ms=10, color="gold", mec="black", ls="", label=label)
+        )
     ax.legend(handles=handles, loc="upper right", fontsize="x-small", framealpha=0.7)
 
 

@@ -38,7 +38,8 @@ class StepRecord:
     start_pose, end_pose : tuple of 6 float
         x, y, z (m), roll, pitch, yaw (deg) before and after.
     kind : str
-        ``"behaviour"``, ``"heading"`` or ``"recovery"`` (nothing usable was afforded).
+        ``"behaviour"``, ``"heading"`` or ``"recovery"`` (nothing usable was afforded: a turn
+        in place or the back-off).
     behaviour : int or None
         The behaviour's index when the decision was one of the seven.
     rotate_deg, drive_m : float
@@ -62,6 +63,8 @@ class StepRecord:
         Free objects moved more than 5 cm during the step.
     trajectory : ndarray, shape (T, 3)
         Body x, y (m) and yaw (deg) at each control tick.
+    goal_distance_m : float or None
+        The goal's distance at the step's end (m); None without a goal.
     """
 
     step: int
@@ -80,6 +83,7 @@ class StepRecord:
     distance_m: float
     pushed: tuple[str, ...]
     trajectory: np.ndarray
+    goal_distance_m: float | None = None
 
     @property
     def acted_on_prediction(self) -> bool:
@@ -110,6 +114,11 @@ class NavigationRun:
         Positions of the free (pushable) objects at the start and at the end.
     images : dict of int to (360, 360) float32 ndarray
         The scans of the steps that ``keep_image`` kept (the situations to show).
+    goal : (x, y) or None
+        The run's goal (m, room frame).
+    goal_reached : bool
+        Whether the robot came within the environment's ``goal_radius_m`` of it (the run then
+        ended).
     """
 
     scene: Any
@@ -120,6 +129,8 @@ class NavigationRun:
     initial_objects: dict[str, np.ndarray]
     final_objects: dict[str, np.ndarray]
     images: dict[int, np.ndarray] = dataclasses.field(default_factory=dict)
+    goal: tuple[float, float] | None = None
+    goal_reached: bool = False
 
 
 class SituationPicker:
@@ -157,18 +168,21 @@ class ControllerPolicy:
         Predicts the affordances from each observation; needed by controllers that read
         predictions.
     memory : FailureMemory, optional
-        What the robot felt: headings whose motion failed from about here are passed to the
-        controller as ``failed_here`` (default: a :class:`afford.control.memory.FailureMemory`
-        with its defaults).
+        What the robot felt: the behaviours and escapes that would repeat a motion that failed
+        from about here are passed to the controller (``failed_here``, ``escape_failures``;
+        default: a :class:`afford.control.memory.FailureMemory` with its defaults).
     remember : bool
-        Keep the memory (default). ``False``: the paper's architectures as drawn, acting on
-        perception alone at every step.
+        Keep the memory (default) and what the recent scans saw near the robot
+        (:class:`afford.control.surroundings.Surroundings`, for the recovery's escapes).
+        ``False``: the paper's architectures as drawn, acting on perception alone at every
+        step.
     """
 
     def __init__(
         self, controller: Any, model: Any = None, *, memory: Any = None, remember: bool = True
     ) -> None:
         from afford.control.memory import FailureMemory
+        from afford.control.surroundings import Surroundings
         from afford.errors import InputError
 
         if "prediction" in controller.needs and model is None:
@@ -176,9 +190,11 @@ class ControllerPolicy:
         self.controller = controller
         self.model = model
         self.memory = (memory or FailureMemory()) if remember else None
+        self.surroundings = Surroundings() if remember else None
         #: The last decision and what it saw (for the records).
         self.last: dict[str, Any] = {}
         self._decided_at: tuple[float, float, float] | None = None
+        self._last_failed_drive = False
 
     def reset(self, seed: int | None = None) -> None:
         """Start a run: reset the controller (the random one draws from ``seed``) and forget
@@ -186,24 +202,44 @@ class ControllerPolicy:
         self.controller.reset(seed)
         if self.memory is not None:
             self.memory.reset()
+        if self.surroundings is not None:
+            self.surroundings.reset()
         self._decided_at = None
+        self._last_failed_drive = False
 
     def __call__(
-        self, observation: np.ndarray, info: dict[str, Any], *, recovery_deg: float
+        self,
+        observation: np.ndarray,
+        info: dict[str, Any],
+        *,
+        recovery_deg: float,
+        backoff_m: float | None = None,
     ) -> int:
         """The action for ``observation`` (a range image) and the step's ``info``."""
         from afford.control.policies import Observation
 
-        failed_here = None
+        failed_here = escape_failures = escape_blocked = None
         pose = info.get("pose")
+        if "success" in info:
+            self._last_failed_drive = not info["success"] and float(info["drive_m"]) > 0
         if self.memory is not None and pose is not None:
             x, y, yaw = float(pose[0]), float(pose[1]), float(pose[5])
             if self._decided_at is not None and "success" in info:
                 # The outcome of the motion decided last time, felt where it stopped.
-                heading = self._decided_at[2] + float(info["rotate_deg"])
-                self.memory.record(x, y, heading, info["drive_m"], info["success"])
+                self.memory.record(
+                    start_yaw_deg=self._decided_at[2],
+                    end_pose=pose,
+                    rotate_deg=float(info["rotate_deg"]),
+                    drive_m=float(info["drive_m"]),
+                    success=bool(info["success"]),
+                    reason=str(info.get("reason", "")),
+                )
             failed_here = self.memory.failed_here(x, y, yaw)
+            escape_failures = self.memory.failures_of(x, y, yaw, self.controller.escapes)
             self._decided_at = (x, y, yaw)
+        if self.surroundings is not None and pose is not None:
+            self.surroundings.add(observation, x, y, yaw)
+            escape_blocked = self.surroundings.blocked(x, y, yaw, self.controller.escapes)
         afforded = margins = None
         if "prediction" in self.controller.needs:
             afforded, margins = self.model.predict_image(observation, return_margins=True)
@@ -215,6 +251,11 @@ class ControllerPolicy:
                 margins=margins,
                 truly_afforded=None if truly is None else np.asarray(truly, dtype=bool),
                 failed_here=failed_here,
+                escape_failures=escape_failures,
+                escape_blocked=escape_blocked,
+                after_failed_drive=self._last_failed_drive,
+                goal_bearing_deg=info.get("goal_bearing_deg"),
+                goal_distance_m=info.get("goal_distance_m"),
             )
         )
         self.last = {
@@ -223,8 +264,12 @@ class ControllerPolicy:
             "margins": margins,
             "truly": truly,
             "failed_here": failed_here,
+            "escape_blocked": escape_blocked,
         }
-        return motion_action(decision.rotate_deg, decision.drive_m, recovery_deg=recovery_deg)
+        backoff = self.controller.backoff_m if backoff_m is None else backoff_m
+        return motion_action(
+            decision.rotate_deg, decision.drive_m, recovery_deg=recovery_deg, backoff_m=backoff
+        )
 
 
 def _bools(values: Any) -> tuple[bool, ...] | None:
@@ -238,6 +283,7 @@ def run_navigation(
     seed: int,
     steps: int | None = None,
     scene: Any = None,
+    goal: Any = None,
     on_step: Callable[[StepRecord], None] | None = None,
     keep_image: Callable[[StepRecord], bool] | None = None,
 ) -> NavigationRun:
@@ -253,6 +299,8 @@ def run_navigation(
         controller's draws.
     scene : Scene, optional
         The room to drive in (default: the environment's).
+    goal : (x, y), optional
+        A goal (m, room frame; default: the environment's): the run ends when it is reached.
     on_step : callable, optional
         Called with each :class:`StepRecord` as it is made (progress bars, streaming output).
     keep_image : callable, optional
@@ -266,10 +314,17 @@ def run_navigation(
             f"the controller recovers by {policy.controller.recovery_deg} deg, the environment's "
             f"recovery action by {env.recovery_deg} deg"
         )
+    if policy.controller.backoff_m != env.backoff_m:
+        raise ValueError(
+            f"the controller backs off {policy.controller.backoff_m} m, the environment's "
+            f"back-off action {env.backoff_m} m"
+        )
     if "physics" in policy.controller.needs and not env.oracle:
         raise ValueError(f"the {policy.controller.name} controller needs oracle=True")
     limit = env.max_steps if steps is None else min(int(steps), env.max_steps)
-    options = None if scene is None else {"scene": scene}
+    options: dict[str, Any] = {} if scene is None else {"scene": scene}
+    if goal is not None:
+        options["goal"] = goal
     observation, info = env.reset(seed=seed, options=options)
     policy.reset(seed)
     initial = env.sim.object_positions()
@@ -279,7 +334,7 @@ def run_navigation(
     for k in range(limit):
         start_pose = tuple(info["pose"])
         scan = observation
-        action = policy(observation, info, recovery_deg=env.recovery_deg)
+        action = policy(observation, info, recovery_deg=env.recovery_deg, backoff_m=env.backoff_m)
         seen = policy.last
         observation, _, terminated, truncated, info = env.step(action)
         decision = seen["decision"]
@@ -302,6 +357,7 @@ def run_navigation(
             distance_m=float(info["distance_m"]),
             pushed=tuple(info["pushed"]),
             trajectory=np.asarray(info["outcome"].trajectory, dtype=float).reshape(-1, 3),
+            goal_distance_m=info.get("goal_distance_m"),
         )
         records.append(record)
         if keep_image is not None and keep_image(record):
@@ -319,4 +375,6 @@ def run_navigation(
         initial_objects=initial,
         final_objects=env.sim.object_positions(),
         images=images,
+        goal=env.episode_goal,
+        goal_reached=bool(info.get("goal_reached", False)),
     )

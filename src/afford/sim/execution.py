@@ -36,6 +36,7 @@ from afford.sim.world import World
 
 __all__ = [
     "EFFECT_NAMES",
+    "MAX_REVERSE_M",
     "N_BEHAVIOURS",
     "REASONS",
     "BehaviourResult",
@@ -58,6 +59,10 @@ EFFECT_NAMES = (
     "encoder_rotation_deg",  # yaw change estimated from the wheel encoders (ideal skid model)
     "duration_s",  # simulated time the behaviour took
 )
+
+#: The longest drive backwards a motion may ask for (m): navigation's back-off is a short step
+#: away from what blocked the robot, not a way of travelling (the scanner sees nothing behind).
+MAX_REVERSE_M = 0.5
 
 #: Why a behaviour ended as it did.
 REASONS = (
@@ -202,10 +207,12 @@ def run_motion(
         ``sim.rotate_budget_s`` (skid steering turns at roughly 35 deg/s), or it fails as
         ``"blocked_rotation"``.
     drive_m : float, optional
-        Forward distance by the wheel encoders (m, >= 0); ``sim.drive_distance_m`` (0.70 m) by
-        default. 0 is a turn in place: it succeeds when the rotation was achieved (final heading
-        within ``sim.max_heading_error_deg``) and the robot neither tipped nor fell; no progress
-        or line is asked of it.
+        Distance by the wheel encoders (m); ``sim.drive_distance_m`` (0.70 m) by default. 0 is
+        a turn in place: it succeeds when the rotation was achieved (final heading within
+        ``sim.max_heading_error_deg``) and the robot neither tipped nor fell; no progress or
+        line is asked of it. Negative drives backwards (navigation's back-off, beyond the
+        paper), down to ``-MAX_REVERSE_M``, judged as a forward drive is, along the reverse
+        direction.
     index : int
         Recorded as :attr:`BehaviourResult.index` (-1: not one of the seven behaviours).
     from_start_state : bool
@@ -223,8 +230,8 @@ def run_motion(
         raise InputError("rotate_deg", rotate_deg, "must be in [-180, 180] deg")
     sim = world.sim
     drive = sim.drive_distance_m if drive_m is None else _finite("drive_m", drive_m)
-    if drive < 0:
-        raise InputError("drive_m", drive_m, "must be >= 0")
+    if drive < -MAX_REVERSE_M:
+        raise InputError("drive_m", drive_m, f"must be >= -{MAX_REVERSE_M} (a short back-off)")
     if from_start_state:
         world.restore_state(world.start_state)
     model, data = world.model, world.data
@@ -257,20 +264,27 @@ def run_motion(
         reason = "blocked_rotation"
 
     # Phase 2: drive forward by the encoders, holding the heading (none for a turn in place).
-    if reason is None and drive > 0:
+    # Backwards (drive < 0) the same law runs on the mirrored distance: (left, right) become
+    # (-right, -left), which keeps the heading correction turning the same way.
+    backwards = drive < 0
+    if reason is None and drive != 0:
         world.set_wheel_speeds(0.0, 0.0)
         ticks = int(round(sim.drive_budget_s / sim.control_period_s))
         phase_start = len(monitor.trajectory)
         encoder_start = sensors.encoder_motion()[0]
+        length = abs(drive)
         driven = False
         for _ in range(ticks):
             distance = sensors.encoder_motion()[0] - encoder_start
-            if distance >= drive:
+            if backwards:
+                distance = -distance
+            if distance >= length:
                 driven = True
                 break
             heading_error = target_rotation - monitor.yaw_change()
-            remaining = drive - distance
-            world.set_wheel_speeds(*drive_speeds(remaining, heading_error, sim.drive_speed_m_s))
+            remaining = length - distance
+            left, right = drive_speeds(remaining, heading_error, sim.drive_speed_m_s)
+            world.set_wheel_speeds(*((-right, -left) if backwards else (left, right)))
             step()
             reason = monitor.fallen()
             if reason or monitor.stuck(phase_start):
@@ -298,12 +312,12 @@ def run_motion(
     lateral = -math.sin(intended) * local_x + math.cos(intended) * local_y
     rise = end.z - start.z
     # Progress is measured along the path actually driven: up a ramp it includes the climb.
-    progress = math.copysign(math.hypot(forward, rise), forward)
+    progress = math.copysign(math.hypot(forward, rise), -forward if backwards else forward)
     rotation = monitor.yaw_change()
     if reason is None:
-        if drive > 0 and progress < sim.min_progress_fraction * drive:
+        if drive != 0 and progress < sim.min_progress_fraction * abs(drive):
             reason = "short"
-        elif drive > 0 and abs(lateral) > sim.max_lateral_m:
+        elif drive != 0 and abs(lateral) > sim.max_lateral_m:
             reason = "off_line"
         elif abs(rotation - target_rotation) > sim.max_heading_error_deg:
             reason = "heading"

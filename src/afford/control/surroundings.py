@@ -1,0 +1,111 @@
+"""What the robot saw around itself: obstacle returns of its recent scans, kept in the world
+frame, so that a recovery turn can be checked against what now stands beside or behind it.
+
+The scanner sees only the half space ahead, but a turn in place sweeps the robot's rear
+corners through the half behind, where a recovery turn is most often blocked (measured in
+office rooms: most failed recoveries were the first 140 deg turn, its rear corner meeting a
+wall or a chair the robot had driven past). What stands behind the robot now was ahead of it a
+few steps ago: the returns of the last scans, placed by the poses they were taken from
+(odometry on a real robot), show it. Only returns near the robot are kept: a turn's sweep
+reaches no farther than the footprint's corners, the back-off no farther than its length.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from afford.control.corridor import (
+    BodyShape,
+    CorridorConfig,
+    in_drive_corridor,
+    obstacle_points,
+    swept_by_rotation,
+)
+from afford.geometry import ScannerSpec
+
+__all__ = ["Surroundings"]
+
+
+@dataclasses.dataclass
+class Surroundings:
+    """Obstacle returns (world x, y) of the last ``scans`` scans within ``keep_m`` of the robot.
+
+    Parameters
+    ----------
+    scans : int
+        How many recent scans' returns are kept.
+    keep_m : float
+        Returns farther than this from the robot (m) are dropped: farther than any escape's
+        sweep reaches.
+    scanner, body, corridor
+        The scanner, the robot's outline and the thresholds of
+        :func:`afford.control.corridor.obstacle_points` (the avoider's).
+    """
+
+    scans: int = 8
+    keep_m: float = 1.0
+    scanner: ScannerSpec = dataclasses.field(default_factory=ScannerSpec)
+    body: BodyShape = dataclasses.field(default_factory=BodyShape)
+    corridor: CorridorConfig = dataclasses.field(default_factory=CorridorConfig)
+    seen: list[np.ndarray] = dataclasses.field(default_factory=list)
+
+    def reset(self) -> None:
+        """Forget everything (a new run)."""
+        self.seen = []
+
+    def add(self, range_image: np.ndarray, x: float, y: float, yaw_deg: float) -> None:
+        """Keep the near obstacle returns of a scan taken from pose (x, y, yaw) (m, m, deg)."""
+        points = obstacle_points(
+            range_image, scanner=self.scanner, body=self.body, corridor=self.corridor
+        )[:, :2]
+        points = points[np.hypot(points[:, 0], points[:, 1]) <= self.keep_m]
+        cos, sin = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
+        world = np.column_stack(
+            [
+                x + cos * points[:, 0] - sin * points[:, 1],
+                y + sin * points[:, 0] + cos * points[:, 1],
+            ]
+        )
+        self.seen.append(world)
+        del self.seen[: -self.scans]
+
+    def blocked(
+        self, x: float, y: float, yaw_deg: float, motions: Sequence[tuple[float, float]]
+    ) -> np.ndarray:
+        """Which motions would sweep a kept return from pose (x, y, yaw).
+
+        Parameters
+        ----------
+        motions : sequence of (rotate_deg, drive_m)
+            Turns in place (drive 0) are checked by the area their grown footprint sweeps;
+            a drive backwards (rotate 0) by the rectangle it drives through behind the robot.
+            Forward drives are the behaviours' business and are not checked (False).
+
+        Returns
+        -------
+        ndarray, shape (len(motions),), bool
+        """
+        out = np.zeros(len(motions), dtype=bool)
+        if not self.seen:
+            return out
+        world = np.concatenate(self.seen)
+        cos, sin = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
+        dx, dy = world[:, 0] - x, world[:, 1] - y
+        local = np.column_stack([cos * dx + sin * dy, -sin * dx + cos * dy])
+        local = local[np.hypot(local[:, 0], local[:, 1]) <= self.keep_m]
+        if not len(local):
+            return out
+        for k, (rotate, drive) in enumerate(motions):
+            if drive == 0:
+                swept = swept_by_rotation(local, rotate, body=self.body, corridor=self.corridor)
+            elif drive < 0:
+                behind = dataclasses.replace(self.corridor, drive_m=-drive)
+                swept = in_drive_corridor(local, 180.0, body=self.body, corridor=behind)
+            else:
+                continue
+            out[k] = bool(swept.any())
+        return out
