@@ -7,6 +7,8 @@ Public API:
 * :func:`behaviour_pipeline`, :class:`BehaviourClassifier` - one behaviour's model.
 * :class:`AffordanceModel` - the multi-output model of k behaviours: ``fit``, ``predict``,
   ``decision_function``, ``score``, ``predict_image`` (perceptual economy).
+* :class:`BoostingConfig`, :class:`BoostedAffordanceModel` - the ``hgb`` model kind (beyond the
+  paper): gradient-boosted trees per behaviour on all features, the same prediction API.
 * :func:`cross_validate`, :func:`evaluate_model`, :func:`evaluate_predictions`,
   :func:`behaviour_scores` - accuracy beside the majority baseline and balanced accuracy.
 * :func:`search_behaviour`, :func:`grid_search` - the search of n and C (hand loop and
@@ -19,7 +21,15 @@ Model files are :mod:`afford.io.models`' (``save_model``, ``load_model``, ``read
 
 from typing import Any
 
-from afford.learning.config import C_GRID, FEATURE_GRID, LearningConfig, SearchConfig
+from afford.learning.boosting import BoostedAffordanceModel
+from afford.learning.config import (
+    C_GRID,
+    FEATURE_GRID,
+    LEARNERS,
+    BoostingConfig,
+    LearningConfig,
+    SearchConfig,
+)
 from afford.learning.evaluation import (
     behaviour_scores,
     cross_validate,
@@ -40,6 +50,9 @@ from afford.learning.workflow import LearnResult, evaluate, learn, predict
 __all__ = [
     "LearningConfig",
     "SearchConfig",
+    "BoostingConfig",
+    "LEARNERS",
+    "BoostedAffordanceModel",
     "ReliefF",
     "relieff_weights",
     "AffordanceModel",

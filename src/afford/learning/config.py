@@ -23,10 +23,14 @@ from pydantic import Field
 from sklearn.svm import SVC, LinearSVC
 
 from afford.errors import InputError
-from afford.validation import Float, PositiveFloat, PositiveInt, frozen
+from afford.validation import Bool, Float, PositiveFloat, PositiveInt, frozen
 
 __all__ = [
     "LearningConfig",
+    "BoostingConfig",
+    "LEARNERS",
+    "HGB_MAX_ITER",
+    "HGB_LEARNING_RATE",
     "FEATURE_GRID",
     "C_GRID",
     "MAX_ITERATIONS",
@@ -42,6 +46,9 @@ __all__ = [
 FEATURE_GRID: tuple[int, ...] = (20, 40, 80, 160, 320, 640)
 C_GRID: tuple[float, ...] = (1.0, 10.0, 100.0, 250.0, 500.0)
 SOLVERS: tuple[str, ...] = ("liblinear", "libsvm")
+#: The model kinds of ``afford learn --learner``: the paper's ReliefF + linear SVM, and
+#: gradient-boosted trees on all features (:class:`BoostingConfig`).
+LEARNERS: tuple[str, ...] = ("svm", "hgb")
 
 #: scikit-learn's seeds are 32-bit: a larger one would fail only after the fit.
 Seed = Annotated[int, Field(ge=0, lt=2**32, strict=True)]
@@ -167,3 +174,57 @@ class SearchConfig:
     def __post_init__(self) -> None:
         if not self.n_grid or not self.C_grid:
             raise InputError("search", (self.n_grid, self.C_grid), "grids must not be empty")
+
+
+#: The boosting's most trees per behaviour and its learning rate: the ``learners``
+#: experiment's ``hgb-all`` at paper scale, and ``afford learn --learner hgb``'s defaults.
+HGB_MAX_ITER = 200
+HGB_LEARNING_RATE = 0.1
+
+
+@frozen
+class BoostingConfig:
+    """The hyper-parameters of one behaviour's gradient-boosted trees (``--learner hgb``).
+
+    scikit-learn's ``HistGradientBoostingClassifier`` on all features (no scaling, no
+    selection), with every setting written out, so that a model file records what was fitted
+    whatever scikit-learn's defaults become. The defaults are the ``learners`` experiment's
+    ``hgb-all`` (200 trees at most, learning rate 0.1, early stopping on a tenth of the
+    training data after 10 rounds without a better loss) and scikit-learn 1.9's own.
+
+    Parameters
+    ----------
+    max_iter : int, default 200
+        Most boosting rounds (one tree each, binary outcomes).
+    learning_rate : float in (0, 1], default 0.1
+        Shrinkage of every tree's values.
+    max_leaf_nodes : int >= 2, default 31
+        Leaves per tree, at most.
+    min_samples_leaf : int >= 1, default 20
+        Training samples per leaf, at least.
+    l2_regularization : float >= 0, default 0
+        L2 penalty on the leaves' values.
+    max_bins : int in [2, 255], default 255
+        Histogram bins per feature.
+    early_stopping : bool, default True
+        Stop when the loss on ``validation_fraction`` of the training data (stratified) has
+        not improved for ``n_iter_no_change`` rounds. A behaviour whose data cannot be split so
+        (its held-out part would miss an outcome) is fitted without, and records so.
+    validation_fraction : float in (0, 1), default 0.1
+    n_iter_no_change : int >= 1, default 10
+    random_state : int in [0, 2**32) or None, default 0
+        Seed of the early-stopping split (and of the cross-validation folds).
+    """
+
+    max_iter: PositiveInt = HGB_MAX_ITER
+    learning_rate: Annotated[float, Field(gt=0, le=1, strict=True, allow_inf_nan=False)] = (
+        HGB_LEARNING_RATE
+    )
+    max_leaf_nodes: Annotated[int, Field(ge=2, strict=True)] = 31
+    min_samples_leaf: PositiveInt = 20
+    l2_regularization: Annotated[float, Field(ge=0, strict=True, allow_inf_nan=False)] = 0.0
+    max_bins: Annotated[int, Field(ge=2, le=255, strict=True)] = 255
+    early_stopping: Bool = True
+    validation_fraction: Annotated[float, Field(gt=0, lt=1, strict=True)] = 0.1
+    n_iter_no_change: PositiveInt = 10
+    random_state: Seed | None = 0

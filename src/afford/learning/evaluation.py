@@ -16,7 +16,7 @@ import numpy as np
 from sklearn.metrics import accuracy_score, confusion_matrix
 
 from afford.errors import InputError
-from afford.learning.config import LearningConfig
+from afford.learning.config import BoostingConfig, LearningConfig
 from afford.learning.model import AffordanceModel, default_behaviour_names
 from afford.learning.search import balanced_accuracy, cv_grid, cv_summary
 
@@ -25,6 +25,7 @@ __all__ = [
     "evaluate_predictions",
     "evaluate_model",
     "cross_validate",
+    "cross_validate_boosted",
     "summarise",
     "outcome_matrix",
 ]
@@ -216,5 +217,82 @@ def cross_validate(
             cv=cv,
         )
         row.update({"constant": False, **cv_summary(scores)})
+        rows.append(row)
+    return {"behaviours": rows, "mean": summarise(rows)}
+
+
+def cross_validate_boosted(
+    X: np.ndarray,
+    Y: np.ndarray,
+    *,
+    config: BoostingConfig | None = None,
+    cv: int = 5,
+    names: Sequence[str] | None = None,
+    n_threads: int | None = None,
+) -> dict[str, Any]:
+    """:func:`cross_validate` for the ``hgb`` kind: boosted trees refitted on each fold.
+
+    The folds are :func:`~afford.learning.search.stratified_folds` of each behaviour, seeded
+    with ``config.random_state`` (the SVM kind's folds at the same seed); the baseline of a
+    fold predicts its training part's majority outcome.
+
+    Parameters
+    ----------
+    X : (N, F) float
+    Y : (N,) or (N, k) bool or 0/1
+    config : BoostingConfig, optional
+    cv : int
+        Folds (fewer for a behaviour whose rarer outcome has fewer examples).
+    n_threads : int or None
+        OpenMP threads of each fit (:class:`~afford.learning.BoostedAffordanceModel`).
+
+    Returns
+    -------
+    dict
+        As :func:`cross_validate`'s, with ``n_trees`` (per fold) in place of ``n_features``
+        and ``C``; ``n_selected``: the features the trees split on, per fold.
+    """
+    from afford.learning.boosting import BoostedBehaviourClassifier
+    from afford.learning.search import stratified_folds
+
+    config = config or BoostingConfig()
+    Y = outcome_matrix(Y, np.shape(X)[0])
+    names = list(names) if names is not None else default_behaviour_names(Y.shape[1])
+    rows = []
+    for b in range(Y.shape[1]):
+        y = Y[:, b]
+        row: dict[str, Any] = {"behaviour": b, "name": names[b]}
+        counts = np.bincount(y, minlength=2)
+        if counts.min() < 2:
+            row.update(constant=bool(counts.min() == 0), accuracy=None, balanced_accuracy=None,
+                       baseline=None)  # fmt: skip
+            rows.append(row)
+            continue
+        folds = list(stratified_folds(y, cv, config.random_state).split(np.zeros((y.size, 1)), y))
+        accuracy, balanced, baseline, n_selected, n_trees = [], [], [], [], []
+        for train, test in folds:
+            fitted = BoostedBehaviourClassifier(config, n_threads=n_threads).fit(X[train], y[train])
+            predicted = fitted.predict(X[test])
+            majority = int(np.bincount(y[train], minlength=2).argmax())
+            accuracy.append(float(np.mean(predicted == y[test])))
+            balanced.append(balanced_accuracy(y[test], predicted))
+            baseline.append(float(np.mean(y[test] == majority)))
+            n_selected.append(int(fitted.model_.selected.size))
+            n_trees.append(fitted.model_.n_trees)
+        row.update(
+            {
+                "constant": False,
+                "n_splits": len(folds),
+                "accuracy": float(np.mean(accuracy)),
+                "accuracy_std": float(np.std(accuracy)),
+                "balanced_accuracy": float(np.mean(balanced)),
+                "baseline": float(np.mean(baseline)),
+                "fold_accuracy": accuracy,
+                "fold_balanced_accuracy": balanced,
+                "fold_baseline": baseline,
+                "n_selected": n_selected,
+                "n_trees": n_trees,
+            }
+        )
         rows.append(row)
     return {"behaviours": rows, "mean": summarise(rows)}

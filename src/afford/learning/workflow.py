@@ -15,11 +15,18 @@ import numpy as np
 
 from afford.errors import InputError
 from afford.io.json import json_ready
-from afford.learning.config import LearningConfig, SearchConfig
-from afford.learning.evaluation import cross_validate, evaluate_model, outcome_matrix, summarise
+from afford.learning.boosting import BoostedAffordanceModel
+from afford.learning.config import BoostingConfig, LearningConfig, SearchConfig
+from afford.learning.evaluation import (
+    cross_validate,
+    cross_validate_boosted,
+    evaluate_model,
+    outcome_matrix,
+    summarise,
+)
 from afford.learning.model import AffordanceModel, default_behaviour_names, default_rotations_deg
 
-__all__ = ["LearnResult", "learn", "evaluate", "predict", "CV_KEYS"]
+__all__ = ["LearnResult", "learn", "learner_of", "evaluate", "predict", "CV_KEYS"]
 
 #: The cross-validation scores a model file records per behaviour.
 CV_KEYS = (
@@ -32,7 +39,18 @@ CV_KEYS = (
     "fold_balanced_accuracy",
     "fold_baseline",
     "n_selected",
+    "n_trees",
 )
+
+
+def learner_of(config: LearningConfig | BoostingConfig) -> dict[str, Any]:
+    """The resolved learner: its ``kind`` (``"svm"``, ``"hgb"``) and its whole ``config``."""
+    from afford.validation import to_dict
+
+    return {
+        "kind": "hgb" if isinstance(config, BoostingConfig) else "svm",
+        "config": to_dict(config),
+    }
 
 
 @dataclasses.dataclass(frozen=True)
@@ -41,20 +59,23 @@ class LearnResult:
 
     Attributes
     ----------
-    model : AffordanceModel
+    model : AffordanceModel or BoostedAffordanceModel
     provenance : dict (JSON-serialisable)
         ``behaviour_names``, ``rotation_deg``, ``robot``, ``training`` (``dataset_id``,
         ``n_samples``, ``class_counts``), ``cv`` and ``search`` per behaviour: what the model
-        file records beside the model (:func:`afford.io.models.save_model`).
+        file records beside the model (:func:`afford.io.models.save_model`); ``learner``:
+        :func:`learner_of` the config (the file records it as ``kind`` and ``learning``).
     behaviours : list of dict
-        Per behaviour ``behaviour``, ``name``, ``n_features`` (ReliefF's n used), ``C``,
-        ``n_selected``, ``constant``, ``success_rate`` and the cross-validated ``accuracy``,
-        ``balanced_accuracy``, ``baseline`` (None without cross-validation).
+        Per behaviour ``behaviour``, ``name``, ``n_features`` (ReliefF's n used; None for
+        ``hgb``), ``C`` (None for ``hgb``), ``n_trees`` (``hgb`` only),
+        ``n_selected`` (features used: selected, or split on), ``constant``, ``success_rate``
+        and the cross-validated ``accuracy``, ``balanced_accuracy``, ``baseline`` (None without
+        cross-validation).
     mean : dict
         Means of the three scores over the scored behaviours.
     """
 
-    model: AffordanceModel
+    model: AffordanceModel | BoostedAffordanceModel
     provenance: dict[str, Any]
     behaviours: list[dict[str, Any]]
     mean: dict[str, float | None]
@@ -64,7 +85,7 @@ def learn(
     X: np.ndarray,
     Y: np.ndarray,
     *,
-    config: LearningConfig | None = None,
+    config: LearningConfig | BoostingConfig | None = None,
     search: bool = False,
     cv: int = 5,
     names: Sequence[str] | None = None,
@@ -73,6 +94,7 @@ def learn(
     robot: dict | None = None,
     dataset_id: str | None = None,
     progress: Callable[[str], None] | None = None,
+    n_threads: int | None = None,
 ) -> LearnResult:
     """Learn every behaviour's model, with cross-validated scores.
 
@@ -82,9 +104,11 @@ def learn(
         Features of the done episodes.
     Y : (N, k) 0/1
         Their outcomes (1 = success).
-    config : LearningConfig, optional
-        The settings of every behaviour (the paper's by default); with ``search``, all but
-        ``n_relevant`` and ``C``, which each behaviour chooses.
+    config : LearningConfig or BoostingConfig, optional
+        The settings of every behaviour, and the model kind: a :class:`LearningConfig` (the
+        paper's by default) fits :class:`AffordanceModel` (``svm``), a
+        :class:`BoostingConfig` :class:`BoostedAffordanceModel` (``hgb``). With ``search``
+        (``svm`` only), all but ``n_relevant`` and ``C``, which each behaviour chooses.
     search : bool
         Choose ``n`` and ``C`` per behaviour in the Appendix's grid by ``cv``-fold
         cross-validation (ReliefF once per fold). The reported scores are those of the chosen
@@ -99,6 +123,8 @@ def learn(
         Recorded in the provenance.
     progress : callable, optional
         Called with a short message at each stage.
+    n_threads : int or None
+        OpenMP threads of the ``hgb`` kind's fits (None: OpenMP's default).
 
     Returns
     -------
@@ -106,8 +132,13 @@ def learn(
     """
     say = progress or (lambda message: None)
     config = config or LearningConfig()
+    boosted = isinstance(config, BoostingConfig)
     if isinstance(cv, bool) or not isinstance(cv, int) or cv < 0 or cv == 1:
         raise InputError("--cv", cv, "must be 0 (no cross-validation) or at least 2")
+    if search and boosted:
+        raise InputError(
+            "--search", "--learner hgb", "searches the SVM's n and C: only with --learner svm"
+        )
     if search and cv < 2:
         raise InputError("--cv", cv, "--search needs cross-validation: at least 2 folds")
     X = np.asarray(X)
@@ -116,12 +147,17 @@ def learn(
     names = list(names) if names is not None else default_behaviour_names(k)
     if len(names) != k:
         raise InputError("behaviour_names", names, f"must name {k} behaviours")
-    model = AffordanceModel(
-        config=config,
-        search=SearchConfig(cv=cv) if search else None,
-        feature_config=feature_config,
-        scanner=scanner,
-    )
+    if boosted:
+        model: AffordanceModel | BoostedAffordanceModel = BoostedAffordanceModel(
+            config=config, feature_config=feature_config, scanner=scanner, n_threads=n_threads
+        )
+    else:
+        model = AffordanceModel(
+            config=config,
+            search=SearchConfig(cv=cv) if search else None,
+            feature_config=feature_config,
+            scanner=scanner,
+        )
     cv_rows: list[dict | None] = [None] * k
     if search:
         say(f"searching n and C for each of the {k} behaviours, then fitting them")
@@ -130,7 +166,12 @@ def learn(
     else:
         if cv >= 2:
             say(f"{cv}-fold cross-validation")
-            scores = cross_validate(X, Y, config=config, cv=cv, names=names)
+            if boosted:
+                scores = cross_validate_boosted(
+                    X, Y, config=config, cv=cv, names=names, n_threads=n_threads
+                )
+            else:
+                scores = cross_validate(X, Y, config=config, cv=cv, names=names)
             cv_rows = [None if row["accuracy"] is None else row for row in scores["behaviours"]]
         say(f"fitting the {k} models on all episodes")
         model.fit(X, Y)
@@ -147,6 +188,7 @@ def learn(
             None if r is None else {key: r[key] for key in CV_KEYS if key in r} for r in cv_rows
         ],
         "search": [None if s is None else {"grid": s["grid"]} for s in model.searches_],
+        "learner": learner_of(config),
     }
     rows = []
     for b in range(k):
@@ -156,8 +198,9 @@ def learn(
             {
                 "behaviour": b,
                 "name": names[b],
-                "n_features": used.n_relevant,
-                "C": used.C,
+                "n_features": None if boosted else used.n_relevant,
+                "C": None if boosted else used.C,
+                **({"n_trees": model.behaviours_[b].n_trees} if boosted else {}),
                 "n_selected": int(model.behaviours_[b].selected.size),
                 "constant": bool(model.behaviours_[b].constant),
                 "success_rate": float(Y[:, b].mean()),
