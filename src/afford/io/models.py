@@ -1,8 +1,13 @@
 """Model files: arrays and JSON metadata in one ``.npz``, no pickle, checksummed.
 
-Layout (schema version 2; version 1, afford 0.2.0's, is still read): a single NumPy ``.npz``
-(a zip archive of ``.npy`` members, written uncompressed) holding exactly these members, for a
-model of ``k`` behaviours on ``F`` features:
+The metadata's ``kind`` says which model the file holds: ``"svm"`` (the paper's
+:class:`~afford.learning.AffordanceModel`, schema version 2; a file without ``kind``, as
+afford 0.2.0's version 1 and the version 2 files before kinds, is one) or ``"hgb"``
+(:class:`~afford.learning.BoostedAffordanceModel`, schema version 3, whose members are
+:mod:`afford.io.model_trees`'; an afford that reads only versions 1 and 2 refuses it by its
+version). Layout of the ``svm`` kind: a single NumPy ``.npz`` (a zip archive of ``.npy``
+members, written uncompressed) holding exactly these members, for a model of ``k`` behaviours on
+``F`` features:
 
 ==========================  =================  ==================================================
 member                      dtype, shape       content
@@ -17,11 +22,12 @@ member                      dtype, shape       content
 ``relevance``               float64 (k, F)     ReliefF weights per behaviour
 ==========================  =================  ==================================================
 
-The metadata JSON holds ``format`` ("afford-model"), ``schema_version``, ``created_utc``,
+The metadata JSON holds ``format`` ("afford-model"), ``schema_version``, ``kind``, ``created_utc``,
 ``versions`` (``afford.versions()``), ``n_features_in``, ``single_output`` (fitted on a 1-D
 outcome), ``behaviours`` (per behaviour: name, rotation angle, its ``config`` (the
 :class:`~afford.learning.LearningConfig` used), ``classes``, whether constant, number
-selected), ``learning`` (the model's config), ``feature_config``, ``scanner`` (dicts),
+selected; the ``hgb`` kind: a :class:`~afford.learning.BoostingConfig` and its numbers of trees
+and nodes), ``learning`` (the model's config), ``feature_config``, ``scanner`` (dicts),
 ``robot``, ``training`` (dataset id, size, class counts), ``cv`` and ``search`` (scores and the
 search grid per behaviour), and ``checksum``: SHA-256 over the canonical metadata JSON without
 the checksum, then, member by member in name order, the name, dtype, shape and raw bytes of
@@ -41,6 +47,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+import functools
 import hashlib
 import io
 import json
@@ -54,20 +61,20 @@ import numpy as np
 
 from afford._files import atomic_write_bytes, check_writable
 from afford.errors import InputError
+from afford.io import model_linear, model_trees
 from afford.io.npy import NpyHeader, read_npy_header
-from afford.learning.config import LearningConfig
+from afford.learning.boosting import BoostedAffordanceModel
 from afford.learning.model import (
     AffordanceModel,
     default_behaviour_names,
     default_rotations_deg,
-    from_arrays,
 )
-from afford.learning.pipeline import BehaviourModel
-from afford.validation import from_dict, to_dict
+from afford.validation import to_dict
 
 __all__ = [
     "FORMAT",
     "SCHEMA_VERSION",
+    "KINDS",
     "READS",
     "SavedModel",
     "save_model",
@@ -76,20 +83,14 @@ __all__ = [
 ]
 
 FORMAT = "afford-model"
+#: The schema version of the paper's model kind (``"svm"``).
 SCHEMA_VERSION = 2
+#: The model kinds (``afford learn --learner``) and the schema version each is written with.
+KINDS = {"svm": SCHEMA_VERSION, "hgb": 3}
 #: The schema versions this afford reads.
-READS = (1, 2)
+READS = (1, 2, 3)
 
-MEMBERS = {
-    "metadata": np.uint8,
-    "scaler_min": np.float64,
-    "scaler_scale": np.float64,
-    "selected": np.int64,
-    "selected_offsets": np.int64,
-    "coef": np.float64,
-    "intercept": np.float64,
-    "relevance": np.float64,
-}
+MEMBERS = model_linear.MEMBERS
 
 #: Refuse archives that would expand beyond this (a model is a few hundred kB).
 MAX_BYTES = 512 * 1024 * 1024
@@ -101,10 +102,11 @@ class SavedModel:
 
     Attributes
     ----------
-    model : AffordanceModel
+    model : AffordanceModel or BoostedAffordanceModel
         Fitted; predicts bit-identically to the model that was saved.
     provenance : dict
-        ``behaviour_names``, ``rotation_deg``, ``robot``, ``training``, ``cv``, ``search``.
+        ``behaviour_names``, ``rotation_deg``, ``robot``, ``training``, ``cv``, ``search``,
+        ``learner`` (``kind`` and the model's ``config``).
     metadata : dict
         The file's whole metadata JSON (versions, creation time, checksum...).
     """
@@ -129,19 +131,16 @@ def _checksum(metadata: dict[str, Any], arrays: dict[str, np.ndarray]) -> str:
     return digest.hexdigest()
 
 
-def model_arrays(model: AffordanceModel) -> dict[str, np.ndarray]:
+def model_kind(model: Any) -> str:
+    """``"hgb"`` for a :class:`BoostedAffordanceModel`, ``"svm"`` otherwise."""
+    return "hgb" if isinstance(model, BoostedAffordanceModel) else "svm"
+
+
+def model_arrays(model: AffordanceModel | BoostedAffordanceModel) -> dict[str, np.ndarray]:
     """The array members of ``model``'s file (all but ``metadata``)."""
-    behaviours = model.behaviours_
-    sizes = [b.selected.size for b in behaviours]
-    return {
-        "scaler_min": np.asarray(model.scaler_min_, np.float64),
-        "scaler_scale": np.asarray(model.scaler_scale_, np.float64),
-        "selected": np.concatenate([b.selected for b in behaviours]).astype(np.int64),
-        "selected_offsets": np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64),
-        "coef": np.concatenate([b.coef for b in behaviours]).astype(np.float64),
-        "intercept": np.array([b.intercept for b in behaviours], np.float64),
-        "relevance": np.stack([b.relevance for b in behaviours]).astype(np.float64),
-    }
+    if model_kind(model) == "hgb":
+        return model_trees.boosted_arrays(model)
+    return model_linear.linear_arrays(model)
 
 
 def _plain(value: Any) -> Any:
@@ -151,7 +150,7 @@ def _plain(value: Any) -> Any:
 
 
 def save_model(
-    model: AffordanceModel,
+    model: AffordanceModel | BoostedAffordanceModel,
     path: str | os.PathLike,
     *,
     provenance: dict[str, Any] | None = None,
@@ -161,8 +160,8 @@ def save_model(
 
     Parameters
     ----------
-    model : AffordanceModel
-        A fitted (or loaded) model.
+    model : AffordanceModel or BoostedAffordanceModel
+        A fitted (or loaded) model (its kind: ``"svm"`` or ``"hgb"``).
     path : path-like
         Output file; conventionally ``*.npz``.
     provenance : dict, optional
@@ -186,9 +185,17 @@ def save_model(
     names = extra.get("behaviour_names") or default_behaviour_names(k)
     rotations = extra.get("rotation_deg") or default_rotations_deg(k)
     classes = model.classes_per_behaviour_
+    kind = model_kind(model)
+
+    def details(b: int) -> dict[str, Any]:
+        if kind == "hgb":
+            return model_trees.boosted_behaviour_info(model.behaviours_[b])
+        return {"n_selected": int(model.behaviours_[b].selected.size)}
+
     metadata: dict[str, Any] = {
         "format": FORMAT,
-        "schema_version": SCHEMA_VERSION,
+        "schema_version": KINDS[kind],
+        "kind": kind,
         "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "versions": versions(),
         "n_features_in": int(model.n_features_in_),
@@ -201,11 +208,11 @@ def save_model(
                 "config": to_dict(model.behaviour_configs_[b]),
                 "classes": classes[b].tolist(),
                 "constant": bool(model.behaviours_[b].constant),
-                "n_selected": int(model.behaviours_[b].selected.size),
+                **details(b),
             }
             for b in range(k)
         ],
-        "learning": to_dict(model.config or LearningConfig()),
+        "learning": to_dict(model.config or type(model.behaviour_configs_[0])()),
         "feature_config": _plain(model.feature_config),
         "scanner": _plain(model.scanner),
         "robot": _plain(extra.get("robot")),
@@ -234,7 +241,7 @@ def _refuse(path: Path, reason: str) -> InputError:
     return InputError("model", str(path), reason)
 
 
-def load_model(path: str | os.PathLike) -> AffordanceModel:
+def load_model(path: str | os.PathLike) -> AffordanceModel | BoostedAffordanceModel:
     """The fitted model of a model file (see :func:`read_model`)."""
     return read_model(path).model
 
@@ -271,18 +278,21 @@ def read_model(path: str | os.PathLike) -> SavedModel:
                 for info in infos
                 if info.filename.endswith(".npy")
             }
-        expected = {f"{name}.npy" for name in MEMBERS}
         if "metadata.npy" not in names:
             raise _refuse(path, "not an afford model file (no metadata member)")
         with np.load(path, allow_pickle=False) as archive:
-            metadata = _parse_metadata(path, _read_member(path, archive, "metadata"))
+            metadata = _parse_metadata(path, _read_member(path, archive, "metadata", MEMBERS))
+            kinds = _members(metadata)
+            expected = {f"{name}.npy" for name in kinds}
             if names != expected:
                 missing = sorted(expected - names)
                 extra = sorted(names - expected)
                 raise _refuse(path, f"unexpected members: missing {missing}, extra {extra}")
             _check_sizes_against_metadata(path, metadata, headers)
             arrays = {
-                name: _read_member(path, archive, name) for name in MEMBERS if name != "metadata"
+                name: _read_member(path, archive, name, kinds)
+                for name in kinds
+                if name != "metadata"
             }
     except InputError:
         raise
@@ -329,15 +339,11 @@ def _check_sizes_against_metadata(
     if not isinstance(behaviours, list):
         return
     k = len(behaviours)
-    most = {
-        "scaler_min": n_features,
-        "scaler_scale": n_features,
-        "selected": k * n_features,
-        "coef": k * n_features,
-        "selected_offsets": k + 1,
-        "intercept": k,
-        "relevance": k * n_features,
-    }
+    most = (
+        model_trees.most_elements(metadata)
+        if metadata.get("kind") == "hgb"
+        else model_linear.most_elements(k, n_features)
+    )
     for name, limit in most.items():
         header = headers.get(name)
         if header is not None and math.prod(header.shape) > limit:
@@ -348,10 +354,15 @@ def _check_sizes_against_metadata(
             )
 
 
-def _read_member(path: Path, archive: Any, name: str) -> np.ndarray:
+def _members(metadata: dict[str, Any]) -> dict[str, Any]:
+    """The members (name: dtype) of the file's kind."""
+    return model_trees.MEMBERS if metadata.get("kind") == "hgb" else MEMBERS
+
+
+def _read_member(path: Path, archive: Any, name: str, members: dict[str, Any]) -> np.ndarray:
     array = archive[name]
-    if array.dtype != np.dtype(MEMBERS[name]) or array.dtype.byteorder not in ("=", "|", "<"):
-        raise _refuse(path, f"member {name!r} has dtype {array.dtype}, expected {MEMBERS[name]}")
+    if array.dtype != np.dtype(members[name]) or array.dtype.byteorder not in ("=", "|", "<"):
+        raise _refuse(path, f"member {name!r} has dtype {array.dtype}, expected {members[name]}")
     return array
 
 
@@ -378,33 +389,25 @@ def _parse_metadata(path: Path, raw: np.ndarray) -> dict[str, Any]:
         raise _refuse(path, "metadata is not valid JSON: nested too deeply") from None
     version = metadata.get("schema_version")
     if isinstance(version, bool) or version not in READS:
-        reads = " and ".join(str(v) for v in READS)
+        reads = ", ".join(str(v) for v in READS[:-1]) + f" and {READS[-1]}"
         raise _refuse(path, f"model schema version {version!r}; this afford reads versions {reads}")
+    kind = metadata.get("kind", "svm" if version < 3 else None)
+    if kind not in KINDS or KINDS[kind] != max(version, 2):
+        known = " and ".join(f"{name!r} (version {v})" for name, v in KINDS.items())
+        raise _refuse(
+            path, f"model kind {kind!r} in a version {version} file; this afford reads {known}"
+        )
     return metadata
 
 
-def _behaviour_settings(
-    path: Path, metadata: dict[str, Any], info: dict[str, Any], b: int
-) -> tuple[LearningConfig, np.ndarray]:
-    """The config and the classes of behaviour ``b`` from its metadata (either version)."""
-    where = f"{path}: behaviours[{b}]"
-    try:
-        if metadata["schema_version"] == 1:
-            learning = metadata.get("learning") or {}
-            settings = {key: learning[key] for key in learning if key != "n_features"}
-            config = from_dict(
-                LearningConfig,
-                {**settings, "n_relevant": info.get("n_features"), "C": info.get("C")},
-                where=where,
-            )
-            return config, np.array([0, 1], dtype=np.int64)
-        config = from_dict(LearningConfig, info.get("config"), where=f"{where}.config")
-    except InputError as error:
-        raise _refuse(path, f"behaviour {b}: bad settings ({error})") from None
+def _classes(path: Path, metadata: dict[str, Any], info: dict[str, Any], b: int) -> np.ndarray:
+    """The classes of behaviour ``b`` (version 1: 0 fail, 1 success)."""
+    if metadata["schema_version"] == 1:
+        return np.array([0, 1], dtype=np.int64)
     classes = info.get("classes")
     if not isinstance(classes, list) or len(classes) not in (1, 2):
         raise _refuse(path, f"behaviour {b}: classes must be a list of 1 or 2 labels")
-    return config, np.asarray(classes)
+    return np.asarray(classes)
 
 
 def _build(path: Path, metadata: dict[str, Any], arrays: dict[str, np.ndarray]) -> SavedModel:
@@ -417,72 +420,27 @@ def _build(path: Path, metadata: dict[str, Any], arrays: dict[str, np.ndarray]) 
     if metadata["schema_version"] == 1 and len(behaviours_meta) != 7:
         raise _refuse(path, "a version 1 model file describes 7 behaviours")
     k = len(behaviours_meta)
-    shapes = {
-        "scaler_min": (n_features,),
-        "scaler_scale": (n_features,),
-        "selected_offsets": (k + 1,),
-        "intercept": (k,),
-        "relevance": (k, n_features),
-    }
-    for name, shape in shapes.items():
-        if arrays[name].shape != shape:
-            raise _refuse(path, f"member {name!r} has shape {arrays[name].shape}, expected {shape}")
-    offsets, selected, coef = arrays["selected_offsets"], arrays["selected"], arrays["coef"]
-    if selected.ndim != 1 or coef.shape != selected.shape:
-        raise _refuse(path, "selected and coef must be 1-D arrays of one length")
-    if offsets[0] != 0 or offsets[-1] != selected.size or np.any(np.diff(offsets) < 0):
-        raise _refuse(path, "selected_offsets are inconsistent")
-    for name in ("scaler_min", "scaler_scale", "coef", "intercept", "relevance"):
-        if not np.isfinite(arrays[name]).all():
-            raise _refuse(path, f"member {name!r} holds NaN or infinity")
     training = metadata.get("training") or {}
     counts = training.get("class_counts")
     if not isinstance(counts, list) or np.shape(counts) != (k, 2):
         raise _refuse(path, f"training.class_counts must be {k} pairs of counts")
-
-    behaviours, configs, classes = [], [], []
-    scaler_min, scaler_scale = arrays["scaler_min"].copy(), arrays["scaler_scale"].copy()
-    for b in range(k):
-        idx = selected[offsets[b] : offsets[b + 1]].copy()
-        if idx.size and (idx[0] < 0 or idx[-1] >= n_features or np.any(np.diff(idx) <= 0)):
-            raise _refuse(path, f"behaviour {b}: selected indices out of range or not ascending")
-        info = behaviours_meta[b]
-        if not isinstance(info, dict) or info.get("n_selected") != idx.size:
+    for b, info in enumerate(behaviours_meta):
+        if not isinstance(info, dict):
             raise _refuse(path, f"behaviour {b}: metadata disagrees with the arrays")
-        config, labels = _behaviour_settings(path, metadata, info, b)
-        configs.append(config)
-        classes.append(labels)
-        behaviours.append(
-            BehaviourModel(
-                selected=idx,
-                scale=scaler_scale[idx],
-                offset=scaler_min[idx],
-                coef=coef[offsets[b] : offsets[b + 1]].copy(),
-                intercept=float(arrays["intercept"][b]),
-                relevance=arrays["relevance"][b].copy(),
-            )
-        )
     single = bool(metadata.get("single_output", False))
     if single and k != 1:
         raise _refuse(path, "single_output with more than one behaviour")
-    try:
-        learning = metadata.get("learning") or {}
-        config = None
-        if metadata["schema_version"] >= 2:
-            config = from_dict(LearningConfig, learning, where="learning")
-    except InputError as error:
-        raise _refuse(path, f"bad learning settings ({error})") from None
-    model = from_arrays(
-        behaviours,
-        classes=classes,
-        single_output=single,
-        configs=configs,
+    kind = metadata.get("kind", "svm")
+    build = model_trees.build_boosted if kind == "hgb" else model_linear.build_linear
+    model = build(
+        functools.partial(_refuse, path),
+        path,
+        metadata,
+        arrays,
+        n_features=n_features,
+        classes=[_classes(path, metadata, info, b) for b, info in enumerate(behaviours_meta)],
         class_counts=np.asarray(counts),
-        scaler_min=scaler_min,
-        scaler_scale=scaler_scale,
-        config=config,
-        feature_config=metadata.get("feature_config"),
-        scanner=metadata.get("scanner"),
+        single_output=single,
     )
     provenance = {
         "behaviour_names": [str(info.get("name")) for info in behaviours_meta],
@@ -491,5 +449,6 @@ def _build(path: Path, metadata: dict[str, Any], arrays: dict[str, np.ndarray]) 
         "training": training,
         "cv": metadata.get("cv") or [None] * k,
         "search": metadata.get("search") or [None] * k,
+        "learner": {"kind": kind, "config": metadata.get("learning")},
     }
     return SavedModel(model=model, provenance=provenance, metadata=metadata)
