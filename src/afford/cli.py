@@ -216,20 +216,15 @@ def learn(
         float,
         typer.Option(help="SVM weight of a failed outcome against an afforded one (1: paper)."),
     ] = 1.0,
+    learner: Annotated[str, typer.Option(help="svm (the paper's) or hgb (boosted trees).")] = "svm",
     overwrite: Annotated[bool, typer.Option(help="Replace an existing model file.")] = False,
     as_json: JsonFlag = False,
 ) -> None:
     """Learn the seven behaviours' models (Algorithm 2); print cross-validated accuracy."""
     from afford.commands.learning import config_from_flags, learn_command, render_learn
 
-    config = config_from_flags(
-        features=features,
-        C=cost,
-        solver=solver,
-        iterations=iterations,
-        seed=seed,
-        false_afforded_cost=false_afforded_cost,
-    )
+    flags = dict(features=features, C=cost, solver=solver, iterations=iterations, seed=seed)
+    config = config_from_flags(**flags, false_afforded_cost=false_afforded_cost, learner=learner)
     result = learn_command(
         data,
         out,

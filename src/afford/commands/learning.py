@@ -22,8 +22,8 @@ from afford.geometry import ScannerSpec
 from afford.io.datasets import open_dataset
 from afford.io.models import read_model, save_model
 from afford.io.range_images import load_range_image
-from afford.learning import LearningConfig, evaluate, learn, predict
-from afford.learning.config import check_iterations
+from afford.learning import BoostingConfig, LearningConfig, evaluate, learn, predict
+from afford.learning.config import LEARNERS, check_iterations
 from afford.validation import from_dict
 
 __all__ = [
@@ -67,6 +67,16 @@ FLAGS = {
 }
 
 
+#: The SVM kind's flags and their defaults: with ``--learner hgb`` another value is refused.
+SVM_FLAGS = {
+    "--features": 320,
+    "--C": 250.0,
+    "--solver": "liblinear",
+    "--iterations": "1000",
+    "--false-afforded-cost": 1.0,
+}
+
+
 def config_from_flags(
     *,
     features: int,
@@ -75,8 +85,35 @@ def config_from_flags(
     iterations: str,
     seed: int,
     false_afforded_cost: float = 1.0,
-) -> LearningConfig:
-    """The :class:`LearningConfig` of ``afford learn``'s flags; errors name the flag."""
+    learner: str = "svm",
+) -> LearningConfig | BoostingConfig:
+    """The config of ``afford learn``'s flags; errors name the flag.
+
+    ``learner`` ``"svm"`` (the paper's): a :class:`LearningConfig`; ``"hgb"``: a
+    :class:`BoostingConfig` seeded with ``seed`` (its other settings are the defaults), and
+    the SVM's flags refused unless left at their defaults.
+
+    Raises
+    ------
+    InputError
+        ``--learner`` not one of :data:`afford.learning.LEARNERS`, an SVM flag given with
+        ``hgb``, or a bad value (naming its flag).
+    """
+    if learner not in LEARNERS:
+        raise InputError("--learner", learner, f"must be one of {', '.join(LEARNERS)}")
+    if learner == "hgb":
+        given = {
+            "--features": features,
+            "--C": C,
+            "--solver": solver,
+            "--iterations": iterations,
+            "--false-afforded-cost": false_afforded_cost,
+        }
+        for flag, value in given.items():
+            if value != SVM_FLAGS[flag]:
+                raise InputError(flag, value, "applies to --learner svm only, not hgb")
+        with named_as_flags({"random_state": "--seed"}):
+            return BoostingConfig(random_state=seed)
     with named_as_flags(FLAGS):
         return LearningConfig(
             n_relevant=features,
@@ -147,13 +184,16 @@ def learn_command(
     dataset_path: str | os.PathLike,
     out_path: str | os.PathLike,
     *,
-    config: LearningConfig | None = None,
+    config: LearningConfig | BoostingConfig | None = None,
     search: bool = False,
     cv: int = 5,
     overwrite: bool = False,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Learn every behaviour's model from a dataset and write the model file.
+
+    The kind of model is ``config``'s: a :class:`LearningConfig` (or None) the paper's ``svm``,
+    a :class:`BoostingConfig` ``hgb`` (no ``search``).
 
     Parameters
     ----------
@@ -170,9 +210,15 @@ def learn_command(
     -------
     dict (JSON-ready)
         ``model``, ``dataset``, ``dataset_id``, ``n_samples``, ``search``, ``cv``,
-        ``behaviours`` (see :class:`afford.learning.LearnResult`), ``mean``, ``seconds``.
+        ``learner`` (``kind`` and the resolved ``config``), ``behaviours`` (see
+        :class:`afford.learning.LearnResult`), ``mean``, ``seconds``.
     """
     started = time.perf_counter()
+    boosted = isinstance(config, BoostingConfig)
+    if search and boosted:
+        raise InputError(
+            "--search", "--learner hgb", "searches the SVM's n and C: only with --learner svm"
+        )
     # The output (its folder writable too) before the fit: a fit can take minutes.
     check_outputs({"--out": out_path}, overwrite=overwrite)
     if isinstance(cv, bool) or not isinstance(cv, int) or cv < 0 or cv == 1:
@@ -183,7 +229,8 @@ def learn_command(
     X, Y, attrs = data["X"], data["Y"], data["attrs"]
     check_perception_attrs(dataset_path, attrs)
     # ReliefF's m against the data, before the fit: a huge m ran for tens of minutes.
-    check_iterations(config or LearningConfig(), X.shape[0], field="--iterations")
+    if not boosted:
+        check_iterations(config or LearningConfig(), X.shape[0], field="--iterations")
     if X.shape[0] < MIN_EPISODES:
         raise InputError(
             "dataset", str(dataset_path), f"has {X.shape[0]} done episodes; need {MIN_EPISODES}"
@@ -209,6 +256,7 @@ def learn_command(
         "n_samples": int(X.shape[0]),
         "search": bool(search),
         "cv": cv,
+        "learner": result.provenance["learner"],
         "behaviours": result.behaviours,
         "mean": result.mean,
         "seconds": round(time.perf_counter() - started, 3),
@@ -303,16 +351,18 @@ def _fmt(value: float | None, digits: int = 3) -> str:
 
 def render_learn(result: dict[str, Any]) -> str:
     """``afford learn``'s result as a table for people."""
-    head = "search" if result["search"] else "fixed n and C"
+    boosted = (result.get("learner") or {}).get("kind") == "hgb"
+    head = "boosted trees" if boosted else "search" if result["search"] else "fixed n and C"
     lines = [
         f"{result['model']}: {result['n_samples']} episodes of {result['dataset_id']}, {head}, "
         f"{result['cv']}-fold cross-validated accuracy",
-        f"{'behaviour':<16}{'n':>5}{'C':>7}{'success':>9}{'accuracy':>10}{'balanced':>10}"
-        f"{'baseline':>10}",
+        f"{'behaviour':<16}{'n':>5}{'trees' if boosted else 'C':>7}{'success':>9}"
+        f"{'accuracy':>10}{'balanced':>10}{'baseline':>10}",
     ]
     for row in result["behaviours"]:
+        second = row["n_trees"] if boosted else row["C"]
         lines.append(
-            f"{row['name']:<16}{row['n_selected']:>5}{row['C']:>7g}{row['success_rate']:>9.3f}"
+            f"{row['name']:<16}{row['n_selected']:>5}{second:>7g}{row['success_rate']:>9.3f}"
             f"{_fmt(row['accuracy']):>10}{_fmt(row['balanced_accuracy']):>10}"
             f"{_fmt(row['baseline']):>10}" + ("  (one outcome only)" if row["constant"] else "")
         )
