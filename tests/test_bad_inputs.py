@@ -622,6 +622,23 @@ ROWS: dict[str, Row] = {
         ("--topic", "/lidar"),
     ),
     # -- end of real sensor input -----------------------------------------------------------------
+    # -- afford learn --learner (issue 24, item 3) ------------------------------------------------
+    "learn unknown learner": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--learner", "xgb"), ("--learner", "xgb")
+    ),
+    "learn hgb with search": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--learner", "hgb", "--search"),
+        ("--search", "--learner svm"),
+    ),
+    "learn hgb with an SVM flag": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--learner", "hgb", "--C", "10"),
+        ("--C", "10", "--learner svm only"),
+    ),
+    "learn hgb seed -1": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--learner", "hgb", "--seed", "-1"),
+        ("--seed", "-1"),
+    ),
+    # -- end of afford learn --learner ------------------------------------------------------------
 }
 
 

@@ -212,9 +212,9 @@ def test_tampered_metadata_refused_by_checksum(saved, tmp_path):
 def test_other_schema_version_refused_in_one_line(saved, tmp_path):
     _, path = saved
     meta = metadata_of(path)
-    meta["schema_version"] = 3
-    bad = with_metadata(path, tmp_path / "v3.npz", meta)
-    with pytest.raises(InputError, match="schema version 3; this afford reads versions 1 and 2"):
+    meta["schema_version"] = 4
+    bad = with_metadata(path, tmp_path / "v4.npz", meta)
+    with pytest.raises(InputError, match="schema version 4; this afford reads versions 1, 2 and 3"):
         load_model(bad)
 
 
@@ -322,3 +322,92 @@ def test_deeply_nested_metadata_is_refused_in_one_line(saved, tmp_path):
         with pytest.raises(InputError, match=reason) as error:
             load_model(bad)
         assert "\n" not in str(error.value)
+
+
+# -- the hgb kind (issue 24, item 3) ----------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def saved_hgb(data, tmp_path_factory):
+    from afford.learning import BoostedAffordanceModel, BoostingConfig
+
+    X, Y = data
+    Y = Y.copy()
+    Y[:, 6] = 1  # a constant behaviour: no trees
+    model = BoostedAffordanceModel(BoostingConfig(max_iter=8), n_threads=1).fit(X, Y)
+    path = tmp_path_factory.mktemp("hgb") / "hgb.npz"
+    save_model(model, path, provenance=PROVENANCE)
+    return model, path
+
+
+def test_an_hgb_file_round_trips_bit_for_bit_without_pickle(data, saved_hgb):
+    X, _ = data
+    model, path = saved_hgb
+    loaded = read_model(path)
+    assert loaded.metadata["kind"] == "hgb" and loaded.metadata["schema_version"] == 3
+    assert np.array_equal(loaded.model.decision_function(X), model.decision_function(X))
+    assert loaded.provenance["behaviour_names"] == PROVENANCE["behaviour_names"]
+    assert set(members(path)) == {f"{name}.npy" for name in models_module.model_trees.MEMBERS}
+    with np.load(path, allow_pickle=False) as archive:
+        assert not any(archive[name].dtype.hasobject for name in archive.files)
+
+
+@pytest.mark.parametrize("kind", ["xgb", 7, None])
+def test_an_unknown_kind_is_refused_in_one_line_naming_it(saved_hgb, tmp_path, capsys, kind):
+    from afford.cli import main
+
+    _, path = saved_hgb
+    meta = metadata_of(path)
+    meta["kind"] = kind
+    bad = with_metadata(path, tmp_path / "kind.npz", meta)
+    with pytest.raises(InputError, match=f"model kind {kind!r} in a version 3 file") as error:
+        load_model(bad)
+    assert "\n" not in str(error.value)
+    image = tmp_path / "image.npy"
+    np.save(image, np.full((360, 360), 2.0, np.float32))
+    assert main(["predict", str(bad), str(image)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "kind" in err and repr(kind) in err
+
+
+def test_a_kind_that_disagrees_with_the_version_is_refused(saved, saved_hgb, tmp_path):
+    meta = metadata_of(saved[1])
+    meta["kind"] = "hgb"  # the svm file, relabelled
+    with pytest.raises(InputError, match="model kind 'hgb' in a version 2 file"):
+        load_model(with_metadata(saved[1], tmp_path / "relabelled.npz", meta))
+    meta = metadata_of(saved_hgb[1])
+    meta["schema_version"] = 2
+    with pytest.raises(InputError, match="model kind 'hgb' in a version 2 file"):
+        load_model(with_metadata(saved_hgb[1], tmp_path / "v2.npz", meta))
+
+
+@pytest.mark.parametrize(
+    ("member", "change", "reason"),
+    [
+        ("node_left", lambda a: np.where(a > 0, 0, a), "children are not after it"),
+        ("node_feature", lambda a: a + 10_000, "node features out of range"),
+        ("node_leaf", lambda a: a * 2, "other than 0 and 1"),
+        ("node_value", lambda a: np.where(np.arange(a.size) == 0, np.nan, a), "NaN or infinity"),
+        ("tree_nodes", lambda a: a[::-1].copy(), "inconsistent"),
+    ],
+)
+def test_consistent_checksum_but_bad_trees_refused(
+    saved_hgb, tmp_path, monkeypatch, member, change, reason
+):
+    """A recomputed checksum still cannot smuggle in a walk that never ends or reads afar."""
+    model, _ = saved_hgb
+    arrays = models_module.model_arrays(model)
+    arrays[member] = change(arrays[member]).astype(arrays[member].dtype)
+    monkeypatch.setattr(models_module, "model_arrays", lambda m: arrays)
+    bad = tmp_path / "trees.npz"
+    save_model(model, bad)
+    with pytest.raises(InputError, match=reason):
+        load_model(bad)
+
+
+def test_an_hgb_file_with_svm_members_is_refused(saved, saved_hgb, tmp_path):
+    contents = members(saved[1])
+    contents["metadata.npy"] = members(saved_hgb[1])["metadata.npy"]
+    write_members(tmp_path / "mixed.npz", contents)
+    with pytest.raises(InputError, match="unexpected members"):
+        load_model(tmp_path / "mixed.npz")

@@ -1,10 +1,18 @@
-"""scikit-learn's own conformance checks on the per-behaviour pipeline and on the model."""
+"""scikit-learn's own conformance checks on the per-behaviour pipeline and on the models
+(the ``svm`` kind's and the ``hgb`` kind's)."""
 
 from __future__ import annotations
 
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
-from afford.learning import AffordanceModel, BehaviourClassifier, behaviour_pipeline
+from afford.learning import (
+    AffordanceModel,
+    BehaviourClassifier,
+    BoostedAffordanceModel,
+    BoostingConfig,
+    behaviour_pipeline,
+)
+from afford.learning.boosting import BoostedBehaviourClassifier
 
 #: A Pipeline fits the estimators in its ``steps`` in place (scikit-learn's own design, the same
 #: for any Pipeline): its ``steps`` parameter changes in ``fit``.
@@ -16,9 +24,18 @@ EXPECTED_FAILURES = {
     }
 }
 
+#: Ten trees and one thread keep the boosted models' checks quick on a shared machine.
+FEW_TREES = BoostingConfig(max_iter=10)
+
 
 @parametrize_with_checks(
-    [BehaviourClassifier(), behaviour_pipeline(), AffordanceModel()],
+    [
+        BehaviourClassifier(),
+        behaviour_pipeline(),
+        AffordanceModel(),
+        BoostedBehaviourClassifier(FEW_TREES, n_threads=1),
+        BoostedAffordanceModel(FEW_TREES, n_threads=1),
+    ],
     expected_failed_checks=lambda estimator: EXPECTED_FAILURES.get(type(estimator).__name__, {}),
 )
 def test_sklearn_compatible_estimator(estimator, check):

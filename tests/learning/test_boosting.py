@@ -1,0 +1,162 @@
+"""The ``hgb`` model kind: boosted trees as arrays, predicting as scikit-learn does to the bit,
+through the model file, the workflow and ``afford learn --learner hgb``."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from _synthetic import planted_problem
+from test_workflow import datasets, range_image  # noqa: F401 (a fixture, shared)
+from threadpoolctl import threadpool_limits
+
+from afford import perception
+from afford.cli import main
+from afford.commands.learning import evaluate_command, learn_command
+from afford.errors import InputError
+from afford.geometry import ScannerSpec
+from afford.io.models import read_model, save_model
+from afford.learning import BoostedAffordanceModel, BoostingConfig, learn
+from afford.learning.boosting import BoostedBehaviourClassifier, can_stop_early, make_hgb
+from afford.validation import to_dict
+
+FEW = BoostingConfig(max_iter=15)
+
+
+@pytest.fixture(scope="module")
+def problem():
+    X, Y, _ = planted_problem(n_samples=240, n_features=30, seed=7)
+    return X, Y
+
+
+@pytest.fixture(scope="module")
+def boosted(problem):
+    X, Y = problem
+    return BoostedAffordanceModel(FEW, n_threads=1).fit(X, Y)
+
+
+def test_the_numpy_trees_equal_sklearns_decision_function_to_the_bit(problem, boosted):
+    X, Y = problem
+    rng = np.random.default_rng(3)
+    unseen = rng.random((50, X.shape[1])).astype(np.float32)
+    for b, behaviour in enumerate(boosted.behaviours_):
+        with threadpool_limits(limits=1, user_api="openmp"):
+            reference = make_hgb(boosted.behaviour_configs_[b]).fit(X, Y[:, b])
+        for rows in (X, unseen, unseen.astype(np.float64)):
+            assert np.array_equal(behaviour.margins(rows), reference.decision_function(rows))
+        assert behaviour.n_trees == reference.n_iter_
+    assert np.array_equal(boosted.predict(X), (boosted.decision_function(X) > 0).astype(int))
+    assert boosted.score(X, Y) > 0.8
+
+
+def test_selected_features_are_those_the_trees_split_on(boosted):
+    for behaviour in boosted.behaviours_:
+        splits = behaviour.feature[~behaviour.leaf]
+        assert np.array_equal(behaviour.selected, np.unique(splits))
+    assert np.array_equal(
+        boosted.union_features_, np.unique(np.concatenate(boosted.selected_features_))
+    )
+
+
+def test_one_outcome_any_labels_and_one_column(problem):
+    X, Y = problem
+    Y = Y.astype(np.int64)
+    Y[:, 2] = 1
+    model = BoostedAffordanceModel(FEW, n_threads=1).fit(X, Y[:, :3])
+    assert model.behaviours_[2].constant and model.behaviours_[2].n_trees == 0
+    assert np.all(model.decision_function(X)[:, 2] == 1.0)
+    labels = np.where(Y[:, 0] == 1, "ok", "blocked")
+    single = BoostedAffordanceModel(FEW, n_threads=1).fit(X, labels)
+    assert single.predict(X).shape == (X.shape[0],) and set(single.predict(X)) <= {"ok", "blocked"}
+
+
+def test_early_stopping_is_dropped_and_recorded_where_the_data_cannot_be_split():
+    assert can_stop_early(np.array([20, 20]), 0.1)
+    assert not can_stop_early(np.array([1, 39]), 0.1)
+    assert not can_stop_early(np.array([3, 3]), 0.1)  # a held-out part of one sample
+    X = np.random.default_rng(0).random((12, 4))
+    y = np.array([0] + [1] * 11)
+    fitted = BoostedBehaviourClassifier(FEW, n_threads=1).fit(X, y)
+    assert fitted.config_.early_stopping is False and fitted.model_.n_trees == 15
+
+
+def test_a_saved_model_predicts_exactly_what_the_fitted_one_did(problem, boosted, tmp_path):
+    X, _ = problem
+    path = save_model(boosted, tmp_path / "hgb.npz")
+    saved = read_model(path)
+    assert isinstance(saved.model, BoostedAffordanceModel)
+    assert saved.metadata["kind"] == "hgb" and saved.metadata["schema_version"] == 3
+    assert saved.provenance["learner"] == {"kind": "hgb", "config": to_dict(FEW)}
+    assert saved.model.behaviour_configs_ == boosted.behaviour_configs_
+    assert np.array_equal(saved.model.decision_function(X), boosted.decision_function(X))
+    assert np.array_equal(saved.model.predict(X), boosted.predict(X))
+    assert np.array_equal(saved.model.n_trees_, boosted.n_trees_)
+
+
+def test_predict_image_on_the_real_features_equals_the_full_prediction(tmp_path):
+    X, Y, _ = planted_problem(n_samples=150, n_features=3900, seed=5)
+    Y = Y[:, :2]  # two behaviours: scikit-learn bins the 3900 features in ~1 s per behaviour
+    model = BoostedAffordanceModel(
+        BoostingConfig(max_iter=5),
+        feature_config=to_dict(perception.FeatureConfig()),
+        scanner=to_dict(ScannerSpec()),
+        n_threads=1,
+    ).fit(X, Y)
+    loaded = read_model(save_model(model, tmp_path / "image.npz")).model
+    image = range_image(1)
+    full = perception.extract_features(image)[None, :]
+    afforded, margins = model.predict_image(image, return_margins=True)
+    assert afforded.shape == margins.shape == (2,) and afforded.dtype == bool
+    assert np.array_equal(margins, model.decision_function(full)[0])
+    assert np.array_equal(afforded, margins > 0)
+    assert np.array_equal(loaded.predict_image(image, return_margins=True)[1], margins)
+    assert model.union_features_.size < 3900  # only the features some split reads
+
+
+def test_learn_records_the_kind_and_cross_validates_on_the_svm_kinds_folds(problem):
+    X, Y = problem
+    result = learn(X, Y[:, :2], config=FEW, cv=3, names=["a", "b"], n_threads=1)
+    assert isinstance(result.model, BoostedAffordanceModel)
+    assert result.provenance["learner"] == {"kind": "hgb", "config": to_dict(FEW)}
+    for b, row in enumerate(result.behaviours):
+        assert row["C"] is None and row["n_trees"] == result.model.behaviours_[b].n_trees
+        assert row["accuracy"] > row["baseline"]
+        assert result.provenance["cv"][b]["n_splits"] == 3
+    with pytest.raises(InputError, match="--search"):
+        learn(X, Y, config=FEW, search=True)
+
+
+def test_cli_learn_hgb_then_evaluate(datasets, tmp_path, capsys):  # noqa: F811
+    train, test = datasets
+    out = tmp_path / "hgb.npz"
+    argv = ["learn", str(train), "--out", str(out), "--learner", "hgb", "--cv", "2"]
+    with threadpool_limits(limits=1, user_api="openmp"):  # a shared machine's cores
+        assert main([*argv, "--seed", "4", "--json"]) == 0
+    learned = json.loads(capsys.readouterr().out)
+    assert learned["learner"] == {"kind": "hgb", "config": to_dict(BoostingConfig(random_state=4))}
+    saved = read_model(out)
+    assert saved.provenance["learner"] == learned["learner"]
+    assert saved.model.behaviour_configs_[0].random_state == 4
+    assert main(["evaluate", str(out), str(test), "--json"]) == 0
+    evaluated = json.loads(capsys.readouterr().out)
+    assert evaluated["behaviours"] == evaluate_command(out, test)["behaviours"]
+    assert all(row["accuracy"] > row["baseline"] for row in evaluated["behaviours"])
+    with threadpool_limits(limits=1, user_api="openmp"):
+        assert main([*argv[:2], "--learner", "hgb", "--cv", "0", "--out", str(tmp_path / "t")]) == 0
+    assert "trees" in capsys.readouterr().out
+    with pytest.raises(InputError, match="--search"):
+        learn_command(train, tmp_path / "s.npz", config=FEW, search=True)
+
+
+def test_the_svm_kind_records_its_kind_too(problem, tmp_path):
+    X, Y = problem
+    from afford.learning import AffordanceModel, LearningConfig
+
+    config = LearningConfig(n_relevant=5, C=1.0, n_iterations=50)
+    result = learn(X, Y[:, :2], config=config, cv=0)
+    assert result.provenance["learner"] == {"kind": "svm", "config": to_dict(config)}
+    assert isinstance(result.model, AffordanceModel) and "n_trees" not in result.behaviours[0]
+    saved = read_model(save_model(result.model, tmp_path / "svm.npz"))
+    assert saved.metadata["kind"] == "svm" and saved.metadata["schema_version"] == 2
+    assert saved.provenance["learner"]["kind"] == "svm"
