@@ -517,6 +517,12 @@ ROWS: dict[str, Row] = {
     "navigate steps 0": Row((*NAVIGATE, "--steps", "0"), ("--steps", "0")),
     "navigate steps too many": Row((*NAVIGATE, "--steps", "99999"), ("--steps", "99999")),
     "navigate seed -1": Row((*NAVIGATE, "--seed", "-1"), ("--seed", "-1")),
+    "navigate goal one number": Row((*NAVIGATE, "--goal", "1.5"), ("--goal", "1.5")),
+    "navigate goal not numbers": Row((*NAVIGATE, "--goal", "a,b"), ("--goal", "a,b")),
+    "navigate goal not finite": Row((*NAVIGATE, "--goal", "nan,0"), ("--goal", "nan,0")),
+    "navigate goal outside the room": Row(
+        (*NAVIGATE, "--goal", "30,0"), ("--goal", "30,0", "inside the room")
+    ),
     "navigate model for another body": Row(
         (*NAVIGATE_CAUTIOUS, "--model", "{in}/model-tall.npz"),
         ("--model", "model-tall.npz", "another robot body", "scanner_height_m"),

@@ -22,6 +22,12 @@ SUMMARY_KEYS = {
     "distance_m",
     "collisions",
     "collisions_per_100m",
+    "move_failures",
+    "move_failures_per_100m",
+    "recovery_failures",
+    "recovery_failures_per_100m",
+    "goal_reached",
+    "spl",
     "steps",
     "final_pose",
     "pushed_objects",
@@ -132,6 +138,16 @@ def test_a_run_exits_0_and_prints_its_summary_as_json(first_run):
     assert summary["collisions_per_100m"] == pytest.approx(
         100 * summary["collisions"] / summary["distance_m"]
     )
+    assert summary["move_failures"] + summary["recovery_failures"] == summary["collisions"]
+    assert summary["move_failures_per_100m"] == pytest.approx(
+        100 * summary["move_failures"] / summary["distance_m"]
+    )
+    steps = [json.loads(line) for line in (first_run["out_json"] / "steps.jsonl").open()]
+    assert summary["recovery_failures"] == sum(
+        1 for r in steps if r["kind"] == "recovery" and not r["success"]
+    )
+    # No goal given: the goal's numbers are there, and null.
+    assert summary["goal_reached"] is None and summary["spl"] is None
     assert len(summary["final_pose"]) == 6
     assert summary["config"]["controller"] == "cautious" and summary["config"]["seed"] == 1
     # What it printed is what it wrote.
@@ -257,3 +273,35 @@ def test_a_perceiving_controller_without_a_model_uses_the_general_model(tmp_path
     summary = json.loads((out / "summary.json").read_text())
     assert summary["config"]["model"] == "general"
     assert summary["config"]["model_training"]["dataset_id"] == GENERAL_DATASET_ID
+
+
+def test_a_goal_run_reports_whether_and_how_well_it_got_there(tmp_path, capsys):
+    room = tmp_path / "room.json"
+    save_scene(ROOM, room)
+    out = tmp_path / "goal"
+    code, stdout, _ = navigate(
+        capsys,
+        "--controller",
+        "avoid",
+        "--scene",
+        room,
+        "--goal",
+        "1.0,-0.6",
+        "--steps",
+        "6",
+        "--out",
+        out,
+        "--json",
+    )
+    assert code == 0
+    summary = json.loads(stdout)
+    assert summary["goal"] == [1.0, -0.6] and summary["config"]["goal"] == [1.0, -0.6]
+    assert isinstance(summary["goal_reached"], bool)
+    assert summary["shortest_path_m"] > 0 and summary["path_length_m"] >= 0
+    if summary["goal_reached"]:
+        assert summary["steps_to_goal"] == summary["steps"] <= 6
+        assert 0 < summary["spl"] <= 1
+    else:
+        assert summary["steps_to_goal"] is None and summary["spl"] == 0
+    first = json.loads((out / "steps.jsonl").read_text().splitlines()[0])
+    assert first["goal_distance_m"] > 0

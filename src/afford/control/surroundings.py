@@ -39,18 +39,34 @@ class Surroundings:
     scans : int
         How many recent scans' returns are kept.
     keep_m : float
-        Returns farther than this from the robot (m) are dropped: farther than any escape's
-        sweep reaches.
+        Returns farther than this from where the scan was taken (m) are not kept: the robot
+        drives up to 0.70 m a step, so a wall seen 2 m away a few steps ago may be beside it
+        now.
+    reach_m : float
+        Returns farther than this from the robot now (m) cannot meet any escape's sweep (the
+        back-off's far corners lie 0.6 m from the centre).
+    cell_m : float
+        Kept returns are thinned to one per square of this side (m): a wall seen by a few
+        hundred thousand pixels over eight scans is the same wall at 2 cm.
     scanner, body, corridor
         The scanner, the robot's outline and the thresholds of
-        :func:`afford.control.corridor.obstacle_points` (the avoider's).
+        :func:`afford.control.corridor.obstacle_points`: the avoider's heights, with no
+        margin, not its 0.05 m: a turn in place has no 0.70 m drive's lateral error to allow
+        for. Measured in office rooms, a robot driving along a wall stands 0.27-0.30 m from
+        it, and turns there that a grown footprint (corner radius 0.31 m with a 0.03 m
+        margin) calls blocked succeed in physics: with any margin every escape of a robot by
+        a wall counts as blocked, and the check tells them apart no more.
     """
 
     scans: int = 8
-    keep_m: float = 1.0
+    keep_m: float = 2.5
+    reach_m: float = 1.0
     scanner: ScannerSpec = dataclasses.field(default_factory=ScannerSpec)
     body: BodyShape = dataclasses.field(default_factory=BodyShape)
-    corridor: CorridorConfig = dataclasses.field(default_factory=CorridorConfig)
+    cell_m: float = 0.02
+    corridor: CorridorConfig = dataclasses.field(
+        default_factory=lambda: CorridorConfig(margin_m=0.0)
+    )
     seen: list[np.ndarray] = dataclasses.field(default_factory=list)
 
     def reset(self) -> None:
@@ -70,7 +86,11 @@ class Surroundings:
                 y + sin * points[:, 0] + cos * points[:, 1],
             ]
         )
-        self.seen.append(world)
+        # One return per cell_m square (the first of each, in image order).
+        _, first = np.unique(
+            np.floor(world / self.cell_m).astype(np.int64), axis=0, return_index=True
+        )
+        self.seen.append(world[np.sort(first)])
         del self.seen[: -self.scans]
 
     def blocked(
@@ -96,7 +116,13 @@ class Surroundings:
         cos, sin = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
         dx, dy = world[:, 0] - x, world[:, 1] - y
         local = np.column_stack([cos * dx + sin * dy, -sin * dx + cos * dy])
-        local = local[np.hypot(local[:, 0], local[:, 1]) <= self.keep_m]
+        local = local[np.hypot(local[:, 0], local[:, 1]) <= self.reach_m]
+        # What lies where the robot stands now is not there any more: an object it pushed, or
+        # a stale return; counting it would block every escape.
+        under = (np.abs(local[:, 0]) <= self.body.length_m / 2) & (
+            np.abs(local[:, 1]) <= self.body.width_m / 2
+        )
+        local = local[~under]
         if not len(local):
             return out
         for k, (rotate, drive) in enumerate(motions):
