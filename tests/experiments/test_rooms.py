@@ -113,7 +113,7 @@ def test_rooms_quick_end_to_end(tmp_path, experiment_cache):
     sizes = SIZES["quick"]
     data = open_dataset(experiment_cache / "datasets" / results["dataset"])
     assert results["episodes"] == sizes["test_episodes"] == int(data.done.sum())
-    assert results["room_params"] == ROOM_PARAMS and results["seed"] == 200
+    assert results["room_params"] == ROOM_PARAMS and results["test_seed"] == 200
     assert data.scene(0).room is not None and data.scene(0).params["start_clearance_m"] == 0.35
     actual = np.asarray(data.outcomes).astype(bool)
     shipped = [m for m in MODELS if model_path(m).exists()]

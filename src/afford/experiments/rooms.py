@@ -293,7 +293,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         "dataset": path.name,
         "episodes": int(done.size),
         "room_params": ROOM_PARAMS,
-        "seed": seed,
+        "test_seed": seed,
         "behaviour_names": list(BEHAVIOUR_NAMES),
         "traversable_share": [float(v) for v in actual.mean(axis=0)],
         "situations": {

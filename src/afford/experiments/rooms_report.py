@@ -142,7 +142,7 @@ def report(
     parts = [
         "## Accuracy per behaviour in rooms",
         "",
-        f"{results['episodes']} held-out `office` episodes (seed {results['seed']}, "
+        f"{results['episodes']} held-out `office` episodes (seed {results['test_seed']}, "
         f"`start_clearance_m={p['start_clearance_m']}`, "
         f"`start_wall_margin_m={p['start_wall_margin_m']}`: things as near as "
         f"{p['start_clearance_m']} m to the start point, the robot as near as "
