@@ -1,4 +1,5 @@
-"""Models that ship with afford, by name: ``general``, the recommended recipe's model.
+"""Models that ship with afford, by name: ``general``, the recommended recipe's model, and
+``rooms``, a candidate for office rooms.
 
 Wherever a model file is expected (``afford predict MODEL``, ``afford evaluate MODEL``,
 ``afford navigate --model``, :func:`afford.io.models.read_model`), a name of
@@ -16,6 +17,11 @@ settings (ReliefF top 320, linear SVM C = 250), by
 It is the model that generalises to furniture never seen in training (docs/generalisation.md):
 ``afford navigate`` uses it when no ``--model`` is given. Its file records its training data,
 settings and the versions that made it, like every model file.
+
+``rooms`` is the same learner and settings on those 5000 ``simple`` episodes and 500 ``office``
+episodes from poses near things and walls (docs/generalisation.md, "Rooms: walls, crowds and
+near poses", has its commands and what it is worth); furniture is in its training scenes, so it
+is not the furniture-generalisation model. ``afford navigate``'s default stays ``general``.
 """
 
 from __future__ import annotations
@@ -23,14 +29,19 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["GENERAL_DATASET_ID", "PACKAGED_MODELS", "model_path"]
+__all__ = ["GENERAL_DATASET_ID", "PACKAGED_MODELS", "ROOMS_DATASET_IDS", "model_path"]
 
 #: Name -> file in ``afford/pretrained/``.
-PACKAGED_MODELS: dict[str, str] = {"general": "general.npz"}
+PACKAGED_MODELS: dict[str, str] = {"general": "general.npz", "rooms": "rooms.npz"}
 
 #: The ``dataset_id`` of the 5000 ``simple`` episodes of seed 0 that ``general`` was learned
 #: from (``afford info simple.zarr`` prints it; the model file records it as its training data).
 GENERAL_DATASET_ID = "27e1f180b82d2292"
+
+#: The ``dataset_id`` of each dataset ``rooms`` was learned from, in order (its file records
+#: them joined by ``+``): the 5000 ``simple`` episodes of seed 0, then 500 ``office`` episodes
+#: of seed 100 (``start_clearance_m=0.35``, ``start_wall_margin_m=0.05``).
+ROOMS_DATASET_IDS: tuple[str, ...] = (GENERAL_DATASET_ID, "e7ee14fe9a0aaef9")
 
 _FOLDER = Path(__file__).resolve().parents[1] / "pretrained"
 
