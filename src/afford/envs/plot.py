@@ -20,6 +20,7 @@ from afford.behaviours import BEHAVIOUR_ANGLES_DEG
 from afford.geometry import ScannerSpec, angles_deg
 
 __all__ = [
+    "runs_figure",
     "EVENT_COLOURS",
     "draw_run",
     "figure_rgb",
@@ -137,6 +138,30 @@ def run_figure(
     figure, ax = _scene_axes(run.scene, robot, (7.0, 6.0))
     draw_run(ax, run, marks=marks)
     ax.set_title(title or f"{run.controller}, seed {run.seed}: {len(run.steps)} steps", fontsize=9)
+    figure.tight_layout()
+    return figure
+
+
+def runs_figure(
+    runs: Sequence[Any], *, titles: Sequence[str], robot: Any = None, panel_in: float = 4.2
+) -> Figure:
+    """Several runs side by side, each in its room from above (e.g. the controllers driving to
+    one goal in the same room)."""
+    from afford.sim.plot import draw_top_view
+
+    figure = Figure(figsize=(panel_in * len(runs), panel_in * 0.9))
+    FigureCanvasAgg(figure)
+    footprint = robot.footprint_m if robot is not None else None
+    kw = {} if footprint is None else {"robot_footprint": tuple(footprint)}
+    for k, (run, title) in enumerate(zip(runs, titles, strict=True)):
+        ax = figure.add_subplot(1, len(runs), k + 1)
+        draw_top_view(ax, run.scene, **kw)
+        draw_run(ax, run)
+        ax.set_title(title, fontsize=9)
+        if k:
+            legend = ax.get_legend()
+            if legend is not None:
+                legend.remove()
     figure.tight_layout()
     return figure
 

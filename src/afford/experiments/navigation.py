@@ -18,13 +18,31 @@ from typing import Any
 import numpy as np
 
 from afford.experiments.context import ExperimentContext
+from afford.experiments.navigation_goals import (
+    GOAL_CONTROLLERS,
+    GOAL_MIN_DISTANCE_M,
+    ball_passage,
+    goal_table,
+    passage_table,
+    run_goal,
+)
 from afford.experiments.registry import ExperimentOutput, Headline
 
 __all__ = ["CONTROLLERS", "METRICS", "SIZES", "run", "run_room"]
 
 #: Sizes per scale (the model's are the ``clutter`` experiment's, so its cache is shared).
 SIZES: dict[str, dict[str, Any]] = {
-    "quick": {"episodes": 200, "n_relevant": 160, "C": 250.0, "cv": 5, "rooms": 2, "steps": 12},
+    "quick": {
+        "episodes": 200,
+        "n_relevant": 160,
+        "C": 250.0,
+        "cv": 5,
+        "rooms": 2,
+        "steps": 12,
+        "goal_rooms": 1,
+        "goal_steps": 6,
+        "passage_steps": 8,
+    },
     "paper": {
         "episodes": 5000,
         "n_relevant": 320,
@@ -32,6 +50,9 @@ SIZES: dict[str, dict[str, Any]] = {
         "cv": 5,
         "rooms": 20,
         "steps": 200,
+        "goal_rooms": 10,
+        "goal_steps": 80,
+        "passage_steps": 25,
     },
 }
 
@@ -43,6 +64,8 @@ METRICS = (
     ("distance_m", "distance", "m"),
     ("collisions", "collisions", ""),
     ("collisions_per_100m", "collisions per 100 m", ""),
+    ("move_failures_per_100m", "failed moves per 100 m", ""),
+    ("recovery_failures_per_100m", "failed recoveries per 100 m", ""),
     ("wrong_predictions_acted_on", "wrong predictions acted on", ""),
     ("nothing_afforded_steps", "steps with nothing afforded", ""),
     ("pushed_objects", "objects pushed aside", ""),
@@ -146,12 +169,17 @@ def _table(rows: dict[str, dict[str, Any]]) -> str:
             else:
                 cells.append(f"{spread['mean']:.2f} ± {spread['std']:.2f}")
         lines.append(f"| {label}{f' ({unit})' if unit else ''} | " + " | ".join(cells) + " |")
-    pooled = [rows[name]["pooled_collisions_per_100m"] for name in CONTROLLERS]
-    lines.append(
-        "| collisions per 100 m, pooled | "
-        + " | ".join("-" if v is None else f"{v:.1f}" for v in pooled)
-        + " |"
-    )
+    for key, label in (
+        ("pooled_collisions_per_100m", "collisions"),
+        ("pooled_move_failures_per_100m", "failed moves"),
+        ("pooled_recovery_failures_per_100m", "failed recoveries"),
+    ):
+        pooled = [rows[name][key] for name in CONTROLLERS]
+        lines.append(
+            f"| {label} per 100 m, pooled | "
+            + " | ".join("-" if v is None else f"{v:.1f}" for v in pooled)
+            + " |"
+        )
     return "\n".join(lines)
 
 
@@ -177,10 +205,47 @@ def _summaries(ctx: ExperimentContext, model_path: str) -> list[dict[str, Any]]:
     return ctx.memo_map(run_room, jobs, "navigating")
 
 
+def _goal_summaries(ctx: ExperimentContext, model_path: str) -> tuple[list, list]:
+    """The goal runs in the first ``goal_rooms`` rooms and the ball passage's, every
+    controller of :data:`GOAL_CONTROLLERS`, each cached on its own."""
+    from afford.experiments.sweeps import scene_seed
+
+    sizes = ctx.sizes
+    keys = {"sizes": sizes, "goal": "drawn"}
+    rooms = [
+        (
+            f"navigation-goal-{name}-room{room}",
+            {"room_seed": scene_seed(ctx.seed, ROOM_LABEL, room), "controller": name, **keys},
+            (
+                room,
+                scene_seed(ctx.seed, ROOM_LABEL, room),
+                name,
+                model_path,
+                sizes["goal_steps"],
+                None,
+                False,
+            ),
+        )
+        for room in range(sizes["goal_rooms"])
+        for name in GOAL_CONTROLLERS
+    ]
+    passage = [
+        (
+            f"navigation-passage-{name}",
+            {"controller": name, "seed": ctx.seed, **keys},
+            (0, ctx.seed, name, model_path, sizes["passage_steps"], ball_passage(), False),
+        )
+        for name in GOAL_CONTROLLERS
+    ]
+    return ctx.memo_map(run_goal, rooms, "to goals"), ctx.memo_map(run_goal, passage, "passage")
+
+
 def run(ctx: ExperimentContext) -> ExperimentOutput:
     """Learn the clutter model, drive every controller in every room, draw Figures 11-13."""
     from afford._files import atomic_savefig
-    from afford.envs.plot import run_figure, situations_figure
+    from afford.envs.metrics import per_100m
+    from afford.envs.plot import run_figure, runs_figure, situations_figure
+    from afford.envs.traverse import GOAL_RADIUS_M
     from afford.experiments.clutter import learn_sampler
     from afford.experiments.sweeps import scene_seed
 
@@ -197,15 +262,38 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     for name in CONTROLLERS:
         runs = [s for s in summaries if s["controller"] == name]
         distance = sum(s["distance_m"] for s in runs)
-        collisions = sum(s["collisions"] for s in runs)
         rows[name] = {
             "per_room": {key: _spread([s[key] for s in runs]) for key, _, _ in METRICS},
-            "pooled_collisions_per_100m": None if distance <= 0 else 100 * collisions / distance,
+            **{
+                f"pooled_{key}_per_100m": per_100m(sum(s[key] for s in runs), distance)
+                for key in ("collisions", "move_failures", "recovery_failures")
+            },
             "runs": [{k: v for k, v in s.items() if k != "run"} for s in runs],
         }
+    goal_runs, passage_runs = _goal_summaries(ctx, str(learned.path))
+    goals_markdown, goal_numbers = goal_table(goal_runs)
+    passage_markdown, passage_numbers = passage_table(passage_runs)
+    again_passage = [
+        run_goal(
+            (0, ctx.seed, name, str(learned.path), sizes["passage_steps"], ball_passage(), True)
+        )
+        for name in GOAL_CONTROLLERS
+    ]
+    atomic_savefig(
+        ctx.folder / "passage.png",
+        runs_figure(
+            [r["run"] for r in again_passage],
+            titles=[
+                f"{r['controller']}: goal {'reached' if r['goal_reached'] else 'not reached'}"
+                f" ({r['steps']} steps)"
+                for r in again_passage
+            ],
+        ),
+        dpi=110,
+    )
     # Figures 11-13: room 0 driven again by the aggressive and the cautious controller (the runs
     # are deterministic), keeping the scans of the marked situations.
-    figures = []
+    figures = ["passage.png"]
     seed0 = scene_seed(ctx.seed, ROOM_LABEL, 0)
     for name, figure_name, paper_figure in (
         ("aggressive", "aggressive.png", "Figure 11"),
@@ -266,6 +354,24 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             "coffee table and the shelf, and errs once at a coat hanger; the cautious one "
             "refuses a single afforded behaviour between two blocked ones.",
             "",
+            "### To a goal",
+            "",
+            f"In the first {sizes['goal_rooms']} rooms a goal drawn from the room's seed (a "
+            f"floor cell where the robot fits, at least {GOAL_MIN_DISTANCE_M:g} m from the "
+            "start, reachable among the static things), at most "
+            f"{sizes['goal_steps']} steps; reached within {GOAL_RADIUS_M:g} m. SPL is "
+            "success weighted by the shortest collision-free path over the path driven.",
+            "",
+            goals_markdown,
+            "",
+            "A passage that only balls block (a wall of fixed boxes with one 1 m gap, two balls "
+            f"in it, the goal 1.8 m beyond; at most {sizes['passage_steps']} steps): the "
+            "learned robots may push through, to the obstacle avoider a ball is a wall.",
+            "",
+            passage_markdown,
+            "",
+            "![the ball passage](passage.png)",
+            "",
             "![aggressive](aggressive.png)",
             "",
             "![cautious](cautious.png)",
@@ -305,5 +411,12 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         "controllers": rows,
         "room_seeds": room_seeds,
         "start_accuracy": start,
+        "goals": {
+            "per_controller": goal_numbers,
+            "runs": goal_runs,
+            "goal_radius_m": GOAL_RADIUS_M,
+            "min_distance_m": GOAL_MIN_DISTANCE_M,
+        },
+        "passage": {"per_controller": passage_numbers, "runs": passage_runs},
     }
     return ExperimentOutput(results=results, markdown=body, headline=headline, figures=figures)
