@@ -194,7 +194,9 @@ def info(
 
 @app.command()
 def learn(
-    data: Annotated[str, typer.Argument(metavar="DATA", help="An exploration dataset.")],
+    data: Annotated[
+        list[str], typer.Argument(metavar="DATA...", help="Exploration datasets, learned together.")
+    ],
     out: Annotated[str, typer.Option(help="Model file to write (.npz, docs/learning.md).")],
     features: Annotated[
         int, typer.Option("--features", help="Relevant features per behaviour (ReliefF top n).")

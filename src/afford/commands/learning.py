@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -180,8 +180,39 @@ def check_perception_attrs(dataset_path: str | os.PathLike, attrs: dict[str, Any
             ) from None
 
 
+def load_training_sets(paths: Sequence[str | os.PathLike]) -> dict[str, Any]:
+    """:func:`load_training_data` of several datasets, their episodes together.
+
+    The datasets must agree on what a model records of them (behaviours, feature layout,
+    scanner, robot); the joined ``dataset_id`` is theirs joined by ``+``, in order.
+
+    Raises
+    ------
+    InputError
+        Field ``dataset``, the path of the first dataset that differs from the first one.
+    """
+    sets = [load_training_data(path) for path in paths]
+    first = sets[0]["attrs"]
+    for path, data in zip(paths[1:], sets[1:], strict=True):
+        for key in ("behaviour_names", "feature_config", "scanner", "robot"):
+            if data["attrs"].get(key) != first.get(key):
+                raise InputError(
+                    "dataset", str(path), f"has another {key} than {paths[0]}: learn them apart"
+                )
+    if len(sets) == 1:
+        return sets[0]
+    attrs = dict(first)
+    attrs["dataset_id"] = "+".join(str(d["attrs"].get("dataset_id")) for d in sets)
+    return {
+        "X": np.concatenate([d["X"] for d in sets]),
+        "Y": np.concatenate([d["Y"] for d in sets]),
+        "attrs": attrs,
+        "n_total": sum(d["n_total"] for d in sets),
+    }
+
+
 def learn_command(
-    dataset_path: str | os.PathLike,
+    dataset_path: str | os.PathLike | Sequence[str | os.PathLike],
     out_path: str | os.PathLike,
     *,
     config: LearningConfig | BoostingConfig | None = None,
@@ -197,8 +228,8 @@ def learn_command(
 
     Parameters
     ----------
-    dataset_path : path
-        An exploration dataset.
+    dataset_path : path, or a sequence of paths
+        An exploration dataset, or several learned from together (:func:`load_training_sets`).
     out_path : path
         The model file to write (``.npz``, :mod:`afford.io.models`).
     config, search, cv, progress
@@ -225,15 +256,20 @@ def learn_command(
         raise InputError("--cv", cv, "must be 0 (no cross-validation) or at least 2")
     if search and cv < 2:
         raise InputError("--cv", cv, "--search needs cross-validation: at least 2 folds")
-    data = load_training_data(dataset_path)
+    paths = [dataset_path] if isinstance(dataset_path, str | os.PathLike) else list(dataset_path)
+    if not paths:
+        raise InputError("DATA", "", "give at least one dataset")
+    data = load_training_sets(paths)
     X, Y, attrs = data["X"], data["Y"], data["attrs"]
-    check_perception_attrs(dataset_path, attrs)
+    check_perception_attrs(paths[0], attrs)
     # ReliefF's m against the data, before the fit: a huge m ran for tens of minutes.
     if not boosted:
         check_iterations(config or LearningConfig(), X.shape[0], field="--iterations")
     if X.shape[0] < MIN_EPISODES:
         raise InputError(
-            "dataset", str(dataset_path), f"has {X.shape[0]} done episodes; need {MIN_EPISODES}"
+            "dataset",
+            ", ".join(map(str, paths)),
+            f"has {X.shape[0]} done episodes; need {MIN_EPISODES}",
         )
     result = learn(
         X,
@@ -251,7 +287,7 @@ def learn_command(
     save_model(result.model, out_path, provenance=result.provenance, overwrite=overwrite)
     return {
         "model": str(out_path),
-        "dataset": str(dataset_path),
+        "dataset": str(paths[0]) if len(paths) == 1 else [str(p) for p in paths],
         "dataset_id": attrs.get("dataset_id"),
         "n_samples": int(X.shape[0]),
         "search": bool(search),
