@@ -179,8 +179,10 @@ def _slab(origin: float, direction: np.ndarray, lo: float, hi: float) -> tuple[n
 
 
 @functools.lru_cache(maxsize=8)
+@functools.lru_cache(maxsize=8)
 def _body_directions(scanner: ScannerSpec, raw: bool) -> np.ndarray:
-    """Unit ray directions of every pixel in the body frame, (rows, cols, 3), read-only."""
+    """Unit ray directions of every pixel in the body frame, (rows, cols, 3), read-only
+    (cached: computing them took most of an avoider's decision)."""
     directions = unit_directions(scanner, raw=raw) @ SCANNER_TO_ROBOT.T
     directions.setflags(write=False)
     return directions

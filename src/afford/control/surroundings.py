@@ -75,8 +75,15 @@ class Surroundings:
 
     def add(self, range_image: np.ndarray, x: float, y: float, yaw_deg: float) -> None:
         """Keep the near obstacle returns of a scan taken from pose (x, y, yaw) (m, m, deg)."""
+        # Returns beyond keep_m (most of a room's) made "no return" first: the points of only
+        # the near ones are computed (the scan origin lies 0.14 m ahead of the body centre).
+        image = np.asarray(range_image)
+        near = np.where(image <= self.keep_m, image, np.float32(self.scanner.max_range_m))
         points = obstacle_points(
-            range_image, scanner=self.scanner, body=self.body, corridor=self.corridor
+            near.astype(image.dtype, copy=False),
+            scanner=self.scanner,
+            body=self.body,
+            corridor=self.corridor,
         )[:, :2]
         points = points[np.hypot(points[:, 0], points[:, 1]) <= self.keep_m]
         cos, sin = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
@@ -86,10 +93,10 @@ class Surroundings:
                 y + sin * points[:, 0] + cos * points[:, 1],
             ]
         )
-        # One return per cell_m square (the first of each, in image order).
-        _, first = np.unique(
-            np.floor(world / self.cell_m).astype(np.int64), axis=0, return_index=True
-        )
+        # One return per cell_m square (the first of each, in image order), found by one
+        # integer key per square: np.unique on rows of two columns is several times slower.
+        cells = np.floor(world / self.cell_m).astype(np.int64)
+        _, first = np.unique(cells[:, 0] * (1 << 32) + cells[:, 1], return_index=True)
         self.seen.append(world[np.sort(first)])
         del self.seen[: -self.scans]
 
