@@ -518,6 +518,9 @@ ROWS: dict[str, Row] = {
     "navigate steps too many": Row((*NAVIGATE, "--steps", "99999"), ("--steps", "99999")),
     "navigate seed -1": Row((*NAVIGATE, "--seed", "-1"), ("--seed", "-1")),
     "navigate goal one number": Row((*NAVIGATE, "--goal", "1.5"), ("--goal", "1.5")),
+    "navigate learn online without a model's controller": Row(
+        (*NAVIGATE, "--learn-online"), ("--learn-online", "avoid")
+    ),
     "navigate goal not numbers": Row((*NAVIGATE, "--goal", "a,b"), ("--goal", "a,b")),
     "navigate goal not finite": Row((*NAVIGATE, "--goal", "nan,0"), ("--goal", "nan,0")),
     "navigate goal outside the room": Row(

@@ -161,3 +161,22 @@ def test_the_goal_s_bearing_and_distance_are_in_the_info():
     assert info["goal_distance_m"] == pytest.approx(math.hypot(dx, dy), abs=0.02)
     assert info["goal_bearing_deg"] == pytest.approx(math.degrees(math.atan2(dy, dx)), abs=1.0)
     assert info["goal_reached"] is False
+
+
+def test_learning_while_driving_takes_each_executed_behaviour_as_an_example(model):
+    from afford.learning.online import OnlineLearner
+
+    learner = OnlineLearner(model)
+    controller = make_controller("aggressive")
+    env = TraverseEnv(scene=BALLS, max_steps=6, actions="headings")
+    policy = ControllerPolicy(controller, model, learner=learner)
+    assert policy.model is learner.model and learner.model is not model
+    run = run_navigation(env, policy, seed=0)
+    behaviours = sum(1 for r in run.steps[:-1] if r.kind == "behaviour")
+    # Each behaviour's outcome is learned at the next decision (the last one's never is).
+    assert learner.examples == behaviours
+    assert 0 <= learner.updates <= learner.examples
+    summary = summarise(run, footprint_m=RobotSpec().footprint_m)
+    curve = summary["failure_curve"]
+    assert sum(w["move_failures"] for w in curve) == summary["move_failures"]
+    assert curve[0]["first_step"] == 0 and curve[-1]["last_step"] == len(run.steps) - 1

@@ -112,6 +112,7 @@ def navigate_command(
     steps: int = 200,
     params: Sequence[str] = (),
     goal: str | None = None,
+    learn_online: bool = False,
     png: bool = False,
     overwrite: bool = False,
     progress: Callable[[int, int, str], None] | None = None,
@@ -128,6 +129,11 @@ def navigate_command(
     within 0.35 m of it; the summary adds ``goal_reached``, ``steps_to_goal``,
     ``path_length_m``, ``shortest_path_m`` (the shortest collision-free path for the robot's
     width among the static objects) and ``spl``.
+
+    With ``learn_online`` every executed behaviour's physics outcome updates its model as the
+    robot drives (:class:`afford.learning.online.OnlineLearner`, svm models only); the summary
+    adds ``online`` (examples, updates) and, with ``png``, ``learning.png`` draws the failures
+    per 100 m over the run (``failure_curve``, in every summary).
 
     Raises
     ------
@@ -160,7 +166,18 @@ def navigate_command(
     robot, scanner = RobotSpec(), ScannerSpec()
     if saved is not None:
         check_model_body(saved, robot, scanner, path=str(model))
-    policy = ControllerPolicy(policy_controller, None if saved is None else saved.model)
+    learner = None
+    if learn_online:
+        from afford.learning.online import OnlineLearner
+
+        if "prediction" not in policy_controller.needs:
+            raise InputError(
+                "--learn-online", controller, "needs a controller that perceives with a model"
+            )
+        learner = OnlineLearner(saved.model)
+    policy = ControllerPolicy(
+        policy_controller, None if saved is None else saved.model, learner=learner
+    )
     env = TraverseEnv(
         scene=the_scene,
         max_steps=steps,
@@ -181,6 +198,8 @@ def navigate_command(
         "steps": steps,
         "goal": None if the_goal is None else list(the_goal),
         "goal_radius_m": env.goal_radius_m,
+        "learn_online": bool(learn_online),
+        "online_aggressiveness": None if learner is None else learner.aggressiveness,
         "recovery_deg": env.recovery_deg,
         "backoff_m": env.backoff_m,
         "robot": to_dict(robot),
@@ -205,6 +224,8 @@ def navigate_command(
         if the_goal is not None:
             shortest = goal_shortest_path_m(the_scene, the_goal, robot, env.goal_radius_m)
         summary = summarise(run, footprint_m=robot.footprint_m, shortest_path_m=shortest)
+        if learner is not None:
+            summary["online"] = {"examples": learner.examples, "updates": learner.updates}
         summary["out"] = str(out)
         summary["config"] = config
         summary["versions"] = versions()
@@ -220,6 +241,10 @@ def navigate_command(
         np.save(folder / "trajectory.npy", trajectory.astype(np.float64))
         if png:
             _pictures(folder, run, robot, scanner)
+            if learner is not None:
+                from afford.envs.plot import curve_figure
+
+                atomic_savefig(folder / "learning.png", curve_figure(summary), dpi=110)
         atomic_write_json(folder / "summary.json", json_ready(summary))
         return summary
 
@@ -279,6 +304,12 @@ def render_navigate(summary: dict[str, Any]) -> str:
         f"pushed out of the way: {summary['pushed_objects']}"
         + (" ; the robot tipped over or fell" if summary["terminated"] else ""),
     ]
+    if summary.get("online") is not None:
+        online = summary["online"]
+        lines.append(
+            f"  learned while driving: {online['examples']} examples, "
+            f"{online['updates']} updates of the model"
+        )
     if summary.get("goal") is not None:
         gx, gy = summary["goal"]
         shortest, score = summary["shortest_path_m"], summary["spl"]

@@ -33,7 +33,9 @@ __all__ = [
     "COVERAGE_CELL_M",
     "PUSHED_M",
     "SUMMARY_KEYS",
+    "CURVE_WINDOW_STEPS",
     "area_covered_m2",
+    "failure_curve",
     "per_100m",
     "spl",
     "summarise",
@@ -132,6 +134,41 @@ def per_100m(count: int, distance_m: float) -> float | None:
     return None if distance_m <= 0 else 100.0 * count / distance_m
 
 
+#: Steps per window of :func:`failure_curve`.
+CURVE_WINDOW_STEPS = 20
+
+
+def failure_curve(steps: Sequence[Any], window_steps: int = CURVE_WINDOW_STEPS) -> list[dict]:
+    """Failed moves and recoveries per 100 m in successive windows of ``window_steps`` steps:
+    how the run's failures evolve (with learning while driving, whether they fall).
+
+    Returns
+    -------
+    list of dict
+        Per window: ``first_step``, ``last_step`` (0-based, inclusive), ``distance_m``,
+        ``move_failures``, ``recovery_failures``, ``move_failures_per_100m`` and
+        ``recovery_failures_per_100m`` (None for a window without travel).
+    """
+    curve = []
+    for start in range(0, len(steps), window_steps):
+        window = steps[start : start + window_steps]
+        distance = float(sum(s.distance_m for s in window if s.drive_m > 0))
+        moves = sum(1 for s in window if not s.success and s.kind != "recovery")
+        recoveries = sum(1 for s in window if not s.success and s.kind == "recovery")
+        curve.append(
+            {
+                "first_step": start,
+                "last_step": start + len(window) - 1,
+                "distance_m": distance,
+                "move_failures": moves,
+                "recovery_failures": recoveries,
+                "move_failures_per_100m": per_100m(moves, distance),
+                "recovery_failures_per_100m": per_100m(recoveries, distance),
+            }
+        )
+    return curve
+
+
 def spl(reached: bool, path_length_m: float, shortest_m: float | None) -> float | None:
     """Success weighted by path length (Anderson et al. 2018) of one run: 0 when the goal was
     not reached, else ``shortest / max(path, shortest)``; None when no shortest path is known
@@ -209,6 +246,7 @@ def summarise(
         "area_covered_m2": area_covered_m2([s.trajectory for s in steps], footprint_m),
         "terminated": bool(run.terminated),
         "final_pose": final_pose,
+        "failure_curve": failure_curve(steps),
         **_goal_numbers(run, shortest_path_m),
     }
 

@@ -20,12 +20,13 @@ from afford.behaviours import BEHAVIOUR_ANGLES_DEG
 from afford.geometry import ScannerSpec, angles_deg
 
 __all__ = [
-    "runs_figure",
     "EVENT_COLOURS",
+    "curve_figure",
     "draw_run",
     "figure_rgb",
     "path_figure",
     "run_figure",
+    "runs_figure",
     "situations_figure",
 ]
 
@@ -162,6 +163,29 @@ def runs_figure(
             legend = ax.get_legend()
             if legend is not None:
                 legend.remove()
+    figure.tight_layout()
+    return figure
+
+
+def curve_figure(summaries: Any, *, labels: Sequence[str] | None = None) -> Figure:
+    """Failed moves per 100 m over a run, window by window (``summary["failure_curve"]``), for
+    one summary or several drawn together (e.g. with and without learning while driving)."""
+    runs = [summaries] if isinstance(summaries, dict) else list(summaries)
+    labels = labels or [s.get("config", {}).get("controller", "run") for s in runs]
+    figure = Figure(figsize=(6.0, 3.4))
+    FigureCanvasAgg(figure)
+    ax = figure.add_subplot()
+    for summary, label in zip(runs, labels, strict=True):
+        curve = summary["failure_curve"]
+        ends = [w["last_step"] + 1 for w in curve if w["move_failures_per_100m"] is not None]
+        rates = [
+            w["move_failures_per_100m"] for w in curve if w["move_failures_per_100m"] is not None
+        ]
+        ax.plot(ends, rates, marker="o", label=label)
+    ax.set_xlabel("steps (end of each window)")
+    ax.set_ylabel("failed moves per 100 m")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
     figure.tight_layout()
     return figure
 

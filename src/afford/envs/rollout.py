@@ -171,6 +171,11 @@ class ControllerPolicy:
         What the robot felt: the behaviours and escapes that would repeat a motion that failed
         from about here are passed to the controller (``failed_here``, ``escape_failures``;
         default: a :class:`afford.control.memory.FailureMemory` with its defaults).
+    learner : afford.learning.online.OnlineLearner, optional
+        Learn while driving: after each executed behaviour (one of the seven exactly), its
+        physics outcome labels the scan it was chosen on, and the learner updates that
+        behaviour's model; the controller perceives with the updated model (``learner.model``,
+        which replaces ``model``).
     remember : bool
         Keep the memory (default) and what the recent scans saw near the robot
         (:class:`afford.control.surroundings.Surroundings`, for the recovery's escapes).
@@ -179,16 +184,26 @@ class ControllerPolicy:
     """
 
     def __init__(
-        self, controller: Any, model: Any = None, *, memory: Any = None, remember: bool = True
+        self,
+        controller: Any,
+        model: Any = None,
+        *,
+        memory: Any = None,
+        remember: bool = True,
+        learner: Any = None,
     ) -> None:
         from afford.control.memory import FailureMemory
         from afford.control.surroundings import Surroundings
         from afford.errors import InputError
 
+        if learner is not None:
+            model = learner.model
         if "prediction" in controller.needs and model is None:
             raise InputError("model", None, f"the {controller.name} controller needs a model")
         self.controller = controller
         self.model = model
+        self.learner = learner
+        self._last_scan: np.ndarray | None = None
         self.memory = (memory or FailureMemory()) if remember else None
         self.surroundings = Surroundings() if remember else None
         #: The last decision and what it saw (for the records).
@@ -206,6 +221,21 @@ class ControllerPolicy:
             self.surroundings.reset()
         self._decided_at = None
         self._last_failed_drive = False
+        self._last_scan = None
+
+    def _learn_from_last(self, succeeded: bool) -> None:
+        """The learner's example from the decision made last time, if it was one of the
+        seven."""
+        decision = self.last.get("decision")
+        if self.learner is None or self._last_scan is None or decision is None:
+            return
+        if decision.kind != "behaviour":
+            return  # a heading between two, or a recovery: no behaviour's label
+        from afford.perception import extract_features
+
+        config, scanner = self.learner.model.perception_configs()
+        features = extract_features(self._last_scan, feature_config=config, scanner=scanner)
+        self.learner.learn(features, decision.behaviour, succeeded)
 
     def __call__(
         self,
@@ -222,6 +252,7 @@ class ControllerPolicy:
         pose = info.get("pose")
         if "success" in info:
             self._last_failed_drive = not info["success"] and float(info["drive_m"]) > 0
+            self._learn_from_last(bool(info["success"]))
         if self.memory is not None and pose is not None:
             x, y, yaw = float(pose[0]), float(pose[1]), float(pose[5])
             if self._decided_at is not None and "success" in info:
@@ -258,6 +289,7 @@ class ControllerPolicy:
                 goal_distance_m=info.get("goal_distance_m"),
             )
         )
+        self._last_scan = observation
         self.last = {
             "decision": decision,
             "afforded": afforded,
