@@ -370,7 +370,7 @@ def navigate(
     ],
     out: Annotated[str, typer.Option(help="Run folder: summary, steps, trajectory, pictures.")],
     model: Annotated[
-        str | None, typer.Option(help="Model file to perceive with (default: the general model).")
+        str | None, typer.Option(help="Model file to perceive with (default: the rooms model).")
     ] = None,
     room: Annotated[str | None, typer.Option(help="Draw a room: office.")] = None,
     scene: Annotated[str | None, typer.Option(help="Or drive in this room (scene JSON).")] = None,

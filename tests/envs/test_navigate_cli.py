@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from afford.cli import main
-from afford.io.pretrained import GENERAL_DATASET_ID
+from afford.io.pretrained import ROOMS_DATASET_IDS
 from afford.io.scenes import load_scene, save_scene
 from afford.sim.room import Room, Start
 from afford.sim.scene import Box, Scene, Sphere
@@ -264,15 +264,15 @@ def test_the_same_seed_gives_the_same_steps_with_a_model(first_run):
     )
 
 
-def test_a_perceiving_controller_without_a_model_uses_the_general_model(tmp_path, capsys):
+def test_a_perceiving_controller_without_a_model_uses_the_rooms_model(tmp_path, capsys):
     out = tmp_path / "run"
     code, _, _ = navigate(
         capsys, "--room", "office", "--controller", "aggressive", "--steps", "2", "--out", out
     )
     assert code == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["config"]["model"] == "general"
-    assert summary["config"]["model_training"]["dataset_id"] == GENERAL_DATASET_ID
+    assert summary["config"]["model"] == "rooms"
+    assert summary["config"]["model_training"]["dataset_id"] == "+".join(ROOMS_DATASET_IDS)
 
 
 def test_a_goal_run_reports_whether_and_how_well_it_got_there(tmp_path, capsys):

@@ -19,6 +19,6 @@ def test_the_rooms_model_ships_with_its_training_data_recorded():
     saved = read_model("rooms")
     training = saved.provenance["training"]
     assert training["dataset_id"] == "+".join(ROOMS_DATASET_IDS)
-    assert ROOMS_DATASET_IDS[0] == GENERAL_DATASET_ID and training["n_samples"] == 5500
+    assert ROOMS_DATASET_IDS[0] == GENERAL_DATASET_ID and training["n_samples"] == 6500
     assert len(saved.model.behaviours_) == 7
     assert all(b.selected.size == 320 for b in saved.model.behaviours_)

@@ -14,14 +14,22 @@ settings (ReliefF top 320, linear SVM C = 250), by
     afford explore --sampler simple --episodes 5000 --seed 0 --out simple.zarr
     afford learn simple.zarr --out general.npz
 
-It is the model that generalises to furniture never seen in training (docs/generalisation.md):
-``afford navigate`` uses it when no ``--model`` is given. Its file records its training data,
-settings and the versions that made it, like every model file.
+It is the model that generalises to furniture never seen in training (docs/generalisation.md)
+and the default of ``afford predict``-style use on a new sensor. Its file records its training
+data, settings and the versions that made it, like every model file.
 
-``rooms`` is the same learner and settings on those 5000 ``simple`` episodes and 500 ``office``
+``rooms`` is the same learner and settings on those 5000 ``simple`` episodes and 1500 ``office``
 episodes from poses near things and walls (docs/generalisation.md, "Rooms: walls, crowds and
-near poses", has its commands and what it is worth); furniture is in its training scenes, so it
-is not the furniture-generalisation model. ``afford navigate``'s default stays ``general``.
+near poses", has its commands and what it is worth), made by
+
+.. code-block:: bash
+
+    afford learn simple.zarr office-near-500-s100.zarr office-near-1000-s1.zarr \
+        --out rooms.npz --cv 0
+
+Furniture is in its training scenes, so it is not the furniture-generalisation model; it is the
+one that drives rooms best (docs/navigation.md), and ``afford navigate`` uses it when no
+``--model`` is given.
 """
 
 from __future__ import annotations
@@ -40,8 +48,9 @@ GENERAL_DATASET_ID = "27e1f180b82d2292"
 
 #: The ``dataset_id`` of each dataset ``rooms`` was learned from, in order (its file records
 #: them joined by ``+``): the 5000 ``simple`` episodes of seed 0, then 500 ``office`` episodes
-#: of seed 100 (``start_clearance_m=0.35``, ``start_wall_margin_m=0.05``).
-ROOMS_DATASET_IDS: tuple[str, ...] = (GENERAL_DATASET_ID, "e7ee14fe9a0aaef9")
+#: of seed 100 and 1000 of seed 1 (both ``start_clearance_m=0.35``,
+#: ``start_wall_margin_m=0.05``).
+ROOMS_DATASET_IDS: tuple[str, ...] = (GENERAL_DATASET_ID, "e7ee14fe9a0aaef9", "18128f94cad9da65")
 
 _FOLDER = Path(__file__).resolve().parents[1] / "pretrained"
 
