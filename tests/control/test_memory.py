@@ -65,7 +65,7 @@ def test_a_failed_backoff_masks_only_backing_off():
     memory = FailureMemory()
     fail(memory, 90.0, (0.0, 0.0, 90.0), 0.0, -BACKOFF_M)
     counts = memory.failures_of(0.0, 0.0, 90.0, escape_motions(140.0))
-    assert counts.tolist() == [0, 0, 0, 0, 0, 0, 1]
+    assert counts.tolist() == [0, 0, 0, 0, 0, 0, 1, 0]
     # Backwards along -y is forwards along -y from a robot facing -y.
     assert memory.failed_here(0.0, 0.0, -90.0)[3]
 

@@ -13,7 +13,7 @@ from afford.errors import InputError
 NOTHING = np.zeros(7, dtype=bool)
 
 
-def test_the_escapes_turn_both_ways_shorter_and_back_off_last():
+def test_the_escapes_turn_both_ways_shorter_then_back_off_and_creep_ahead():
     assert escape_motions(140.0, 0.25) == (
         (140.0, 0.0),
         (-140.0, 0.0),
@@ -22,6 +22,7 @@ def test_the_escapes_turn_both_ways_shorter_and_back_off_last():
         (60.0, 0.0),
         (-60.0, 0.0),
         (0.0, -0.25),
+        (0.0, 0.25),
     )
     # A right-hand recovery tries right first at every size.
     assert [r for r, _ in escape_motions(-90.0)[:4]] == [-90.0, 90.0, -100.0, 100.0]
@@ -31,7 +32,8 @@ def test_the_escapes_turn_both_ways_shorter_and_back_off_last():
 def test_the_least_failed_escape_is_chosen_and_backing_off_comes_first_after_a_blocked_drive():
     none = np.zeros(N_ESCAPES, dtype=int)
     assert choose_escape(none, after_failed_drive=False) == 0
-    assert choose_escape(none, after_failed_drive=True) == N_ESCAPES - 1
+    backoff = N_ESCAPES - 2
+    assert choose_escape(none, after_failed_drive=True) == backoff
     first_failed = none.copy()
     first_failed[0] = 1
     assert choose_escape(first_failed, after_failed_drive=False) == 1
@@ -39,8 +41,12 @@ def test_the_least_failed_escape_is_chosen_and_backing_off_comes_first_after_a_b
     every[4] = 0
     assert choose_escape(every, after_failed_drive=True) == 4
     # All failed: the one that failed least, never the one that failed most.
-    counts = np.array([3, 2, 2, 2, 2, 2, 1])
+    counts = np.array([3, 2, 2, 2, 2, 2, 2, 1])
     assert choose_escape(counts, after_failed_drive=False) == N_ESCAPES - 1
+    # Among the equally failed, the clear ones first: a wall at the back blocks every turn
+    # and the back-off, the creep ahead is clear.
+    blocked = np.array([True] * 7 + [False])
+    assert choose_escape(none, after_failed_drive=False, blocked=blocked) == N_ESCAPES - 1
 
 
 @pytest.mark.parametrize("name", [n for n in CONTROLLER_NAMES if n != "random"])

@@ -18,11 +18,12 @@ def test_a_wall_beside_the_robot_blocks_its_turns_not_its_back_off():
     seen = Surroundings()
     seen.seen = [wall_at_left(0.25)]
     blocked = seen.blocked(0.0, 0.0, 0.0, escape_motions(140.0))
-    assert blocked.tolist() == [True] * 6 + [False]
+    assert blocked.tolist() == [True] * 6 + [False, False]
     # Far enough away, nothing is blocked; a wall behind blocks the back-off.
     assert not seen.blocked(0.0, -0.5, 0.0, escape_motions(140.0)).any()
     seen.seen = [np.column_stack([np.full(50, -0.35), np.linspace(-0.5, 0.5, 50)])]
-    assert seen.blocked(0.0, 0.0, 0.0, escape_motions(140.0))[-1]
+    behind = seen.blocked(0.0, 0.0, 0.0, escape_motions(140.0))
+    assert behind[-2] and not behind[-1]  # the back-off is blocked, the creep ahead is not
 
 
 def test_what_lies_under_the_robot_now_is_not_counted():

@@ -91,10 +91,12 @@ def test_heading_actions_map_both_ways():
     for action in range(RECOVERY_ACTION + N_ESCAPES):
         rotate, drive = action_motion(action, actions="headings", recovery_deg=140.0, drive_m=0.7)
         assert motion_action(rotate, drive, recovery_deg=140.0) == action
-    # The last escape backs off.
+    # The last two escapes back off and creep ahead (not behaviour 3, which drives 0.70 m).
     assert action_motion(
-        RECOVERY_ACTION + N_ESCAPES - 1, actions="headings", recovery_deg=140.0, drive_m=0.7
+        RECOVERY_ACTION + N_ESCAPES - 2, actions="headings", recovery_deg=140.0, drive_m=0.7
     ) == (0.0, -BACKOFF_M)
+    assert motion_action(0.0, BACKOFF_M, recovery_deg=140.0) == RECOVERY_ACTION + N_ESCAPES - 1
+    assert motion_action(0.0, 0.7, recovery_deg=140.0) == 3
     with pytest.raises(ValueError):
         action_motion(
             RECOVERY_ACTION + N_ESCAPES, actions="headings", recovery_deg=140.0, drive_m=0.7

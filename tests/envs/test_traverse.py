@@ -50,7 +50,7 @@ def checked(env):
 @pytest.mark.parametrize("actions", ["behaviours", "headings"])
 def test_check_env_passes_in_both_action_modes(actions):
     env = TraverseEnv(scene=WALLED, max_steps=3, actions=actions, render_mode="rgb_array")
-    assert env.action_space == gym.spaces.Discrete(7 if actions == "behaviours" else 20)
+    assert env.action_space == gym.spaces.Discrete(7 if actions == "behaviours" else 21)
     checked(env)
 
 

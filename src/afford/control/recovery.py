@@ -11,7 +11,11 @@ recovery is a short list of *escapes*, tried in order, skipping those that the f
 3. 100 deg, then 60 deg, each left then right (a shorter turn sweeps less with the rear corners),
 4. a straight back-off of ``backoff_m`` (0.25 m; beyond the paper: none of its behaviours
    drives backwards, and the scanner sees nothing behind, so the back-off is short and only a
-   recovery may use it).
+   recovery may use it),
+5. a creep of the same length straight ahead: a robot with a wall at its back (0.27 m from
+   it, measured) can neither turn nor back off until it has moved away from it, and a lone
+   afforded forward is what the cautious architecture refuses; the creep is a third of a
+   behaviour's drive, into what the scan sees ahead.
 
 When the motion that just failed was a drive (the robot stands against what stopped it), the
 back-off comes first: a turn in contact with an obstacle is the one most likely to be blocked.
@@ -47,9 +51,9 @@ BACKOFF_M = 0.25
 #: The further turns in place tried after the recovery turn and its mirror (deg; each is tried
 #: in the recovery turn's direction first).
 ESCAPE_TURNS_DEG = (100.0, 60.0)
-#: How many escapes there are: the recovery turn, its mirror, the further turns both ways, and
-#: the back-off.
-N_ESCAPES = 2 + 2 * len(ESCAPE_TURNS_DEG) + 1
+#: How many escapes there are: the recovery turn, its mirror, the further turns both ways, the
+#: back-off and the creep ahead.
+N_ESCAPES = 2 + 2 * len(ESCAPE_TURNS_DEG) + 2
 
 
 def check_backoff(backoff_m: float) -> float:
@@ -80,13 +84,13 @@ def escape_motions(
     -------
     tuple of :data:`N_ESCAPES` pairs
         The recovery turn, its mirror, each further turn in the recovery's direction then the
-        other, and ``(0.0, -backoff_m)``.
+        other, the back-off ``(0.0, -backoff_m)`` and the creep ``(0.0, backoff_m)``.
     """
     side = math.copysign(1.0, recovery_deg)
     turns = [float(recovery_deg), -float(recovery_deg)]
     for angle in ESCAPE_TURNS_DEG:
         turns += [side * angle, -side * angle]
-    return (*((turn, 0.0) for turn in turns), (0.0, -float(backoff_m)))
+    return (*((turn, 0.0) for turn in turns), (0.0, -float(backoff_m)), (0.0, float(backoff_m)))
 
 
 def choose_escape(
@@ -111,7 +115,8 @@ def choose_escape(
     """
     order = list(range(N_ESCAPES))
     if after_failed_drive:
-        order = [N_ESCAPES - 1, *order[:-1]]
+        backoff = N_ESCAPES - 2
+        order = [backoff, *(k for k in order if k != backoff)]
     counts = np.zeros(N_ESCAPES, dtype=np.int64) if failures is None else np.asarray(failures)
     seen = np.zeros(N_ESCAPES, dtype=bool) if blocked is None else np.asarray(blocked, dtype=bool)
     # min() keeps the first of equals: the earliest in the order among the least failed, clear

@@ -108,9 +108,9 @@ class Surroundings:
         Parameters
         ----------
         motions : sequence of (rotate_deg, drive_m)
-            Turns in place (drive 0) are checked by the area their grown footprint sweeps;
-            a drive backwards (rotate 0) by the rectangle it drives through behind the robot.
-            Forward drives are the behaviours' business and are not checked (False).
+            Turns in place (drive 0) are checked by the area their footprint sweeps; a straight
+            drive (the back-off, the creep) by the rectangle it drives through, behind or
+            ahead of the robot.
 
         Returns
         -------
@@ -135,10 +135,11 @@ class Surroundings:
         for k, (rotate, drive) in enumerate(motions):
             if drive == 0:
                 swept = swept_by_rotation(local, rotate, body=self.body, corridor=self.corridor)
-            elif drive < 0:
-                behind = dataclasses.replace(self.corridor, drive_m=-drive)
-                swept = in_drive_corridor(local, 180.0, body=self.body, corridor=behind)
             else:
-                continue
+                # A straight drive (the back-off behind, the creep ahead): the rectangle the
+                # footprint drives through.
+                along = dataclasses.replace(self.corridor, drive_m=abs(drive))
+                heading = rotate + (180.0 if drive < 0 else 0.0)
+                swept = in_drive_corridor(local, heading, body=self.body, corridor=along)
             out[k] = bool(swept.any())
         return out

@@ -11,12 +11,12 @@ Observation
 Action
     ``actions="behaviours"`` (the default): ``Discrete(7)``, behaviour ``i`` rotates
     ``(i - 3) * 20`` deg in place (positive = left) and drives 0.70 m.
-    ``actions="headings"``: ``Discrete(20)``: 0..6 the seven behaviours, 7..12 the headings
+    ``actions="headings"``: ``Discrete(21)``: 0..6 the seven behaviours, 7..12 the headings
     half way between neighbours (-50, -30, -10, +10, +30, +50 deg, then 0.70 m: where the
-    cautious architecture of Figure 10b may head), 13..19 the recovery's escapes
+    cautious architecture of Figure 10b may head), 13..20 the recovery's escapes
     (:func:`afford.control.recovery.escape_motions`: 13 the turn in place by ``recovery_deg``,
     14 the same turn the other way, 15..18 turns of 100 and 60 deg, 19 a back-off of
-    ``backoff_m`` straight backwards).
+    ``backoff_m`` straight backwards, 20 a creep of ``backoff_m`` straight ahead).
 Reward
     Progress with a penalty for failure: the planar distance from the start to the end of the
     step (m), minus ``failure_penalty`` when the motion failed in physics (blocked, tipped,
@@ -120,13 +120,13 @@ def motion_action(
     ValueError
         If no action of the space makes that motion.
     """
-    if drive_m <= 0.0:
-        for index, (rotate, drive) in enumerate(escape_motions(recovery_deg, backoff_m)):
-            if math.isclose(rotate_deg, rotate, abs_tol=1e-9) and math.isclose(
-                drive_m, drive, abs_tol=1e-9
-            ):
-                return RECOVERY_ACTION + index
-    else:
+    # The escapes first: the creep drives straight ahead like behaviour 3, only shorter.
+    for index, (rotate, drive) in enumerate(escape_motions(recovery_deg, backoff_m)):
+        if math.isclose(rotate_deg, rotate, abs_tol=1e-9) and math.isclose(
+            drive_m, drive, abs_tol=1e-9
+        ):
+            return RECOVERY_ACTION + index
+    if drive_m > 0.0:
         for index, angle in enumerate(BEHAVIOUR_ANGLES_DEG):
             if math.isclose(rotate_deg, angle, abs_tol=1e-9):
                 return index
