@@ -65,6 +65,20 @@ def test_a_heading_between_two_behaviours():
     assert result.as_dict()["rotate_deg"] == 10.0
 
 
+def test_the_back_off_drives_backwards_and_a_wall_behind_stops_it():
+    result = run_motion(settled(), 0.0, drive_m=-0.25)
+    assert result.success, result.reason
+    assert effect(result, "forward_m") == pytest.approx(-0.25, abs=0.04)
+    assert abs(effect(result, "lateral_m")) < 0.03
+    assert effect(result, "encoder_distance_m") == pytest.approx(-0.25, abs=0.02)
+    # A wall 0.1 m behind the rear bumper (the body is 0.43 m long): the back-off fails.
+    blocked = run_motion(
+        settled([Box(center=(-0.37, 0.0), size=(0.1, 1.0, 0.6))]), 0.0, drive_m=-0.25
+    )
+    assert not blocked.success
+    assert blocked.reason in ("blocked_drive", "short")
+
+
 def test_a_turn_in_place_blocked_by_a_wall_beside_fails():
     # Walls touching both sides of the chassis leave no room to turn.
     walls = [Box(center=(0.0, y), size=(1.2, 0.1, 0.6)) for y in (0.26, -0.26)]
@@ -78,7 +92,7 @@ def test_a_turn_in_place_blocked_by_a_wall_beside_fails():
     [
         ({"rotate_deg": float("nan")}, "rotate_deg"),
         ({"rotate_deg": 200.0}, "rotate_deg"),
-        ({"rotate_deg": 0.0, "drive_m": -0.1}, "drive_m"),
+        ({"rotate_deg": 0.0, "drive_m": -0.6}, "drive_m"),
         ({"rotate_deg": 0.0, "drive_m": float("inf")}, "drive_m"),
     ],
 )
