@@ -159,9 +159,10 @@ def navigate_command(
     with named_as_flags({"controller": "--controller"}):
         policy_controller = make_controller(controller, seed=seed)
     if "prediction" in policy_controller.needs and model is None:
-        # The packaged rooms model (afford.io.pretrained): simple objects and near-pose office
-        # episodes; it drives office rooms best (docs/navigation.md).
-        model = "rooms"
+        # The packaged rooms models (afford.io.pretrained): simple objects and near-pose office
+        # episodes. Boosted trees drive office rooms best (docs/navigation.md); learning online
+        # updates linear models, so with it the SVM one.
+        model = "rooms-svm" if learn_online else "rooms"
     saved, the_scene = _load_inputs(model, room, scene, params, seed)
     the_goal = parse_goal(goal, the_scene)
     robot, scanner = RobotSpec(), ScannerSpec()

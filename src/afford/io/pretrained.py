@@ -1,5 +1,5 @@
 """Models that ship with afford, by name: ``general``, the recommended recipe's model, and
-``rooms``, a candidate for office rooms.
+``rooms`` and ``rooms-svm``, the models for office rooms.
 
 Wherever a model file is expected (``afford predict MODEL``, ``afford evaluate MODEL``,
 ``afford navigate --model``, :func:`afford.io.models.read_model`), a name of
@@ -18,18 +18,21 @@ It is the model that generalises to furniture never seen in training (docs/gener
 and the default of ``afford predict``-style use on a new sensor. Its file records its training
 data, settings and the versions that made it, like every model file.
 
-``rooms`` is the same learner and settings on those 5000 ``simple`` episodes and 1500 ``office``
-episodes from poses near things and walls (docs/generalisation.md, "Rooms: walls, crowds and
-near poses", has its commands and what it is worth), made by
+``rooms`` is boosted trees (the ``hgb`` kind, ``BoostingConfig()``) on those 5000 ``simple``
+episodes and 1500 ``office`` episodes from poses near things and walls; ``rooms-svm`` is
+``general``'s learner and settings on the same episodes (docs/generalisation.md, "Rooms:
+walls, crowds and near poses", has their commands and what they are worth):
 
 .. code-block:: bash
 
     afford learn simple.zarr office-near-500-s100.zarr office-near-1000-s1.zarr \
-        --out rooms.npz --cv 0
+        --out rooms.npz --cv 0 --learner hgb
+    afford learn simple.zarr office-near-500-s100.zarr office-near-1000-s1.zarr \
+        --out rooms-svm.npz --cv 0
 
-Furniture is in its training scenes, so it is not the furniture-generalisation model; it is the
-one that drives rooms best (docs/navigation.md), and ``afford navigate`` uses it when no
-``--model`` is given.
+Furniture is in their training scenes, so they are not the furniture-generalisation model.
+``rooms`` drives office rooms best (docs/navigation.md) and is ``afford navigate``'s default;
+``rooms-svm`` is its default with ``--learn-online``, which updates linear models only.
 """
 
 from __future__ import annotations
@@ -40,15 +43,19 @@ from pathlib import Path
 __all__ = ["GENERAL_DATASET_ID", "PACKAGED_MODELS", "ROOMS_DATASET_IDS", "model_path"]
 
 #: Name -> file in ``afford/pretrained/``.
-PACKAGED_MODELS: dict[str, str] = {"general": "general.npz", "rooms": "rooms.npz"}
+PACKAGED_MODELS: dict[str, str] = {
+    "general": "general.npz",
+    "rooms": "rooms.npz",
+    "rooms-svm": "rooms-svm.npz",
+}
 
 #: The ``dataset_id`` of the 5000 ``simple`` episodes of seed 0 that ``general`` was learned
 #: from (``afford info simple.zarr`` prints it; the model file records it as its training data).
 GENERAL_DATASET_ID = "27e1f180b82d2292"
 
-#: The ``dataset_id`` of each dataset ``rooms`` was learned from, in order (its file records
-#: them joined by ``+``): the 5000 ``simple`` episodes of seed 0, then 500 ``office`` episodes
-#: of seed 100 and 1000 of seed 1 (both ``start_clearance_m=0.35``,
+#: The ``dataset_id`` of each dataset ``rooms`` and ``rooms-svm`` were learned from, in order
+#: (their files record them joined by ``+``): the 5000 ``simple`` episodes of seed 0, then 500
+#: ``office`` episodes of seed 100 and 1000 of seed 1 (both ``start_clearance_m=0.35``,
 #: ``start_wall_margin_m=0.05``).
 ROOMS_DATASET_IDS: tuple[str, ...] = (GENERAL_DATASET_ID, "e7ee14fe9a0aaef9", "18128f94cad9da65")
 
