@@ -90,6 +90,8 @@ def test_a_goal_in_an_open_room_is_reached_and_scored():
     assert shortest == pytest.approx(straight, abs=0.1)
     summary = summarise(run, footprint_m=robot.footprint_m, shortest_path_m=shortest)
     assert summary["goal_reached"] is True and summary["steps_to_goal"] == len(run.steps)
+    # The run ended at the goal, not because the robot tipped over or fell.
+    assert summary["terminated"] is False and not run.terminated
     assert summary["path_length_m"] >= shortest
     assert 0.5 < summary["spl"] <= 1.0
     ends = np.concatenate([r.trajectory for r in run.steps])

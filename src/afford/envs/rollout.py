@@ -362,13 +362,14 @@ def run_navigation(
     initial = env.sim.object_positions()
     records: list[StepRecord] = []
     images: dict[int, np.ndarray] = {}
-    terminated = False
+    terminated = fell = False
     for k in range(limit):
         start_pose = tuple(info["pose"])
         scan = observation
         action = policy(observation, info, recovery_deg=env.recovery_deg, backoff_m=env.backoff_m)
         seen = policy.last
         observation, _, terminated, truncated, info = env.step(action)
+        fell = bool(info["outcome"].terminal)
         decision = seen["decision"]
         record = StepRecord(
             step=k,
@@ -403,7 +404,8 @@ def run_navigation(
         controller=policy.controller.name,
         seed=int(seed),
         steps=tuple(records),
-        terminated=bool(terminated),
+        # The environment also terminates at the goal; the run's flag is the physics' alone.
+        terminated=fell,
         initial_objects=initial,
         final_objects=env.sim.object_positions(),
         images=images,
