@@ -9,13 +9,13 @@ import math
 import numpy as np
 import pytest
 
-from afford.commands.navigation import goal_shortest_path_m
 from afford.control.policies import make_controller
 from afford.envs.metrics import summarise
 from afford.envs.rollout import ControllerPolicy, run_navigation
 from afford.envs.traverse import GOAL_RADIUS_M, RECOVERY_ACTION, TraverseEnv
 from afford.errors import InputError
 from afford.io.models import load_model
+from afford.sim.occupancy import goal_shortest_path_m
 from afford.sim.robot import RobotSpec
 from afford.sim.room import Room, Start
 from afford.sim.scene import Box, Scene, Sphere
@@ -130,7 +130,6 @@ def test_the_counts_split_failures_into_moves_and_recoveries_in_the_summary_and_
     # Forward into the corner (a move), then the recovery turn.
     for action in (3, 3, RECOVERY_ACTION):
         _, _, _, _, info = env.step(action)
-    moves = [3, 3]
     assert info["move_failures"] + info["recovery_failures"] <= 3
     assert info["move_failures"] >= 1  # the second drive into the corner cannot succeed
     _, run = drive(CORNER, "avoid", steps=6)
@@ -141,7 +140,6 @@ def test_the_counts_split_failures_into_moves_and_recoveries_in_the_summary_and_
     assert summary["recovery_failures"] == sum(
         not r.success for r in run.steps if r.kind == "recovery"
     )
-    assert len(moves) == 2
 
 
 @pytest.mark.parametrize(

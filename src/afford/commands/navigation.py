@@ -224,6 +224,8 @@ def navigate_command(
         )
         shortest = None
         if the_goal is not None:
+            from afford.sim.occupancy import goal_shortest_path_m
+
             shortest = goal_shortest_path_m(the_scene, the_goal, robot, env.goal_radius_m)
         summary = summarise(run, footprint_m=robot.footprint_m, shortest_path_m=shortest)
         if learner is not None:
@@ -252,22 +254,6 @@ def navigate_command(
 
     return write_report(
         out, build, overwrite=overwrite, what="an afford navigation run", experiment="navigation"
-    )
-
-
-def goal_shortest_path_m(
-    scene: Any, goal: tuple[float, float], robot: Any, goal_radius_m: float
-) -> float | None:
-    """The shortest collision-free path (m) from the scene's start to within ``goal_radius_m``
-    of ``goal``, for the robot's width among the static objects (None: none exists)."""
-    from afford.control.paths import shortest_path_m
-    from afford.sim.occupancy import static_occupancy
-
-    start = getattr(scene, "start", None)
-    start_xy = (0.0, 0.0) if start is None else (start.x, start.y)
-    grid = static_occupancy(scene, robot=robot)
-    return shortest_path_m(
-        grid, start_xy, goal, clearance_m=robot.footprint_m[1] / 2, goal_radius_m=goal_radius_m
     )
 
 

@@ -122,30 +122,21 @@ class Observation:
                 )
             margins.setflags(write=False)
             object.__setattr__(self, "margins", margins)
-        if self.escape_failures is not None:
-            counts = np.array(self.escape_failures)
-            if (
-                counts.shape != (N_ESCAPES,)
-                or not np.issubdtype(counts.dtype, np.integer)
-                or (counts < 0).any()
-            ):
-                raise InputError(
-                    "observation.escape_failures",
-                    self.escape_failures,
-                    f"must be {N_ESCAPES} counts >= 0",
-                )
-            counts.setflags(write=False)
-            object.__setattr__(self, "escape_failures", counts)
-        if self.escape_blocked is not None:
-            blocked = np.array(self.escape_blocked)
-            if blocked.shape != (N_ESCAPES,) or blocked.dtype != bool:
-                raise InputError(
-                    "observation.escape_blocked",
-                    self.escape_blocked,
-                    f"must be {N_ESCAPES} booleans",
-                )
-            blocked.setflags(write=False)
-            object.__setattr__(self, "escape_blocked", blocked)
+        for name, valid, what in (
+            (
+                "escape_failures",
+                lambda a: np.issubdtype(a.dtype, np.integer) and not (a < 0).any(),
+                "counts >= 0",
+            ),
+            ("escape_blocked", lambda a: a.dtype == bool, "booleans"),
+        ):
+            value = getattr(self, name)
+            if value is not None:
+                array = np.array(value)
+                if array.shape != (N_ESCAPES,) or not valid(array):
+                    raise InputError(f"observation.{name}", value, f"must be {N_ESCAPES} {what}")
+                array.setflags(write=False)
+                object.__setattr__(self, name, array)
         object.__setattr__(self, "after_failed_drive", bool(self.after_failed_drive))
         if (self.goal_bearing_deg is None) != (self.goal_distance_m is None):
             raise InputError(

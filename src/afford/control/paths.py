@@ -22,7 +22,14 @@ import numpy as np
 from scipy import ndimage, sparse
 from scipy.sparse import csgraph
 
-__all__ = ["MOVES", "OccupancyGrid", "free_space", "shortest_path_m"]
+__all__ = [
+    "MOVES",
+    "OccupancyGrid",
+    "free_space",
+    "goal_path_m",
+    "path_lengths_m",
+    "shortest_path_m",
+]
 
 #: The grid's moves (row, column offsets; the other half by symmetry, the graph is undirected)
 #: and the cells each passes through. 16 directions, not 8: an 8-connected path is up to 8 %
@@ -82,31 +89,17 @@ def free_space(grid: OccupancyGrid, clearance_m: float) -> np.ndarray:
     return distance_m[1:-1, 1:-1] > clearance_m
 
 
-def shortest_path_m(
-    grid: OccupancyGrid,
-    start_xy: tuple[float, float],
-    goal_xy: tuple[float, float],
-    *,
-    clearance_m: float,
-    goal_radius_m: float,
-) -> float | None:
-    """The shortest collision-free path (m) from ``start_xy`` to within ``goal_radius_m`` of
-    ``goal_xy``, 16-connected over the free cells (:func:`free_space`, :data:`MOVES`): at
-    most 2.7 % longer than the true shortest path at the grid's resolution.
-
-    The start's own cell counts as free even when it is not (a robot may start nearer an
-    obstacle than its clearance). Returns 0 when the start is already within the radius, and
-    None when no free cell within the radius can be reached.
-    """
-    if math.dist(start_xy, goal_xy) <= goal_radius_m:
-        return 0.0
+def path_lengths_m(
+    grid: OccupancyGrid, start_xy: tuple[float, float], *, clearance_m: float
+) -> np.ndarray:
+    """(H, W) float: the shortest collision-free path (m) from ``start_xy`` to every cell's
+    centre, 16-connected over the free cells (:func:`free_space`, :data:`MOVES`; at most
+    2.7 % longer than the true shortest path at the grid's resolution); inf where no path
+    leads. The start's own cell counts as free even when it is not (a robot may start nearer an
+    obstacle than its clearance). One Dijkstra for every goal from that start."""
     free = free_space(grid, clearance_m)
     start = grid.cell_of(*start_xy)
     free[start] = True
-    xs, ys = grid.centres()
-    in_goal = free & (np.hypot(xs - goal_xy[0], ys - goal_xy[1]) <= goal_radius_m)
-    if not in_goal.any():
-        return None
     rows, cols = free.shape
     index = np.arange(rows * cols).reshape(rows, cols)
     heads, tails, lengths = [], [], []
@@ -127,6 +120,44 @@ def shortest_path_m(
         shape=(rows * cols, rows * cols),
     ).tocsr()
     distances = csgraph.dijkstra(graph, directed=False, indices=int(index[start]))
-    reachable = distances[index[in_goal]]
-    best = float(np.min(reachable))
+    # Only free cells are nodes with edges; an isolated occupied cell's 0 would read "reached".
+    distances = distances.reshape(rows, cols)
+    distances[~free] = np.inf
+    return distances
+
+
+def goal_path_m(
+    grid: OccupancyGrid,
+    lengths: np.ndarray,
+    goal_xy: tuple[float, float],
+    *,
+    goal_radius_m: float,
+) -> float | None:
+    """The shortest of ``lengths`` (:func:`path_lengths_m`) to a cell within ``goal_radius_m``
+    of ``goal_xy``; None when none is reachable."""
+    xs, ys = grid.centres()
+    in_goal = np.hypot(xs - goal_xy[0], ys - goal_xy[1]) <= goal_radius_m
+    if not in_goal.any():
+        return None
+    best = float(np.min(lengths[in_goal]))
     return None if not math.isfinite(best) else best
+
+
+def shortest_path_m(
+    grid: OccupancyGrid,
+    start_xy: tuple[float, float],
+    goal_xy: tuple[float, float],
+    *,
+    clearance_m: float,
+    goal_radius_m: float,
+) -> float | None:
+    """The shortest collision-free path (m) from ``start_xy`` to within ``goal_radius_m`` of
+    ``goal_xy`` (:func:`path_lengths_m`, :func:`goal_path_m`).
+
+    Returns 0 when the start is already within the radius, and None when no free cell within
+    the radius can be reached.
+    """
+    if math.dist(start_xy, goal_xy) <= goal_radius_m:
+        return 0.0
+    lengths = path_lengths_m(grid, start_xy, clearance_m=clearance_m)
+    return goal_path_m(grid, lengths, goal_xy, goal_radius_m=goal_radius_m)

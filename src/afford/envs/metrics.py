@@ -36,6 +36,7 @@ __all__ = [
     "CURVE_WINDOW_STEPS",
     "area_covered_m2",
     "failure_curve",
+    "failures",
     "per_100m",
     "spl",
     "summarise",
@@ -134,6 +135,14 @@ def per_100m(count: int, distance_m: float) -> float | None:
     return None if distance_m <= 0 else 100.0 * count / distance_m
 
 
+def failures(steps: Sequence[Any]) -> tuple[int, int]:
+    """``(move failures, recovery failures)`` of ``steps``: the behaviours and headings that
+    failed in physics, and the recovery's escapes that did."""
+    moves = sum(1 for s in steps if not s.success and s.kind != "recovery")
+    recoveries = sum(1 for s in steps if not s.success and s.kind == "recovery")
+    return moves, recoveries
+
+
 #: Steps per window of :func:`failure_curve`.
 CURVE_WINDOW_STEPS = 20
 
@@ -153,8 +162,7 @@ def failure_curve(steps: Sequence[Any], window_steps: int = CURVE_WINDOW_STEPS) 
     for start in range(0, len(steps), window_steps):
         window = steps[start : start + window_steps]
         distance = float(sum(s.distance_m for s in window if s.drive_m > 0))
-        moves = sum(1 for s in window if not s.success and s.kind != "recovery")
-        recoveries = sum(1 for s in window if not s.success and s.kind == "recovery")
+        moves, recoveries = failures(window)
         curve.append(
             {
                 "first_step": start,
@@ -210,13 +218,9 @@ def summarise(
     # Travel is what the forward drives covered: a turn in place shifts the body centre ~0.2 m
     # by skid steering, which would credit a robot that spins, and a back-off goes back.
     distance = float(sum(s.distance_m for s in steps if s.drive_m > 0))
-    collisions = sum(1 for s in steps if not s.success)
-    move_failures = sum(1 for s in steps if not s.success and s.kind != "recovery")
-    recovery_failures = collisions - move_failures
+    move_failures, recovery_failures = failures(steps)
+    collisions = move_failures + recovery_failures
     perceives = run.controller not in ("random",)
-    # Moves the controller chose because its view (predictions, free corridors, the oracle's
-    # truth) said the way was free, and that failed; the random controller sees nothing.
-    wrong = sum(1 for s in steps if not s.success and s.kind != "recovery")
     pushed = sorted(
         name
         for name, start in run.initial_objects.items()
@@ -239,7 +243,9 @@ def summarise(
         "move_failures_per_100m": per_100m(move_failures, distance),
         "recovery_failures": recovery_failures,
         "recovery_failures_per_100m": per_100m(recovery_failures, distance),
-        "wrong_predictions_acted_on": wrong if perceives else None,
+        # The failed moves, the controller's view (predictions, free corridors, the oracle's
+        # truth) having said the way was free; the random controller sees nothing.
+        "wrong_predictions_acted_on": move_failures if perceives else None,
         "nothing_afforded_steps": sum(1 for s in steps if s.kind == "recovery"),
         "pushed_objects": len(pushed),
         "pushed": pushed,

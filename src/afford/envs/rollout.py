@@ -209,7 +209,6 @@ class ControllerPolicy:
         #: The last decision and what it saw (for the records).
         self.last: dict[str, Any] = {}
         self._decided_at: tuple[float, float, float] | None = None
-        self._last_failed_drive = False
 
     def reset(self, seed: int | None = None) -> None:
         """Start a run: reset the controller (the random one draws from ``seed``) and forget
@@ -220,7 +219,6 @@ class ControllerPolicy:
         if self.surroundings is not None:
             self.surroundings.reset()
         self._decided_at = None
-        self._last_failed_drive = False
         self._last_scan = None
 
     def _learn_from_last(self, succeeded: bool) -> None:
@@ -250,11 +248,15 @@ class ControllerPolicy:
 
         failed_here = escape_failures = escape_blocked = None
         pose = info.get("pose")
+        # The step's info says how the motion decided last time ended (none after a reset).
+        after_failed_drive = (
+            "success" in info and not info["success"] and float(info["drive_m"]) > 0
+        )
         if "success" in info:
-            self._last_failed_drive = not info["success"] and float(info["drive_m"]) > 0
             self._learn_from_last(bool(info["success"]))
-        if self.memory is not None and pose is not None:
+        if pose is not None:
             x, y, yaw = float(pose[0]), float(pose[1]), float(pose[5])
+        if self.memory is not None and pose is not None:
             if self._decided_at is not None and "success" in info:
                 # The outcome of the motion decided last time, felt where it stopped.
                 self.memory.record(
@@ -284,7 +286,7 @@ class ControllerPolicy:
                 failed_here=failed_here,
                 escape_failures=escape_failures,
                 escape_blocked=escape_blocked,
-                after_failed_drive=self._last_failed_drive,
+                after_failed_drive=after_failed_drive,
                 goal_bearing_deg=info.get("goal_bearing_deg"),
                 goal_distance_m=info.get("goal_distance_m"),
             )

@@ -60,7 +60,7 @@ def draw_goal(
     ValueError
         When no reachable cell lies ``min_distance_m`` from the start.
     """
-    from afford.control.paths import free_space, shortest_path_m
+    from afford.control.paths import free_space, goal_path_m, path_lengths_m
     from afford.envs.traverse import GOAL_RADIUS_M
     from afford.sim.occupancy import static_occupancy
     from afford.sim.robot import RobotSpec
@@ -74,11 +74,11 @@ def draw_goal(
     far = free & (np.hypot(xs - start[0], ys - start[1]) >= min_distance_m)
     candidates = np.flatnonzero(far)
     rng = np.random.default_rng(seed)
+    # One Dijkstra from the start serves every candidate.
+    lengths = path_lengths_m(grid, start, clearance_m=clearance)
     for cell in rng.permutation(candidates)[:50]:
         goal = (float(xs.flat[cell]), float(ys.flat[cell]))
-        length = shortest_path_m(
-            grid, start, goal, clearance_m=clearance, goal_radius_m=GOAL_RADIUS_M
-        )
+        length = goal_path_m(grid, lengths, goal, goal_radius_m=GOAL_RADIUS_M)
         if length is not None:
             return goal, length
     raise ValueError(f"no reachable goal {min_distance_m} m from the start")
@@ -103,8 +103,8 @@ def run_goal(task: tuple[int, int, str, str | None, int, Any, bool]) -> dict[str
         scene = probe.scene
         goal, shortest = draw_goal(scene, room_seed)
     else:
-        from afford.commands.navigation import goal_shortest_path_m
         from afford.envs.traverse import GOAL_RADIUS_M
+        from afford.sim.occupancy import goal_shortest_path_m
 
         goal = PASSAGE_GOAL
         shortest = goal_shortest_path_m(scene, goal, RobotSpec(), GOAL_RADIUS_M)

@@ -22,7 +22,7 @@ from afford.control.paths import OccupancyGrid
 from afford.sim.robot import RobotSpec
 from afford.sim.world import World
 
-__all__ = ["BAND_M", "static_occupancy"]
+__all__ = ["BAND_M", "goal_shortest_path_m", "static_occupancy"]
 
 #: The robot's height band (m above the floor): a static geom that reaches into it blocks the
 #: body. From just above the wheels' ground clearance to the body's 0.48 m top plus the
@@ -53,19 +53,19 @@ def static_occupancy(
         Floor beyond the room's walls (or, without a room, beyond every geom and the robot's
         start) the grid also covers (m).
     robot : RobotSpec, optional
-        The robot the world is built with (its own geoms never count).
+        The robot the world is built with (its own geoms never count: it moves, nothing of it
+        is welded to the world).
     """
     world = World(scene, robot=robot)
     model, data = world.model, world.data
     mujoco.mj_forward(model, data)
-    robot_bodies = _subtree(model, world.robot_body)
     outlines = []
     for g in range(model.ngeom):
         body = int(model.geom_bodyid[g])
-        if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE or body in robot_bodies:
+        if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE:
             continue
         if int(model.body_weldid[body]) != 0:
-            continue  # moves: a free object the robot may push
+            continue  # moves: the robot's own parts, a free object the robot may push
         points = _outline(model, data, g)
         low, high = points[:, 2].min(), points[:, 2].max()
         if high < band_m[0] or low > band_m[1]:
@@ -89,15 +89,22 @@ def static_occupancy(
     return grid
 
 
-def _subtree(model: mujoco.MjModel, root: int) -> set[int]:
-    bodies = {root}
-    for b in range(model.nbody):
-        parent = b
-        while parent not in (0, root):
-            parent = int(model.body_parentid[parent])
-        if parent == root:
-            bodies.add(b)
-    return bodies
+def goal_shortest_path_m(
+    scene: Any, goal: tuple[float, float], robot: RobotSpec, goal_radius_m: float
+) -> float | None:
+    """The shortest collision-free path (m) from the scene's start to within ``goal_radius_m``
+    of ``goal``, for the robot's width among the static objects (None: none exists)."""
+    from afford.control.paths import shortest_path_m
+
+    start = getattr(scene, "start", None)
+    start_xy = (0.0, 0.0) if start is None else (start.x, start.y)
+    return shortest_path_m(
+        static_occupancy(scene, robot=robot),
+        start_xy,
+        goal,
+        clearance_m=robot.footprint_m[1] / 2,
+        goal_radius_m=goal_radius_m,
+    )
 
 
 def _outline(model: mujoco.MjModel, data: mujoco.MjData, g: int) -> np.ndarray:
