@@ -14,6 +14,7 @@ body's model on another body's scans; ``boundary``: the grids' physics).
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -32,9 +33,9 @@ from afford.experiments.hanging_grid import (
     summarise_lines,
 )
 from afford.experiments.paper import ACCURACY
-from afford.experiments.registry import ExperimentOutput, Headline
+from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 
-__all__ = ["GRID_LABEL", "SIZES", "critical_points", "grid_figure", "run"]
+__all__ = ["GRID_LABEL", "SIZES", "critical_points", "grid_figure", "render", "run"]
 
 #: Sizes per scale. ``step_m``: spacing of the box positions (the paper: 3 cm).
 SIZES: dict[str, dict[str, Any]] = {
@@ -51,6 +52,8 @@ TITLES = {
 
 #: The sweeps' label of the default body's grids (shared with ``boundary``).
 GRID_LABEL = "hanging-grid"
+#: The report's figures: the accuracy bars and Figure 6.
+FIGURES = ("accuracy.png", "figure6.png")
 
 
 def critical_points(
@@ -432,22 +435,14 @@ def _markdown(
 
 
 def run(ctx: ExperimentContext) -> ExperimentOutput:
-    """Explore, learn with cross-validation, sweep the two grids, report."""
-    from afford._files import atomic_savefig
+    """Explore, learn with cross-validation, sweep the two grids: every number of the report
+    (the grids' outcomes and predictions for Figure 6 too) in the results."""
     from afford.experiments.clutter import learn_sampler
-    from afford.experiments.figures import save_accuracy_figure
     from afford.sim.robot import RobotSpec
 
     sizes = ctx.sizes
     dataset, learned, rows = learn_sampler(ctx, "hanging")
-    save_accuracy_figure(
-        rows,
-        ctx.folder / "accuracy.png",
-        title=f"body-size: {sizes['cv']}-fold cross-validation on {sizes['episodes']} "
-        "hanging-box episodes",
-    )
     result = critical_points(ctx, model=learned.model, label=GRID_LABEL, step_m=sizes["step_m"])
-    atomic_savefig(ctx.folder / "figure6.png", grid_figure(result), dpi=120)
     setup = setup_numbers(RobotSpec(), sizes)
     top, side = result["grids"]["top"], result["grids"]["side"]
     mean = learned.mean
@@ -472,7 +467,30 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             "setup": setup,
             **result,
         },
-        markdown=_markdown(sizes, rows, result, setup),
+        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=["accuracy.png", "figure6.png"],
+        figures=list(FIGURES),
+    )
+
+
+def render(results: dict[str, Any], folder: Path) -> Rendered:
+    """The report from ``results.json`` alone: the accuracy bars and Figure 6 into ``folder``
+    (the grids' body rebuilt from the recorded ``robot``), the body returned."""
+    from afford._files import atomic_savefig
+    from afford.config import from_dict
+    from afford.experiments.figures import save_accuracy_figure
+    from afford.sim.robot import RobotSpec
+
+    folder = Path(folder)
+    sizes, rows = results["sizes"], results["accuracy"]
+    save_accuracy_figure(
+        rows,
+        folder / "accuracy.png",
+        title=f"body-size: {sizes['cv']}-fold cross-validation on {sizes['episodes']} "
+        "hanging-box episodes",
+    )
+    robot = from_dict(RobotSpec, results["robot"], where="robot")
+    atomic_savefig(folder / "figure6.png", grid_figure(results, robot), dpi=120)
+    return Rendered(
+        markdown=_markdown(sizes, rows, results, results["setup"]), figures=list(FIGURES)
     )
