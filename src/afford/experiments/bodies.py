@@ -20,12 +20,14 @@ import inspect
 import math
 from collections import Counter
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from afford.behaviours import DRIVE_DISTANCE_M
 from afford.experiments.bodies_plot import (
+    FIGURES,
     cross_rows,
     expected_errors,
     headline_values,
@@ -35,7 +37,7 @@ from afford.experiments.bodies_plot import (
     scaling,
 )
 from afford.experiments.context import ExperimentContext
-from afford.experiments.registry import ExperimentOutput, Headline
+from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 from afford.sim.robot import RobotSpec
 
 __all__ = [
@@ -46,6 +48,7 @@ __all__ = [
     "critical_values",
     "cross_accuracy",
     "larger_wheels_body",
+    "render",
     "run",
     "sampler_params",
     "taller_body",
@@ -491,10 +494,16 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     }
     # ("headline" itself is the runner's key in results.json: the same rows, under it.)
     results["headline_values"] = headline_values(entries)
-    figures = save_figures(ctx.folder, results)
     return ExperimentOutput(
         results=results,
-        markdown=report_markdown(results, sizes),
+        markdown="",  # render() writes the report from the results alone
         headline=[Headline(**h) for h in results["headline_values"]],
-        figures=figures,
+        figures=list(FIGURES),
     )
+
+
+def render(results: dict[str, Any], folder: Path) -> Rendered:
+    """The report from ``results.json`` alone: ``bodies.png`` into ``folder``, the body
+    returned (:mod:`afford.experiments.bodies_plot` reads only the results)."""
+    figures = save_figures(Path(folder), results)
+    return Rendered(markdown=report_markdown(results, results["sizes"]), figures=figures)

@@ -17,6 +17,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = [
+    "FIGURES",
     "QUANTITIES",
     "RATIO_TO",
     "cross_rows",
@@ -29,6 +30,8 @@ __all__ = [
     "scaling",
 ]
 
+#: The report's figure: ``run`` lists it in the results, :func:`save_figures` writes it.
+FIGURES = ("bodies.png",)
 #: The critical quantities: key, label, unit, and the side of the critical value that is afforded
 #: ("above": a higher / farther box passes; "below": a shallower ramp, narrower gap is crossed).
 QUANTITIES: tuple[tuple[str, str, str, str], ...] = (
@@ -495,6 +498,8 @@ def _scaled(value: float | None, unit: str) -> float:
 
 
 def save_figures(folder: Path, results: Mapping[str, Any]) -> list[str]:
-    """Write ``bodies.png`` (:func:`bodies_figure`) into ``folder``; the names written."""
-    atomic_savefig(Path(folder) / "bodies.png", bodies_figure(results), dpi=120)
-    return ["bodies.png"]
+    """Write ``bodies.png`` (:func:`bodies_figure`) into ``folder``; the names written
+    (:data:`FIGURES`)."""
+    (name,) = FIGURES
+    atomic_savefig(Path(folder) / name, bodies_figure(results), dpi=120)
+    return list(FIGURES)
