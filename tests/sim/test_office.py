@@ -16,7 +16,7 @@ from afford.sim import sample_scene
 from afford.sim.footprint import bounding_radius, footprint_corners
 from afford.sim.plot import WALL_COLOUR, top_view
 from afford.sim.room import ROBOT_FOOTPRINT_M
-from afford.sim.samplers import OfficeParams, resolve_params
+from afford.sim.samplers import OfficeAheadParams, OfficeParams, resolve_params
 from afford.sim.samplers.params import ROBOT_HEIGHT_M
 from afford.sim.scanner import cast_rays
 from afford.sim.scene import Box, Chair, Cylinder, HangingBox, Scene, Sphere, Table
@@ -234,3 +234,41 @@ def test_the_office_top_view_renders(tmp_path):
         == 0
     )
     assert load_scene(out) == scene and png.stat().st_size > 10_000
+
+
+def test_office_ahead_draws_its_share_of_objects_in_the_robots_way_and_leaves_office_alone():
+    def ahead_of_start(scene: Scene, p: OfficeAheadParams) -> float:
+        """The share of the scene's objects (parts of a shelf or a coat stand each) whose centre
+        lies in the sector ahead of the start."""
+        start, inside = scene.start, 0
+        placed = [obj.center for obj in scene.objects]
+        for centre in placed:
+            x, y = centre[0], centre[1]
+            distance = math.hypot(x - start.x, y - start.y)
+            bearing = math.degrees(math.atan2(y - start.y, x - start.x)) - start.yaw_deg
+            bearing = (bearing + 180.0) % 360.0 - 180.0
+            low, high = p.ahead_distance_range_m
+            inside += (
+                low - 0.01 <= distance <= high + 0.01 and abs(bearing) <= p.ahead_half_angle_deg
+            )
+        return inside / len(placed)
+
+    every = OfficeAheadParams(ahead_share=1.0)
+    assert every.start_clearance_m == 0.35 and every.start_wall_margin_m == 0.05
+    crowded = [sample_scene("office-ahead", seed=s, params={"ahead_share": 1.0}) for s in range(6)]
+    half = [sample_scene("office-ahead", seed=s) for s in range(6)]
+    uniform = [sample_scene("office", seed=s) for s in range(6)]
+    share = {
+        name: np.mean([ahead_of_start(s, every) for s in scenes])
+        for name, scenes in (("crowded", crowded), ("half", half), ("uniform", uniform))
+    }
+    # The sector holds a few things only (the large ones are drawn first); the rest of the
+    # objects find their place elsewhere in the room, so every room keeps office's counts.
+    assert share["crowded"] > 3 * share["uniform"] and share["half"] > 2 * share["uniform"]
+    assert {len(s.objects) for s in crowded + half} == {len(uniform[0].objects)}
+    assert sample_scene("office-ahead", seed=2, params=half[2].params) == half[2]
+    # office's rooms are those of every earlier run, draw for draw.
+    assert "ahead_share" not in uniform[0].params
+    with pytest.raises(InputError) as caught:
+        resolve_params("office-ahead", {"ahead_share": 1.5})
+    assert caught.value.field == "params.ahead_share"

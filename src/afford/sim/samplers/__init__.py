@@ -13,6 +13,7 @@ from afford.sim.samplers.params import (
     FurnitureParams,
     GapParams,
     HangingParams,
+    OfficeAheadParams,
     OfficeParams,
     RampParams,
 )
@@ -32,6 +33,7 @@ __all__ = [
     "GapParams",
     "FurnitureParams",
     "OfficeParams",
+    "OfficeAheadParams",
     "SimpleParams",
     "FIXED_TYPES",
     "CLUTTER_TYPES",

@@ -25,6 +25,7 @@ from afford.sim.samplers.params import (
     FurnitureParams,
     GapParams,
     HangingParams,
+    OfficeAheadParams,
     OfficeParams,
     RampParams,
 )
@@ -389,6 +390,15 @@ def _inside(room: Room, footprint: Any, margin: float) -> bool:
     return all(room.contains(x, y, margin) for x, y in footprint_corners(footprint))
 
 
+def _ahead_of(rng: np.random.Generator, p: OfficeAheadParams, start: Start) -> tuple[float, float]:
+    """A centre in the sector ahead of ``start`` (``OfficeAheadParams.ahead_*``), metres."""
+    distance = draw_uniform(rng, p.ahead_distance_range_m)
+    bearing = math.radians(
+        start.yaw_deg + draw_uniform(rng, (-p.ahead_half_angle_deg, p.ahead_half_angle_deg))
+    )
+    return (start.x + distance * math.cos(bearing), start.y + distance * math.sin(bearing))
+
+
 def draw_office(rng: np.random.Generator, p: OfficeParams) -> DrawnRoom:
     """The room, start pose and objects of an ``office`` scene (:class:`OfficeParams`)."""
     room = Room(
@@ -406,8 +416,19 @@ def draw_office(rng: np.random.Generator, p: OfficeParams) -> DrawnRoom:
     for kind, count in OFFICE_KINDS.items():
         for _ in range(getattr(p, count)):
             footprint, build = _office_thing(rng, p, kind)
-            for _try in range(p.max_tries_per_object):
-                centre = (draw_uniform(rng, (x0, x1)), draw_uniform(rng, (y0, y1)))
+            # Only office-ahead draws the choice, so that office keeps its rooms draw for draw.
+            ahead = isinstance(p, OfficeAheadParams) and bool(rng.random() < p.ahead_share)
+            for attempt in range(p.max_tries_per_object):
+                # An object that finds no place ahead in half its tries goes anywhere, so that
+                # the room keeps its counts.
+                centre = (
+                    _ahead_of(rng, p, start)
+                    if ahead and attempt < p.max_tries_per_object // 2
+                    else (
+                        draw_uniform(rng, (x0, x1)),
+                        draw_uniform(rng, (y0, y1)),
+                    )
+                )
                 here = footprint(centre)
                 near = math.hypot(centre[0] - start.x, centre[1] - start.y)
                 if (

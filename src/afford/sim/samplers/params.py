@@ -34,6 +34,7 @@ __all__ = [
     "GapParams",
     "FurnitureParams",
     "OfficeParams",
+    "OfficeAheadParams",
     "CLUTTER_TYPES",
     "FURNITURE_TYPES",
     "ROBOT_HALF_LENGTH_M",
@@ -92,6 +93,10 @@ RobotHalf = _within(0.0, MAX_ROBOT_HALF_M, open_low=True)
 #: How many objects, how many tries.
 Count = Annotated[int, Strict(), Field(ge=0, le=MAX_OBJECTS)]
 Tries = Annotated[int, Strict(), Field(gt=0, le=MAX_TRIES)]
+#: A share of draws, in [0, 1].
+Share = _within(0.0, 1.0)
+#: A half angle of a sector, degrees in [0, 180].
+HalfAngle = _within(0.0, 180.0)
 #: Slopes of a ramp: a size range within [0, 89] degrees.
 SlopeRange = tuple[_within(0.0, 89.0), _within(0.0, 89.0, open_low=True)]
 #: Directions of a trench's normal within [-89, 89] degrees (a trench along x is never met).
@@ -481,3 +486,27 @@ class OfficeParams:
                 self.coat_hanger_foot_span_m,
                 "must exceed the pole's diameter",
             )
+
+
+@frozen
+class OfficeAheadParams(OfficeParams):
+    """Parameters of ``office-ahead`` (beyond the paper): ``office``'s room, with a share of its
+    objects drawn in the robot's way, from a start near things and walls.
+
+    Each object's centre is drawn, with probability ``ahead_share`` (one draw per object), at a
+    distance uniform in ``ahead_distance_range_m`` from the start point and a bearing uniform
+    within ``ahead_half_angle_deg`` of the start's heading, instead of anywhere in the room; the
+    same checks as ``office``'s then keep it off the walls, the start and the other objects (one
+    that finds no place ahead in half its tries is placed anywhere, so the counts hold). The
+    start may come as near things (``start_clearance_m``) and walls (``start_wall_margin_m``) as
+    the robot meets them while it drives. So the 0.70 m drives meet what rooms crowd into them (a
+    ball before a wall, a chair behind a lying cylinder, two things at once), which a uniform
+    placement seldom puts there; the labels still come from the physics alone. A separate
+    sampler, so that every ``office`` record and seed keeps its rooms draw for draw.
+    """
+
+    start_clearance_m: Margin = 0.35
+    start_wall_margin_m: Margin = 0.05
+    ahead_share: Share = 0.5
+    ahead_distance_range_m: SizeRange = (0.3, 1.6)
+    ahead_half_angle_deg: HalfAngle = 80.0

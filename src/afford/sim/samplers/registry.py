@@ -29,6 +29,7 @@ from afford.sim.samplers.params import (
     FurnitureParams,
     GapParams,
     HangingParams,
+    OfficeAheadParams,
     OfficeParams,
     RampParams,
 )
@@ -88,6 +89,12 @@ SAMPLERS: dict[str, Sampler] = {
             OfficeParams,
             draw_office,
             "a walled room of office objects and the robot's start pose in it (paper 5.5)",
+        ),
+        Sampler(
+            "office-ahead",
+            OfficeAheadParams,
+            draw_office,
+            "office's room with half its objects in the robot's way, from near poses (rooms)",
         ),
     )
 }
