@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -24,7 +25,7 @@ import numpy as np
 from afford.experiments import clutter
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import ECONOMY_MAX_FEATURE_SHARE, ECONOMY_TOP20_SHARES
-from afford.experiments.registry import ExperimentOutput, Headline
+from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 from afford.perception.layout import GROUPS, FeatureConfig, feature_table
 
 __all__ = [
@@ -38,6 +39,7 @@ __all__ = [
     "time_predictions",
     "time_extraction",
     "run",
+    "render",
 ]
 
 #: How far below the best accuracy an ``n`` may be and still count as enough (1 point).
@@ -357,17 +359,15 @@ def _curve(
 
 
 def run(ctx: ExperimentContext) -> ExperimentOutput:
-    """Learn (cached), cross-validate every n, rank and place the features, time predictions."""
-    from afford._files import atomic_savefig
+    """Learn (cached), cross-validate every n, rank and place the features, time predictions:
+    every number of the report and its figures in the results (:func:`render` draws them)."""
     from afford.behaviours import BEHAVIOUR_ANGLES_DEG
+    from afford.config import to_dict
     from afford.errors import InputError
     from afford.experiments.economy_plot import (
         cell_relevance,
-        curve_figure,
         fine_relevance,
-        markdown,
         paper_numbers,
-        relevance_figure,
         relevance_rows,
     )
     from afford.io.datasets import open_dataset
@@ -413,10 +413,6 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     timing["predict_overhead_ms"] = timing["selected_ms"] - timing["extract_used_ms"]
     ctx.say(1, 1, "timed")
 
-    atomic_savefig(ctx.folder / "accuracy_vs_n.png", curve_figure(curve, smallest), dpi=120)
-    atomic_savefig(
-        ctx.folder / "relevance.png", relevance_figure(fine, names, feature_config), dpi=120
-    )
     angles = dict(zip(names, BEHAVIOUR_ANGLES_DEG, strict=False)) if len(names) == 7 else {}
     go_forward = next((n for n, a in angles.items() if a == 0.0), names[0])
     cell_rows, band_rows = relevance_rows(cells, fine, names, angles, feature_config)
@@ -445,6 +441,8 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         "bands": band_rows,
         "economy": timing,
         "paper": paper_numbers(length),
+        # The layout Figure 8's cells are drawn on (render has no model to ask).
+        "feature_config": to_dict(feature_config),
     }
     headline = [
         Headline(
@@ -468,7 +466,50 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     ]
     return ExperimentOutput(
         results=results,
-        markdown=markdown(sizes, results),
+        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=["accuracy_vs_n.png", "relevance.png"],
+        figures=list(FIGURES),
     )
+
+
+#: The figures of the report.
+FIGURES = ("accuracy_vs_n.png", "relevance.png")
+
+
+def render(results: dict[str, Any], folder: Path) -> Rendered:
+    """The report from ``results.json`` alone: both figures into ``folder``, the body returned.
+
+    Parameters
+    ----------
+    results : dict
+        :func:`run`'s results as ``results.json`` holds them.
+    folder : path
+        Where ``accuracy_vs_n.png`` and ``relevance.png`` are written.
+
+    Returns
+    -------
+    Rendered
+    """
+    from afford._files import atomic_savefig
+    from afford.config import from_dict
+    from afford.experiments.economy_plot import (
+        cells_from_rows,
+        curve_figure,
+        fine_relevance,
+        markdown,
+        relevance_figure,
+    )
+
+    folder = Path(folder)
+    names = results["behaviours"]
+    feature_config = from_dict(FeatureConfig, results["feature_config"])
+    curve = curve_figure(
+        results["accuracy_vs_n"],
+        results["smallest_n_within_1pt"],
+        paper_share=results["paper"]["max_feature_share"],
+    )
+    atomic_savefig(folder / FIGURES[0], curve, dpi=120)
+    cells = cells_from_rows(results["cell_relevance"], names, feature_config.n_cells)
+    fine = fine_relevance(cells, feature_config)
+    atomic_savefig(folder / FIGURES[1], relevance_figure(fine, names, feature_config), dpi=120)
+    return Rendered(markdown=markdown(results["sizes"], results), figures=list(FIGURES))

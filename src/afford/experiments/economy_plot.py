@@ -22,6 +22,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "cell_relevance",
+    "cells_from_rows",
     "fine_relevance",
     "band_shares",
     "relevance_rows",
@@ -52,6 +53,32 @@ def cell_relevance(
             minlength=feature_config.n_cells,
         )
     return out
+
+
+def cells_from_rows(
+    rows: Sequence[Mapping[str, Any]], names: Sequence[str], n_cells: int
+) -> np.ndarray:
+    """:func:`cell_relevance` back from the results' ``cell_relevance`` rows (JSON floats are
+    exact, so the figure drawn from them is the one drawn from the model).
+
+    Parameters
+    ----------
+    rows : sequence of mapping
+        ``behaviour``, ``cell``, ``relevance`` (:func:`relevance_rows`).
+    names : sequence of str
+        The behaviours, in the array's order.
+    n_cells : int
+        The layout's cells (``FeatureConfig.n_cells``).
+
+    Returns
+    -------
+    (k, n_cells) float64
+    """
+    index = {name: b for b, name in enumerate(names)}
+    cells = np.zeros((len(names), int(n_cells)))
+    for row in rows:
+        cells[index[row["behaviour"]], int(row["cell"])] = float(row["relevance"])
+    return cells
 
 
 def fine_relevance(cells: np.ndarray, feature_config: FeatureConfig) -> np.ndarray:
@@ -191,10 +218,22 @@ def relevance_figure(
 
 
 def curve_figure(
-    rows: Sequence[Mapping[str, Any]], smallest: Sequence[Mapping[str, Any]]
+    rows: Sequence[Mapping[str, Any]],
+    smallest: Sequence[Mapping[str, Any]],
+    *,
+    paper_share: float,
 ) -> Figure:
     """Accuracy against the number of features per behaviour (log axis), the smallest ``n``
-    within 1 point of each behaviour's best marked, and the paper's 10 % of the features.
+    within 1 point of each behaviour's best marked, and the paper's share of the features.
+
+    Parameters
+    ----------
+    rows : sequence of mapping
+        The results' ``accuracy_vs_n``.
+    smallest : sequence of mapping
+        The results' ``smallest_n_within_1pt``.
+    paper_share : float
+        The paper's largest share of the features that suffices (its 10 %).
 
     Returns
     -------
@@ -202,8 +241,6 @@ def curve_figure(
         One axes, one line per behaviour (accuracy in %).
     """
     from matplotlib.figure import Figure
-
-    from afford.experiments.paper import ECONOMY_MAX_FEATURE_SHARE
 
     figure = Figure(figsize=(7.5, 4.2))
     ax = figure.add_subplot()
@@ -218,11 +255,11 @@ def curve_figure(
         )
         ax.plot([pick["n"]], [100 * pick["accuracy"]], "*", ms=11, color=line.get_color())
     ax.axvline(
-        ECONOMY_MAX_FEATURE_SHARE * length,
+        paper_share * length,
         color="grey",
         ls=":",
         lw=1,
-        label=f"paper: {100 * ECONOMY_MAX_FEATURE_SHARE:.0f} % of the features",
+        label=f"paper: {100 * paper_share:.0f} % of the features",
     )
     ax.set_xscale("log", base=2)
     ticks = sorted({r["n"] for r in rows})
