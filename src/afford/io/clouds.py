@@ -8,7 +8,8 @@ Readers (docs/io.md says why):
   is refused, a claimed size larger than the file too);
 * PLY: a small reader of our own (:func:`afford.io.ply.read_ply`; the well-kept ``plyfile`` is
   GPL-3, which an MIT package should not make a dependency of);
-* PCD: ``pypcd4`` (BSD-3), after a check of its header's claimed sizes against the file.
+* PCD: ``pypcd4`` (BSD-3), after :mod:`afford.io.pcd` has checked its header whole (every line
+  against every other, and the claimed sizes against the file).
 
 Every reader needs fields ``x``, ``y``, ``z`` of float32 or float64 (an integer cloud's unit
 would be a guess) and refuses anything else with one :class:`afford.errors.InputError`.
@@ -26,6 +27,7 @@ import numpy as np
 
 from afford.errors import InputError
 from afford.io.npy import ZIP_MAGIC, NpyHeader, read_npy_header
+from afford.io.pcd import read_pcd_points
 from afford.io.ply import read_ply
 
 __all__ = [
@@ -39,8 +41,6 @@ __all__ = [
 
 #: File suffixes :func:`read_cloud` reads.
 CLOUD_SUFFIXES = (".npy", ".npz", ".ply", ".pcd")
-#: The most header bytes of a PCD file.
-MAX_HEADER_BYTES = 1 << 20
 
 
 @dataclasses.dataclass(frozen=True)
@@ -222,107 +222,21 @@ def _read_ply(path: Path, *, field: str) -> LoadedCloud:
 
 
 def read_pcd(path: str | os.PathLike, *, field: str = "INPUT") -> LoadedCloud:
-    """A PCD file (ASCII, binary or binary_compressed) through ``pypcd4``.
-
-    The header's claimed sizes are checked against the file first (a header claiming 10^12
-    points would otherwise be allocated).
+    """A PCD file (ASCII, binary or binary_compressed): its header checked whole first
+    (:func:`afford.io.pcd.check_pcd_header`), then read by ``pypcd4``.
 
     Raises
     ------
     InputError
-        ``pypcd4`` missing, a malformed header, no float x/y/z, fewer data than claimed.
+        ``pypcd4`` missing, a header whose lines disagree, no float x/y/z, fewer data than
+        claimed, a body that does not decode.
     """
-    try:
-        from pydantic import ValidationError
-        from pypcd4 import MetaData, PointCloud
-    except ImportError:
-        raise InputError(
-            field, str(path), "reading .pcd needs pypcd4: pip install 'afford[sensors]'"
-        ) from None
-    path = Path(path)
-    where = str(path)
-    try:
-        with path.open("rb") as handle:
-            lines, start = _pcd_header_lines(handle, field, where)
-            try:
-                meta = MetaData.parse_header(lines)
-            except (ValidationError, ValueError, IndexError) as error:
-                reason = str(error).splitlines()[0]
-                raise InputError(field, where, f"malformed PCD header ({reason})") from None
-            if "x" not in meta.fields or "y" not in meta.fields or "z" not in meta.fields:
-                raise InputError(
-                    field,
-                    where,
-                    f"a cloud needs fields x, y, z (fields: {', '.join(meta.fields)})",
-                )
-            _check_pcd_sizes(handle, meta, start, field, where)
-            handle.seek(0)
-            cloud = PointCloud.from_fileobj(handle)
-    except OSError as error:
-        raise InputError(field, where, f"cannot be read ({error.strerror})") from None
-    except (ValueError, RuntimeError) as error:
-        if isinstance(error, InputError):
-            raise
-        raise InputError(field, where, f"is not a readable PCD file ({error})") from None
-    array = cloud.pc_data
-    points = xyz_from_structured(array, field=field, where=where)
-    shape = (meta.height, meta.width) if meta.height > 1 else (meta.points,)
+    records, header = read_pcd_points(path, field=field)
+    points = xyz_from_structured(records, field=field, where=str(path))
+    shape = (header.height, header.width) if header.height > 1 else (header.points,)
     if math.prod(shape) != points.shape[0]:
         shape = (points.shape[0],)
-    return LoadedCloud(points, shape, tuple(meta.fields), f"pcd {meta.data.value}")
-
-
-def _pcd_header_lines(handle, field: str, where: str) -> tuple[list[str], int]:
-    """The header's lines (without comments) and the offset of the data."""
-    lines: list[str] = []
-    read = 0
-    while True:
-        raw = handle.readline(MAX_HEADER_BYTES)
-        read += len(raw)
-        if not raw or read > MAX_HEADER_BYTES:
-            raise InputError(field, where, "PCD header has no DATA line")
-        line = raw.decode("ascii", errors="replace").strip()
-        if not line or line.startswith("#"):
-            continue
-        lines.append(line)
-        if line.upper().startswith("DATA"):
-            return lines, handle.tell()
-        if len(lines) >= 10:
-            raise InputError(field, where, "PCD header: DATA must be its tenth line or earlier")
-
-
-def _check_pcd_sizes(handle, meta, start: int, field: str, where: str) -> None:
-    if meta.points != meta.width * meta.height:
-        raise InputError(
-            field,
-            where,
-            f"PCD header: POINTS {meta.points} is not WIDTH x HEIGHT {meta.width} x {meta.height}",
-        )
-    itemsize = meta.build_dtype().itemsize
-    size = os.fstat(handle.fileno()).st_size - start
-    encoding = meta.data.value
-    if encoding == "binary" and meta.points * itemsize > size:
-        raise InputError(
-            field,
-            where,
-            f"is truncated: {meta.points} points need {meta.points * itemsize} bytes, "
-            f"{size} are there",
-        )
-    if encoding in ("binary_compressed", "binaryscompressed") and meta.points:
-        handle.seek(start)
-        sizes = handle.read(8)
-        if len(sizes) < 8:
-            raise InputError(field, where, "is truncated: no compressed sizes after DATA")
-        compressed, uncompressed = np.frombuffer(sizes, "<u4")
-        if compressed > size - 8 or uncompressed != meta.points * itemsize:
-            raise InputError(
-                field,
-                where,
-                f"compressed sizes ({compressed}, {uncompressed}) disagree with the header or "
-                "the file",
-            )
-    if encoding == "ascii" and meta.points > size:
-        raise InputError(field, where, f"is truncated: {meta.points} points in {size} bytes")
+    return LoadedCloud(points, shape, header.fields, f"pcd {header.encoding}")
 
 
 # -- any ----------------------------------------------------------------------------------------

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import tokenize
 from typing import BinaryIO
 
 import numpy as np
@@ -66,7 +67,9 @@ def read_npy_header(handle: BinaryIO) -> NpyHeader:
             shape, fortran, dtype = npy_format.read_array_header_2_0(handle)
         else:
             raise ValueError(f"unsupported .npy format version {version}")
-    except (SyntaxError, TypeError, KeyError) as error:
+    except (SyntaxError, TypeError, KeyError, tokenize.TokenError) as error:
+        # NumPy tokenizes the header's dict before it parses it: an unclosed bracket there
+        # fails in ``tokenize``, not as a ValueError.
         raise ValueError(f"malformed .npy header ({type(error).__name__})") from None
     offset = handle.tell() - start
     return NpyHeader(

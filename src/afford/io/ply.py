@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +29,7 @@ PLY_TYPES = {
     "float": "f4", "float32": "f4", "double": "f8", "float64": "f8",
 }  # fmt: skip
 _PLY_FORMATS = {"ascii": "", "binary_little_endian": "<", "binary_big_endian": ">"}
+_END_HEADER = re.compile(rb"^end_header[ \t]*\r?$", re.MULTILINE)
 
 
 @dataclasses.dataclass
@@ -40,13 +42,14 @@ class _PlyElement:
 
 def _ply_header(data: bytes, *, field: str, where: str) -> tuple[str, list[_PlyElement], int]:
     """(format, elements, data offset) of a PLY file's bytes."""
-    end = data.find(b"end_header", 0, MAX_HEADER_BYTES)
     if not data.startswith((b"ply\n", b"ply\r\n")):
         raise InputError(field, where, "is not a PLY file (its first line is not 'ply')")
-    if end < 0:
+    # The line that is 'end_header', not the first bytes that are (a comment may hold them).
+    found = _END_HEADER.search(data, 0, MAX_HEADER_BYTES)
+    if found is None:
         raise InputError(field, where, "has no 'end_header' line in its first 1 MiB")
-    newline = data.find(b"\n", end)
-    offset = len(data) if newline < 0 else newline + 1
+    end = found.start()
+    offset = min(found.end() + 1, len(data))
     lines = data[:end].decode("ascii", errors="replace").splitlines()
     fmt = None
     elements: list[_PlyElement] = []
@@ -65,11 +68,15 @@ def _ply_header(data: bytes, *, field: str, where: str) -> tuple[str, list[_PlyE
         elif words[0] == "element":
             if len(words) != 3 or not words[2].isdigit():
                 raise bad("must be 'element NAME COUNT'")
+            if any(e.name == words[1] for e in elements):
+                raise bad(f"element {words[1]!r} is declared twice")
             elements.append(_PlyElement(words[1], int(words[2]), [], False))
         elif words[0] == "property":
             if not elements:
                 raise bad("a property before any element")
             element = elements[-1]
+            if len(words) >= 3 and any(name == words[-1] for name, _ in element.properties):
+                raise bad(f"property {words[-1]!r} of element {element.name!r} is named twice")
             if len(words) == 5 and words[1] == "list":
                 if words[2] not in PLY_TYPES or words[3] not in PLY_TYPES:
                     raise bad(f"unknown type; PLY types are {', '.join(PLY_TYPES)}")
@@ -115,6 +122,8 @@ def read_ply(path: str | os.PathLike, *, field: str = "INPUT") -> tuple[np.ndarr
     vertex = elements[index]
     if vertex.has_list:
         raise InputError(field, where, "PLY vertex element has a list property (not supported)")
+    if not vertex.properties:
+        raise InputError(field, where, "PLY vertex element has no property (a cloud needs x, y, z)")
     order = _PLY_FORMATS[fmt]
     dtype = np.dtype([(name, order + code) for name, code in vertex.properties])
     if fmt == "ascii":
