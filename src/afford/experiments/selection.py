@@ -18,16 +18,18 @@ go-forward (``turn+0``):
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import FIGURE14_ACCURACY, TABLE5_RELIEFF_RANKS, TABLE6_RIGHT
-from afford.experiments.registry import ExperimentOutput, Headline
+from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 from afford.sim.scene import Box, Cylinder, Scene, Sphere
 
-__all__ = ["FORWARD", "SIZES", "TABLE6_N", "relieff_ranks", "run", "table6_scenes"]
+__all__ = ["FORWARD", "SIZES", "TABLE6_N", "relieff_ranks", "render", "run", "table6_scenes"]
 
 #: Go-forward's behaviour index (``turn+0``).
 FORWARD = 3
@@ -151,7 +153,8 @@ def relieff_curve(X, y, order, ns, splits, C) -> list[float]:
 
 
 def run(ctx: ExperimentContext) -> ExperimentOutput:
-    """Select, rank, draw the curve, judge the eight scenes."""
+    """Select, rank, cross-validate the curve, judge the eight scenes: every number of the
+    report and its figures in the results (:func:`render` draws them)."""
     from sklearn.model_selection import StratifiedKFold
 
     from afford.io.datasets import open_dataset
@@ -215,8 +218,6 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         }  # fmt: skip
         for k, j in enumerate(selected)
     ]
-    save_figure14(curve, ctx.folder / "figure14.png")
-    save_scenes(scenes, truth, ctx.folder / "table6_scenes.png")
     results = {
         "dataset": dataset.name,
         "episodes": int(X.shape[0]),
@@ -244,6 +245,8 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             c: sum(r["right"] for r in table6 if r["classifier"] == c)
             for c in dict.fromkeys(r["classifier"] for r in table6)
         },
+        # The setups as scene JSON, so that their drawing needs no code of this version.
+        "table6_scenes": [scene.to_dict() for scene in scenes],
     }
     acc = {(r["method"], r["n"]): r["accuracy"] for r in curve}
     headline = [
@@ -258,17 +261,53 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     ]
     return ExperimentOutput(
         results=results,
-        markdown=selection_markdown(results, sizes),
+        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=["figure14.png", "table6_scenes.png"],
+        figures=list(FIGURES),
     )
 
 
 # -- the report -------------------------------------------------------------------------------
 
+#: The figures of the report.
+FIGURES = ("figure14.png", "table6_scenes.png")
 
-def save_figure14(curve: list[dict[str, Any]], path: Any) -> None:
-    """Figure 14: accuracy against n for both methods (log n axis)."""
+
+def render(results: dict[str, Any], folder: Path) -> Rendered:
+    """The report from ``results.json`` alone: both figures into ``folder``, the body returned.
+
+    Parameters
+    ----------
+    results : dict
+        :func:`run`'s results as ``results.json`` holds them.
+    folder : path
+        Where ``figure14.png`` and ``table6_scenes.png`` are written.
+
+    Returns
+    -------
+    Rendered
+    """
+    folder = Path(folder)
+    scenes = [Scene.from_dict(scene) for scene in results["table6_scenes"]]
+    truth = np.array([t["traversable"] for t in results["table6_truth"]], dtype=bool)
+    save_figure14(results["curve"], results["paper"]["curve"], folder / FIGURES[0])
+    save_scenes(scenes, truth, folder / FIGURES[1])
+    return Rendered(markdown=selection_markdown(results, results["sizes"]), figures=list(FIGURES))
+
+
+def save_figure14(
+    curve: Sequence[Mapping[str, Any]], paper: Sequence[Mapping[str, Any]], path: Any
+) -> None:
+    """Figure 14: accuracy against n for both methods (log n axis), the paper's as crosses.
+
+    Parameters
+    ----------
+    curve, paper : sequence of mapping
+        Rows ``method``, ``n``, ``accuracy``: ours (the results' ``curve``) and the paper's
+        (``paper.curve``).
+    path : path
+        The PNG written.
+    """
     from matplotlib.figure import Figure
 
     from afford._files import atomic_savefig
@@ -278,8 +317,9 @@ def save_figure14(curve: list[dict[str, Any]], path: Any) -> None:
     for method, style in (("seqfs", "o-"), ("relieff", "s-")):
         pts = [(r["n"], 100 * r["accuracy"]) for r in curve if r["method"] == method]
         ax.plot(*zip(*pts, strict=True), style, ms=3, label=method)
-    for method, row in FIGURE14_ACCURACY.items():
-        ax.plot(list(row), [100 * a for a in row.values()], "x", ms=8,
+    for method in dict.fromkeys(r["method"] for r in paper):
+        row = [r for r in paper if r["method"] == method]
+        ax.plot([r["n"] for r in row], [100 * r["accuracy"] for r in row], "x", ms=8,
                 label=f"paper {method}")  # fmt: skip
     ax.set_xscale("log")
     ax.set_xlabel("features n")
@@ -290,8 +330,17 @@ def save_figure14(curve: list[dict[str, Any]], path: Any) -> None:
     atomic_savefig(path, fig, dpi=120)
 
 
-def save_scenes(scenes: list[Scene], truth: np.ndarray, path: Any) -> None:
-    """Table 6's eight setups from above, titled with go-forward's outcome in the physics."""
+def save_scenes(scenes: Sequence[Scene], truth: np.ndarray, path: Any) -> None:
+    """Table 6's eight setups from above, titled with go-forward's outcome in the physics.
+
+    Parameters
+    ----------
+    scenes : sequence of Scene
+    truth : (8,) bool
+        Go-forward traversable in the physics, per scene.
+    path : path
+        The PNG written.
+    """
     from matplotlib.figure import Figure
 
     from afford._files import atomic_savefig
