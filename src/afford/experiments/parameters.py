@@ -36,7 +36,7 @@ from afford.behaviours import behaviour_name
 from afford.experiments import body_size, clutter
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import APPENDIX_FINDINGS, APPENDIX_MEDIUM_GRIDS
-from afford.experiments.registry import ExperimentOutput, Headline
+from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 from afford.experiments.representations import (
     CONFIGS,
     ENVIRONMENTS,
@@ -57,6 +57,7 @@ __all__ = [
     "figure18_rows",
     "findings",
     "n_values",
+    "render",
     "run",
     "spread_rows",
 ]
@@ -388,13 +389,8 @@ FIGURE17_KEYS = ("environment", "config", "behaviour", "n", "C", "accuracy", "ba
 
 
 def run(ctx: ExperimentContext) -> ExperimentOutput:
-    """Recompute the representations' features, cross-validate, summarise, draw."""
-    from afford.experiments.parameters_plot import (
-        parameters_markdown,
-        save_figure16,
-        save_figure17,
-        save_figure18,
-    )
+    """Recompute the representations' features, cross-validate, summarise: every number of
+    the report and its figures in the results (:func:`render` draws them)."""
     from afford.learning import LearningConfig
 
     sizes = ctx.sizes
@@ -409,9 +405,6 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     spread = spread_rows(best)
     fig18 = figure18_rows(rows)
     found = findings(fig16, best, spread, fig18["mean_best_n"])
-    save_figure16(fig16, ctx.folder / "figure16.png")
-    save_figure17(fig17, ctx.folder / "figure17.png")
-    save_figure18(fig18, ctx.folder / "figure18.png")
     results = {
         "datasets": {env: path.name for env, path in datasets.items()},
         "environments": {env: {"sampler": s, "paper": p} for env, (s, p) in ENVIRONMENTS.items()},
@@ -428,10 +421,45 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     }
     return ExperimentOutput(
         results=results,
-        markdown=parameters_markdown(results, sizes),
+        markdown="",  # render() writes the report from the results alone
         headline=headlines(fig16, spread, fig18["mean_best_n"], found),
-        figures=["figure16.png", "figure17.png", "figure18.png"],
+        figures=list(FIGURES),
     )
+
+
+#: The figures of the report.
+FIGURES = ("figure16.png", "figure17.png", "figure18.png")
+
+
+def render(results: dict[str, Any], folder: Path) -> Rendered:
+    """The report from ``results.json`` alone: Figures 16-18 into ``folder``, the body returned.
+
+    Parameters
+    ----------
+    results : dict
+        :func:`run`'s results as ``results.json`` holds them.
+    folder : path
+        Where the three figures are written.
+
+    Returns
+    -------
+    Rendered
+    """
+    from afford.experiments.parameters_plot import (
+        parameters_markdown,
+        save_figure16,
+        save_figure17,
+        save_figure18,
+    )
+
+    folder = Path(folder)
+    # The representations as run, in their order (the panels and bar groups follow it).
+    configs = [r["config"] for r in results["representations"]]
+    save_figure16(results["figure16"], folder / FIGURES[0], configs=configs)
+    save_figure17(results["figure17"], folder / FIGURES[1], configs=configs)
+    save_figure18(results["figure18"], folder / FIGURES[2])
+    markdown = parameters_markdown(results, results["sizes"])
+    return Rendered(markdown=markdown, figures=list(FIGURES))
 
 
 def headlines(

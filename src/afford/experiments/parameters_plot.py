@@ -1,4 +1,6 @@
-"""Figures 16-18 and the report of the ``parameters`` experiment (paper Appendix).
+"""Figures 16-18 and the report of the ``parameters`` experiment (paper Appendix), from its
+results alone (:func:`afford.experiments.parameters.render`): the representations and
+environments are the results' own, so an old report draws as it was run.
 
 Drawn with matplotlib's object API (:class:`matplotlib.figure.Figure`, saved atomically), so
 importing or drawing never switches the process's backend.
@@ -7,14 +9,14 @@ importing or drawing never switches the process's backend.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from afford._files import atomic_savefig
 from afford.experiments.formatting import percent
-from afford.experiments.representations import CONFIGS, ENVIRONMENTS, OVERLAP
+from afford.experiments.representations import OVERLAP
 
 __all__ = ["parameters_markdown", "save_figure16", "save_figure17", "save_figure18"]
 
@@ -32,15 +34,27 @@ def _pct(value: float | None) -> str:
     return percent(value, sign=False)
 
 
-def save_figure16(rows: Sequence[dict[str, Any]], path: str | os.PathLike) -> None:
+def save_figure16(
+    rows: Sequence[Mapping[str, Any]], path: str | os.PathLike, *, configs: Sequence[str]
+) -> None:
     """Figure 16: per representation, best / median / worst accuracy over the behaviours
-    against ``n`` (bars, %), go-forward's as a black mark."""
+    against ``n`` (bars, %), go-forward's as a black mark.
+
+    Parameters
+    ----------
+    rows : sequence of mapping
+        The results' ``figure16``.
+    path : path
+        The PNG written.
+    configs : sequence of str
+        The representations, one panel each, in order.
+    """
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(2.6 * len(CONFIGS), 3.4))
+    fig = Figure(figsize=(2.6 * len(configs), 3.4))
     low = min(100 * r["worst"] for r in rows)
-    axes = fig.subplots(1, len(CONFIGS), sharey=True)
-    for ax, config in zip(axes, CONFIGS, strict=True):
+    axes = fig.subplots(1, len(configs), sharey=True)
+    for ax, config in zip(axes, configs, strict=True):
         mine = [r for r in rows if r["config"] == config]
         x = np.arange(len(mine))
         for k, (key, label, colour) in enumerate(BARS):
@@ -70,9 +84,21 @@ def save_figure16(rows: Sequence[dict[str, Any]], path: str | os.PathLike) -> No
     atomic_savefig(path, fig, dpi=110)
 
 
-def save_figure17(rows: Sequence[dict[str, Any]], path: str | os.PathLike) -> None:
+def save_figure17(
+    rows: Sequence[Mapping[str, Any]], path: str | os.PathLike, *, configs: Sequence[str]
+) -> None:
     """Figure 17: per environment, each behaviour's best accuracy (over n and C) for each
-    representation, one group of bars per representation."""
+    representation, one group of bars per representation.
+
+    Parameters
+    ----------
+    rows : sequence of mapping
+        The results' ``figure17``.
+    path : path
+        The PNG written.
+    configs : sequence of str
+        The representations, one group of bars each, in order.
+    """
     from matplotlib.figure import Figure
 
     envs = list(dict.fromkeys(r["environment"] for r in rows))
@@ -85,15 +111,15 @@ def save_figure17(rows: Sequence[dict[str, Any]], path: str | os.PathLike) -> No
         width = 0.8 / len(behaviours)
         for b, behaviour in enumerate(behaviours):
             acc = {r["config"]: 100 * r["accuracy"] for r in mine if r["behaviour"] == behaviour}
-            x = np.arange(len(CONFIGS)) + (b - (len(behaviours) - 1) / 2) * width
+            x = np.arange(len(configs)) + (b - (len(behaviours) - 1) / 2) * width
             ax.bar(
                 x,
-                [acc.get(c, np.nan) for c in CONFIGS],
+                [acc.get(c, np.nan) for c in configs],
                 width=width,
                 label=behaviour,
                 color=f"C{b}",
             )
-        ax.set_xticks(np.arange(len(CONFIGS)), list(CONFIGS), fontsize=8)
+        ax.set_xticks(np.arange(len(configs)), list(configs), fontsize=8)
         ax.set_ylim(max(0.0, np.floor(low / 5) * 5 - 5), 100)
         ax.set_ylabel("best accuracy (%)")
         ax.set_title(
@@ -105,9 +131,17 @@ def save_figure17(rows: Sequence[dict[str, Any]], path: str | os.PathLike) -> No
     atomic_savefig(path, fig, dpi=110)
 
 
-def save_figure18(fig18: dict[str, Any], path: str | os.PathLike) -> None:
+def save_figure18(fig18: Mapping[str, Any], path: str | os.PathLike) -> None:
     """Figure 18: per environment, the 5 x 5-overlap accuracy against n per behaviour (thin),
-    their mean (thick) and each behaviour's best n (dots)."""
+    their mean (thick) and each behaviour's best n (dots).
+
+    Parameters
+    ----------
+    fig18 : mapping
+        The results' ``figure18`` (``curve``, ``mean``, ``best_n``, ``mean_best_n``).
+    path : path
+        The PNG written.
+    """
     from matplotlib.figure import Figure
 
     envs = list(dict.fromkeys(r["environment"] for r in fig18["curve"]))
@@ -143,9 +177,25 @@ def save_figure18(fig18: dict[str, Any], path: str | os.PathLike) -> None:
     atomic_savefig(path, fig, dpi=110)
 
 
-def parameters_markdown(results: dict[str, Any], sizes: dict[str, Any]) -> str:
+def parameters_markdown(results: Mapping[str, Any], sizes: Mapping[str, Any]) -> str:
     """The report's body: the choices, the representations, Figures 16-18's numbers, the
-    Appendix's findings."""
+    Appendix's findings.
+
+    Parameters
+    ----------
+    results : mapping
+        The experiment's results (``results.json``): its representations and environments
+        are the ones written.
+    sizes : mapping
+        The run's sizes (``results["sizes"]``).
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    configs = [r["config"] for r in results["representations"]]
+    environments = {env: e["paper"] for env, e in results["environments"].items()}
     C = ", ".join(f"{c:g}" for c in sizes["C_grid"])
     m = sizes["n_iterations"]
     relieff_m = "every training episode" if m == "all" else m
@@ -155,7 +205,7 @@ def parameters_markdown(results: dict[str, Any], sizes: dict[str, Any]) -> str:
         "Environments: "
         + "; ".join(
             f"`{env}` = {paper}, `{results['datasets'][env]}` ({sizes[f'{env}_episodes']} episodes)"
-            for env, (_, paper) in ENVIRONMENTS.items()
+            for env, paper in environments.items()
         )
         + ".",
         "",
@@ -188,7 +238,7 @@ def parameters_markdown(results: dict[str, Any], sizes: dict[str, Any]) -> str:
     lines += ["", "![Figure 16](figure16.png)", ""]
     fig17 = results["figure17"]
     spread = {(r["environment"], r["config"]): r for r in results["spread"]}
-    for env, (_, paper) in ENVIRONMENTS.items():
+    for env, paper in environments.items():
         mine = [r for r in fig17 if r["environment"] == env]
         behaviours = list(dict.fromkeys(r["behaviour"] for r in mine))
         cell = {(r["config"], r["behaviour"]): r for r in mine}
@@ -203,7 +253,7 @@ def parameters_markdown(results: dict[str, Any], sizes: dict[str, Any]) -> str:
             + " | mean | worst | range |",
             "|---|" + "---:|" * (len(behaviours) + 3),
         ]
-        for config in CONFIGS:
+        for config in configs:
             if (env, config) not in spread:
                 continue
             cells = [
@@ -224,8 +274,8 @@ def parameters_markdown(results: dict[str, Any], sizes: dict[str, Any]) -> str:
         "",
         f"## Figure 18: the best n per behaviour ({OVERLAP})",
         "",
-        "| behaviour | " + " | ".join(f"{env}: best n | accuracy" for env in ENVIRONMENTS) + " |",
-        "|---|" + "---:|---:|" * len(ENVIRONMENTS),
+        "| behaviour | " + " | ".join(f"{env}: best n | accuracy" for env in environments) + " |",
+        "|---|" + "---:|---:|" * len(environments),
     ]
     best_n = {(r["environment"], r["behaviour"]): r for r in results["figure18"]["best_n"]}
     for behaviour in dict.fromkeys(r["behaviour"] for r in results["figure18"]["best_n"]):
@@ -233,11 +283,11 @@ def parameters_markdown(results: dict[str, Any], sizes: dict[str, Any]) -> str:
             f"{best_n[env, behaviour]['n']} | {_pct(best_n[env, behaviour]['accuracy'])}"
             if (env, behaviour) in best_n
             else "- | -"
-            for env in ENVIRONMENTS
+            for env in environments
         ]
         lines.append(f"| `{behaviour}` | " + " | ".join(cells) + " |")
     means = results["figure18"]["mean_best_n"]
-    lines.append("| mean | " + " | ".join(f"{means[env]:.1f} | " for env in ENVIRONMENTS) + "|")
+    lines.append("| mean | " + " | ".join(f"{means[env]:.1f} | " for env in environments) + "|")
     lines += [
         "",
         "![Figure 18](figure18.png)",
