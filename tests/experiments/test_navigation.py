@@ -4,11 +4,17 @@ numbers of the report in results.json, the figures, and a cached run reused."""
 from __future__ import annotations
 
 import json
+import shutil
+from pathlib import Path
 
 from _report_numbers import missing_numbers
 
+from afford.cli import main
 from afford.experiments.navigation import CONTROLLERS, METRICS, SIZES
-from afford.experiments.runner import run_experiment
+from afford.experiments.navigation_report import DRAWN_FILE
+from afford.experiments.runner import render_report, run_experiment
+
+RUNS = Path(__file__).resolve().parents[2] / "reproduction" / "runs"
 
 
 def test_navigation_quick_end_to_end(tmp_path, experiment_cache):
@@ -40,6 +46,16 @@ def test_navigation_quick_end_to_end(tmp_path, experiment_cache):
     report = (folder / "report.md").read_text()
     assert missing_numbers(report, saved) == []
     assert results["headline"][0]["name"] == "aggressive: distance"
+    # The figures' runs lie beside the results, and the report comes back from the two alone.
+    assert saved["data_files"] == [DRAWN_FILE] and (folder / DRAWN_FILE).is_file()
+    rendered = tmp_path / "rendered" / "navigation"
+    rendered.mkdir(parents=True)
+    for name in ("results.json", DRAWN_FILE):
+        shutil.copy(folder / name, rendered / name)
+    done = render_report(rendered)
+    assert done["figures"] == saved["figures"]
+    for name in ["report.md", *saved["figures"]]:
+        assert (rendered / name).read_bytes() == (folder / name).read_bytes(), name
     # Every run is cached on its own: a second report reuses them all (and is identical).
     again = run_experiment(
         "navigation",
@@ -50,3 +66,13 @@ def test_navigation_quick_end_to_end(tmp_path, experiment_cache):
         workers=1,
     )
     assert again["controllers"] == saved["controllers"]
+
+
+def test_render_without_the_drawn_runs_is_refused_in_one_line(tmp_path, capsys):
+    folder = tmp_path / "navigation"
+    folder.mkdir()
+    shutil.copy(RUNS / "seed-0" / "navigation" / "results.json", folder / "results.json")
+    assert main(["experiment", "navigation", "--render", str(folder)]) == 2
+    err = capsys.readouterr().err
+    assert DRAWN_FILE in err and len(err.strip().splitlines()) == 1
+    assert sorted(p.name for p in folder.iterdir()) == ["results.json"]

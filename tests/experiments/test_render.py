@@ -4,6 +4,7 @@ byte, figures included; the others are refused in one line."""
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 
@@ -40,9 +41,13 @@ def test_a_committed_report_re_renders_byte_for_byte(report, tmp_path):
     folder = tmp_path / report.name
     folder.mkdir()
     shutil.copy(report / "results.json", folder / "results.json")
+    # Data too large for results.json that render reads beside it (navigation's drawn runs).
+    data_files = json.loads((report / "results.json").read_text()).get("data_files", [])
+    for name in data_files:
+        shutil.copy(report / name, folder / name)
     done = render_report(folder)
     written = sorted(p.name for p in folder.iterdir())
-    assert written == sorted(["results.json", "report.md", *done["figures"]])
+    assert written == sorted(["results.json", "report.md", *data_files, *done["figures"]])
     for name in ["report.md", *done["figures"]]:
         assert (folder / name).read_bytes() == (report / name).read_bytes(), name
 

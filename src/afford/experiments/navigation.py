@@ -8,11 +8,17 @@ in the same rooms from the same start with the same scanner noise (room ``k`` of
 seed ``s`` is ``office`` drawn from ``scene_seed(s, "navigation-room", k)``), for the same
 number of steps; a run ends early only if the robot tips over or falls. The numbers per run
 are :func:`afford.envs.metrics.summarise`'s; the report gives their mean and spread over rooms.
+
+The runs the figures draw (room 0 by the aggressive and the cautious controller, the ball
+passage by each goal controller) are driven again with every step kept and written beside
+``results.json`` (:mod:`afford.experiments.navigation_report`'s ``DRAWN_FILE``), from which
+:func:`render` redraws the report without any physics.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -26,9 +32,16 @@ from afford.experiments.navigation_goals import (
     passage_table,
     run_goal,
 )
-from afford.experiments.registry import ExperimentOutput, Headline
+from afford.experiments.navigation_report import (
+    DRAWN_FILE,
+    ROOM_RUNS,
+    drawn_data,
+    figure_names,
+    save_drawn,
+)
+from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 
-__all__ = ["CONTROLLERS", "METRICS", "SIZES", "run", "run_room"]
+__all__ = ["CONTROLLERS", "METRICS", "SIZES", "render", "run", "run_room"]
 
 #: Sizes per scale (the model's are the ``clutter`` experiment's, so its cache is shared).
 SIZES: dict[str, dict[str, Any]] = {
@@ -133,54 +146,11 @@ def start_accuracy(model: Any, room_seeds: Sequence[int]) -> dict[str, Any]:
     }
 
 
-def _start_markdown(start: dict[str, Any]) -> str:
-    from afford.behaviours import BEHAVIOUR_NAMES
-
-    def pct(values: Sequence[float]) -> str:
-        return " | ".join(f"{100 * v:.0f} %" for v in values)
-
-    return "\n".join(
-        [
-            "| at the rooms' start poses | " + " | ".join(BEHAVIOUR_NAMES) + " |",
-            "|---|" + "---:|" * len(BEHAVIOUR_NAMES),
-            f"| accuracy | {pct(start['accuracy'])} |",
-            f"| afforded in physics | {pct(start['true_rate'])} |",
-            f"| predicted afforded | {pct(start['predicted_rate'])} |",
-        ]
-    )
-
-
 def _spread(values: Sequence[Any]) -> dict[str, Any]:
     numbers = [float(v) for v in values if v is not None]
     if not numbers:
         return {"mean": None, "std": None, "n": 0}
     return {"mean": float(np.mean(numbers)), "std": float(np.std(numbers)), "n": len(numbers)}
-
-
-def _table(rows: dict[str, dict[str, Any]]) -> str:
-    header = "| quantity (mean ± sd over rooms) | " + " | ".join(CONTROLLERS) + " |"
-    lines = [header, "|---|" + "---:|" * len(CONTROLLERS)]
-    for key, label, unit in METRICS:
-        cells = []
-        for name in CONTROLLERS:
-            spread = rows[name]["per_room"][key]
-            if spread["mean"] is None:
-                cells.append("-")
-            else:
-                cells.append(f"{spread['mean']:.2f} ± {spread['std']:.2f}")
-        lines.append(f"| {label}{f' ({unit})' if unit else ''} | " + " | ".join(cells) + " |")
-    for key, label in (
-        ("pooled_collisions_per_100m", "collisions"),
-        ("pooled_move_failures_per_100m", "failed moves"),
-        ("pooled_recovery_failures_per_100m", "failed recoveries"),
-    ):
-        pooled = [rows[name][key] for name in CONTROLLERS]
-        lines.append(
-            f"| {label} per 100 m, pooled | "
-            + " | ".join("-" if v is None else f"{v:.1f}" for v in pooled)
-            + " |"
-        )
-    return "\n".join(lines)
 
 
 def _summaries(ctx: ExperimentContext, model_path: str) -> list[dict[str, Any]]:
@@ -240,11 +210,27 @@ def _goal_summaries(ctx: ExperimentContext, model_path: str) -> tuple[list, list
     return ctx.memo_map(run_goal, rooms, "to goals"), ctx.memo_map(run_goal, passage, "passage")
 
 
+def _drawn_runs(ctx: ExperimentContext, model_path: str) -> dict[str, Any]:
+    """The runs the figures draw, driven again (the runs are deterministic) keeping what the
+    summaries leave out: the ball passage by every goal controller, and room 0 by the
+    aggressive and the cautious one with the scans of the marked situations (Figures 11-13)."""
+    from afford.experiments.sweeps import scene_seed
+
+    sizes = ctx.sizes
+    runs = {}
+    for name in GOAL_CONTROLLERS:
+        task = (0, ctx.seed, name, model_path, sizes["passage_steps"], ball_passage(), True)
+        runs[f"passage-{name}"] = run_goal(task)["run"]
+    seed0 = scene_seed(ctx.seed, ROOM_LABEL, 0)
+    for name, _ in ROOM_RUNS:
+        runs[name] = run_room((0, seed0, name, model_path, sizes["steps"], True))["run"]
+    return runs
+
+
 def run(ctx: ExperimentContext) -> ExperimentOutput:
-    """Learn the clutter model, drive every controller in every room, draw Figures 11-13."""
-    from afford._files import atomic_savefig
+    """Learn the clutter model, drive every controller in every room, and again the runs that
+    Figures 11-13 draw (kept in the folder's drawn runs)."""
     from afford.envs.metrics import per_100m
-    from afford.envs.plot import run_figure, runs_figure, situations_figure
     from afford.envs.traverse import GOAL_RADIUS_M
     from afford.experiments.clutter import learn_sampler
     from afford.experiments.sweeps import scene_seed
@@ -271,114 +257,14 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             "runs": [{k: v for k, v in s.items() if k != "run"} for s in runs],
         }
     goal_runs, passage_runs = _goal_summaries(ctx, str(learned.path))
-    goals_markdown, goal_numbers = goal_table(goal_runs)
-    passage_markdown, passage_numbers = passage_table(passage_runs)
-    again_passage = [
-        run_goal(
-            (0, ctx.seed, name, str(learned.path), sizes["passage_steps"], ball_passage(), True)
-        )
-        for name in GOAL_CONTROLLERS
-    ]
-    atomic_savefig(
-        ctx.folder / "passage.png",
-        runs_figure(
-            [r["run"] for r in again_passage],
-            titles=[
-                f"{r['controller']}: goal {'reached' if r['goal_reached'] else 'not reached'}"
-                f" ({r['steps']} steps)"
-                for r in again_passage
-            ],
-        ),
-        dpi=110,
-    )
-    # Figures 11-13: room 0 driven again by the aggressive and the cautious controller (the runs
-    # are deterministic), keeping the scans of the marked situations.
-    figures = ["passage.png"]
-    seed0 = scene_seed(ctx.seed, ROOM_LABEL, 0)
-    for name, figure_name, paper_figure in (
-        ("aggressive", "aggressive.png", "Figure 11"),
-        ("cautious", "cautious.png", "Figure 12"),
-    ):
-        again = run_room((0, seed0, name, str(learned.path), sizes["steps"], True))
-        run_ = again.pop("run")
-        marks = sorted(run_.images)
-        title = f"{paper_figure}: {name}, room 0, {len(run_.steps)} steps"
-        atomic_savefig(
-            ctx.folder / figure_name, run_figure(run_, marks=marks, title=title), dpi=120
-        )
-        figures.append(figure_name)
-        if name == "cautious" and marks:
-            records = [run_.steps[k] for k in marks]
-            figure = situations_figure(
-                [run_.images[k] for k in marks],
-                [r.considered for r in records],
-                [None if r.kind == "recovery" else r.rotate_deg for r in records],
-                titles=[
-                    f"({n}) step {r.step}: {r.kind}, {r.reason}" for n, r in enumerate(records, 1)
-                ],
-            )
-            atomic_savefig(ctx.folder / "situations.png", figure, dpi=100)
-            figures.append("situations.png")
+    _, goal_numbers = goal_table(goal_runs)
+    _, passage_numbers = passage_table(passage_runs)
+    drawn, arrays = drawn_data(_drawn_runs(ctx, str(learned.path)))
+    save_drawn(ctx.folder, arrays)
 
     def mean(name: str, key: str) -> float | None:
         return rows[name]["per_room"][key]["mean"]
 
-    body = "\n".join(
-        [
-            "## Navigation in office rooms",
-            "",
-            f"{sizes['rooms']} office rooms (sampler `office`), {sizes['steps']} steps per "
-            f"controller, the same rooms, start poses and scanner noise for all five. The model "
-            f"is the `clutter` experiment's model ({sizes['episodes']} episodes, "
-            f"{sizes['n_relevant']} features, C = "
-            f"{sizes['C']:g}; mean 5-fold accuracy {100 * learned.mean['accuracy']:.1f} %): "
-            "it never met furniture. A collision is an executed motion that failed in physics; "
-            "see docs/navigation.md for every definition and the controllers' rules.",
-            "",
-            _table(rows),
-            "",
-            "How well the model perceives in the rooms: its predictions at each room's start pose "
-            "against each behaviour tried there in physics (the clutter scenes it learned from "
-            "are objects on an open floor; a room has walls and furniture within range):",
-            "",
-            _start_markdown(start),
-            "",
-            f"Mean accuracy at the start poses: {100 * start['mean_accuracy']:.1f} % over "
-            f"{start['rooms']} rooms, against {100 * learned.mean['accuracy']:.1f} % "
-            "cross-validated on clutter; "
-            f"{start['false_afforded']} predictions of afforded where physics failed, "
-            f"{start['missed']} of not afforded where it succeeded.",
-            "",
-            "The paper shows these runs as pictures and describes them (no numbers): the "
-            "aggressive robot goes under the high table and between its legs, refuses the "
-            "coffee table and the shelf, and errs once at a coat hanger; the cautious one "
-            "refuses a single afforded behaviour between two blocked ones.",
-            "",
-            "### To a goal",
-            "",
-            f"In the first {sizes['goal_rooms']} rooms a goal drawn from the room's seed (a "
-            f"floor cell where the robot fits, at least {GOAL_MIN_DISTANCE_M:g} m from the "
-            "start, reachable among the static things), at most "
-            f"{sizes['goal_steps']} steps; reached within {GOAL_RADIUS_M:g} m. SPL is "
-            "success weighted by the shortest collision-free path over the path driven.",
-            "",
-            goals_markdown,
-            "",
-            "A passage that only balls block (a wall of fixed boxes with one 1 m gap, two balls "
-            f"in it, the goal 1.8 m beyond; at most {sizes['passage_steps']} steps): the "
-            "learned robots may push through, to the obstacle avoider a ball is a wall.",
-            "",
-            passage_markdown,
-            "",
-            "![the ball passage](passage.png)",
-            "",
-            "![aggressive](aggressive.png)",
-            "",
-            "![cautious](cautious.png)",
-            "",
-            "![situations](situations.png)" if "situations.png" in figures else "",
-        ]
-    )
     headline = [
         Headline(name="aggressive: distance", unit="m", ours=mean("aggressive", "distance_m")),
         Headline(
@@ -418,5 +304,23 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             "min_distance_m": GOAL_MIN_DISTANCE_M,
         },
         "passage": {"per_controller": passage_numbers, "runs": passage_runs},
+        "drawn": drawn,
+        # Read by render beside results.json: the drawn runs are too large for it.
+        "data_files": [DRAWN_FILE],
     }
-    return ExperimentOutput(results=results, markdown=body, headline=headline, figures=figures)
+    return ExperimentOutput(
+        results=results,
+        markdown="",  # render() writes the report from the results alone
+        headline=headline,
+        figures=figure_names(drawn),
+    )
+
+
+def render(results: dict[str, Any], folder: Path) -> Rendered:
+    """The report from ``results.json`` and the folder's drawn runs
+    (:data:`~afford.experiments.navigation_report.DRAWN_FILE`) alone: the figures into
+    ``folder``, the body returned."""
+    from afford.experiments.navigation_report import report
+
+    markdown, figures = report(results, Path(folder), controllers=CONTROLLERS, metrics=METRICS)
+    return Rendered(markdown=markdown, figures=figures)
