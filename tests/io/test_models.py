@@ -20,7 +20,7 @@ V020 = Path(__file__).parents[1] / "fixtures" / "v020"
 PROVENANCE = {
     "behaviour_names": [f"turn{a:+d}" for a in range(-60, 61, 20)],
     "rotation_deg": [float(a) for a in range(-60, 61, 20)],
-    "robot": {"mass_kg": 22.0},
+    "robot": {"total_mass_kg": 22.0},
     "training": {"dataset_id": "synthetic-21", "n_samples": 300},
     "cv": [{"accuracy": 0.9}] + [None] * 6,
     "search": [None] * 7,
@@ -85,7 +85,7 @@ def test_round_trip_is_bit_identical(data, saved, tmp_path):
     assert loaded.model.config == model.config
     np.testing.assert_array_equal(loaded.model.class_counts_, model.class_counts_)
     np.testing.assert_array_equal(loaded.model.classes_, [0, 1])
-    assert loaded.provenance["robot"] == {"mass_kg": 22.0}
+    assert loaded.provenance["robot"] == {"total_mass_kg": 22.0}
     assert loaded.provenance["cv"][0] == {"accuracy": 0.9}
     assert loaded.provenance["behaviour_names"] == PROVENANCE["behaviour_names"]
     assert loaded.model.feature_config == {"grid_size": 5, "overlap": True}

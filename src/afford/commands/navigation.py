@@ -40,9 +40,14 @@ MAX_STEPS = 10_000
 
 def check_model_body(saved: Any, robot: Any, scanner: Any, *, path: str) -> None:
     """Refuse a model learned for another robot body or scanner than the simulated one."""
-    from afford.validation import to_dict
+    from afford.sim.robot import RobotSpec
+    from afford.validation import from_dict, to_dict
 
     recorded = saved.provenance.get("robot")
+    if recorded is not None:
+        # The file's robot is a valid RobotSpec (its schema); a field it leaves out is the
+        # default, so both are compared whole, never one with a key the other lacks.
+        recorded = to_dict(from_dict(RobotSpec, recorded, where="robot"))
     if recorded is not None and recorded != to_dict(robot):
         changed = sorted(k for k, v in to_dict(robot).items() if recorded.get(k) != v)
         raise InputError(

@@ -60,8 +60,9 @@ from typing import Any
 import numpy as np
 
 from afford._files import atomic_write_bytes, check_writable
-from afford.errors import InputError
+from afford.errors import InputError, shorten
 from afford.io import model_linear, model_trees
+from afford.io.model_schema import check_metadata
 from afford.io.npy import NpyHeader, read_npy_header
 from afford.learning.boosting import BoostedAffordanceModel
 from afford.learning.model import (
@@ -234,6 +235,11 @@ def save_model(
         raise InputError(
             "model.metadata", type(error).__name__, f"not JSON-serialisable: {error}"
         ) from None
+    # What read_model would refuse is refused before it is written.
+    try:
+        check_metadata(metadata)
+    except InputError as error:
+        raise InputError(f"model metadata {error.field}", error.value, error.reason) from None
     metadata["checksum"] = {"algorithm": "sha256", "hex": _checksum(metadata, arrays)}
     members = dict(arrays)
     members["metadata"] = np.frombuffer(_canonical(metadata), dtype=np.uint8)
@@ -311,7 +317,18 @@ def read_model(path: str | os.PathLike) -> SavedModel:
         raise _refuse(path, "metadata has no sha256 checksum")
     if _checksum(metadata, arrays) != checksum.get("hex"):
         raise _refuse(path, "checksum mismatch: the file was modified or corrupted")
+    # Anyone can recompute the checksum: the content is validated whole, by schema, before
+    # anything is built from it.
+    try:
+        check_metadata(metadata)
+    except InputError as error:
+        raise _refuse(path, f"metadata {_described(error)}") from None
     return _build(path, metadata, arrays)
+
+
+def _described(error: InputError) -> str:
+    """A nested error as words for another error's reason: ``field: reason (got value)``."""
+    return f"{error.field}: {error.reason} (got {shorten(repr(error.value), 60)})"
 
 
 def _member_header(path: Path, archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> NpyHeader:
@@ -397,7 +414,7 @@ def _parse_metadata(path: Path, raw: np.ndarray) -> dict[str, Any]:
         reads = ", ".join(str(v) for v in READS[:-1]) + f" and {READS[-1]}"
         raise _refuse(path, f"model schema version {version!r}; this afford reads versions {reads}")
     kind = metadata.get("kind", "svm" if version < 3 else None)
-    if kind not in KINDS or KINDS[kind] != max(version, 2):
+    if not isinstance(kind, str) or kind not in KINDS or KINDS[kind] != max(version, 2):
         known = " and ".join(f"{name!r} (version {v})" for name, v in KINDS.items())
         raise _refuse(
             path, f"model kind {kind!r} in a version {version} file; this afford reads {known}"
