@@ -30,6 +30,7 @@ from afford.experiments.hanging_grid import (
     draw_robot,
     grid_sweeps,
     grid_to_json,
+    plane_arrays,
     summarise_lines,
 )
 from afford.experiments.paper import ACCURACY
@@ -152,19 +153,6 @@ def critical_points(
 # -- Figure 6 ---------------------------------------------------------------------------------
 
 
-def _plane_arrays(grid: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Column x, row v, and the (nv, nx) actual and predicted outcomes (NaN: not placed) of a
-    grid's JSON."""
-    x = np.asarray(grid["x_m"])
-    v = np.asarray(grid["y_m" if grid["plane"] == "top" else "z_m"])
-    actual = np.full((v.size, x.size), np.nan)
-    predicted = np.full((v.size, x.size), np.nan)
-    cells = np.asarray(grid["cells"], dtype=int).reshape(-1, 2)
-    actual[cells[:, 0], cells[:, 1]] = np.asarray(grid["success"], dtype=float)
-    predicted[cells[:, 0], cells[:, 1]] = np.asarray(grid["predicted"], dtype=float)
-    return x, v, actual, predicted
-
-
 def draw_plane(ax: Any, grid: dict[str, Any], robot: Any) -> None:
     """One panel of Figure 6 on ``ax``: predicted not-traversable positions grey, positions
     where go-forward fails in the physics dotted red, the actual collision boundary as a red
@@ -173,7 +161,7 @@ def draw_plane(ax: Any, grid: dict[str, Any], robot: Any) -> None:
 
     from afford.behaviours import DRIVE_DISTANCE_M
 
-    x, v, actual, predicted = _plane_arrays(grid)
+    x, v, actual, predicted = plane_arrays(grid)
     step = float(grid["step_m"])
     x_edges = np.append(x - step / 2, x[-1] + step / 2)
     v_edges = np.append(v - step / 2, v[-1] + step / 2)

@@ -14,6 +14,8 @@ the scan of the same scene, trained on the hanging dataset with the top n in
 from __future__ import annotations
 
 import dataclasses
+import json
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -30,13 +32,15 @@ from afford.experiments.hanging_grid import (
     box_scene,
     draw_robot,
     grid_sweeps,
+    outcomes_to_json,
     overlaps_robot,
+    plane_arrays,
     plane_points,
 )
 from afford.experiments.paper import BOUNDARY_ACCURACY
-from afford.experiments.registry import ExperimentOutput, Headline
+from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 
-__all__ = ["SIZES", "band_positions", "run"]
+__all__ = ["SIZES", "band_positions", "draw_report", "run"]
 
 #: Sizes per scale. ``boxes_per_plane``: boxes placed in each of the two planes (half on the
 #: grid's failing side of the boundary, half on its succeeding side); ``grid_step_m``: the
@@ -54,6 +58,8 @@ SIZES: dict[str, dict[str, Any]] = {
     for (scale, sizes), boxes in zip(body_size.SIZES.items(), (24, 150), strict=True)
 }
 
+#: The report's figures: Figure 15(b) and 15(a).
+FIGURES = ("accuracy_vs_n.png", "setup.png")
 #: Candidate positions drawn per try; and the most tries before giving up on filling a stratum.
 BATCH, MAX_TRIES = 4096, 200
 
@@ -161,10 +167,16 @@ def _classifiers(
     return ctx.memo("boundary-classifiers", {"dataset": dataset.name, **key}, compute)
 
 
-def _accuracy_figure(rows: list[dict[str, Any]]) -> Any:
+def _paper(results: dict[str, Any]) -> list[tuple[int, float]]:
+    """The paper's accuracies ``(n, accuracy)`` recorded in the results, by n (its two ends)."""
+    return sorted((int(n), float(v)) for n, v in results["paper"].items())
+
+
+def _accuracy_figure(results: dict[str, Any]) -> Any:
     """Accuracy against n at the boundary, with the paper's two ends (Figure 15(b))."""
     from matplotlib.figure import Figure
 
+    rows = results["by_n"]
     figure = Figure(figsize=(6.4, 4.0))
     ax = figure.add_subplot()
     n = [r["n"] for r in rows]
@@ -175,7 +187,7 @@ def _accuracy_figure(rows: list[dict[str, Any]]) -> Any:
     ax.plot(n, [100 * r["baseline"] for r in rows], "--", color="0.5", label="majority baseline")
     cv = [np.nan if r["cv_accuracy"] is None else 100 * r["cv_accuracy"] for r in rows]
     ax.plot(n, cv, "^:", color="tab:green", label="5-fold CV on the hanging dataset")
-    paper = sorted(BOUNDARY_ACCURACY.items())
+    paper = _paper(results)
     ax.plot(
         [p[0] for p in paper],
         [100 * p[1] for p in paper],
@@ -193,21 +205,25 @@ def _accuracy_figure(rows: list[dict[str, Any]]) -> Any:
     return figure
 
 
-def _setup_figure(
-    grids: dict[str, Grid], placed: dict[str, dict[str, Any]], robot: Any, band_m: float
-) -> Any:
-    """Figure 15(a): the grids' physics, their boundary, and the boxes placed in the band."""
+def _setup_figure(results: dict[str, Any]) -> Any:
+    """Figure 15(a): the grids' physics, their boundary, and the boxes placed in the band,
+    those the classifier with the most features gets wrong marked."""
     from matplotlib.colors import ListedColormap
     from matplotlib.figure import Figure
 
+    from afford.config import from_dict
+    from afford.sim.robot import RobotSpec
+
+    robot = from_dict(RobotSpec, results["robot"], where="robot")
+    band_m = results["band_m"]
     figure = Figure(figsize=(10, 7.4))
     for k, plane in enumerate(PLANES):
-        grid, boxes = grids[plane], placed[plane]
+        grid, boxes = results["grids"][plane], results["boxes"][plane]
         ax = figure.add_subplot(2, 1, k + 1)
-        step = grid.step_m
-        x_edges = np.append(grid.x_m - step / 2, grid.x_m[-1] + step / 2)
-        v_edges = np.append(grid.v_m - step / 2, grid.v_m[-1] + step / 2)
-        shown = np.where(grid.placed, grid.success.astype(float), np.nan)
+        x, v, shown, _ = plane_arrays(grid)
+        step = float(grid["step_m"])
+        x_edges = np.append(x - step / 2, x[-1] + step / 2)
+        v_edges = np.append(v - step / 2, v[-1] + step / 2)
         ax.set_facecolor("0.9")
         ax.pcolormesh(
             x_edges,
@@ -217,14 +233,15 @@ def _setup_figure(
             vmin=0,
             vmax=1,
         )
-        ax.contour(grid.x_m, grid.v_m, np.ma.masked_invalid(shown), levels=[0.5], colors="tab:red")
-        centres, success = boxes["centres"], np.asarray(boxes["success"], dtype=bool)
+        ax.contour(x, v, np.ma.masked_invalid(shown), levels=[0.5], colors="tab:red")
+        centres = np.asarray(boxes["centres"], dtype=np.float64).reshape(-1, 3)
+        success = np.asarray(boxes["success"], dtype=bool)
         column = 1 if plane == "top" else 2
         for ok, style in ((False, {"color": "tab:red"}), (True, {"mfc": "none", "color": "b"})):
             pick = success == ok
             label = "box: fails in physics" if not ok else "box: succeeds in physics"
             ax.plot(centres[pick, 0], centres[pick, column], "o", ms=4, label=label, **style)
-        wrong = ~np.asarray(boxes["predicted_max_n"], dtype=bool) == success
+        wrong = np.asarray(boxes["predicted_max_n"], dtype=bool) != success
         ax.plot(
             centres[wrong, 0],
             centres[wrong, column],
@@ -252,8 +269,11 @@ def _setup_figure(
 
 
 def run(ctx: ExperimentContext) -> ExperimentOutput:
-    """Place the boxes, simulate and scan them, train per n, report accuracy against n."""
-    from afford._files import atomic_savefig
+    """Place the boxes, simulate and scan them, train per n: every number of the report (the
+    grids' physics and each box's outcome and prediction for Figure 15(a) too) in the results,
+    the report drawn from them alone (:func:`draw_report`)."""
+    from afford.config import to_dict
+    from afford.jsondata import json_ready
     from afford.learning.evaluation import behaviour_scores
     from afford.sim.robot import RobotSpec
 
@@ -319,8 +339,6 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     for plane in PLANES:
         boxes = placed[plane]
         count = len(boxes["success"])
-        boxes["predicted_max_n"] = last[start : start + count]
-        start += count
         success = np.asarray(boxes["success"], dtype=bool)
         boxes_json[plane] = {
             "n_boxes": count,
@@ -331,11 +349,10 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             "distance_m": boxes["distance_m"].round(6).tolist(),
             "grid_side": boxes["grid_side"].tolist(),
             "success": success.tolist(),
+            # Figure 15(a) marks the boxes the classifier with the most features gets wrong.
+            "predicted_max_n": last[start : start + count].tolist(),
         }
-    atomic_savefig(ctx.folder / "accuracy_vs_n.png", _accuracy_figure(rows), dpi=120)
-    atomic_savefig(
-        ctx.folder / "setup.png", _setup_figure(grids, placed, robot, sizes["band_m"]), dpi=120
-    )
+        start += count
     by_n = {r["n"]: r for r in rows}
     n_boxes = int(y.size)
     inside, outside = int(np.sum(~y)), int(np.sum(y))
@@ -374,17 +391,36 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         "accuracy_change": rows[-1]["accuracy"] - rows[0]["accuracy"],
         "paper_change": BOUNDARY_ACCURACY[max(BOUNDARY_ACCURACY)]
         - BOUNDARY_ACCURACY[min(BOUNDARY_ACCURACY)],
+        # Figure 15(a)'s background: body-size's grids (the same cached physics) and the body.
+        "robot": to_dict(robot),
+        "grids": {plane: outcomes_to_json(grids[plane]) for plane in PLANES},
     }
+    # Drawn from the results as results.json will hold them, so that a later render (once
+    # every committed report carries the grids and predictions) gives the same bytes.
+    as_json = json.loads(json.dumps(json_ready({**results, "sizes": sizes}, where="results")))
+    rendered = draw_report(as_json, ctx.folder)
     return ExperimentOutput(
         results=results,
-        markdown=_markdown(sizes, results),
+        markdown=rendered.markdown,
         headline=headline,
-        figures=["accuracy_vs_n.png", "setup.png"],
+        figures=rendered.figures,
     )
 
 
-def _pct(value: float | None) -> str:
-    return percent(value)
+def draw_report(results: dict[str, Any], folder: Path) -> Rendered:
+    """The report from the results alone, pure: both figures into ``folder``, the body returned.
+
+    It is what ``render`` will be: the reports committed before the results held ``grids``,
+    ``robot`` and each box's ``predicted_max_n`` cannot be drawn again without rerunning the
+    experiment (the predictions need the hanging dataset's classifier), so the module exposes
+    no ``render`` yet and its runs draw the report with this.
+    """
+    from afford._files import atomic_savefig
+
+    folder = Path(folder)
+    atomic_savefig(folder / "accuracy_vs_n.png", _accuracy_figure(results), dpi=120)
+    atomic_savefig(folder / "setup.png", _setup_figure(results), dpi=120)
+    return Rendered(markdown=_markdown(results["sizes"], results), figures=list(FIGURES))
 
 
 def _markdown(sizes: dict[str, Any], results: dict[str, Any]) -> str:
@@ -398,18 +434,19 @@ def _markdown(sizes: dict[str, Any], results: dict[str, Any]) -> str:
     ]
     for r in rows:
         table.append(
-            f"| {r['n']} | {_pct(r['accuracy'])} | {_pct(r['balanced_accuracy'])} | "
-            f"{_pct(r['baseline'])} | {_pct(r['accuracy_top'])} | {_pct(r['accuracy_side'])} | "
-            f"{r['false_afforded']} | {r['false_blocked']} | {_pct(r['cv_accuracy'])} |"
+            f"| {r['n']} | {percent(r['accuracy'])} | {percent(r['balanced_accuracy'])} | "
+            f"{percent(r['baseline'])} | {percent(r['accuracy_top'])} | "
+            f"{percent(r['accuracy_side'])} | {r['false_afforded']} | {r['false_blocked']} | "
+            f"{percent(r['cv_accuracy'])} |"
         )
     planes = [
         f"- {p}: {b['n_boxes']} boxes, {b['inside']} fail in physics (inside), {b['outside']} "
         f"succeed (outside); the nearest grid position's outcome agrees with the box's own "
-        f"physics for {_pct(b['grid_side_agrees'])}."
+        f"physics for {percent(b['grid_side_agrees'])}."
         for p, b in boxes.items()
     ]
     first, final = rows[0], rows[-1]
-    paper = BOUNDARY_ACCURACY
+    (fewest, at_fewest), (most, at_most) = _paper(results)[0], _paper(results)[-1]
     return "\n".join(
         [
             "## Set-up (Figure 15(a))",
@@ -418,12 +455,13 @@ def _markdown(sizes: dict[str, Any], results: dict[str, Any]) -> str:
             f"({100 * sizes['grid_step_m']:.0f} cm steps, the same cached physics): the "
             "midpoints between neighbouring positions of which one fails go-forward and the "
             f"other succeeds. {sizes['boxes_per_plane']} boxes per grid plane "
-            f"({100 * BOX_SIZE_M:.0f} cm cubes as in Figure 6; top view at the chassis' "
-            "mid-height, side view at y = 0) are placed at random positions, on or between the "
-            f"grid's positions, whose centre lies within {100 * sizes['band_m']:.0f} cm of that "
-            "boundary and whose box does not overlap the robot at the start; half are drawn "
-            "where the nearest grid position fails, half where it succeeds. Each box's ground "
-            "truth is go-forward in its own scene in the physics.",
+            f"({100 * results['box_size_m']:.0f} cm cubes as in Figure 6; top view at the "
+            "chassis' mid-height, side view at y = 0) are placed at random positions, on or "
+            "between the grid's positions, whose centre lies within "
+            f"{100 * sizes['band_m']:.0f} cm of that boundary and whose box does not overlap "
+            "the robot at the start; half are drawn where the nearest grid position fails, "
+            "half where it succeeds. Each box's ground truth is go-forward in its own scene in "
+            "the physics.",
             "",
             f"{results['n_boxes']} boxes: {results['inside']} inside the boundary (go-forward "
             f"fails), {results['outside']} "
@@ -437,21 +475,21 @@ def _markdown(sizes: dict[str, Any], results: dict[str, Any]) -> str:
             "",
             f"The go-forward classifier (ReliefF top n, linear SVM, C = {sizes['C']:g}) trained "
             f"on all {sizes['episodes']} hanging episodes, tested on the boxes' scans. The "
-            f"paper gives {_pct(paper[20])} at n = 20 and {_pct(paper[320])} at n = 320. The "
-            "last column is the same "
+            f"paper gives {percent(at_fewest)} at n = {fewest} and {percent(at_most)} at "
+            f"n = {most}. The last column is the same "
             "setting's 5-fold cross-validated accuracy on the hanging dataset itself (most of "
             "its scenes are far from any boundary).",
             "",
             *table,
             "",
             f"From n = {first['n']} to n = {final['n']} the accuracy at the boundary changes by "
-            f"{100 * results['accuracy_change']:+.1f} points ({_pct(first['accuracy'])} to "
-            f"{_pct(final['accuracy'])}); the paper's by {100 * results['paper_change']:+.0f} "
-            f"points. With n = {final['n']}, {final['false_afforded']} of the "
-            f"{final['errors']} errors are boxes predicted "
+            f"{100 * results['accuracy_change']:+.1f} points ({percent(first['accuracy'])} to "
+            f"{percent(final['accuracy'])}); the paper's by "
+            f"{100 * results['paper_change']:+.0f} points. With n = {final['n']}, "
+            f"{final['false_afforded']} of the {final['errors']} errors are boxes predicted "
             "traversable that block go-forward in the physics; the top view (boxes beside and "
-            f"ahead at the chassis' height) scores {_pct(final['accuracy_top'])}, the side view "
-            f"(boxes ahead, over and under) {_pct(final['accuracy_side'])}.",
+            f"ahead at the chassis' height) scores {percent(final['accuracy_top'])}, the side "
+            f"view (boxes ahead, over and under) {percent(final['accuracy_side'])}.",
             "",
             "![accuracy against n](accuracy_vs_n.png)",
         ]

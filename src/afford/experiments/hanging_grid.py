@@ -40,6 +40,8 @@ __all__ = [
     "overlaps_robot",
     "plane_extent",
     "grid_to_json",
+    "outcomes_to_json",
+    "plane_arrays",
     "plane_points",
     "sweep_robot",
     "CRITICAL_POINTS",
@@ -312,6 +314,36 @@ def grid_to_json(grid: Grid, predicted: np.ndarray, margins: np.ndarray) -> dict
         "predicted": predicted.tolist(),
         "margin": np.asarray(margins, dtype=np.float64).round(6).tolist(),
     }
+
+
+def outcomes_to_json(grid: Grid) -> dict[str, Any]:
+    """A grid's physics alone as JSON data (what a picture of its boundary needs): its axes,
+    and per placed position its cell and go-forward's outcome, keyed as :func:`grid_to_json`."""
+    return {
+        "plane": grid.plane,
+        "fixed": {"z_m" if grid.plane == "top" else "y_m": grid.fixed_m},
+        "step_m": grid.step_m,
+        "box_size_m": grid.box_size_m,
+        "x_m": grid.x_m.round(6).tolist(),
+        ("y_m" if grid.plane == "top" else "z_m"): grid.v_m.round(6).tolist(),
+        "cells": grid.cells().tolist(),
+        "success": grid.success[grid.placed].tolist(),
+    }
+
+
+def plane_arrays(grid: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Column x, row v, and the (nv, nx) actual and predicted outcomes (NaN: not placed, and
+    every predicted one NaN when the grid holds no ``predicted``) of :func:`grid_to_json`'s or
+    :func:`outcomes_to_json`'s data."""
+    x = np.asarray(grid["x_m"])
+    v = np.asarray(grid["y_m" if grid["plane"] == "top" else "z_m"])
+    actual = np.full((v.size, x.size), np.nan)
+    predicted = np.full((v.size, x.size), np.nan)
+    cells = np.asarray(grid["cells"], dtype=int).reshape(-1, 2)
+    actual[cells[:, 0], cells[:, 1]] = np.asarray(grid["success"], dtype=float)
+    if "predicted" in grid:
+        predicted[cells[:, 0], cells[:, 1]] = np.asarray(grid["predicted"], dtype=float)
+    return x, v, actual, predicted
 
 
 # -- critical points ------------------------------------------------------------------------
