@@ -355,3 +355,31 @@ def test_a_failed_swap_puts_the_old_report_back(old_report, monkeypatch):
     # Without --overwrite an existing report is refused before any work.
     with pytest.raises(InputError, match="exists; pass --overwrite"):
         demo_module.run_demo(old_report)
+
+
+def test_the_report_re_renders_byte_for_byte_from_its_results(demo, tmp_path):
+    """README.md and every figure come back from results.json and the files it names alone."""
+    from afford.experiments.demo import render_folder
+
+    out, report = demo
+    results = json.loads((out / "results.json").read_text())
+    assert {k: results[k] for k in report} == report  # the summary, and what the figures need
+    folder = tmp_path / "rendered"
+    folder.mkdir()
+    for name in ["results.json", *results["data_files"]]:
+        (folder / name).write_bytes((out / name).read_bytes())
+    rendered = render_folder(folder)
+    assert rendered.figures == results["figures"]
+    written = sorted(p.name for p in folder.iterdir())
+    assert written == sorted(
+        ["results.json", "README.md", *results["data_files"], *rendered.figures]
+    )
+    for name in ["README.md", *rendered.figures]:
+        assert (folder / name).read_bytes() == (out / name).read_bytes(), name
+    # A folder without a file its results name is refused before any figure is drawn.
+    (folder / "scene00_paths.npz").unlink()
+    for name in rendered.figures:
+        (folder / name).unlink()
+    with pytest.raises(InputError, match="lacks scene00_paths.npz"):
+        render_folder(folder)
+    assert not any((folder / name).exists() for name in rendered.figures)

@@ -7,11 +7,16 @@
    then gives;
 5. write a report folder: ``README.md`` (Markdown) with pictures of range images, outcomes,
    accuracy per behaviour and where the relevant features look (Figure 8).
+
+The report is rendered from ``results.json`` (the summary, and what the figures need) and the
+files it names (:mod:`afford.experiments.demo_report`): :func:`render_folder` rewrites it from
+them alone, as an experiment's ``render`` does.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
 import os
 import time
 from pathlib import Path
@@ -21,9 +26,17 @@ from afford import versions
 from afford._files import atomic_save_npy, atomic_write_json, atomic_write_text
 from afford.config import to_dict
 from afford.errors import InputError
-from afford.experiments.formatting import percent
+from afford.experiments.demo_report import (
+    data_files,
+    figure_names,
+    render,
+    render_folder,
+    save_paths,
+)
 from afford.experiments.report import write_report
 from afford.jsondata import json_ready
+
+__all__ = ["MAX_SCENES", "DemoConfig", "render", "render_folder", "run_demo"]
 
 #: New scenes in a report, at most: each is an episode, two pictures and a section of the
 #: README.
@@ -161,12 +174,9 @@ def _build(work: Path, out: Path, config: DemoConfig, progress: Any) -> dict[str
     import numpy as np
 
     from afford.data import explore
-    from afford.experiments.figures import save_accuracy_figure, save_relevance_figure
     from afford.io.scenes import save_scene
     from afford.learning import predict
-    from afford.learning.plot import save_prediction_figure
     from afford.sim.episode import run_episode
-    from afford.sim.plot import save_outcome_view
     from afford.sim.samplers import sample_scene
 
     stages = 5 + config.n_scenes
@@ -204,20 +214,8 @@ def _build(work: Path, out: Path, config: DemoConfig, progress: Any) -> dict[str
     stage(3, "evaluating on the held-out run")
     model, provenance = result.model, result.provenance
     evaluated = _evaluate(model, provenance, work / "model.npz", work / "heldout.zarr", shown=out)
-    save_accuracy_figure(
-        learned["behaviours"],
-        work / "accuracy_cv.png",
-        title=f"5-fold cross-validation on {learned['n_samples']} episodes",
-    )
-    save_accuracy_figure(
-        evaluated["behaviours"],
-        work / "accuracy_heldout.png",
-        title=f"held-out run of {evaluated['n_samples']} episodes",
-    )
-    save_relevance_figure(model, work / "relevance.png", provenance["behaviour_names"])
-    _, scanner = model.perception_configs()
 
-    scenes = []
+    scenes, predictions = [], []
     t0 = time.perf_counter()
     for k in range(config.n_scenes):
         stage(4 + k, f"new scene {k}: predict, then act")
@@ -235,10 +233,9 @@ def _build(work: Path, out: Path, config: DemoConfig, progress: Any) -> dict[str
             names=provenance["behaviour_names"],
             rotations_deg=provenance["rotation_deg"],
         )
-        save_prediction_figure(
-            work / f"{stem}_predicted.png", episode.range_image, predicted["behaviours"], scanner
-        )
-        save_outcome_view(scene, episode, work / f"{stem}_outcomes.png")
+        # The paths for the outcome view, too long for the results: beside them.
+        save_paths(work / f"{stem}_paths.npz", [b.trajectory for b in episode.behaviours])
+        predictions.append(predicted["behaviours"])
         afforded = [b["afforded"] for b in predicted["behaviours"]]
         actual = [bool(s) for s in episode.success]
         scenes.append(
@@ -266,7 +263,19 @@ def _build(work: Path, out: Path, config: DemoConfig, progress: Any) -> dict[str
         "wall_s": round(wall, 2),
         "versions": versions(),
     }
-    atomic_write_text(work / "README.md", _markdown(report))
+    stems = [s["scene"] for s in scenes]
+    results = {
+        **report,
+        "figures": figure_names(stems),
+        "predictions": predictions,
+        # Read by render beside results.json (the demo writes them anyway, or they are long).
+        "data_files": data_files(stems),
+    }
+    results = json_ready(results, where="results")
+    atomic_write_json(work / "results.json", results)
+    # From the results as results.json holds them, so that a re-render gives the same.
+    rendered = render(json.loads(json.dumps(results)), work)
+    atomic_write_text(work / "README.md", rendered.markdown)
     atomic_write_json(work / "summary.json", json_ready(report, where="report"))
     stage(stages, "done")
     return report
@@ -346,70 +355,3 @@ def _evaluate(
 def _brief(summary: dict[str, Any]) -> dict[str, Any]:
     keep = ("episodes", "done", "success_rate", "wall_time_s", "episodes_per_s", "workers")
     return {k: summary.get(k) for k in keep}
-
-
-def _markdown(report: dict[str, Any]) -> str:
-    learned, evaluated = report["learn"], report["evaluate"]
-    config = report["config"]
-    lines = [
-        "# afford demo",
-        "",
-        f"The robot explored {report['train']['done']} random `{config['sampler']}` scenes "
-        f"(seed {config['seed']}): in each it scanned, then tried its seven move behaviours "
-        "(rotate -60..+60 deg, then drive 0.70 m) from the same start; the physics decided "
-        f"each outcome. It then learned, per behaviour, ReliefF + a linear SVM on "
-        f"{config['n_features']} of the 3900 range-image features (C = {config['C']:g}), and "
-        f"was tested on {report['heldout']['done']} fresh episodes (seed {config['seed'] + 1}).",
-        "",
-        "| behaviour | success rate | CV accuracy | CV balanced | CV baseline | held-out "
-        "accuracy | held-out balanced | held-out baseline |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|",
-    ]
-    for cv_row, ho_row in zip(learned["behaviours"], evaluated["behaviours"], strict=True):
-        lines.append(
-            f"| {cv_row['name']} | {percent(cv_row['success_rate'])} "
-            f"| {percent(cv_row['accuracy'])} "
-            f"| {percent(cv_row['balanced_accuracy'])} | {percent(cv_row['baseline'])} "
-            f"| {percent(ho_row['accuracy'])} | {percent(ho_row['balanced_accuracy'])} "
-            f"| {percent(ho_row['baseline'])} |"
-        )
-    cv_mean, ho_mean = learned["mean"], evaluated["mean"]
-    lines += [
-        f"| **mean** | | **{percent(cv_mean['accuracy'])}** "
-        f"| {percent(cv_mean['balanced_accuracy'])}"
-        f" | {percent(cv_mean['baseline'])} | **{percent(ho_mean['accuracy'])}** "
-        f"| {percent(ho_mean['balanced_accuracy'])} | {percent(ho_mean['baseline'])} |",
-        "",
-        f"(The paper reports about 87 % from 5000 episodes; this demo learned from "
-        f"{learned['n_samples']}.)",
-        "",
-        "![cross-validated accuracy](accuracy_cv.png)",
-        "",
-        "![held-out accuracy](accuracy_heldout.png)",
-        "",
-        "## Where the relevant features look (paper Figure 8)",
-        "",
-        "![relevance](relevance.png)",
-        "",
-    ]
-    for s in report["scenes"]:
-        marks = " ".join(
-            ("afforded" if p else "not") + ("" if p == a else " (wrong)")
-            for p, a in zip(s["predicted"], s["actual"], strict=True)
-        )
-        lines += [
-            f"## {s['scene']}: {s['n_objects']} objects, {s['agree']} of 7 predicted right",
-            "",
-            f"Predicted, behaviours 0..6 (right turn to left turn): {marks}",
-            "",
-            f"![prediction]({s['scene']}_predicted.png) ![outcomes]({s['scene']}_outcomes.png)",
-            "",
-        ]
-    timings = ", ".join(f"{k} {v:.1f}" for k, v in report["timings_s"].items())
-    lines += [
-        f"Wall time {report['wall_s']:.0f} s ({timings}). Versions: "
-        + ", ".join(f"{k} {v}" for k, v in report["versions"].items())
-        + ".",
-        "",
-    ]
-    return "\n".join(lines)
