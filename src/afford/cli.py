@@ -369,7 +369,7 @@ def reproduce(
     from afford.experiments.reproduce import parse_seeds, run_reproduce
 
     if publish is not None:
-        check_publish(publish)
+        check_publish(publish, out)  # before any work: the page's folder, and no clash
 
     names = None if only is None else [n.strip() for n in only.split(",")]
     bar, update = progress_bar("reproduce")

@@ -223,12 +223,11 @@ def predict_any(
     parse_sensor_pose(sensor_pose)  # malformed: refused before anything is read
     kind = input_kind(input_path, intrinsics=parsed_k)
     refuse_flags(kind, {**flags, "--topic": topic})
-    folder = None
-    if kind == "bag":
-        check_outputs({"--out": out}, overwrite=overwrite)
-        folder = None if png is None else check_png_folder(png, overwrite)
-    else:
-        check_outputs({"--out": out, "--png": png}, overwrite=overwrite)
+    # A bag's --png is a folder of pictures, checked as one; both outputs are checked together
+    # so that they cannot clash (--out x.jsonl --png x.jsonl).
+    folders = {"--png": lambda path: check_png_folder(path, overwrite)} if kind == "bag" else {}
+    outputs = check_outputs({"--out": out, "--png": png}, overwrite=overwrite, folders=folders)
+    folder = outputs.get("--png") if kind == "bag" else None
     if kind == "range":
         from afford.commands.learning import predict_command
 

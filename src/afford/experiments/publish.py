@@ -60,11 +60,22 @@ def _manifest(figures: Path) -> list[str]:
     return [str(name) for name in listed]
 
 
-def check_publish(docs: str | os.PathLike) -> Path:
-    """``docs`` if it is an existing folder whose page afford may write; else InputError."""
+def check_publish(docs: str | os.PathLike, out: str | os.PathLike | None = None) -> Path:
+    """``docs`` if it is an existing folder whose page afford may write; else InputError.
+
+    ``out``, the reproduction's folder, must not be ``docs`` nor hold it: the page and its
+    figures would mix with the files the reproduction owns.
+    """
     docs = Path(docs)
     if path_kind(docs) != "folder":
         raise InputError("--publish", str(docs), "must be an existing folder")
+    if out is not None and docs.resolve().is_relative_to(Path(out).resolve()):
+        same = docs.resolve() == Path(out).resolve()
+        raise InputError(
+            "--publish",
+            str(docs),
+            "must differ from --out" if same else "must not lie inside --out",
+        )
     _check_page(docs / "reproduction.md")
     return docs
 
