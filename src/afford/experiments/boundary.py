@@ -14,7 +14,6 @@ the scan of the same scene, trained on the hanging dataset with the top n in
 from __future__ import annotations
 
 import dataclasses
-import json
 from pathlib import Path
 from typing import Any
 
@@ -40,7 +39,7 @@ from afford.experiments.hanging_grid import (
 from afford.experiments.paper import BOUNDARY_ACCURACY
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 
-__all__ = ["SIZES", "band_positions", "draw_report", "run"]
+__all__ = ["SIZES", "band_positions", "render", "run"]
 
 #: Sizes per scale. ``boxes_per_plane``: boxes placed in each of the two planes (half on the
 #: grid's failing side of the boundary, half on its succeeding side); ``grid_step_m``: the
@@ -270,10 +269,8 @@ def _setup_figure(results: dict[str, Any]) -> Any:
 
 def run(ctx: ExperimentContext) -> ExperimentOutput:
     """Place the boxes, simulate and scan them, train per n: every number of the report (the
-    grids' physics and each box's outcome and prediction for Figure 15(a) too) in the results,
-    the report drawn from them alone (:func:`draw_report`)."""
+    grids' physics and each box's outcome and prediction for Figure 15(a) too) in the results."""
     from afford.config import to_dict
-    from afford.jsondata import json_ready
     from afford.learning.evaluation import behaviour_scores
     from afford.sim.robot import RobotSpec
 
@@ -395,26 +392,17 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         "robot": to_dict(robot),
         "grids": {plane: outcomes_to_json(grids[plane]) for plane in PLANES},
     }
-    # Drawn from the results as results.json will hold them, so that a later render (once
-    # every committed report carries the grids and predictions) gives the same bytes.
-    as_json = json.loads(json.dumps(json_ready({**results, "sizes": sizes}, where="results")))
-    rendered = draw_report(as_json, ctx.folder)
     return ExperimentOutput(
         results=results,
-        markdown=rendered.markdown,
+        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=rendered.figures,
+        figures=list(FIGURES),
     )
 
 
-def draw_report(results: dict[str, Any], folder: Path) -> Rendered:
-    """The report from the results alone, pure: both figures into ``folder``, the body returned.
-
-    It is what ``render`` will be: the reports committed before the results held ``grids``,
-    ``robot`` and each box's ``predicted_max_n`` cannot be drawn again without rerunning the
-    experiment (the predictions need the hanging dataset's classifier), so the module exposes
-    no ``render`` yet and its runs draw the report with this.
-    """
+def render(results: dict[str, Any], folder: Path) -> Rendered:
+    """The report from ``results.json`` alone: Figure 15(b) and 15(a) into ``folder``, the body
+    returned."""
     from afford._files import atomic_savefig
 
     folder = Path(folder)

@@ -318,14 +318,19 @@ def grid_to_json(grid: Grid, predicted: np.ndarray, margins: np.ndarray) -> dict
 
 def outcomes_to_json(grid: Grid) -> dict[str, Any]:
     """A grid's physics alone as JSON data (what a picture of its boundary needs): its axes,
-    and per placed position its cell and go-forward's outcome, keyed as :func:`grid_to_json`."""
+    and per placed position its cell and go-forward's outcome, keyed as :func:`grid_to_json`.
+
+    The axes keep every bit (JSON round-trips a float exactly): the boundary's contour drawn
+    from axes rounded to 6 decimals moves some antialiased pixels, so a picture re-drawn from
+    the results would differ from the one drawn from the grid.
+    """
     return {
         "plane": grid.plane,
         "fixed": {"z_m" if grid.plane == "top" else "y_m": grid.fixed_m},
         "step_m": grid.step_m,
         "box_size_m": grid.box_size_m,
-        "x_m": grid.x_m.round(6).tolist(),
-        ("y_m" if grid.plane == "top" else "z_m"): grid.v_m.round(6).tolist(),
+        "x_m": grid.x_m.tolist(),
+        ("y_m" if grid.plane == "top" else "z_m"): grid.v_m.tolist(),
         "cells": grid.cells().tolist(),
         "success": grid.success[grid.placed].tolist(),
     }
