@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from afford.cli import main
-from afford.experiments.registry import EXPERIMENTS
+from afford.experiments.registry import EXPERIMENTS, Experiment
 from afford.experiments.runner import render_report
 
 RUNS = Path(__file__).resolve().parents[2] / "reproduction" / "runs"
@@ -52,10 +52,14 @@ def test_a_committed_report_re_renders_byte_for_byte(report, tmp_path):
         assert (folder / name).read_bytes() == (report / name).read_bytes(), name
 
 
-def test_render_refuses_what_it_cannot_render_in_one_line(tmp_path, capsys):
-    folder = tmp_path / "boundary"  # not migrated yet: its report is written while it runs
-    shutil.copytree(RUNS / "seed-0" / "boundary", folder)
-    assert main(["experiment", "boundary", "--render", str(folder)]) == 2
+def test_render_refuses_what_it_cannot_render_in_one_line(tmp_path, capsys, monkeypatch):
+    # Every registered experiment renders now, so a registered stand-in without render (its
+    # report written while it runs, no physics) is the one refused.
+    fake = Experiment(name="fake-a", section="test", title="fake-a", module="_fake_experiment")
+    monkeypatch.setitem(EXPERIMENTS, "fake-a", fake)
+    assert main(["experiment", "fake-a", "--out", str(tmp_path)]) == 0
+    capsys.readouterr()
+    assert main(["experiment", "fake-a", "--render", str(tmp_path / "fake-a")]) == 2
     err = capsys.readouterr().err
     assert "--render" in err and "rerun it" in err and len(err.strip().splitlines()) == 1
     ramps = tmp_path / "ramps"
