@@ -130,9 +130,9 @@ ROWS: dict[str, Row] = {
         ("--colour",),
     ),
     # -- simulate -----------------------------------------------------------------------------
-    "simulate missing scene": Row(("simulate", "{in}/nope.json"), ("scene", "nope.json")),
-    "simulate garbage scene": Row(("simulate", "{in}/garbage.json"), ("scene", "garbage.json")),
-    "simulate folder as scene": Row(("simulate", "{in}/a folder"), ("scene", "a folder")),
+    "simulate missing scene": Row(("simulate", "{in}/nope.json"), ("SCENE", "nope.json")),
+    "simulate garbage scene": Row(("simulate", "{in}/garbage.json"), ("SCENE", "garbage.json")),
+    "simulate folder as scene": Row(("simulate", "{in}/a folder"), ("SCENE", "a folder")),
     "simulate NaN in scene": Row(
         ("simulate", "{in}/nan.json"), ("objects[0].center[0]", "must be finite", "(got nan)")
     ),
@@ -147,7 +147,7 @@ ROWS: dict[str, Row] = {
     # -- scan ---------------------------------------------------------------------------------
     "scan missing scene": Row(("scan", "{in}/nope.json", "--out", "{out}/r.npy"), ("nope.json",)),
     "scan garbage scene": Row(
-        ("scan", "{in}/garbage.json", "--out", "{out}/r.npy"), ("scene", "garbage.json")
+        ("scan", "{in}/garbage.json", "--out", "{out}/r.npy"), ("SCENE", "garbage.json")
     ),
     "scan no --out": Row(("scan", S), ("--out",)),
     "scan existing out": Row(
@@ -247,7 +247,7 @@ ROWS: dict[str, Row] = {
         ("learn", DATA, "--out", "{out}/m.npz", "--search", "--cv", "0"), ("--cv", "0")
     ),
     "learn too few episodes": Row(
-        ("learn", DATA, "--out", "{out}/m.npz"), ("dataset", "4 done episodes", "clutter4.zarr")
+        ("learn", DATA, "--out", "{out}/m.npz"), ("DATA", "4 done episodes", "clutter4.zarr")
     ),
     "learn missing dataset": Row(("learn", "{in}/nope.zarr", "--out", "{out}/m.npz"), ("nope",)),
     "learn model file as dataset": Row(("learn", MODEL, "--out", "{out}/m.npz"), ("model20.npz",)),
@@ -337,7 +337,7 @@ ROWS: dict[str, Row] = {
         ("simulate", "{in}/crowded.json"), ("objects", "at most 100 elements")
     ),
     "simulate deeply nested scene": Row(
-        ("simulate", "{in}/deep.json"), ("scene", "deep.json", "nests deeper than")
+        ("simulate", "{in}/deep.json"), ("SCENE", "deep.json", "nests deeper than")
     ),
     "simulate seed -1": Row(("simulate", S, "--seed", "-1"), ("--seed", "-1", ">= 0")),
     "simulate png not a picture": Row(
@@ -374,10 +374,10 @@ ROWS: dict[str, Row] = {
     ),
     "learn malformed feature_config": Row(
         ("learn", "{in}/bad_feature_config.zarr", "--out", "{out}/m.npz"),
-        ("dataset", "bad_feature_config.zarr", "feature_config.grid", "unknown field"),
+        ("DATA", "bad_feature_config.zarr", "feature_config.grid", "unknown field"),
     ),
     "predict huge header": Row(
-        ("predict", MODEL, "{in}/huge_header.npy"), ("RANGE", "huge_header.npy", "claims shape")
+        ("predict", MODEL, "{in}/huge_header.npy"), ("INPUT", "huge_header.npy", "claims shape")
     ),
     "predict text named npy": Row(("predict", MODEL, "{in}/text.npy"), ("not a NumPy .npy",)),
     "predict NaN in model metadata": Row(
@@ -482,7 +482,7 @@ ROWS: dict[str, Row] = {
         ("reproduce", "--scale", "medium", "--out", "{out}/r"), ("--scale", "medium")
     ),
     "reproduce unknown experiment": Row(
-        ("reproduce", "--only", "ramps,tables", "--out", "{out}/r"), ("NAME", "tables")
+        ("reproduce", "--only", "ramps,tables", "--out", "{out}/r"), ("--only", "tables")
     ),
     "reproduce out not a reproduction": Row(
         ("reproduce", "--out", "{in}/not-afford"),
@@ -755,8 +755,43 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(row, tmp_path, capsy
     assert "Traceback" not in captured.err and "\x1b" not in captured.err
     for needle in row.needles:
         assert needle in lines[0], (needle, lines[0])
+    head = named(lines[0])
+    assert head is None or head in cli_names(argv), (head, sorted(cli_names(argv)), lines[0])
     assert captured.out == ""
     assert snapshot(tmp_path) == before
+
+
+#: The first words of click's own usage errors (they name the option in their text).
+CLICK_MESSAGES = ("Invalid value for", "No such option", "No such command", "Missing ", "Got ")
+
+
+def named(line: str) -> str | None:
+    """What an ``error: FIELD: reason`` line names: the first word of its field (None for
+    click's own usage errors)."""
+    text = line.removeprefix("error: ")
+    if text.startswith(CLICK_MESSAGES) or ": " not in text:
+        return None
+    return text.split(": ", 1)[0].split(" ", 1)[0]
+
+
+def cli_names(argv: list[str]) -> set[str]:
+    """The options and arguments (as ``--help`` shows them: ``--out``, ``SCENE``) of the
+    command ``argv`` runs: every message must name one of them (issue 27, cause F)."""
+    import typer
+
+    from afford.cli import app
+
+    command = typer.main.get_command(app)
+    for word in argv:
+        if not hasattr(command, "commands") or word not in command.commands:
+            break
+        command = command.commands[word]
+    names = set()
+    for param in command.params:
+        names.update(param.opts)
+        if param.param_type_name == "argument":  # NAME|FILE: either word names it
+            names.update((param.metavar or param.name.upper()).removesuffix("...").split("|"))
+    return names
 
 
 # -- learn --iterations: its limit, checked before the fit (issue 10) --------------------------

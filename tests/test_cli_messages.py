@@ -47,14 +47,14 @@ def test_markup_in_a_path_prints_literally(terminal, tmp_path, capsys):
     scene.write_bytes(b"\xff\xfe not a scene")
     assert main(["simulate", str(scene)]) == 2
     line = one_error_line(capsys)
-    assert line.startswith("error: scene: cannot read: ")
+    assert line.startswith("error: SCENE: cannot read: ")
     assert line.endswith(f"(got {str(scene)!r})")
 
 
 def test_a_missing_path_with_markup_prints_literally(terminal, tmp_path, capsys):
     scene = tmp_path / "nope[/x][red]red[/red].json"
     assert main(["scan", str(scene), "--out", str(tmp_path / "r.npy")]) == 2
-    assert one_error_line(capsys) == f"error: scene: no such file (got {str(scene)!r})"
+    assert one_error_line(capsys) == f"error: SCENE: no such file (got {str(scene)!r})"
 
 
 def test_a_hyperlink_in_a_scene_file_is_not_sent_to_the_terminal(terminal, tmp_path, capsys):
@@ -62,7 +62,7 @@ def test_a_hyperlink_in_a_scene_file_is_not_sent_to_the_terminal(terminal, tmp_p
     scene.write_text('{"objects": [{"kind": "[link=http://e]x[/link]", "center": [1, 0]}]}')
     assert main(["simulate", str(scene)]) == 2
     assert one_error_line(capsys) == (
-        "error: objects[0]: unknown kind; expected one of box, sphere, cylinder, ramp, gap, "
+        "error: SCENE objects[0]: unknown kind; expected one of box, sphere, cylinder, ramp, gap, "
         "hanging_box, table, chair (got {'kind': '[link=http://e]x[/link]', 'center': [1, 0]})"
     )
 

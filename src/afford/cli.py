@@ -401,11 +401,16 @@ def print_error(label: str, message: str) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point: run the app, mapping bad input to exit 2 and internal errors to exit 1."""
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
         # Without standalone mode typer *returns* the code of an Exit (Ctrl-C gives 130).
         code = app(args=argv, standalone_mode=False)
     except InputError as error:
-        print_error("error", str(error))
+        from afford.commands.flags import command_of, typed_field
+
+        # Named as the user typed it (MODEL, --model, DATA), whatever the library calls it.
+        field = typed_field(error.field, command_of(argv))
+        print_error("error", str(InputError(field, error.value, error.reason)))
         return 2
     except (typer.Exit, SystemExit) as done:
         code = getattr(done, "exit_code", getattr(done, "code", 0))

@@ -65,7 +65,7 @@ def test_unknown_experiment_and_scale_are_input_errors(tmp_path):
         (["reproduce", "--seeds", "0,x"], "--seeds"),
         (["reproduce", "--seeds", "1,1"], "--seeds"),
         (["reproduce", "--seeds", ""], "--seeds"),
-        (["reproduce", "--only", "clutter,nope"], "NAME"),
+        (["reproduce", "--only", "clutter,nope"], "--only"),
         (["reproduce", "--scale", "medium"], "--scale"),
     ],
 )

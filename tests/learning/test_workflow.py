@@ -23,7 +23,7 @@ from afford.learning.plot import prediction_figure
 from afford.validation import to_dict
 
 CONFIGS = {
-    "robot": {"mass": 1},
+    "robot": {"total_mass_kg": 30.0},
     "scanner": {"max_range_m": 8.0},
     "sim": {"dt": 0.005},
     "features": {"grid_size": 5},
@@ -90,7 +90,7 @@ def test_learn_reports_cross_validated_accuracy_above_baseline(learned, datasets
 
     attrs = open_dataset(datasets[0]).attrs
     assert saved.provenance["training"]["dataset_id"] == attrs["dataset_id"]
-    assert saved.provenance["robot"] == {"mass": 1}
+    assert saved.provenance["robot"] == {"total_mass_kg": 30.0}
     assert saved.provenance["behaviour_names"] == list(attrs["behaviour_names"])
     assert saved.provenance["cv"][0]["n_splits"] == 3
     assert saved.model.behaviour_configs_ == (SMALL,) * 7

@@ -58,27 +58,27 @@ def test_scan_writes_the_image_and_raw(scene_file, tmp_path, capsys):
 
 
 BAD_SCENES = {
-    "not JSON": ("{objects: [", "error: scene: not JSON: "),
+    "not JSON": ("{objects: [", "error: SCENE: not JSON: "),
     "unknown kind": (
         '{"objects": [{"kind": "pyramid", "center": [1, 0]}]}',
-        "error: objects[0]: unknown kind; expected one of box, sphere, cylinder, ramp, gap, ",
+        "error: SCENE objects[0]: unknown kind; expected one of box, sphere, cylinder, ramp, gap, ",
     ),
     "negative size": (
         '{"objects": [{"kind": "box", "center": [1, 0], "size": [0.2, -1, 0.2]}]}',
-        "error: objects[0].size[1]: must be > 0.0 (got -1)",
+        "error: SCENE objects[0].size[1]: must be > 0.0 (got -1)",
     ),
     "NaN size": (
         '{"objects": [{"kind": "sphere", "center": [1, 0], "radius": NaN}]}',
-        "error: objects[0].radius: must be finite (got nan)",
+        "error: SCENE objects[0].radius: must be finite (got nan)",
     ),
     "missing field": (
         '{"objects": [{"kind": "sphere", "center": [1, 0]}]}',
-        "error: objects[0].radius: missing field",
+        "error: SCENE objects[0].radius: missing field",
     ),
     "overlapping gaps": (
         '{"objects": [{"kind": "gap", "center": [1, 0], "width": 0.3, "depth": 0.3},'
         ' {"kind": "gap", "center": [1.1, 0], "width": 0.3, "depth": 0.3}]}',
-        "error: objects[1].center: gap overlaps the gap objects[0] (got [1.1, 0.0])",
+        "error: SCENE objects[1].center: gap overlaps the gap objects[0] (got [1.1, 0.0])",
     ),
 }
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from afford.commands.flags import named_as_flags
 from afford.commands.outputs import check_outputs
+from afford.commands.sensor_io import check_range_input
 from afford.errors import InputError
 from afford.geometry import ScannerSpec
 from afford.io.datasets import open_dataset
@@ -154,10 +155,12 @@ def load_training_data(dataset_path: str | os.PathLike) -> dict[str, Any]:
 
 
 def check_perception_attrs(dataset_path: str | os.PathLike, attrs: dict[str, Any]) -> None:
-    """Refuse a dataset whose ``feature_config`` or ``scanner`` attribute is malformed.
+    """Refuse a dataset whose ``feature_config``, ``scanner`` or ``robot`` attribute is
+    malformed.
 
-    The model records both, and ``predict`` rebuilds them from it: a malformed one would give a
-    model that every prediction refuses, so it is refused before the fit.
+    The model records them, and ``predict`` rebuilds them from it: a malformed one would give a
+    model that every prediction refuses (the model file's schema refuses it, so
+    :func:`~afford.io.models.save_model` would after the fit), so it is refused before the fit.
 
     Raises
     ------
@@ -165,8 +168,10 @@ def check_perception_attrs(dataset_path: str | os.PathLike, attrs: dict[str, Any
         Field ``dataset``, the dataset's path, and the attribute's path in the reason.
     """
     from afford.perception import FeatureConfig
+    from afford.sim.robot import RobotSpec
 
-    for name, kind in (("feature_config", FeatureConfig), ("scanner", ScannerSpec)):
+    checks = (("feature_config", FeatureConfig), ("scanner", ScannerSpec), ("robot", RobotSpec))
+    for name, kind in checks:
         value = attrs.get(name)
         if value is None:
             continue
@@ -341,6 +346,7 @@ def predict_command(
     *,
     png: str | os.PathLike | None = None,
     overwrite: bool = False,
+    field: str = "INPUT",
 ) -> dict[str, Any]:
     """Afforded or not, and the margin, per behaviour, for one range image file.
 
@@ -354,6 +360,8 @@ def predict_command(
         Also draw the image with the behaviours' headings (green afforded, red not).
     overwrite : bool
         Replace an existing ``png``.
+    field : str
+        What errors about the image name it: ``afford predict``'s argument, INPUT.
 
     Returns
     -------
@@ -365,7 +373,9 @@ def predict_command(
     saved = read_model(model_path)
     scanner_dict = saved.model.scanner
     scanner = ScannerSpec() if scanner_dict is None else from_dict(ScannerSpec, scanner_dict)
-    image = load_range_image(range_path, scanner, field="RANGE").image
+    image = load_range_image(range_path, scanner, field=field).image
+    # Refused at the input, naming it, rather than by the features as "range image".
+    check_range_input(image, scanner, str(range_path))
     result = predict(
         saved.model,
         image,

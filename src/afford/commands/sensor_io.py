@@ -39,6 +39,8 @@ __all__ = [
     "input_kind",
     "refuse_flags",
     "project_file",
+    "check_returns",
+    "check_range_input",
     "scanner_and_robot",
     "project_message",
     "prediction_rows",
@@ -158,7 +160,8 @@ def project_file(path: Path, kind: str, *, scanner, pose, intrinsics, fov):
             lambda: project_points_for(cloud.points, scanner=scanner, pose=pose, fov=fov),
             path,
         )
-        return projected, {"format": cloud.format, "fields": list(cloud.fields)}
+        details = {"format": cloud.format, "fields": list(cloud.fields)}
+        return check_returns(projected, str(path)), details
     if _own_image(scanner):
         from afford.io.sensor_images import sensor_image_from_depth
 
@@ -166,7 +169,7 @@ def project_file(path: Path, kind: str, *, scanner, pose, intrinsics, fov):
         projected = _named(
             lambda: sensor_image_from_depth(depth, scanner, intrinsics, pose=pose), path
         )
-        return projected, {"format": fmt, "shape": list(depth.shape)}
+        return check_returns(projected, str(path)), {"format": fmt, "shape": list(depth.shape)}
     if intrinsics is None:
         raise InputError(
             "--intrinsics",
@@ -177,7 +180,7 @@ def project_file(path: Path, kind: str, *, scanner, pose, intrinsics, fov):
     projected = _named(
         lambda: range_image_from_depth(depth, intrinsics, scanner=scanner, pose=pose), path
     )
-    return projected, {"format": fmt, "shape": list(depth.shape)}
+    return check_returns(projected, str(path)), {"format": fmt, "shape": list(depth.shape)}
 
 
 def _read_depth(path: Path, np) -> tuple[Any, str]:
@@ -201,6 +204,40 @@ def _named(call: Callable[[], Any], path: Path) -> Any:
                 f"INPUT {error.field}", f"{path.name}: {error.value}", error.reason
             ) from None
         raise
+
+
+def check_returns(projected: Any, where: str) -> Any:
+    """``projected`` if it holds a return; else INPUT refused, saying where its points went.
+
+    An input with no return anywhere (every point at the origin, behind the sensor, beyond its
+    range) has nothing to predict from; written as an image it would be all "no return", a
+    conversion that only looks like one. So predict and convert refuse it at the input.
+    """
+    if projected.n_returns > 0:
+        return projected
+    far = projected.n_points - projected.n_invalid - projected.n_outside
+    raise InputError(
+        "INPUT",
+        where,
+        f"holds no return: of its {projected.n_points} points or readings "
+        f"{projected.n_invalid} are at the origin or not finite, {projected.n_outside} outside "
+        f"the sensor's field of view, {far} at or beyond its range",
+    )
+
+
+def check_range_input(image: Any, scanner: Any, where: str) -> Any:
+    """A range image given as INPUT, refused as the features would refuse it (NaN, infinite or
+    negative ranges; no pixel nearer than ``max_range_m``), naming INPUT."""
+    max_range = float(scanner.max_range_m)
+    if not np.isfinite(image).all():
+        reason = "holds NaN or infinite ranges (no return reads max_range_m)"
+    elif (image < 0).any():
+        reason = "holds negative ranges"
+    elif not ((image > 0) & (image < max_range)).any():
+        reason = f"holds no return: every pixel is 0 or at least max_range_m {max_range:g} m"
+    else:
+        return image
+    raise InputError("INPUT", where, reason)
 
 
 def scanner_and_robot(saved: Any) -> tuple[Any, dict | None]:
@@ -264,10 +301,17 @@ def project_message(
 def prediction_rows(saved: Any, projected: Any) -> tuple[list[dict[str, Any]], Any]:
     """Each behaviour's row (``behaviour``, ``name``, ``rotation_deg``, ``afforded`` True /
     False / None, ``margin`` or None) and the masked predictions."""
-    predicted, margins = saved.model.predict_image(
-        projected.image, coverage=projected.coverage, return_margins=True
-    )
     names = saved.provenance["behaviour_names"]
+    if projected.n_returns == 0:
+        # A bag's message with no return (a blinded frame): every behaviour unknown, as the
+        # sensor saw nothing; a single file with none is refused before (check_returns).
+        hidden = np.ones(len(names), dtype=bool)
+        predicted = np.ma.MaskedArray(np.zeros(len(names), dtype=bool), mask=hidden)
+        margins = np.ma.MaskedArray(np.zeros(len(names)), mask=hidden)
+    else:
+        predicted, margins = saved.model.predict_image(
+            projected.image, coverage=projected.coverage, return_margins=True
+        )
     rotations = saved.provenance["rotation_deg"]
     afforded, margin = predicted.tolist(), margins.tolist()
     rows = [
@@ -379,8 +423,9 @@ def predict_bag(
     -------
     dict (JSON-ready)
         ``input``, ``topic``, ``n_messages``, ``n_all_known`` (messages with every behaviour
-        known), per behaviour ``known_rate`` and ``afforded_rate`` (over the known), ``out``,
-        ``png``, ``seconds``, ``messages_per_s``, ``streamed``.
+        known), ``n_no_return`` (messages with no return: every behaviour unknown), per
+        behaviour ``known_rate`` and ``afforded_rate`` (over the known), ``out``, ``png``,
+        ``seconds``, ``messages_per_s``, ``streamed``.
     """
     from afford.commands.flags import named_as_flags
     from afford.io import bags
@@ -390,7 +435,7 @@ def predict_bag(
     names = saved.provenance["behaviour_names"]
     known = np.zeros(len(names), dtype=np.int64)
     afforded = np.zeros(len(names), dtype=np.int64)
-    n_all_known = n = 0
+    n_all_known = n_no_return = n = 0
     chosen, lines = topic, []
     staging = None
     if png is not None:
@@ -419,6 +464,7 @@ def predict_bag(
                 known += ~mask
                 afforded += np.ma.filled(predicted, False)
                 n_all_known += int(not mask.any())
+                n_no_return += int(projected.n_returns == 0)
                 if staging is not None:
                     save_picture(
                         staging / f"{n:06d}_{message.stamp_ns}.png", projected, rows, scanner
@@ -444,6 +490,7 @@ def predict_bag(
         "topic": chosen,
         "n_messages": n,
         "n_all_known": n_all_known,
+        "n_no_return": n_no_return,
         "behaviours": [
             {
                 "name": names[b],

@@ -26,6 +26,8 @@ import typer
 from afford.commands.sensor_io import (
     KINDS,
     check_png_folder,
+    check_range_input,
+    check_returns,
     input_kind,
     json_line,
     predict_bag,
@@ -343,6 +345,7 @@ def convert_command(
     result: dict[str, Any] = {"input": str(input_path), "kind": KINDS[kind], "out": str(out)}
     if kind == "range":
         image = load_range_image(input_path, scanner, field="INPUT").image
+        check_range_input(image, scanner, str(input_path))  # as predict refuses it
         save_range_image(out, image, overwrite=overwrite)
         return {**result, "coverage_fraction": 1.0}
     if kind == "bag":
@@ -361,6 +364,10 @@ def convert_command(
             intrinsics=parsed_k,
             fov=parsed_fov,
         )
+        # The one image convert writes: none with no return (predict marks such a message of
+        # a stream unknown; a conversion of it would only look like one).
+        where = f"{input_path}: {message.topic} at stamp {message.stamp_ns}"
+        check_returns(projected, where)
         details = {"topic": message.topic, "stamp_ns": message.stamp_ns}
     else:
         projected, details = project_file(

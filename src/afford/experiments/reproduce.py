@@ -59,6 +59,15 @@ def parse_seeds(text: Any) -> list[int]:
     return seeds
 
 
+def _named(name: str) -> str:
+    """An experiment of ``--only``, refused naming ``--only`` (the registry names NAME, the
+    argument of ``afford experiment``)."""
+    try:
+        return get_experiment(name).name
+    except InputError as error:
+        raise InputError("--only", error.value, error.reason) from None
+
+
 def _check_out(out: Path, scale: str) -> None:
     kind = path_kind(out)
     if kind is None:
@@ -128,7 +137,7 @@ def run_reproduce(
     """
     scale = check_scale(scale)
     seeds = parse_seeds(list(seeds))
-    names = list(EXPERIMENTS) if only is None else [get_experiment(n).name for n in only]
+    names = list(EXPERIMENTS) if only is None else [_named(n) for n in only]
     out = Path(out)
     _check_out(out, scale)
     if finished_only and path_kind(out / MARKER) != "regular file":
