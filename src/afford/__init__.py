@@ -18,7 +18,15 @@ def _register_environments() -> None:
     except ImportError:  # pragma: no cover - gymnasium is a dependency
         return
     if "afford/Traverse-v0" not in registry:
-        register(id="afford/Traverse-v0", entry_point="afford.envs.traverse:TraverseEnv")
+        # Gymnasium's passive checker wraps the first reset and step: a first reset that
+        # raises (a bad option) left it half set up, and every later step raised a TypeError
+        # after the step had run. The env checks its own arguments in reset, before any state
+        # changes, and tests run gymnasium's check_env on it.
+        register(
+            id="afford/Traverse-v0",
+            entry_point="afford.envs.traverse:TraverseEnv",
+            disable_env_checker=True,
+        )
 
 
 _register_environments()

@@ -253,22 +253,18 @@ class TraverseEnv(gym.Env):
         from afford.sim.navigation import NavigationSim
         from afford.sim.samplers import sample_scene
 
+        # Every argument is checked before anything changes: a reset that raises leaves the
+        # env as it was (not reset yet, or its episode going on), never half set up.
+        goal, scene = self._check_reset(seed, options)
         super().reset(seed=seed)
-        options = dict(options or {})
-        unknown = set(options) - {"scene", "goal"}
-        if unknown:
-            raise InputError("options", sorted(unknown)[0], "unknown reset option")
-        goal = check_goal(options["goal"], "options.goal") if "goal" in options else self.goal
         # Two independent streams from the one seed: the room and the scanner's noise.
         room_seed, noise_seed = (int(v) for v in self.np_random.integers(0, 2**63, size=2))
-        scene = options.get("scene", self.fixed_scene)
-        _check_scene(scene, "options.scene")
         if scene is None:
             scene = sample_scene("office", seed=room_seed, params=self.room_params)
-        self.scene = scene
-        self.sim = NavigationSim(
+        sim = NavigationSim(
             scene, robot=self.robot, scanner=self.scanner, sim=self.sim_config, seed=noise_seed
         )
+        self.scene, self.sim = scene, sim
         self.steps = 0
         self.episode_goal = goal
         self.counts = {"move_failures": 0, "recovery_failures": 0, "travelled_m": 0.0}
@@ -279,6 +275,28 @@ class TraverseEnv(gym.Env):
         if self.oracle:
             info["truly_afforded"] = self.sim.try_behaviours()
         return self.sim.scan(), info
+
+    def _check_reset(self, seed: Any, options: Any) -> tuple[Any, Any]:
+        """The episode's goal and fixed scene (None: draw a room) from reset's arguments.
+
+        Raises
+        ------
+        InputError
+            ``seed`` not None or an integer >= 0; ``options`` not a mapping, an unknown
+            option, a bad ``goal`` or ``scene``.
+        """
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+            raise InputError("seed", seed, "must be None or an integer >= 0")
+        if options is not None and not isinstance(options, Mapping):
+            raise InputError("options", options, "must be a mapping (scene, goal) or None")
+        options = dict(options or {})
+        unknown = set(options) - {"scene", "goal"}
+        if unknown:
+            raise InputError("options", sorted(unknown, key=str)[0], "unknown reset option")
+        goal = check_goal(options["goal"], "options.goal") if "goal" in options else self.goal
+        scene = options.get("scene", self.fixed_scene)
+        _check_scene(scene, "options.scene")
+        return goal, scene
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self.sim is None:
