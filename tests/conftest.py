@@ -34,8 +34,15 @@ SLOW_MODULES = frozenset(
         *(
             f"tests/experiments/{path.name}"
             for path in Path(__file__).with_name("experiments").glob("test_*.py")
-            # The machinery's and the re-rendering's tests run no experiment.
-            if path.name not in ("test_machinery.py", "test_render.py", "test_bands.py")
+            # The machinery's, the re-rendering's and reproduce's edits' tests run no
+            # experiment.
+            if path.name
+            not in (
+                "test_machinery.py",
+                "test_render.py",
+                "test_bands.py",
+                "test_reproduce_edits.py",
+            )
         ),
     }
 )
@@ -60,7 +67,7 @@ def quick_clutter_model(experiment_cache):
     from afford.experiments.context import ExperimentContext
     from afford.experiments.navigation import SIZES
 
-    sizes = SIZES["quick"]
+    sizes = SIZES["quick"].sizes()
     ctx = ExperimentContext(
         name="navigation",
         scale="quick",

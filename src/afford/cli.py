@@ -361,6 +361,9 @@ def reproduce(
             "--finished-only", help="Run nothing: write the README from the finished reports."
         ),
     ] = False,
+    overwrite: Annotated[
+        bool, typer.Option(help="Replace files you changed (the README, a report, the page).")
+    ] = False,
     as_json: JsonFlag = False,
 ) -> None:
     """Run every experiment over the seeds; OUT/README.md sets ours beside the paper's."""
@@ -369,7 +372,8 @@ def reproduce(
     from afford.experiments.reproduce import parse_seeds, run_reproduce
 
     if publish is not None:
-        check_publish(publish, out)  # before any work: the page's folder, and no clash
+        # Before any work: the page's folder, no clash with --out, no edit of the user's.
+        check_publish(publish, out, overwrite=overwrite)
 
     names = None if only is None else [n.strip() for n in only.split(",")]
     bar, update = progress_bar("reproduce")
@@ -383,12 +387,13 @@ def reproduce(
                 only=names,
                 progress=update,
                 finished_only=finished_only,
+                overwrite=overwrite,
             )
     except KeyboardInterrupt:
         console.print(literal(f"interrupted: run the same command to resume {out}"))
         raise
     if publish is not None:
-        summary["published"] = publish_reproduction(out, publish)
+        summary["published"] = publish_reproduction(out, publish, overwrite=overwrite)
     emit(summary, as_json, lambda s: print(render_reproduce(s)))
 
 

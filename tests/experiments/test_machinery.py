@@ -332,7 +332,7 @@ def test_publish_writes_one_page_with_the_figures_and_replaces_only_its_own(fake
     (docs / "figures" / "fake-a-figure.png").unlink()
     (docs / "figures" / "fake-a-figure.png").write_text("a user's picture")
     (docs / "figures" / ".afford-reproduction.json").write_text('{"files": []}')
-    with pytest.raises(InputError, match="not published by afford"):
+    with pytest.raises(InputError, match="not written by it"):
         publish_reproduction(out, docs)
     assert (docs / "figures" / "fake-a-figure.png").read_text() == "a user's picture"
     (docs / "reproduction.md").write_text("# my own notes\n")

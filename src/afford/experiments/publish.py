@@ -5,8 +5,11 @@ seeds (as ``README.md`` of the reproduction) followed by the first seed's whole 
 tables, figures and how it was made); the figures are copied to ``DIR/figures/`` as
 ``<experiment>-<file>.png``. So a project's docs can carry the reproduction without its datasets.
 
-Only what afford published is ever replaced: the page by its first line, the figures by the
-manifest ``DIR/figures/.afford-reproduction.json`` that lists them.
+Only what afford published is ever replaced: the page by its first line, the page and the figures
+by the manifest ``DIR/figures/.afford-reproduction.json`` that lists them with their SHA-256
+(:mod:`afford.experiments.written`): one changed since it was published is the user's, replaced
+only with ``--overwrite``. An older afford's manifest lists the figures without checksums: those
+count as published as they are.
 """
 
 from __future__ import annotations
@@ -17,8 +20,9 @@ import re
 from pathlib import Path
 from typing import Any
 
-from afford._files import atomic_write_bytes, atomic_write_json, atomic_write_text, path_kind
+from afford._files import atomic_write_bytes, atomic_write_json, path_kind
 from afford.errors import InputError
+from afford.experiments.written import Written
 
 __all__ = ["PAGE_MARKER", "check_publish", "publish_reproduction"]
 
@@ -49,22 +53,36 @@ def _check_page(page: Path) -> None:
         raise InputError("--publish", str(page), "exists and was not written by afford reproduce")
 
 
-def _manifest(figures: Path) -> list[str]:
-    path = figures / _MANIFEST
+def _manifest(docs: Path) -> Written:
+    """What afford published in ``docs``: the page and figures with their checksums."""
+    path = docs / "figures" / _MANIFEST
+    written = Written(docs)
     if not path.is_file():
-        return []
+        return written
     try:
-        listed = json.loads(path.read_text(encoding="utf-8"))["files"]
+        stored = json.loads(path.read_text(encoding="utf-8"))
+        listed = [str(name) for name in stored["files"]]
     except (OSError, ValueError, KeyError, TypeError):
         raise InputError("--publish", str(path), "is unreadable") from None
-    return [str(name) for name in listed]
+    if isinstance(stored.get("sha256"), dict):
+        return Written(docs, stored["sha256"])
+    # An older afford's manifest: its figures as they are, the page by its first line.
+    for name in listed:
+        if (docs / "figures" / name).is_file():
+            written.record(f"figures/{name}")
+    if (docs / "reproduction.md").is_file():
+        written.record("reproduction.md")
+    return written
 
 
-def check_publish(docs: str | os.PathLike, out: str | os.PathLike | None = None) -> Path:
+def check_publish(
+    docs: str | os.PathLike, out: str | os.PathLike | None = None, *, overwrite: bool = False
+) -> Path:
     """``docs`` if it is an existing folder whose page afford may write; else InputError.
 
     ``out``, the reproduction's folder, must not be ``docs`` nor hold it: the page and its
-    figures would mix with the files the reproduction owns.
+    figures would mix with the files the reproduction owns. A page changed since afford
+    published it is replaced only with ``overwrite``.
     """
     docs = Path(docs)
     if path_kind(docs) != "folder":
@@ -77,10 +95,18 @@ def check_publish(docs: str | os.PathLike, out: str | os.PathLike | None = None)
             "must differ from --out" if same else "must not lie inside --out",
         )
     _check_page(docs / "reproduction.md")
+    _manifest(docs).check(
+        ["reproduction.md"],
+        overwrite=overwrite,
+        field="--publish",
+        writer="afford reproduce --publish",
+    )
     return docs
 
 
-def publish_reproduction(out: str | os.PathLike, docs: str | os.PathLike) -> dict[str, Any]:
+def publish_reproduction(
+    out: str | os.PathLike, docs: str | os.PathLike, *, overwrite: bool = False
+) -> dict[str, Any]:
     """Write ``docs/reproduction.md`` and ``docs/figures/`` from the reproduction at ``out``.
 
     Parameters
@@ -89,6 +115,8 @@ def publish_reproduction(out: str | os.PathLike, docs: str | os.PathLike) -> dic
         A folder ``afford reproduce`` completed (its ``results.json``).
     docs : path
         An existing folder.
+    overwrite : bool
+        Replace a page or figure there that was changed since afford published it.
 
     Returns
     -------
@@ -98,18 +126,18 @@ def publish_reproduction(out: str | os.PathLike, docs: str | os.PathLike) -> dic
     Raises
     ------
     InputError
-        ``docs`` missing; a page or figure there that afford did not publish (checked before
-        anything is written).
+        ``docs`` missing; a page or figure there that afford did not publish, or one changed
+        since, without ``overwrite`` (checked before anything is written).
     """
     from afford.experiments.reproduce import readme_header, readme_section
 
-    out, docs = Path(out), check_publish(docs)
+    out, docs = Path(out), check_publish(docs, overwrite=overwrite)
     try:
         summary = json.loads((out / "results.json").read_text(encoding="utf-8"))
     except (OSError, ValueError):
         raise InputError("--out", str(out), "holds no finished reproduction") from None
     page, figures = docs / "reproduction.md", docs / "figures"
-    ours = set(_manifest(figures))
+    written = _manifest(docs)
     copies: dict[str, Path] = {}
     parts = [PAGE_MARKER, readme_header(summary)]
     for name, entry in summary["experiments"].items():
@@ -126,15 +154,26 @@ def publish_reproduction(out: str | os.PathLike, docs: str | os.PathLike) -> dic
         parts += [section, f"### The report of seed {first_seed}", ""]
         parts.append(_IMAGE.sub(relink, _report_body(report)))
         parts.append("")
-    for target in copies:
-        kind = path_kind(figures / target)
-        if kind is not None and target not in ours:
-            raise InputError(
-                "--publish", str(figures / target), "exists and was not published by afford"
-            )
+    names = [f"figures/{target}" for target in copies]
+    written.check(
+        names, overwrite=overwrite, field="--publish", writer="afford reproduce --publish"
+    )
+    contents = {f"figures/{target}": source.read_bytes() for target, source in copies.items()}
+    contents["reproduction.md"] = ("\n".join(parts) + "\n").encode("utf-8")
     figures.mkdir(exist_ok=True)
-    for target, source in copies.items():
-        atomic_write_bytes(figures / target, source.read_bytes())
-    atomic_write_json(figures / _MANIFEST, {"files": sorted(ours | set(copies))})
-    atomic_write_text(page, "\n".join(parts) + "\n")
+    # The manifest first accepts old and new content, then the new only: a run killed between
+    # leaves every file recognised as published.
+    for name, data in contents.items():
+        written.expect(name, data)
+    _save_manifest(figures, written)
+    for name, data in contents.items():
+        atomic_write_bytes(docs / name, data)
+        written.record(name)
+    _save_manifest(figures, written)
     return {"page": str(page), "figures": [str(figures / t) for t in sorted(copies)]}
+
+
+def _save_manifest(figures: Path, written: Written) -> None:
+    digests = written.as_json()
+    listed = sorted(name.removeprefix("figures/") for name in digests if name != "reproduction.md")
+    atomic_write_json(figures / _MANIFEST, {"files": listed, "sha256": digests})

@@ -5,6 +5,13 @@ datasets, models and sweeps they share; ``OUT/README.md`` (and ``OUT/results.jso
 numbers beside ours, as mean and spread over the seeds, with the command, versions and wall
 time. A killed ``reproduce`` run again with the same arguments skips the reports already
 complete (same experiment, scale, seed and versions) and resumes the cached work of the rest.
+
+The marker ``OUT/.afford-reproduce.json`` keeps the SHA-256 of every file ``reproduce`` wrote
+(:mod:`afford.experiments.written`): the README, the results and each report it ran. A file it
+did not write, or one changed since (a note added to the README, an edited report), is the
+user's: it is never replaced without ``overwrite`` (``--overwrite``), checked before any work.
+A folder of an older afford, whose marker has no checksums, counts its README and results as
+``reproduce``'s only if the README is exactly what its results give.
 """
 
 from __future__ import annotations
@@ -25,6 +32,7 @@ from afford.experiments.context import check_scale
 from afford.experiments.formatting import format_value
 from afford.experiments.registry import EXPERIMENTS, get_experiment
 from afford.experiments.runner import SEED_LIMIT, run_experiment
+from afford.experiments.written import Written
 from afford.jsondata import json_ready
 
 __all__ = ["MARKER", "aggregate_runs", "parse_seeds", "run_reproduce"]
@@ -68,10 +76,11 @@ def _named(name: str) -> str:
         raise InputError("--only", error.value, error.reason) from None
 
 
-def _check_out(out: Path, scale: str) -> None:
+def _check_out(out: Path, scale: str) -> dict[str, Any] | None:
+    """The marker of the reproduction at ``out`` (None: there is none yet)."""
     kind = path_kind(out)
     if kind is None:
-        return
+        return None
     if kind != "folder":
         raise InputError("--out", str(out), f"exists and is a {kind}, not a reproduce folder")
     marker = out / MARKER
@@ -80,7 +89,7 @@ def _check_out(out: Path, scale: str) -> None:
             raise InputError(
                 "--out", str(out), f"exists and is not an afford reproduce folder (no {MARKER})"
             )
-        return
+        return None
     try:
         recorded = json.loads(marker.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, ValueError):
@@ -90,6 +99,49 @@ def _check_out(out: Path, scale: str) -> None:
         raise InputError(
             "--scale", scale, f"{out} holds a reproduction at scale {theirs!r}; use another --out"
         )
+    return recorded
+
+
+def _written(out: Path, recorded: dict[str, Any] | None) -> Written:
+    """What ``reproduce`` wrote at ``out``, from its marker's checksums.
+
+    An older afford's marker has none: its README and results count as written by
+    ``reproduce`` only if the README is what the results give (an edited one is not), and its
+    complete reports (:func:`afford.experiments.report.foreign_report`) as they are.
+    """
+    if recorded is not None and "files" in recorded:
+        return Written(out, recorded["files"])
+    written = Written(out)
+    if recorded is None:
+        return written
+    try:
+        summary = json.loads((out / "results.json").read_text(encoding="utf-8"))
+        same = (out / "README.md").read_text(encoding="utf-8") == _readme(summary)
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError, AttributeError):
+        same = False
+    if same:
+        written.record("results.json")
+        written.record("README.md")
+    from afford.experiments.report import foreign_report
+
+    for report in sorted((out / "runs").glob("seed-*/*")):
+        if report.is_dir() and foreign_report(report) is None:
+            written.record_folder(report.relative_to(out).as_posix())
+    return written
+
+
+def _save_marker(out: Path, scale: str, written: Written) -> None:
+    atomic_write_json(
+        out / MARKER, {"format": "afford-reproduce", "scale": scale, "files": written.as_json()}
+    )
+
+
+def _files_under(out: Path, folder: str) -> list[str]:
+    """The files under ``out/folder``, relative to ``out`` (none if it does not exist)."""
+    root = out / folder
+    return sorted(
+        p.relative_to(out).as_posix() for p in root.rglob("*") if p.is_file() or p.is_symlink()
+    )
 
 
 def _finished(folder: Path, name: str, scale: str, seed: int) -> dict[str, Any] | None:
@@ -121,12 +173,22 @@ def run_reproduce(
     only: Sequence[str] | None = None,
     progress: Any = None,
     finished_only: bool = False,
+    overwrite: bool = False,
 ) -> dict[str, Any]:
     """Run every registered experiment (or ``only`` these) for each seed; write ``out/README.md``.
 
     With ``finished_only`` nothing is run: the README is written from the reports already
     complete, each experiment over the seeds it has, and names the runs still missing (an
     interim README of a reproduction run in pieces).
+
+    A file at ``out`` that ``reproduce`` did not write, or that changed since it wrote it (the
+    README, the results, a report it would rerun), is replaced only with ``overwrite``.
+
+    Raises
+    ------
+    InputError
+        Bad ``scale``, ``seeds``, ``only``; ``out`` not a reproduce folder, or of another
+        scale; a file of the user's that would be replaced (all before any work).
 
     Returns
     -------
@@ -139,11 +201,26 @@ def run_reproduce(
     seeds = parse_seeds(list(seeds))
     names = list(EXPERIMENTS) if only is None else [_named(n) for n in only]
     out = Path(out)
-    _check_out(out, scale)
-    if finished_only and path_kind(out / MARKER) != "regular file":
+    recorded = _check_out(out, scale)
+    if finished_only and recorded is None:
         raise InputError("--out", str(out), "holds no reproduction to write a README from")
+    written = _written(out, recorded)
+    done = {
+        (name, seed): _finished(out / "runs" / f"seed-{seed}" / name, name, scale, seed)
+        for name in names
+        for seed in seeds
+    }
+    # Every file this run may replace, checked before any work: the README, the results and
+    # the reports it will rerun.
+    rerun = (
+        [] if finished_only else [f"runs/seed-{s}/{n}" for (n, s), r in done.items() if r is None]
+    )
+    written.check(
+        ["README.md", "results.json"] + [f for r in rerun for f in _files_under(out, r)],
+        overwrite=overwrite,
+    )
     out.mkdir(parents=True, exist_ok=True)
-    atomic_write_json(out / MARKER, {"format": "afford-reproduce", "scale": scale})
+    _save_marker(out, scale, written)
     started = time.perf_counter()
     runs: dict[str, list[dict[str, Any]]] = {name: [] for name in names}
     skipped: list[str] = []
@@ -151,14 +228,17 @@ def run_reproduce(
     for name in names:
         for seed in seeds:
             folder = out / "runs" / f"seed-{seed}"
-            done = _finished(folder / name, name, scale, seed)
-            if done is not None:
+            finished = done[(name, seed)]
+            if finished is not None:
                 skipped.append(f"{name} seed {seed}")
-                runs[name].append(done)
+                runs[name].append(finished)
                 continue
             if finished_only:
                 missing.append(f"{name} seed {seed}")
                 continue
+            report = f"runs/seed-{seed}/{name}"
+            # Again just before: the report may have been edited while others ran.
+            written.check(_files_under(out, report), overwrite=overwrite)
             folder.mkdir(parents=True, exist_ok=True)
             results = run_experiment(
                 name,
@@ -170,6 +250,8 @@ def run_reproduce(
                 overwrite=(folder / name).exists(),
                 progress=progress,
             )
+            written.record_folder(report)
+            _save_marker(out, scale, written)
             runs[name].append(results)
     if not any(runs.values()):
         raise InputError("--out", str(out), "has no finished report of these experiments and seeds")
@@ -187,8 +269,18 @@ def run_reproduce(
         },
         where="reproduce",
     )
-    atomic_write_json(out / "results.json", summary)
-    atomic_write_text(out / "README.md", _readme(summary))
+    texts = {"results.json": json.dumps(summary, indent=2) + "\n", "README.md": _readme(summary)}
+    # The README may have been edited while the experiments ran.
+    written.check(texts, overwrite=overwrite)
+    for name, text in texts.items():
+        # Recorded before the write and after it: a run killed between the two leaves either
+        # content recognised as reproduce's.
+        written.expect(name, text.encode("utf-8"))
+    _save_marker(out, scale, written)
+    for name, text in texts.items():
+        atomic_write_text(out / name, text)
+        written.record(name)
+    _save_marker(out, scale, written)
     return {**summary, "out": str(out)}
 
 
