@@ -3,9 +3,19 @@
 from __future__ import annotations
 
 from afford._files import atomic_write_text
-from afford.experiments.registry import ExperimentOutput, Headline
+from afford.experiments.config import ExperimentConfig
+from afford.experiments.registry import ExperimentOutput, Headline, Rendered
+from afford.validation import Float, frozen
 
-SIZES = {"quick": {"value": 0.5}, "paper": {"value": 0.75}}
+
+@frozen
+class FakeConfig(ExperimentConfig):
+    """The one setting of the stand-in."""
+
+    value: Float
+
+
+SIZES = {"quick": FakeConfig(value=0.5), "paper": FakeConfig(value=0.75)}
 
 #: name -> how many times run() finished; set ``FAIL_ONCE`` to stop one run with Ctrl-C.
 RUNS: dict[str, int] = {}
@@ -18,14 +28,17 @@ def run(ctx):
         raise KeyboardInterrupt
     RUNS[ctx.name] = RUNS.get(ctx.name, 0) + 1
     ctx.memo("fake-memo", {"experiment": ctx.name, "seed": ctx.seed}, lambda: {"kept": True})
-    atomic_write_text(ctx.folder / "figure.png", "not really a png")
     value = ctx.sizes["value"] + ctx.seed / 10
     return ExperimentOutput(
         results={"value": value},
-        markdown=f"## Body\n\nvalue = {value}\n\n![a figure](figure.png)\n",
         headline=[Headline(name="value", unit="%", ours=value, paper=0.6)],
-        figures=["figure.png"],
     )
+
+
+def render(results, folder):
+    atomic_write_text(folder / "figure.png", "not really a png")
+    body = f"## Body\n\nvalue = {results['value']}\n\n![a figure](figure.png)\n"
+    return Rendered(markdown=body, figures=["figure.png"])
 
 
 def across_seeds(runs):

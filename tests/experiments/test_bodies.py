@@ -33,7 +33,7 @@ from afford.experiments.runner import run_experiment
 from afford.experiments.sweeps import simulate_scenes
 from afford.sim.robot import RobotSpec
 
-NAMES = SIZES["quick"]["bodies"]
+NAMES = list(SIZES["quick"].bodies)
 HALF = BOX_SIZE_M / 2
 
 
@@ -140,13 +140,14 @@ def test_every_body_has_its_robot_spec_and_checks(run):
         for sampler, acc in e["accuracy"].items():
             assert 0.5 <= acc["mean"]["accuracy"] <= 1.0, (name, sampler)
         assert set(e["critical"]) == {key for key, *_ in QUANTITIES}
-        episodes = SIZES["quick"]["episodes_default" if name == "default" else "episodes_other"]
+        sizes = SIZES["quick"]
+        episodes = sizes.episodes_default if name == "default" else sizes.episodes_other
         assert e["episodes"] == episodes
 
 
 def test_taller_body_drives_under_higher_and_wider_body_needs_wider_apertures(run):
     _, results, entries = run
-    step = SIZES["quick"]["step_m"]
+    step = SIZES["quick"].step_m
     height = {n: entries[n]["critical"]["drive_under_height"]["actual"] for n in NAMES}
     aperture = {n: entries[n]["critical"]["aperture"]["actual"] for n in NAMES}
     assert height["taller"] > height["default"] + 2 * step

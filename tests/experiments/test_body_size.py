@@ -24,7 +24,7 @@ from afford.experiments.sweeps import simulate_scenes
 from afford.sim.robot import RobotSpec
 
 ROBOT = RobotSpec()
-STEP = SIZES["quick"]["step_m"]
+STEP = SIZES["quick"].step_m
 HALF = BOX_SIZE_M / 2
 
 

@@ -3,6 +3,7 @@ quick scale on the shared clutter dataset with its values checked."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -30,9 +31,9 @@ PAPER = FeatureConfig()
 def test_n_grid_doubles_then_takes_every_feature():
     assert n_grid(3900) == [1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 3900]
     assert n_grid(8) == [1, 2, 4, 8]
-    assert SIZES["quick"]["n_grid"] == n_grid(3900) == SIZES["paper"]["n_grid"]
+    assert list(SIZES["quick"].n_grid) == n_grid(3900) == list(SIZES["paper"].n_grid)
     # The clutter experiment's sizes, so that its dataset and model are shared.
-    assert SIZES["quick"]["episodes"] == 200 and SIZES["paper"]["episodes"] == 5000
+    assert SIZES["quick"].episodes == 200 and SIZES["paper"].episodes == 5000
 
 
 def _rows(accuracies: dict[int, float]) -> list[dict]:
@@ -137,7 +138,7 @@ def test_cell_relevance_on_the_fine_grid():
 def test_bad_grid_is_refused(tmp_path, experiment_cache, monkeypatch):
     from afford.experiments import economy
 
-    sizes = {**SIZES["quick"], "n_grid": [1, 2, 4]}
+    sizes = dataclasses.replace(SIZES["quick"], n_grid=(1, 2, 4))
     monkeypatch.setitem(economy.SIZES, "quick", sizes)
     with pytest.raises(InputError, match="n_grid"):
         run_experiment(
@@ -154,14 +155,14 @@ def test_economy_quick_end_to_end(tmp_path, experiment_cache):
     folder = tmp_path / "economy"
     saved = json.loads((folder / "results.json").read_text())
     assert saved["experiment"] == "economy" and saved["scale"] == "quick"
-    names, grid = saved["behaviours"], SIZES["quick"]["n_grid"]
+    names, grid = saved["behaviours"], SIZES["quick"].n_grid
     assert len(names) == 7 and saved["go_forward"] == "turn+0"
     curve = saved["accuracy_vs_n"]
     # Every n for every behaviour, in order, each accuracy a fraction.
     assert [(r["behaviour"], r["n"]) for r in curve] == [(b, n) for b in names for n in grid]
     assert all(0.0 <= r["accuracy"] <= 1.0 for r in curve)
     # At the model's n the curve is the clutter experiment's cross-validated accuracy.
-    n_model = SIZES["quick"]["n_relevant"]
+    n_model = SIZES["quick"].n_relevant
     assert [r["n"] for r in saved["at_model_n"]] == [n_model] * 7
     for row, at in zip(saved["clutter_accuracy"], saved["at_model_n"], strict=True):
         assert at["behaviour"] == row["name"]
@@ -199,9 +200,9 @@ def test_economy_quick_end_to_end(tmp_path, experiment_cache):
     economy = saved["economy"]
     assert economy["agree"] is True
     assert economy["features_used"] == model.union_features_.size < 3900
-    assert economy["features_all"] == 3900 and economy["images"] == SIZES["quick"]["timing_images"]
+    assert economy["features_all"] == 3900 and economy["images"] == SIZES["quick"].timing_images
     assert economy["selected_ms"] > 0 and economy["all_ms"] > 0
-    assert len(economy["selected_ms_runs"]) == SIZES["quick"]["timing_repeats"]
+    assert len(economy["selected_ms_runs"]) == SIZES["quick"].timing_repeats
     assert saved["paper"]["top20_shares_go_forward"] == {
         "distance": 0.65,
         "theta": 0.3,

@@ -47,7 +47,7 @@ def test_furniture_quick_end_to_end(tmp_path, experiment_cache, quick_clutter_mo
     assert results["model"]["file"] == quick_clutter_model.name
     for r in rows:
         data = open_dataset(experiment_cache / "datasets" / r["dataset"])
-        assert r["n"] == SIZES["quick"]["test_per_family"] == int(data.done.sum())
+        assert r["n"] == SIZES["quick"].test_per_family == int(data.done.sum())
         # Every episode holds one object of its family (a table or a chair), never seen in
         # training.
         for k in range(r["n"]):

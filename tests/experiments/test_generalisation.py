@@ -83,7 +83,7 @@ def quick_run(tmp_path_factory, experiment_cache, quick_clutter_model):
 
 def test_generalisation_quick_end_to_end(quick_run, experiment_cache, quick_clutter_model):
     results, folder = quick_run
-    sizes = SIZES["quick"]
+    sizes = SIZES["quick"].sizes()
     rows = {r["name"]: r for r in results["rows"]}
     assert {"clutter", RECIPE, "clutter + simple"} <= set(rows)
     assert {r["study"] for r in rows.values()} == {

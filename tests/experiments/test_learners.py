@@ -57,7 +57,7 @@ def test_report_figures_and_every_number_in_results(run):
     assert missing_numbers(report, results) == []
     for name in ("learners_accuracy.png", "learners_cost.png"):
         assert (folder / name).stat().st_size > 10_000
-    assert results["episodes"] == X.shape[0] == SIZES["quick"]["episodes"]
+    assert results["episodes"] == X.shape[0] == SIZES["quick"].episodes
     assert results["features"] == X.shape[1] == 3900
     assert {(r["learner"], r["behaviour"]) for r in results["rows"]} == {
         (n, b) for n in LEARNERS for b in names
@@ -97,7 +97,7 @@ def test_every_learner_was_scored_on_the_same_stratified_folds(run):
 
 def test_the_paper_learner_is_cross_val_score_of_the_project_pipeline(run):
     _, results, X, Y, names = run
-    sizes = SIZES["quick"]
+    sizes = SIZES["quick"].sizes()
     b = names.index("turn+0")
     config = LearningConfig(n_relevant=sizes["n_relevant"], C=sizes["C"], random_state=0)
     with single_thread():
@@ -149,7 +149,7 @@ def separable():
     return X, y
 
 
-TOY = dict(SIZES["quick"], n_relevant=4, mlp_max_iter=300, mlp_hidden=32)
+TOY = dict(SIZES["quick"].sizes(), n_relevant=4, mlp_max_iter=300, mlp_hidden=32)
 
 
 @pytest.mark.parametrize("name", list(LEARNERS))
@@ -210,7 +210,7 @@ def test_single_thread_restores_numba_and_unknown_learners_are_refused():
         assert numba.get_num_threads() == 1
     assert numba.get_num_threads() == before
     with pytest.raises(KeyError):
-        make_learner("forest", SIZES["quick"], 0)
+        make_learner("forest", SIZES["quick"].sizes(), 0)
 
 
 def test_behaviour_splits_are_the_stratified_folds_or_none():

@@ -24,7 +24,7 @@ def test_navigation_quick_end_to_end(tmp_path, experiment_cache):
     folder = tmp_path / "navigation"
     saved = json.loads((folder / "results.json").read_text())
     assert saved["experiment"] == "navigation" and saved["scale"] == "quick"
-    rooms, steps = SIZES["quick"]["rooms"], SIZES["quick"]["steps"]
+    rooms, steps = SIZES["quick"].rooms, SIZES["quick"].steps
     controllers = saved["controllers"]
     assert list(controllers) == list(CONTROLLERS)
     for name, entry in controllers.items():

@@ -78,7 +78,7 @@ def test_every_observation_holds_on_the_papers_table_and_the_rules_can_fail():
 
 def test_table3_quick_end_to_end(saved):
     folder, results = saved
-    sizes = SIZES["quick"]
+    sizes = SIZES["quick"].sizes()
     rows = results["table3"]
     assert len(rows) == 60
     assert {(r["case"], r["test_type"]) for r in rows} == {
@@ -145,10 +145,10 @@ def test_the_test_pools_outcomes_are_the_physics(saved, experiment_cache):
         seed=0,
         folder=experiment_cache,
         data_dir=experiment_cache,
-        sizes=SIZES["quick"],
+        sizes=SIZES["quick"].sizes(),
         workers=1,
     )
-    n = SIZES["quick"]["test_per_type"]
+    n = SIZES["quick"].test_per_type
     for kind in ("box", "sphere"):
         scenes = single_object_scenes(0, f"objects-test-{kind}", kind, n)
         cached = ctx.sweep(f"objects-test-{kind}-0", scenes, behaviours=(GO_FORWARD,))

@@ -171,10 +171,10 @@ def test_sizes_share_the_other_experiments_datasets():
     from afford.experiments import body_size, clutter
 
     for scale in ("quick", "paper"):
-        assert SIZES[scale]["boxes_episodes"] == body_size.SIZES[scale]["episodes"]
-        assert SIZES[scale]["simple_episodes"] == clutter.SIZES[scale]["episodes"]
-    assert SIZES["quick"]["boxes_episodes"] == 300 and SIZES["quick"]["simple_episodes"] == 200
-    assert SIZES["paper"]["boxes_episodes"] == SIZES["paper"]["simple_episodes"] == 5000
+        assert SIZES[scale].boxes_episodes == body_size.SIZES[scale].episodes
+        assert SIZES[scale].simple_episodes == clutter.SIZES[scale].episodes
+    assert SIZES["quick"].boxes_episodes == 300 and SIZES["quick"].simple_episodes == 200
+    assert SIZES["paper"].boxes_episodes == SIZES["paper"].simple_episodes == 5000
 
 
 def test_an_unknown_scale_is_refused(tmp_path):
@@ -197,7 +197,7 @@ def run(tmp_path_factory, experiment_cache):
         seed=0,
         folder=out,
         data_dir=experiment_cache,
-        sizes=SIZES["quick"],
+        sizes=SIZES["quick"].sizes(),
     )
     return folder, results, ctx
 
@@ -208,7 +208,7 @@ def test_report_figures_and_every_number_in_results(run):
     assert missing_numbers(report, results) == []
     for name in ("figure16.png", "figure17.png", "figure18.png"):
         assert (folder / name).stat().st_size > 10_000
-    assert results["sizes"] == SIZES["quick"]
+    assert results["sizes"] == SIZES["quick"].sizes()
     assert {r["config"]: r["features"] for r in results["representations"]} == {
         c: feature_config(c).vector_length for c in CONFIGS
     }
@@ -236,7 +236,7 @@ def test_one_cell_recomputed_from_the_dataset(run):
     """boxes, 2x2, go-forward, n = 20: stratified shuffled folds, MinMax, ReliefF (m = every
     training episode), linear SVM, written out here step by step."""
     _, results, ctx = run
-    sizes = SIZES["quick"]
+    sizes = SIZES["quick"].sizes()
     data = open_dataset(ctx.data_dir / "datasets" / results["datasets"]["boxes"])
     done = np.flatnonzero(data.done)
     X = np.stack(

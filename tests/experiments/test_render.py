@@ -1,13 +1,16 @@
 """Reports re-render from their results alone (``afford experiment NAME --render DIR``): every
-committed report in reproduction/runs/ of an experiment with a ``render`` comes back byte for
-byte, figures included; the others are refused in one line."""
+committed report in reproduction/runs/ comes back byte for byte, figures included; a module
+without ``render`` is refused in one line."""
 
 from __future__ import annotations
 
 import json
 import shutil
+import sys
+import types
 from pathlib import Path
 
+import _fake_experiment
 import pytest
 
 from afford.cli import main
@@ -17,23 +20,19 @@ from afford.experiments.runner import render_report
 RUNS = Path(__file__).resolve().parents[2] / "reproduction" / "runs"
 
 
-def _rendering() -> list[Path]:
-    """The committed report folders whose experiment renders from its results."""
-    names = {name for name, e in EXPERIMENTS.items() if hasattr(e.load(), "render")}
-    return sorted(
-        p for p in RUNS.glob("seed-*/*") if p.name in names and (p / "report.md").exists()
-    )
-
-
-REPORTS = _rendering()
+#: The committed report folders (every registered experiment renders from its results).
+REPORTS = sorted(
+    p for p in RUNS.glob("seed-*/*") if p.name in EXPERIMENTS and (p / "report.md").exists()
+)
 #: Seed 0's reports in the fast tier; the other seeds' (the same code, other numbers) slow.
 CASES = [
     pytest.param(p, marks=() if p.parent.name == "seed-0" else pytest.mark.slow) for p in REPORTS
 ]
 
 
-def test_the_migrated_experiments_have_committed_reports():
-    assert {p.name for p in REPORTS} >= {"ramps", "gaps", "furniture", "clutter"}
+def test_the_committed_reports_cover_the_experiments():
+    # rooms has no committed report yet.
+    assert {p.name for p in REPORTS} == set(EXPERIMENTS) - {"rooms"}
 
 
 @pytest.mark.parametrize("report", CASES, ids=lambda p: f"{p.parent.name}/{p.name}")
@@ -46,22 +45,39 @@ def test_a_committed_report_re_renders_byte_for_byte(report, tmp_path):
     for name in data_files:
         shutil.copy(report / name, folder / name)
     done = render_report(folder)
+    # The runner records render's figures in results.json: the same list, in the same order.
+    assert done["figures"] == json.loads((report / "results.json").read_text())["figures"]
     written = sorted(p.name for p in folder.iterdir())
     assert written == sorted(["results.json", "report.md", *data_files, *done["figures"]])
     for name in ["report.md", *done["figures"]]:
         assert (folder / name).read_bytes() == (report / name).read_bytes(), name
 
 
-def test_render_refuses_what_it_cannot_render_in_one_line(tmp_path, capsys, monkeypatch):
-    # Every registered experiment renders now, so a registered stand-in without render (its
-    # report written while it runs, no physics) is the one refused.
-    fake = Experiment(name="fake-a", section="test", title="fake-a", module="_fake_experiment")
-    monkeypatch.setitem(EXPERIMENTS, "fake-a", fake)
+def test_a_module_without_render_is_refused_in_one_line(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(
+        EXPERIMENTS,
+        "fake-a",
+        Experiment(name="fake-a", section="test", title="fake-a", module="_fake_experiment"),
+    )
     assert main(["experiment", "fake-a", "--out", str(tmp_path)]) == 0
     capsys.readouterr()
-    assert main(["experiment", "fake-a", "--render", str(tmp_path / "fake-a")]) == 2
-    err = capsys.readouterr().err
-    assert "--render" in err and "rerun it" in err and len(err.strip().splitlines()) == 1
+    # The same stand-in without render: neither run (before any work) nor re-rendered.
+    bare = types.ModuleType("_fake_without_render")
+    bare.SIZES, bare.run = _fake_experiment.SIZES, _fake_experiment.run
+    monkeypatch.setitem(sys.modules, bare.__name__, bare)
+    without = Experiment(name="fake-a", section="test", title="fake-a", module=bare.__name__)
+    monkeypatch.setitem(EXPERIMENTS, "fake-a", without)
+    for argv in (
+        ["experiment", "fake-a", "--out", str(tmp_path / "new")],
+        ["experiment", "fake-a", "--render", str(tmp_path / "fake-a")],
+    ):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert "has no render" in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "new").exists()
+
+
+def test_render_refuses_another_experiments_or_missing_results_in_one_line(tmp_path, capsys):
     ramps = tmp_path / "ramps"
     shutil.copytree(RUNS / "seed-0" / "ramps", ramps)
     assert main(["experiment", "gaps", "--render", str(ramps)]) == 2

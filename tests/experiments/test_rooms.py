@@ -110,7 +110,7 @@ def test_rooms_quick_end_to_end(tmp_path, experiment_cache):
     )
     folder = tmp_path / "rooms"
     results = json.loads((folder / "results.json").read_text())
-    sizes = SIZES["quick"]
+    sizes = SIZES["quick"].sizes()
     data = open_dataset(experiment_cache / "datasets" / results["dataset"])
     assert results["episodes"] == sizes["test_episodes"] == int(data.done.sum())
     assert results["room_params"] == ROOM_PARAMS and results["test_seed"] == 200

@@ -21,13 +21,13 @@ import math
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
 
 from afford.behaviours import DRIVE_DISTANCE_M
+from afford.errors import InputError
 from afford.experiments.bodies_plot import (
-    FIGURES,
     cross_rows,
     expected_errors,
     headline_values,
@@ -36,13 +36,16 @@ from afford.experiments.bodies_plot import (
     save_figures,
     scaling,
 )
+from afford.experiments.config import ExperimentConfig, Folds, Orientations, SlopeDeg, check_below
 from afford.experiments.context import ExperimentContext
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 from afford.sim.robot import RobotSpec
+from afford.validation import Field, PositiveFloat, PositiveInt, frozen
 
 __all__ = [
     "BODIES",
     "SIZES",
+    "BodiesConfig",
     "body_checks",
     "body_dimensions",
     "critical_values",
@@ -135,22 +138,68 @@ BODIES: dict[str, RobotSpec] = {
     "wheels": larger_wheels_body(),
 }
 
-#: Sizes per scale. ``episodes_default``: the default body's datasets, shared with the other
-#: experiments; ``episodes_other``: each other body's, per sampler (see the report's choices).
-_LEARNING = {"n_relevant": 160, "C": 250.0, "cv": 5, "orientations_deg": [0.0]}
-SIZES: dict[str, dict[str, Any]] = {
-    "quick": {
-        "bodies": ["default", "taller", "wider"],
+
+@frozen
+class BodiesConfig(ExperimentConfig):
+    """The bodies compared, their datasets and models, and the sweeps of their critical values.
+
+    Attributes
+    ----------
+    bodies : tuple of str
+        Names of :data:`BODIES`, ``"default"`` among them (the others are read against it).
+    episodes_default : int
+        The default body's datasets, per sampler (shared with the other experiments).
+    episodes_other : int
+        Each other body's, per sampler (see the report's choices).
+    n_relevant, C, cv : int, float, int
+        The models' features, regularisation and cross-validation folds.
+    orientations_deg : tuple of float
+        The swept ramps' and trenches' orientations.
+    step_m : float
+        The hanging grids' spacing.
+    slope_max_deg, slope_step_deg : float
+        The ramp sweep's end and step.
+    width_max_m, width_step_m : float
+        The trench sweep's end and step.
+    """
+
+    bodies: Annotated[
+        tuple[Literal["default", "taller", "wider", "wheels"], ...], Field(min_length=1)
+    ]
+    episodes_default: PositiveInt
+    episodes_other: PositiveInt
+    n_relevant: PositiveInt
+    C: PositiveFloat
+    cv: Folds
+    orientations_deg: Orientations
+    step_m: PositiveFloat
+    slope_max_deg: SlopeDeg
+    slope_step_deg: PositiveFloat
+    width_max_m: PositiveFloat
+    width_step_m: PositiveFloat
+
+    def __post_init__(self) -> None:
+        if "default" not in self.bodies or len(set(self.bodies)) != len(self.bodies):
+            raise InputError("bodies", list(self.bodies), "must name default, and each once")
+        check_below(self, "slope_step_deg", "slope_max_deg")
+        check_below(self, "width_step_m", "width_max_m")
+
+
+#: The config per scale.
+_LEARNING = {"n_relevant": 160, "C": 250.0, "cv": 5, "orientations_deg": (0.0,)}
+SIZES: dict[str, BodiesConfig] = {
+    "quick": BodiesConfig(
+        bodies=("default", "taller", "wider"),
         **{"episodes_default": 300, "episodes_other": 60, **_LEARNING},
         **{"step_m": 0.08, "slope_max_deg": 40.0, "slope_step_deg": 2.0},
         **{"width_max_m": 0.60, "width_step_m": 0.02},
-    },
-    "paper": {
-        "bodies": ["default", "taller", "wider", "wheels"],
+    ),
+    "paper": BodiesConfig(
+        bodies=("default", "taller", "wider", "wheels"),
         **{"episodes_default": 5000, "episodes_other": 600, **_LEARNING},
         **{"step_m": 0.03, "slope_max_deg": 40.0, "slope_step_deg": 0.5},
         **{"width_max_m": 0.60, "width_step_m": 0.01},
-    },
+    ),
 }
 
 
@@ -496,9 +545,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     results["headline_values"] = headline_values(entries)
     return ExperimentOutput(
         results=results,
-        markdown="",  # render() writes the report from the results alone
         headline=[Headline(**h) for h in results["headline_values"]],
-        figures=list(FIGURES),
     )
 
 

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from afford.experiments.config import LearnedConfig
 from afford.experiments.context import ExperimentContext
 from afford.experiments.hanging_grid import (
     BOX_SIZE_M,
@@ -35,13 +36,36 @@ from afford.experiments.hanging_grid import (
 )
 from afford.experiments.paper import ACCURACY
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
+from afford.validation import PositiveFloat, frozen
 
-__all__ = ["GRID_LABEL", "SIZES", "critical_points", "grid_figure", "render", "run"]
+__all__ = [
+    "GRID_LABEL",
+    "SIZES",
+    "BodySizeConfig",
+    "critical_points",
+    "grid_figure",
+    "render",
+    "run",
+]
 
-#: Sizes per scale. ``step_m``: spacing of the box positions (the paper: 3 cm).
-SIZES: dict[str, dict[str, Any]] = {
-    "quick": {"episodes": 300, "n_relevant": 160, "C": 250.0, "cv": 5, "step_m": 0.08},
-    "paper": {"episodes": 5000, "n_relevant": 160, "C": 250.0, "cv": 5, "step_m": 0.03},
+
+@frozen
+class BodySizeConfig(LearnedConfig):
+    """The hanging dataset, its model (:class:`LearnedConfig`) and the grids' spacing.
+
+    Attributes
+    ----------
+    step_m : float
+        Spacing of the box positions on the grids (the paper: 3 cm).
+    """
+
+    step_m: PositiveFloat
+
+
+#: The config per scale.
+SIZES: dict[str, BodySizeConfig] = {
+    "quick": BodySizeConfig(episodes=300, n_relevant=160, C=250.0, cv=5, step_m=0.08),
+    "paper": BodySizeConfig(episodes=5000, n_relevant=160, C=250.0, cv=5, step_m=0.03),
 }
 
 #: The critical points' names in the report.
@@ -455,9 +479,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             "setup": setup,
             **result,
         },
-        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=list(FIGURES),
     )
 
 

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from afford.experiments import body_size
+from afford.experiments.config import Counts, ExperimentConfig, Folds
 from afford.experiments.context import ExperimentContext, cache_key
 from afford.experiments.formatting import percent
 from afford.experiments.hanging_grid import (
@@ -38,22 +39,54 @@ from afford.experiments.hanging_grid import (
 )
 from afford.experiments.paper import BOUNDARY_ACCURACY
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
+from afford.validation import PositiveFloat, PositiveInt, frozen
 
-__all__ = ["SIZES", "band_positions", "render", "run"]
+__all__ = ["SIZES", "BoundaryConfig", "band_positions", "render", "run"]
 
-#: Sizes per scale. ``boxes_per_plane``: boxes placed in each of the two planes (half on the
-#: grid's failing side of the boundary, half on its succeeding side); ``grid_step_m``: the
-#: spacing of ``body-size``'s grids at this scale (so the cached sweeps are shared).
-SIZES: dict[str, dict[str, Any]] = {
-    scale: {
-        "episodes": sizes["episodes"],
-        "C": sizes["C"],
-        "cv": sizes["cv"],
-        "n_grid": [20, 40, 80, 160, 320],
-        "band_m": 0.10,
-        "boxes_per_plane": boxes,
-        "grid_step_m": sizes["step_m"],
-    }
+
+@frozen
+class BoundaryConfig(ExperimentConfig):
+    """The hanging dataset and its models' search, the boxes near the boundary.
+
+    Attributes
+    ----------
+    episodes : int
+        Episodes of the hanging dataset (``body-size``'s at this scale).
+    C : float
+        The linear SVMs' regularisation.
+    cv : int
+        Cross-validation folds.
+    n_grid : tuple of int
+        The numbers of features of the models compared.
+    band_m : float
+        How near the boundary a box lies.
+    boxes_per_plane : int
+        Boxes placed in each of the two planes (half on the grid's failing side of the
+        boundary, half on its succeeding side).
+    grid_step_m : float
+        The spacing of ``body-size``'s grids at this scale (so the cached sweeps are shared).
+    """
+
+    episodes: PositiveInt
+    C: PositiveFloat
+    cv: Folds
+    n_grid: Counts
+    band_m: PositiveFloat
+    boxes_per_plane: PositiveInt
+    grid_step_m: PositiveFloat
+
+
+#: The config per scale, ``body-size``'s dataset and grids.
+SIZES: dict[str, BoundaryConfig] = {
+    scale: BoundaryConfig(
+        episodes=sizes.episodes,
+        C=sizes.C,
+        cv=sizes.cv,
+        n_grid=(20, 40, 80, 160, 320),
+        band_m=0.10,
+        boxes_per_plane=boxes,
+        grid_step_m=sizes.step_m,
+    )
     for (scale, sizes), boxes in zip(body_size.SIZES.items(), (24, 150), strict=True)
 }
 
@@ -394,9 +427,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     }
     return ExperimentOutput(
         results=results,
-        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=list(FIGURES),
     )
 
 

@@ -12,14 +12,22 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from afford.experiments.config import LearnedConfig
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import ACCURACY
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
+from afford.validation import frozen
 
-#: Sizes per scale.
-SIZES: dict[str, dict[str, Any]] = {
-    "quick": {"episodes": 200, "n_relevant": 160, "C": 250.0, "cv": 5},
-    "paper": {"episodes": 5000, "n_relevant": 320, "C": 250.0, "cv": 5},
+
+@frozen
+class ClutterConfig(LearnedConfig):
+    """The clutter dataset's episodes and the model learned from it (:class:`LearnedConfig`)."""
+
+
+#: The config per scale.
+SIZES: dict[str, ClutterConfig] = {
+    "quick": ClutterConfig(episodes=200, n_relevant=160, C=250.0, cv=5),
+    "paper": ClutterConfig(episodes=5000, n_relevant=320, C=250.0, cv=5),
 }
 
 
@@ -64,7 +72,6 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     mean = learned.mean
     return ExperimentOutput(
         results={"dataset": dataset.name, "accuracy": rows, "mean": mean},
-        markdown="",  # render() writes the report from the results alone
         headline=[
             Headline(
                 name="mean accuracy", unit="%", ours=mean["accuracy"], paper=ACCURACY["clutter"]
@@ -72,7 +79,6 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             Headline(name="mean balanced accuracy", unit="%", ours=mean["balanced_accuracy"]),
             Headline(name="mean majority baseline", unit="%", ours=mean["baseline"]),
         ],
-        figures=["accuracy.png"],
     )
 
 

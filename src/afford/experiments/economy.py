@@ -23,13 +23,16 @@ from typing import Any
 import numpy as np
 
 from afford.experiments import clutter
+from afford.experiments.config import Counts, LearnedConfig
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import ECONOMY_MAX_FEATURE_SHARE, ECONOMY_TOP20_SHARES
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 from afford.perception.layout import GROUPS, FeatureConfig, feature_table
+from afford.validation import PositiveInt, frozen
 
 __all__ = [
     "SIZES",
+    "EconomyConfig",
     "TOLERANCE",
     "n_grid",
     "accuracy_curve",
@@ -52,19 +55,41 @@ def n_grid(vector_length: int) -> list[int]:
     return [*grid, int(vector_length)]
 
 
-#: Sizes per scale: the ``clutter`` experiment's (so its dataset and model are shared), the ``n``
-#: grid, the tops of 5.3.2 and how many of the dataset's range images are timed, how often.
-SIZES: dict[str, dict[str, Any]] = {
-    scale: {
-        "episodes": sizes["episodes"],
-        "n_relevant": sizes["n_relevant"],
-        "C": sizes["C"],
-        "cv": sizes["cv"],
-        "n_grid": n_grid(FeatureConfig().vector_length),
-        "tops": [20, 320],
-        "timing_images": images,
-        "timing_repeats": 5,
-    }
+@frozen
+class EconomyConfig(LearnedConfig):
+    """The ``clutter`` experiment's dataset and model (:class:`LearnedConfig`, so both are
+    shared), the ``n`` grid, the tops of 5.3.2 and the timing.
+
+    Attributes
+    ----------
+    n_grid : tuple of int
+        The numbers of features of the accuracy curve.
+    tops : tuple of int
+        The tops whose features are placed and counted by kind (5.3.2).
+    timing_images : int
+        How many of the dataset's range images are timed.
+    timing_repeats : int
+        How often.
+    """
+
+    n_grid: Counts
+    tops: Counts
+    timing_images: PositiveInt
+    timing_repeats: PositiveInt
+
+
+#: The config per scale.
+SIZES: dict[str, EconomyConfig] = {
+    scale: EconomyConfig(
+        episodes=sizes.episodes,
+        n_relevant=sizes.n_relevant,
+        C=sizes.C,
+        cv=sizes.cv,
+        n_grid=n_grid(FeatureConfig().vector_length),
+        tops=(20, 320),
+        timing_images=images,
+        timing_repeats=5,
+    )
     for (scale, sizes), images in zip(clutter.SIZES.items(), (10, 50), strict=True)
 }
 
@@ -466,9 +491,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     ]
     return ExperimentOutput(
         results=results,
-        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=list(FIGURES),
     )
 
 

@@ -11,6 +11,7 @@ achieved in the physics; the prediction is the model's on the scan taken before 
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -18,24 +19,34 @@ from typing import Any
 import numpy as np
 
 from afford.experiments.clutter import SIZES as CLUTTER_SIZES
+from afford.experiments.clutter import ClutterConfig
 from afford.experiments.context import ExperimentContext
 from afford.experiments.formatting import percent
 from afford.experiments.paper import FURNITURE
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 from afford.sim.samplers.params import FURNITURE_TYPES
+from afford.validation import PositiveInt, frozen
 
-__all__ = ["FAMILIES", "GO_FORWARD", "SIZES", "family_rows", "run"]
+__all__ = ["FAMILIES", "GO_FORWARD", "SIZES", "FurnitureConfig", "family_rows", "run"]
 
 #: The three families, in the paper's order.
 FAMILIES: tuple[str, ...] = FURNITURE_TYPES
 #: Behaviour index of go-forward (``turn+0``): the paper's numbers are about it.
 GO_FORWARD = 3
 
-#: Sizes per scale: the clutter model's (``clutter``'s own, so its cache is shared) and the
-#: fresh test episodes per family.
-SIZES: dict[str, dict[str, Any]] = {
-    "quick": {**CLUTTER_SIZES["quick"], "test_per_family": 40},
-    "paper": {**CLUTTER_SIZES["paper"], "test_per_family": 500},
+
+@frozen
+class FurnitureConfig(ClutterConfig):
+    """The clutter model's sizes (``clutter``'s own, so its cache is shared) and the fresh
+    test episodes per family (``test_per_family``)."""
+
+    test_per_family: PositiveInt
+
+
+#: The config per scale.
+SIZES: dict[str, FurnitureConfig] = {
+    "quick": FurnitureConfig(**dataclasses.asdict(CLUTTER_SIZES["quick"]), test_per_family=40),
+    "paper": FurnitureConfig(**dataclasses.asdict(CLUTTER_SIZES["paper"]), test_per_family=500),
 }
 
 
@@ -168,9 +179,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             },
             "rows": rows,
         },
-        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=["furniture.png"],
     )
 
 

@@ -20,6 +20,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from afford.experiments.config import LearnedConfig, Orientations, check_below
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import TABLE2_CRITICAL_WIDTHS_M
 from afford.experiments.registry import ExperimentOutput, Rendered
@@ -33,8 +34,17 @@ from afford.experiments.sweep_tables import (
 )
 from afford.sim.robot import RobotSpec
 from afford.sim.scene import Gap, Scene
+from afford.validation import PositiveFloat, frozen
 
-__all__ = ["GAP_CLEARANCE_M", "GAP_DEPTH_M", "SIZES", "critical_widths", "gap_scene", "run"]
+__all__ = [
+    "GAP_CLEARANCE_M",
+    "GAP_DEPTH_M",
+    "SIZES",
+    "GapsConfig",
+    "critical_widths",
+    "gap_scene",
+    "run",
+]
 
 #: Depth of the swept trench, metres: within the sampler's depths (0.2..0.5 m) and deeper than
 #: the 5 cm drop that counts as a fall, so a wheel or the body going in is a failure.
@@ -44,27 +54,50 @@ GAP_DEPTH_M = 0.3
 #: can carry the robot across a trench of any width it can cross.
 GAP_CLEARANCE_M = 0.10
 
-#: Sizes per scale. Quick: the dataset shared with the other experiments and a coarse sweep of
-#: three orientations; paper: 5000 episodes and Table 2's orientations in 1 cm steps.
-SIZES: dict[str, dict[str, Any]] = {
-    "quick": {
-        "episodes": 300,
-        "n_relevant": 160,
-        "C": 250.0,
-        "cv": 5,
-        "orientations_deg": [-45.0, 0.0, 45.0],
-        "width_max_m": 0.60,
-        "width_step_m": 0.03,
-    },
-    "paper": {
-        "episodes": 5000,
-        "n_relevant": 160,
-        "C": 250.0,
-        "cv": 5,
-        "orientations_deg": [-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0],
-        "width_max_m": 0.60,
-        "width_step_m": 0.01,
-    },
+
+@frozen
+class GapsConfig(LearnedConfig):
+    """The gap dataset, its model (:class:`LearnedConfig`) and the width sweep.
+
+    Attributes
+    ----------
+    orientations_deg : tuple of float
+        The swept trench's orientations to the robot.
+    width_max_m : float
+        The sweep's widest trench.
+    width_step_m : float
+        Its step (at most ``width_max_m``).
+    """
+
+    orientations_deg: Orientations
+    width_max_m: PositiveFloat
+    width_step_m: PositiveFloat
+
+    def __post_init__(self) -> None:
+        check_below(self, "width_step_m", "width_max_m")
+
+
+#: The config per scale. Quick: the dataset shared with the other experiments and a coarse
+#: sweep of three orientations; paper: 5000 episodes and Table 2's orientations in 1 cm steps.
+SIZES: dict[str, GapsConfig] = {
+    "quick": GapsConfig(
+        episodes=300,
+        n_relevant=160,
+        C=250.0,
+        cv=5,
+        orientations_deg=(-45.0, 0.0, 45.0),
+        width_max_m=0.60,
+        width_step_m=0.03,
+    ),
+    "paper": GapsConfig(
+        episodes=5000,
+        n_relevant=160,
+        C=250.0,
+        cv=5,
+        orientations_deg=(-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0),
+        width_max_m=0.60,
+        width_step_m=0.01,
+    ),
 }
 
 

@@ -21,6 +21,7 @@ is what the robot achieved in the physics.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -29,16 +30,20 @@ import numpy as np
 
 from afford.experiments.bands import error_bands
 from afford.experiments.clutter import SIZES as CLUTTER_SIZES
+from afford.experiments.clutter import ClutterConfig
+from afford.experiments.config import Counts, PositiveFloats
 from afford.experiments.context import ExperimentContext
 from afford.experiments.furniture_transfer import FAMILIES, GO_FORWARD
 from afford.experiments.generalisation_report import across_seeds
 from afford.experiments.paper import FURNITURE
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
+from afford.validation import NonNegativeInt, PositiveInt, frozen
 
 __all__ = [
     "DEPTH_BANDS_M",
     "RECIPE",
     "SIZES",
+    "GeneralisationConfig",
     "TESTS",
     "across_seeds",
     "clipped_margins",
@@ -54,35 +59,68 @@ TESTS: tuple[str, ...] = (*FAMILIES, "clutter")
 #: learner and settings.
 RECIPE = "simple"
 
-#: Sizes per scale. ``episodes``, ``n_relevant``, ``C``, ``cv``: the clutter experiment's, so
-#: its dataset and model are shared; ``simple_episodes`` of ``simple`` (as many at paper scale;
-#: fewer at quick, for the test suite's time). Test sets: ``test_per_family`` episodes of each
-#: family and ``clutter_test`` of clutter, explored at the run's seed plus ``held_out_offset``
-#: (quick: the furniture experiment's own sets). ``tree_iterations``: the boosted trees'
-#: ``max_iter`` (scikit-learn's default 100 at paper scale).
-SIZES: dict[str, dict[str, Any]] = {
-    "quick": {
-        **CLUTTER_SIZES["quick"],
-        "simple_episodes": 100,
-        "test_per_family": 40,
-        "clutter_test": 40,
-        "held_out_offset": 0,
-        "subsets": (100,),
-        "costs": (4.0,),
-        "features": (40,),
-        "tree_iterations": 20,
-    },
-    "paper": {
-        **CLUTTER_SIZES["paper"],
-        "simple_episodes": 5000,
-        "test_per_family": 500,
-        "clutter_test": 1000,
-        "held_out_offset": 100,
-        "subsets": (1250, 2500),
-        "costs": (2.0, 4.0),
-        "features": (80, 1000),
-        "tree_iterations": 100,
-    },
+
+@frozen
+class GeneralisationConfig(ClutterConfig):
+    """The clutter experiment's sizes (``episodes``, ``n_relevant``, ``C``, ``cv``: its dataset
+    and model are shared), the ``simple`` dataset, the test sets and the variants.
+
+    Attributes
+    ----------
+    simple_episodes : int
+        Episodes of ``simple`` (as many as clutter's at paper scale; fewer at quick, for the
+        test suite's time).
+    test_per_family : int
+        Test episodes of each furniture family.
+    clutter_test : int
+        Test episodes of clutter.
+    held_out_offset : int
+        The test sets are explored at the run's seed plus this (quick: 0, the furniture
+        experiment's own sets).
+    subsets : tuple of int
+        The training subsets' sizes.
+    costs : tuple of float
+        The false-afforded costs tried.
+    features : tuple of int
+        The numbers of features tried.
+    tree_iterations : int
+        The boosted trees' ``max_iter`` (scikit-learn's default 100 at paper scale).
+    """
+
+    simple_episodes: PositiveInt
+    test_per_family: PositiveInt
+    clutter_test: PositiveInt
+    held_out_offset: NonNegativeInt
+    subsets: Counts
+    costs: PositiveFloats
+    features: Counts
+    tree_iterations: PositiveInt
+
+
+#: The config per scale.
+SIZES: dict[str, GeneralisationConfig] = {
+    "quick": GeneralisationConfig(
+        **dataclasses.asdict(CLUTTER_SIZES["quick"]),
+        simple_episodes=100,
+        test_per_family=40,
+        clutter_test=40,
+        held_out_offset=0,
+        subsets=(100,),
+        costs=(4.0,),
+        features=(40,),
+        tree_iterations=20,
+    ),
+    "paper": GeneralisationConfig(
+        **dataclasses.asdict(CLUTTER_SIZES["paper"]),
+        simple_episodes=5000,
+        test_per_family=500,
+        clutter_test=1000,
+        held_out_offset=100,
+        subsets=(1250, 2500),
+        costs=(2.0, 4.0),
+        features=(80, 1000),
+        tree_iterations=100,
+    ),
 }
 
 
@@ -399,9 +437,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     }
     return ExperimentOutput(
         results=results,
-        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=["generalisation.png"],
     )
 
 

@@ -35,13 +35,16 @@ from typing import Any
 import numpy as np
 
 from afford.experiments import clutter
+from afford.experiments.config import LearnedConfig
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import ACCURACY
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
+from afford.validation import NonNegativeFloat, PositiveFloat, PositiveInt, frozen
 
 __all__ = [
     "LEARNERS",
     "SIZES",
+    "LearnersConfig",
     "behaviour_splits",
     "evaluate_behaviour",
     "learner_summary",
@@ -60,27 +63,65 @@ LEARNERS: dict[str, str] = {
     "mlp-all": "MLP (one hidden layer), all features",
 }
 
-#: Sizes per scale: the ``clutter`` experiment's dataset, n, C and folds (its dataset is shared
-#: through the cache), then the other learners' fixed hyper-parameters and how many images the
-#: prediction is timed on. Quick scale cuts the boosting and the network to 10 trees and 10
+
+@frozen
+class LearnersConfig(LearnedConfig):
+    """The ``clutter`` experiment's dataset, n, C and folds (:class:`LearnedConfig`; its
+    dataset is shared through the cache), then the other learners' fixed hyper-parameters and
+    how many images the prediction is timed on.
+
+    Attributes
+    ----------
+    rbf_C : float
+        The RBF SVM's cost.
+    hgb_max_iter : int
+        The boosting's trees.
+    hgb_learning_rate : float
+        Its learning rate.
+    mlp_hidden : int
+        The network's hidden units.
+    mlp_alpha : float
+        Its L2 penalty.
+    mlp_batch : int
+        Its minibatch.
+    mlp_max_iter : int
+        Its epochs.
+    timing_images : int
+        Images the prediction is timed on.
+    timing_repeats : int
+        How often.
+    """
+
+    rbf_C: PositiveFloat
+    hgb_max_iter: PositiveInt
+    hgb_learning_rate: PositiveFloat
+    mlp_hidden: PositiveInt
+    mlp_alpha: NonNegativeFloat
+    mlp_batch: PositiveInt
+    mlp_max_iter: PositiveInt
+    timing_images: PositiveInt
+    timing_repeats: PositiveInt
+
+
+#: The config per scale. Quick scale cuts the boosting and the network to 10 trees and 10
 #: epochs (a check that everything runs and is scored right, about a minute and a half of one
 #: core); the comparison is at paper scale.
-SIZES: dict[str, dict[str, Any]] = {
-    scale: {
-        "episodes": sizes["episodes"],
-        "n_relevant": sizes["n_relevant"],
-        "C": sizes["C"],
-        "cv": sizes["cv"],
-        "rbf_C": 10.0,
-        "hgb_max_iter": hgb,
-        "hgb_learning_rate": 0.1,
-        "mlp_hidden": 256,
-        "mlp_alpha": 1e-4,
-        "mlp_batch": 32,
-        "mlp_max_iter": mlp,
-        "timing_images": images,
-        "timing_repeats": 3,
-    }
+SIZES: dict[str, LearnersConfig] = {
+    scale: LearnersConfig(
+        episodes=sizes.episodes,
+        n_relevant=sizes.n_relevant,
+        C=sizes.C,
+        cv=sizes.cv,
+        rbf_C=10.0,
+        hgb_max_iter=hgb,
+        hgb_learning_rate=0.1,
+        mlp_hidden=256,
+        mlp_alpha=1e-4,
+        mlp_batch=32,
+        mlp_max_iter=mlp,
+        timing_images=images,
+        timing_repeats=3,
+    )
     for (scale, sizes), hgb, mlp, images in zip(
         clutter.SIZES.items(), (10, 200), (10, 200), (20, 100), strict=True
     )
@@ -453,9 +494,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     ]
     return ExperimentOutput(
         results=results,
-        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=list(LEARNER_FIGURES),
     )
 
 

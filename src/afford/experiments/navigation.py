@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from afford.experiments.config import LearnedConfig
 from afford.experiments.context import ExperimentContext
 from afford.experiments.navigation_goals import (
     GOAL_CONTROLLERS,
@@ -36,37 +37,64 @@ from afford.experiments.navigation_report import (
     DRAWN_FILE,
     ROOM_RUNS,
     drawn_data,
-    figure_names,
     save_drawn,
 )
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
+from afford.validation import PositiveInt, frozen
 
-__all__ = ["CONTROLLERS", "METRICS", "SIZES", "render", "run", "run_room"]
+__all__ = ["CONTROLLERS", "METRICS", "SIZES", "NavigationConfig", "render", "run", "run_room"]
 
-#: Sizes per scale (the model's are the ``clutter`` experiment's, so its cache is shared).
-SIZES: dict[str, dict[str, Any]] = {
-    "quick": {
-        "episodes": 200,
-        "n_relevant": 160,
-        "C": 250.0,
-        "cv": 5,
-        "rooms": 2,
-        "steps": 12,
-        "goal_rooms": 1,
-        "goal_steps": 6,
-        "passage_steps": 8,
-    },
-    "paper": {
-        "episodes": 5000,
-        "n_relevant": 320,
-        "C": 250.0,
-        "cv": 5,
-        "rooms": 20,
-        "steps": 200,
-        "goal_rooms": 10,
-        "goal_steps": 80,
-        "passage_steps": 25,
-    },
+
+@frozen
+class NavigationConfig(LearnedConfig):
+    """The model (:class:`LearnedConfig`, the ``clutter`` experiment's, so its cache is shared)
+    and the runs in office rooms.
+
+    Attributes
+    ----------
+    rooms : int
+        Rooms each controller explores.
+    steps : int
+        Motions per room.
+    goal_rooms : int
+        Rooms of the runs towards a goal.
+    goal_steps : int
+        Motions per goal run.
+    passage_steps : int
+        Motions of the ball passage.
+    """
+
+    rooms: PositiveInt
+    steps: PositiveInt
+    goal_rooms: PositiveInt
+    goal_steps: PositiveInt
+    passage_steps: PositiveInt
+
+
+#: The config per scale.
+SIZES: dict[str, NavigationConfig] = {
+    "quick": NavigationConfig(
+        episodes=200,
+        n_relevant=160,
+        C=250.0,
+        cv=5,
+        rooms=2,
+        steps=12,
+        goal_rooms=1,
+        goal_steps=6,
+        passage_steps=8,
+    ),
+    "paper": NavigationConfig(
+        episodes=5000,
+        n_relevant=320,
+        C=250.0,
+        cv=5,
+        rooms=20,
+        steps=200,
+        goal_rooms=10,
+        goal_steps=80,
+        passage_steps=25,
+    ),
 }
 
 #: The controllers compared, in the table's order.
@@ -310,9 +338,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     }
     return ExperimentOutput(
         results=results,
-        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=figure_names(drawn),
     )
 
 

@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from afford.errors import InputError
+from afford.experiments.config import ExperimentConfig, check_below
 from afford.experiments.context import ExperimentContext
 from afford.experiments.objects_report import (
     SHORT,
@@ -33,11 +35,13 @@ from afford.experiments.objects_report import (
 )
 from afford.experiments.paper import TABLE3_ACCURACY, TABLE3_TYPES
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
+from afford.validation import PositiveFloat, PositiveInt, frozen
 
 __all__ = [
     "GO_FORWARD",
     "LATERAL_BANDS_M",
     "SIZES",
+    "ObjectsConfig",
     "TYPES",
     "X_RANGE_M",
     "Y_RANGE_M",
@@ -70,26 +74,60 @@ LATERAL_BANDS_M: tuple[tuple[float, float], ...] = (
     (0.2, float("inf")),
 )
 
-#: Sizes per scale: episodes per type for training and for testing, the training set of one
-#: case (drawn evenly from its types: divisible by 1, 2, 3 and 4), the model, and the scenes
-#: per cached sweep (a killed run keeps every finished block).
-SIZES: dict[str, dict[str, Any]] = {
-    "quick": {
-        "train_per_type": 60,
-        "test_per_type": 40,
-        "train_episodes": 60,
-        "n_relevant": 160,
-        "C": 250.0,
-        "block": 250,
-    },
-    "paper": {
-        "train_per_type": 1200,
-        "test_per_type": 500,
-        "train_episodes": 1200,
-        "n_relevant": 160,
-        "C": 250.0,
-        "block": 250,
-    },
+
+@frozen
+class ObjectsConfig(ExperimentConfig):
+    """The single-object scenes, the cases' training sets and their model.
+
+    Attributes
+    ----------
+    train_per_type : int
+        Training episodes per object type.
+    test_per_type : int
+        Test episodes per object type.
+    train_episodes : int
+        The training set of one case, drawn evenly from its one to four types (so divisible by
+        1, 2, 3 and 4, and at most ``train_per_type``).
+    n_relevant : int
+        Features the model keeps (ReliefF's top).
+    C : float
+        The linear SVM's regularisation.
+    block : int
+        Scenes per cached sweep (a killed run keeps every finished block).
+    """
+
+    train_per_type: PositiveInt
+    test_per_type: PositiveInt
+    train_episodes: PositiveInt
+    n_relevant: PositiveInt
+    C: PositiveFloat
+    block: PositiveInt
+
+    def __post_init__(self) -> None:
+        # A case of one type takes all its training episodes from that type's pool.
+        check_below(self, "train_episodes", "train_per_type")
+        if self.train_episodes % 12:
+            raise InputError("train_episodes", self.train_episodes, "must divide by 1, 2, 3 and 4")
+
+
+#: The config per scale.
+SIZES: dict[str, ObjectsConfig] = {
+    "quick": ObjectsConfig(
+        train_per_type=60,
+        test_per_type=40,
+        train_episodes=60,
+        n_relevant=160,
+        C=250.0,
+        block=250,
+    ),
+    "paper": ObjectsConfig(
+        train_per_type=1200,
+        test_per_type=500,
+        train_episodes=1200,
+        n_relevant=160,
+        C=250.0,
+        block=250,
+    ),
 }
 
 
@@ -392,9 +430,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             "body_half_width_m": half_width,
             "summary": summary,
         },
-        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=["table3.png"],
     )
 
 

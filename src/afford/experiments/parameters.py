@@ -28,12 +28,13 @@ from __future__ import annotations
 import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from afford.behaviours import behaviour_name
 from afford.experiments import body_size, clutter
+from afford.experiments.config import Counts, ExperimentConfig, Folds, PositiveFloats
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import APPENDIX_FINDINGS, APPENDIX_MEDIUM_GRIDS
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
@@ -46,10 +47,12 @@ from afford.experiments.representations import (
     load_features,
     representations,
 )
+from afford.validation import PositiveInt, frozen
 
 __all__ = [
     "ENVIRONMENTS",
     "SIZES",
+    "ParametersConfig",
     "accuracy_table",
     "best_per_behaviour",
     "cv_rows",
@@ -65,21 +68,47 @@ __all__ = [
 #: Go-forward's name (drawn beside the best / median / worst of Figure 16).
 GO_FORWARD = behaviour_name(0.0)
 
-#: Sizes per scale. The episodes are ``body-size``'s and ``clutter``'s, so the cached datasets
-#: are shared. ``n_grid`` is capped per representation by :func:`n_values`; ``n_iterations`` is
-#: ReliefF's m ("all": every training episode once, m = N). Quick: 3 folds, 4 n and m = N keep
-#: the 6 x 2 x 7 cross-validations within ~40 s on the 2-core machine; paper: the paper's
-#: 5 folds and m = 1000, n up to 640, one cost (each further C adds about as much SVM time
-#: again, docs/experiments.md).
-SIZES: dict[str, dict[str, Any]] = {
-    scale: {
-        "boxes_episodes": body_size.SIZES[scale]["episodes"],
-        "simple_episodes": clutter.SIZES[scale]["episodes"],
-        "n_grid": grid,
-        "C_grid": [250.0],
-        "cv": cv,
-        "n_iterations": m,
-    }
+
+@frozen
+class ParametersConfig(ExperimentConfig):
+    """The Appendix's datasets and grids.
+
+    Attributes
+    ----------
+    boxes_episodes : int
+        Episodes of the hanging-box dataset (``body-size``'s, so the cached one is shared).
+    simple_episodes : int
+        Episodes of the simple objects' dataset (``clutter``'s).
+    n_grid : tuple of int
+        The numbers of features, capped per representation by :func:`n_values`.
+    C_grid : tuple of float
+        The linear SVM's costs.
+    cv : int
+        Cross-validation folds.
+    n_iterations : int or "all"
+        ReliefF's m ("all": every training episode once, m = N).
+    """
+
+    boxes_episodes: PositiveInt
+    simple_episodes: PositiveInt
+    n_grid: Counts
+    C_grid: PositiveFloats
+    cv: Folds
+    n_iterations: Literal["all"] | PositiveInt
+
+
+#: The config per scale. Quick: 3 folds, 4 n and m = N keep the 6 x 2 x 7 cross-validations
+#: within ~40 s on the 2-core machine; paper: the paper's 5 folds and m = 1000, n up to 640,
+#: one cost (each further C adds about as much SVM time again, docs/experiments.md).
+SIZES: dict[str, ParametersConfig] = {
+    scale: ParametersConfig(
+        boxes_episodes=body_size.SIZES[scale].episodes,
+        simple_episodes=clutter.SIZES[scale].episodes,
+        n_grid=grid,
+        C_grid=(250.0,),
+        cv=cv,
+        n_iterations=m,
+    )
     for scale, grid, cv, m in (
         ("quick", [5, 20, 80, 320], 3, "all"),
         ("paper", [5, 10, 20, 40, 80, 160, 320, 640], 5, 1000),
@@ -421,9 +450,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     }
     return ExperimentOutput(
         results=results,
-        markdown="",  # render() writes the report from the results alone
         headline=headlines(fig16, spread, fig18["mean_best_n"], found),
-        figures=list(FIGURES),
     )
 
 

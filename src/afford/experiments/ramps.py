@@ -20,6 +20,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from afford.experiments.config import LearnedConfig, Orientations, SlopeDeg, check_below
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import TABLE1_CRITICAL_SLOPES_DEG
 from afford.experiments.registry import ExperimentOutput, Rendered
@@ -34,12 +35,14 @@ from afford.experiments.sweep_tables import (
 from afford.sim.robot import RobotSpec
 from afford.sim.samplers.params import RampParams
 from afford.sim.scene import Ramp, Scene
+from afford.validation import PositiveFloat, frozen
 
 __all__ = [
     "RAMP_CLEARANCE_M",
     "RAMP_LENGTH_M",
     "RAMP_WIDTH_M",
     "SIZES",
+    "RampsConfig",
     "critical_slopes",
     "ramp_scene",
     "run",
@@ -58,27 +61,50 @@ RAMP_LENGTH_M = 1.2
 #: touches it (the paper's gaps start 10 cm ahead; the same clearance for both).
 RAMP_CLEARANCE_M = 0.10
 
-#: Sizes per scale. Quick: the dataset shared with the other experiments and a coarse sweep of
-#: three orientations; paper: 5000 episodes and Table 1's orientations in 0.5 deg steps.
-SIZES: dict[str, dict[str, Any]] = {
-    "quick": {
-        "episodes": 300,
-        "n_relevant": 160,
-        "C": 250.0,
-        "cv": 5,
-        "orientations_deg": [-45.0, 0.0, 45.0],
-        "slope_max_deg": 40.0,
-        "slope_step_deg": 2.0,
-    },
-    "paper": {
-        "episodes": 5000,
-        "n_relevant": 160,
-        "C": 250.0,
-        "cv": 5,
-        "orientations_deg": [-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0],
-        "slope_max_deg": 40.0,
-        "slope_step_deg": 0.5,
-    },
+
+@frozen
+class RampsConfig(LearnedConfig):
+    """The ramp dataset, its model (:class:`LearnedConfig`) and the slope sweep.
+
+    Attributes
+    ----------
+    orientations_deg : tuple of float
+        The swept ramp's orientations to the robot.
+    slope_max_deg : float
+        The sweep's steepest slope.
+    slope_step_deg : float
+        Its step (at most ``slope_max_deg``).
+    """
+
+    orientations_deg: Orientations
+    slope_max_deg: SlopeDeg
+    slope_step_deg: PositiveFloat
+
+    def __post_init__(self) -> None:
+        check_below(self, "slope_step_deg", "slope_max_deg")
+
+
+#: The config per scale. Quick: the dataset shared with the other experiments and a coarse
+#: sweep of three orientations; paper: 5000 episodes and Table 1's orientations in 0.5 deg steps.
+SIZES: dict[str, RampsConfig] = {
+    "quick": RampsConfig(
+        episodes=300,
+        n_relevant=160,
+        C=250.0,
+        cv=5,
+        orientations_deg=(-45.0, 0.0, 45.0),
+        slope_max_deg=40.0,
+        slope_step_deg=2.0,
+    ),
+    "paper": RampsConfig(
+        episodes=5000,
+        n_relevant=160,
+        C=250.0,
+        cv=5,
+        orientations_deg=(-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0),
+        slope_max_deg=40.0,
+        slope_step_deg=0.5,
+    ),
 }
 
 

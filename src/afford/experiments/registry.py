@@ -1,20 +1,23 @@
 """The registry of the paper's experiments (and those that go beyond it).
 
-Each experiment is a module of :mod:`afford.experiments` with
+Each experiment is a module of :mod:`afford.experiments` (with helpers beside it) with
 
-* ``SIZES``: ``{"quick": {...}, "paper": {...}}``, the sizes of its datasets and sweeps per scale;
-* ``run(ctx) -> ExperimentOutput``: computes everything from an
-  :class:`~afford.experiments.context.ExperimentContext` and returns its numbers (JSON-ready,
-  every number the report shows) and its headline;
+* its config: a frozen dataclass of :mod:`afford.experiments.config` (the sizes of its datasets
+  and sweeps, validated), and ``SIZES``: ``{"quick": config, "paper": config}``, one per scale;
+* ``run(ctx) -> ExperimentOutput``: all the computing, from an
+  :class:`~afford.experiments.context.ExperimentContext` (whose ``sizes`` is the scale's config
+  as JSON data): its results (JSON-ready, every number the report shows) and its headline;
 * ``render(results, folder) -> Rendered``: the report from ``results.json`` alone, pure: its
-  figures written into ``folder`` and the Markdown body. ``afford experiment NAME --render DIR``
-  rewrites a report from its results in seconds (a wording fix needs no physics). An experiment
-  without ``render`` (not migrated yet) writes its figures and body in ``run``;
+  figures written into ``folder`` and the Markdown body. The runner renders every report this
+  way, from the results as ``results.json`` holds them, and ``afford experiment NAME --render
+  DIR`` rewrites one in seconds (a wording fix needs no physics);
 * optionally ``across_seeds(runs) -> str``: Markdown that only several seeds give (a table of
   every variant's spread, say), from each seed's ``results.json`` in seed order; ``afford
   reproduce`` puts it in the experiment's part of its README when it has two seeds or more.
 
-Modules are imported only when their experiment runs, so ``afford experiment --list`` is quick.
+A module without ``SIZES`` for both scales, ``run`` or ``render`` is refused when it is loaded
+(one :class:`~afford.errors.InputError`). Modules are imported only when their experiment runs,
+so ``afford experiment --list`` is quick.
 """
 
 from __future__ import annotations
@@ -59,26 +62,20 @@ class Headline:
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class ExperimentOutput:
-    """What an experiment's ``run`` returns.
+    """What an experiment's ``run`` returns: what it computed (its report is ``render``'s).
 
     Attributes
     ----------
     results : dict
         Every number of the report (JSON data); ``results.json`` holds it with the run's
-        ``experiment``, ``scale``, ``seed``, ``sizes`` and ``versions``.
-    markdown : str
-        The body of ``report.md`` (the runner adds the title, the headline table beside the
-        paper's, the command, versions and wall time).
+        ``experiment``, ``scale``, ``seed``, ``sizes``, ``versions`` and ``figures`` (those
+        ``render`` wrote).
     headline : list of Headline
         The numbers ``afford reproduce`` puts beside the paper's, averaged over seeds.
-    figures : list of str
-        The PNG files written into ``ctx.folder``.
     """
 
     results: dict[str, Any]
-    markdown: str
     headline: list[Headline]
-    figures: list[str]
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -101,8 +98,28 @@ class Experiment:
     module: str
 
     def load(self) -> Any:
-        """The experiment's module (with ``SIZES`` and ``run``)."""
-        return importlib.import_module(self.module)
+        """The experiment's module, with ``SIZES`` (a config per scale), ``run`` and ``render``.
+
+        Raises
+        ------
+        InputError
+            On ``NAME``: the module lacks one of them (refused before any work, in one line).
+        """
+        from afford.experiments.config import ExperimentConfig
+        from afford.experiments.context import SCALES
+
+        module = importlib.import_module(self.module)
+        sizes = getattr(module, "SIZES", None)
+        if not isinstance(sizes, dict) or set(sizes) != set(SCALES):
+            missing = f"SIZES for {' and '.join(SCALES)}"
+        elif not all(isinstance(c, ExperimentConfig) for c in sizes.values()):
+            missing = "SIZES of ExperimentConfig instances (afford.experiments.config)"
+        else:
+            names = ("run", "render")
+            missing = " or ".join(n for n in names if not callable(getattr(module, n, None)))
+        if missing:
+            raise InputError("NAME", self.name, f"its module {self.module} has no {missing}")
+        return module
 
 
 EXPERIMENTS: dict[str, Experiment] = {

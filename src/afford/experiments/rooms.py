@@ -16,18 +16,22 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
+from pydantic import Strict
 
+from afford.experiments.config import ExperimentConfig
 from afford.experiments.context import ExperimentContext
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
+from afford.validation import Field, NonNegativeInt, PositiveInt, frozen
 
 __all__ = [
     "DIMENSIONS",
     "MODELS",
     "ROOM_PARAMS",
     "SIZES",
+    "RoomsConfig",
     "breakdown",
     "cell_situations",
     "model_rows",
@@ -42,12 +46,31 @@ MODELS: tuple[str, ...] = ("general", "rooms")
 #: point (the robot's bounding circle is 0.287 m), the robot 0.05 m from a wall.
 ROOM_PARAMS: dict[str, Any] = {"start_clearance_m": 0.35, "start_wall_margin_m": 0.05}
 
-#: Sizes per scale: ``test_episodes`` office episodes explored at the run's seed plus
-#: ``held_out_offset``; ``situation_things``: how many of the eight single-object situation
-#: things (three placements each) are tried.
-SIZES: dict[str, dict[str, Any]] = {
-    "quick": {"test_episodes": 8, "held_out_offset": 200, "situation_things": 1},
-    "paper": {"test_episodes": 500, "held_out_offset": 200, "situation_things": 8},
+
+@frozen
+class RoomsConfig(ExperimentConfig):
+    """The office test episodes and the single-object situations.
+
+    Attributes
+    ----------
+    test_episodes : int
+        Office episodes, explored at the run's seed plus ``held_out_offset``.
+    held_out_offset : int
+        See ``test_episodes``.
+    situation_things : int
+        How many of the eight single-object situation things (three placements each) are
+        tried.
+    """
+
+    test_episodes: PositiveInt
+    held_out_offset: NonNegativeInt
+    situation_things: Annotated[int, Strict(), Field(ge=1, le=8)]
+
+
+#: The config per scale.
+SIZES: dict[str, RoomsConfig] = {
+    "quick": RoomsConfig(test_episodes=8, held_out_offset=200, situation_things=1),
+    "paper": RoomsConfig(test_episodes=500, held_out_offset=200, situation_things=8),
 }
 
 #: The situation dimensions of a behaviour cell, with their bands in report order.
@@ -315,7 +338,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             ),
             Headline(name=f"{name}: situations, cells right", unit="%", ours=s["cells_share"]),
         ]
-    return ExperimentOutput(results=results, markdown="", headline=headline, figures=list(FIGURES))
+    return ExperimentOutput(results=results, headline=headline)
 
 
 #: The figures of the report.

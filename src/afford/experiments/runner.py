@@ -97,6 +97,7 @@ def run_experiment(
     scale = check_scale(scale)
     seed = _check_seed(seed)
     workers = _check_workers(workers)
+    module = experiment.load()  # a module that cannot run or render: refused before any work
     out = Path(out)
     data = Path(data_dir) if data_dir is not None else out / "data"
     report_dir = out / name
@@ -107,8 +108,7 @@ def run_experiment(
     out.mkdir(exist_ok=True)
 
     def build(folder: Path) -> dict[str, Any]:
-        module = experiment.load()
-        sizes = dict(module.SIZES[scale])
+        sizes = module.SIZES[scale].sizes()
         ctx = ExperimentContext(
             name=name,
             scale=scale,
@@ -138,16 +138,15 @@ def run_experiment(
                 {"name": h.name, "unit": h.unit, "ours": h.ours, "paper": h.paper}
                 for h in output.headline
             ],
-            "figures": list(output.figures),
+            "figures": [],  # render's, below (no render reads it); kept in this place
             **output.results,
         }
         results = json_ready(results, where="results")
+        # From the results as results.json holds them, so that --render gives the same.
+        rendered = module.render(json.loads(json.dumps(results)), folder)
+        results["figures"] = list(rendered.figures)
         atomic_write_json(folder / "results.json", results)
-        body = output.markdown
-        if hasattr(module, "render"):
-            # From the results as results.json holds them, so that --render gives the same.
-            body = module.render(json.loads(json.dumps(results)), folder).markdown
-        atomic_write_text(folder / "report.md", _report_markdown(results, body))
+        atomic_write_text(folder / "report.md", _report_markdown(results, rendered.markdown))
         return results
 
     results = write_report(
@@ -178,8 +177,7 @@ def render_report(folder: str | os.PathLike, *, name: str | None = None) -> dict
     Raises
     ------
     InputError
-        No readable results.json, another experiment's, or an experiment that cannot
-        re-render yet (its report is still built in ``run``).
+        No readable results.json, or another experiment's.
     """
     folder = Path(folder)
     started = time.perf_counter()
@@ -199,12 +197,6 @@ def render_report(folder: str | os.PathLike, *, name: str | None = None) -> dict
             f"holds the {experiment.name} experiment's results, not {name}'s",
         )
     module = experiment.load()
-    if not hasattr(module, "render"):
-        raise InputError(
-            "--render",
-            str(folder),
-            f"is a {experiment.name} report, which is still written while it runs: rerun it",
-        )
     rendered = module.render(results, folder)
     atomic_write_text(folder / "report.md", _report_markdown(results, rendered.markdown))
     return {

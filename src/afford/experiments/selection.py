@@ -24,12 +24,23 @@ from typing import Any
 
 import numpy as np
 
+from afford.experiments.config import ExperimentConfig, Folds
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import FIGURE14_ACCURACY, TABLE5_RELIEFF_RANKS, TABLE6_RIGHT
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 from afford.sim.scene import Box, Cylinder, Scene, Sphere
+from afford.validation import PositiveFloat, PositiveInt, frozen
 
-__all__ = ["FORWARD", "SIZES", "TABLE6_N", "relieff_ranks", "render", "run", "table6_scenes"]
+__all__ = [
+    "FORWARD",
+    "SIZES",
+    "SelectionConfig",
+    "TABLE6_N",
+    "relieff_ranks",
+    "render",
+    "run",
+    "table6_scenes",
+]
 
 #: Go-forward's behaviour index (``turn+0``).
 FORWARD = 3
@@ -38,13 +49,38 @@ TABLE6_N: dict[str, tuple[int, ...]] = {"seqfs": (1, 2, 3, 4, 20), "relieff": (1
 #: ReliefF's n on Figure 14.
 RELIEFF_CURVE_N: tuple[int, ...] = (1, 2, 3, 4, 5, 10, 20, 40, 80, 160, 320)
 
-#: Sizes per scale: the ``clutter`` experiment's episodes (the same cached dataset), the
-#: paper's 20 steps over all 3900 candidates with 10 folds. At quick scale (200 episodes) the
-#: full selection takes well under a minute (bench/bench_wrapper.py: its cost grows with the
-#: episodes), so nothing is cut.
-SIZES: dict[str, dict[str, Any]] = {
-    "quick": {"episodes": 200, "steps": 20, "candidates": 3900, "cv": 10, "C": 250.0},
-    "paper": {"episodes": 5000, "steps": 20, "candidates": 3900, "cv": 10, "C": 250.0},
+
+@frozen
+class SelectionConfig(ExperimentConfig):
+    """The wrapper's dataset, steps, candidates and folds.
+
+    Attributes
+    ----------
+    episodes : int
+        Episodes of the ``clutter`` dataset (the same cached one).
+    steps : int
+        Features the forward selection adds.
+    candidates : int
+        Features it chooses from (all, or as many evenly spread).
+    cv : int
+        Cross-validation folds of each step.
+    C : float
+        The linear SVM's regularisation.
+    """
+
+    episodes: PositiveInt
+    steps: PositiveInt
+    candidates: PositiveInt
+    cv: Folds
+    C: PositiveFloat
+
+
+#: The config per scale: the ``clutter`` experiment's episodes, the paper's 20 steps over all
+#: 3900 candidates with 10 folds. At quick scale (200 episodes) the full selection takes well
+#: under a minute (bench/bench_wrapper.py: its cost grows with the episodes), so nothing is cut.
+SIZES: dict[str, SelectionConfig] = {
+    "quick": SelectionConfig(episodes=200, steps=20, candidates=3900, cv=10, C=250.0),
+    "paper": SelectionConfig(episodes=5000, steps=20, candidates=3900, cv=10, C=250.0),
 }
 
 
@@ -261,9 +297,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     ]
     return ExperimentOutput(
         results=results,
-        markdown="",  # render() writes the report from the results alone
         headline=headline,
-        figures=list(FIGURES),
     )
 
 

@@ -409,9 +409,7 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
     }
     return ExperimentOutput(
         results=results,
-        markdown="",  # render_table_experiment writes the report from the results alone
         headline=_headline(spec, mean, mae, paper_mae, forward),
-        figures=list(TABLE_FIGURES),
     )
 
 
