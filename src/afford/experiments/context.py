@@ -77,7 +77,8 @@ class ExperimentContext:
     seed : int
         Every dataset, sweep and noise of the run derives from it.
     folder : Path
-        Where the experiment writes its figures (the report folder being built).
+        The report folder being built: ``run`` writes there any data file its ``render`` reads
+        beside ``results.json`` (navigation's drawn runs), ``render`` the figures.
     data_dir : Path
         The shared cache: ``datasets/``, ``models/``, ``sweeps/``.
     sizes : dict
