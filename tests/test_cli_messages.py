@@ -149,7 +149,7 @@ def test_bare_afford_prints_help_only(capsys):
         (
             ["scene", "--sampler", "cubes", "--out", "s.json"],
             "error: --sampler: unknown sampler; expected one of clutter, hanging, ramp, gap, "
-            "simple, furniture, office (got 'cubes')",
+            "simple, furniture, office, office-ahead (got 'cubes')",
         ),
         (
             ["scene", "--sampler", "clutter", "--out", "s.json", "--seed", "-2"],
@@ -162,7 +162,7 @@ def test_bare_afford_prints_help_only(capsys):
         (
             ["explore", "--sampler", "cubes", "--episodes", "2", "--out", "d.zarr"],
             "error: --sampler: must be one of clutter, hanging, ramp, gap, simple, furniture, "
-            "office (got 'cubes')",
+            "office, office-ahead (got 'cubes')",
         ),
         (
             ["learn", "d.zarr", "--out", "m.npz", "--features", "0"],

@@ -67,7 +67,12 @@ def version(as_json: JsonFlag = False) -> None:
 
 @app.command()
 def scene(
-    sampler: Annotated[str, typer.Option(help="clutter, hanging, ramp, gap, furniture or office.")],
+    sampler: Annotated[
+        str,
+        typer.Option(
+            help="clutter, hanging, ramp, gap, simple, furniture, office or office-ahead."
+        ),
+    ],
     out: Annotated[str, typer.Option(help="Scene JSON to write.")],
     seed: Annotated[int, typer.Option(help="Random seed (the only source of randomness).")] = 0,
     png: Annotated[str | None, typer.Option(help="Also draw the scene from above.")] = None,

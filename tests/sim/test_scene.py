@@ -632,10 +632,19 @@ def test_docs_example_is_a_valid_scene_and_every_parameter_is_documented():
     example = text.split("```json\n", 1)[1].split("```", 1)[0]
     scene = Scene.from_json(example)
     assert {o.kind for o in scene.objects} == set(OBJECT_KINDS)
+    sections = {name: text.split(f"### `{name}`", 1)[1].split("\n### ", 1)[0] for name in SAMPLERS}
+    bases = {sampler.params: name for name, sampler in SAMPLERS.items()}
     for name, sampler in SAMPLERS.items():
-        section = text.split(f"### `{name}`", 1)[1].split("\n### ", 1)[0]
+        # A sampler whose parameters extend another's (office-ahead: office's) documents what
+        # it adds or changes; the rest is in the base's table, which its section names.
+        base = next((bases[b] for b in sampler.params.__mro__[1:] if b in bases), None)
+        inherited = {}
+        if base is not None:
+            assert f"every `{base}` parameter" in sections[name], name
+            inherited = {f.name: f.default for f in dataclasses.fields(SAMPLERS[base].params)}
         for f in dataclasses.fields(sampler.params):
             default = f.default
             shown = ", ".join(map(str, default)) if isinstance(default, tuple) else str(default)
             shown = shown.lower() if isinstance(default, bool) else shown
-            assert f"| `{f.name}` | {shown} |" in section, (name, f.name)
+            where = base if f.name in inherited and inherited[f.name] == default else name
+            assert f"| `{f.name}` | {shown} |" in sections[where], (name, f.name)
