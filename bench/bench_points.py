@@ -7,7 +7,7 @@ One core (``OMP_NUM_THREADS=1``, numba one thread). Three clouds of ``--points``
 sensor frame: a lidar-like ordered cloud (64 rings over +-30 deg, all round, 1-7 m), the same
 shuffled, and a simulated clutter scan's raw returns (subsampled). For each:
 
-* :func:`afford.io.points.range_image_from_points` (the raw grid, nearest return per raw pixel,
+* :func:`afford.sensors.clouds.range_image_from_points` (the raw grid, nearest return per raw pixel,
   the simulator's 2 x 2 mean; the coverage with the field of view inferred) against the obvious
   NumPy version side by side (``arccos`` / ``arctan2`` angles, ``floor`` to pixels,
   ``np.minimum.at`` for the nearest, a reshape-mean of the blocks, the coverage from the pixels'
@@ -47,9 +47,9 @@ from afford.geometry import (  # noqa: E402
     pixel_tables,
     points,
 )
-from afford.io.frames import pixel_angles_deg  # noqa: E402
 from afford.io.models import read_model  # noqa: E402
-from afford.io.points import range_image_from_points  # noqa: E402
+from afford.sensors.clouds import range_image_from_points  # noqa: E402
+from afford.sensors.frames import pixel_angles_deg  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = ScannerSpec()

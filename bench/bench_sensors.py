@@ -8,12 +8,12 @@ One core (``OMP_NUM_THREADS=1``, numba one thread). For each lidar and camera pr
 * **frame -> 7 predictions**: a cloud of about 100,000 points (a simulated office scan with the
   sensor spinning all round at its real resolution: 64 beams x 1,600 columns for the 64-beam
   lidars, 16 x 6,300 for the VLP-16; for a camera, its image at 1280 x ... full resolution)
-  put into the preset's own image (:func:`afford.io.sensor_images.sensor_image_from_points`)
+  put into the preset's own image (:func:`afford.sensors.sensor_images.sensor_image_from_points`)
   and seven predictions with coverage (``predict_image(coverage=)``) by a model of the paper's
   size (n = 320 features a behaviour, fit on random features of that sensor's layout: the
   union of selected features is what costs);
 * beside it the same frame projected into the KURT3D's 360 x 360 image
-  (:func:`afford.io.points.range_image_from_points`), the paper's sensor, in the same run;
+  (:func:`afford.sensors.clouds.range_image_from_points`), the paper's sensor, in the same run;
 * **simulated scan**: one noisy scan of the same office room
   (:func:`afford.sim.sensor_rays.scan_sensor`, a kept static copy) against the KURT3D's
   (:func:`afford.sim.scanner.scan`).
@@ -35,14 +35,14 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from afford.geometry import ScannerSpec  # noqa: E402
-from afford.io.points import range_image_from_points  # noqa: E402
-from afford.io.sensor_images import sensor_image_from_points  # noqa: E402
 from afford.sensors import (  # noqa: E402
     PRESETS,
     DepthCameraSpec,
     read_sensor,
     sensor_directions,
 )
+from afford.sensors.clouds import range_image_from_points  # noqa: E402
+from afford.sensors.sensor_images import sensor_image_from_points  # noqa: E402
 
 
 def timed(fn, repeat: int) -> tuple[float, float]:

@@ -5,7 +5,8 @@
 - Perception, learning and control never import MuJoCo (a model runs with no simulator).
 - No import circle between afford's modules; no private name imported from another module.
 - No module over 500 lines unless listed here with its reason.
-- The layer order of docs/architecture.md and "no MuJoCo below the simulator", as
+- The layer order of docs/architecture.md, "no MuJoCo below the simulator" and "io imports of
+  the domain only the classes its files hold" (no projection, feature or simulation code), as
   import-linter contracts (pyproject.toml's ``[tool.importlinter]``), run here.
 - The project cites only what it holds: nothing outside the repository.
 """

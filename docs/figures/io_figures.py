@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 
 from afford._files import atomic_savefig, atomic_write_bytes
 from afford.geometry import SCANNER_TO_ROBOT, ScannerSpec, angles_deg, points, valid_mask
-from afford.io.frames import FieldOfView, SensorPose, fov_mask, pixel_angles_deg
+from afford.sensors.frames import FieldOfView, SensorPose, fov_mask, pixel_angles_deg
 
 ROOT = Path(__file__).resolve().parents[2]
 OUT = ROOT / "docs" / "figures"

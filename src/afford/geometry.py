@@ -1,7 +1,7 @@
 """The 3D range scanner's geometry: image shape, ray angles, the point formula.
 
 One small module read by the simulator (``afford.sim``), by perception
-(``afford.perception``) and by real-sensor input (``afford.io``). It imports NumPy and numba
+(``afford.perception``) and by real-sensor input (``afford.sensors``). It imports NumPy and numba
 only, so a learned model runs on a real robot's range data with no simulator installed.
 
 The scanner (paper 4.1, Figure 3) is a 2D laser range finder (a SICK LMS 200) that sweeps a
@@ -394,7 +394,7 @@ def locate_points(
     ``*pixel_tables(spec).arguments``).
 
     The one implementation of direction -> pixel (:func:`direction_pixels` is its NumPy entry;
-    ``afford.io.points`` projects clouds with it). Each point ``p`` of its own frame is
+    ``afford.sensors.clouds`` projects clouds with it). Each point ``p`` of its own frame is
     ``q = rotation @ p + offset`` in the scanner frame. One pass; the per-point code is written
     in the loop (as a numba function returning ``(row, col)`` it ran 3 x slower), and a division
     by zero gives NaN (NumPy's error model), not an exception: a zero direction is outside.
@@ -450,7 +450,7 @@ def direction_pixels(
     """The pixel of each ray direction: the inverse of :func:`unit_directions`.
 
     ``direction_pixels(unit_directions(spec), spec)`` gives every pixel back its own row and
-    column (tested in tests/io/test_points.py).
+    column (tested in tests/sensors/test_cloud_projection.py).
 
     Parameters
     ----------

@@ -22,10 +22,10 @@ from _bag_writers import (
 
 from afford.cli import main
 from afford.geometry import SCANNER_TO_ROBOT, ScannerSpec, points, valid_mask
-from afford.io.frames import FieldOfView, SensorPose
 from afford.io.models import load_model
-from afford.io.points import range_image_from_points
 from afford.perception import FeatureConfig, feature_blindness, feature_table
+from afford.sensors.clouds import range_image_from_points
+from afford.sensors.frames import FieldOfView, SensorPose
 
 SPEC = ScannerSpec()
 MODEL = Path(__file__).resolve().parents[1] / "fixtures" / "v020" / "model20.npz"

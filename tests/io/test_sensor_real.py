@@ -16,8 +16,8 @@ import pytest
 
 from afford.cli import main
 from afford.io.models import read_model
-from afford.io.sensor_images import sensor_image_from_points
 from afford.sensors import read_sensor
+from afford.sensors.sensor_images import sensor_image_from_points
 
 REAL = Path(__file__).resolve().parents[1] / "data" / "real"
 EPISODES = 48

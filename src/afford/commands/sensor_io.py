@@ -8,7 +8,8 @@ a structured array or a last axis of 3 is a cloud, a 2-D array a depth image whe
 ``--intrinsics`` is given, else a range image (the old ``afford predict MODEL RANGE``).
 
 Glue only (:mod:`afford.commands.sensors` parses the flags and holds the commands): the
-projection is :mod:`afford.io.points`' and :mod:`afford.io.depth`'s, the prediction the model's
+files are :mod:`afford.io`'s, the projection :mod:`afford.sensors.clouds`',
+:mod:`afford.sensors.depth`'s and :mod:`afford.sensors.sensor_images`', the prediction the model's
 (:meth:`~afford.learning.model.AffordanceModel.predict_image` with the coverage), the picture
 :mod:`afford.learning.plot`'s, the bag :mod:`afford.io.bags`'.
 """
@@ -138,10 +139,10 @@ def _own_image(scanner: Any) -> bool:
 def project_points_for(points, *, scanner, pose, fov):
     """A cloud in the model's image: the KURT3D's sphere, or a lidar's or camera's own."""
     if _own_image(scanner):
-        from afford.io.sensor_images import sensor_image_from_points
+        from afford.sensors.sensor_images import sensor_image_from_points
 
         return sensor_image_from_points(points, scanner, pose=pose, field_of_view=fov)
-    from afford.io.points import range_image_from_points
+    from afford.sensors.clouds import range_image_from_points
 
     return range_image_from_points(points, scanner=scanner, pose=pose, field_of_view=fov)
 
@@ -150,7 +151,7 @@ def project_file(path: Path, kind: str, *, scanner, pose, intrinsics, fov):
     """(ProjectedImage, details) of a cloud or depth file."""
     import numpy as np
 
-    from afford.io.depth import range_image_from_depth
+    from afford.sensors.depth import range_image_from_depth
 
     if kind == "cloud":
         from afford.io.clouds import read_cloud
@@ -163,7 +164,7 @@ def project_file(path: Path, kind: str, *, scanner, pose, intrinsics, fov):
         details = {"format": cloud.format, "fields": list(cloud.fields)}
         return check_returns(projected, str(path)), details
     if _own_image(scanner):
-        from afford.io.sensor_images import sensor_image_from_depth
+        from afford.sensors.sensor_images import sensor_image_from_depth
 
         depth, fmt = _read_depth(path, np)
         projected = _named(
@@ -267,7 +268,7 @@ def project_message(
     InputError
         ``--intrinsics`` for a depth topic with neither.
     """
-    from afford.io.depth import Intrinsics, range_image_from_depth
+    from afford.sensors.depth import Intrinsics, range_image_from_depth
 
     if message.kind == "points":
         projected = project_points_for(message.points, scanner=scanner, pose=pose, fov=fov)
@@ -280,7 +281,7 @@ def project_message(
             intrinsics = Intrinsics(fx_px=found.fx, fy_px=found.fy, cx_px=found.cx, cy_px=found.cy)
     if _own_image(scanner):
         # A camera model's own size needs no intrinsics (its own are taken).
-        from afford.io.sensor_images import sensor_image_from_depth
+        from afford.sensors.sensor_images import sensor_image_from_depth
 
         projected = sensor_image_from_depth(
             message.depth, scanner, intrinsics, pose=pose, encoding=message.encoding

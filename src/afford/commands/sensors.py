@@ -99,14 +99,14 @@ def parse_numbers(text: str | None, names: tuple[str, ...], *, flag: str) -> lis
 
 
 def parse_sensor_pose(text: str | None, robot: dict[str, Any] | None = None, scanner: Any = None):
-    """The :class:`~afford.io.points.SensorPose` (relative to the model's sensor) of
+    """The :class:`~afford.sensors.frames.SensorPose` (relative to the model's sensor) of
     ``--sensor-pose`` given on the robot, or None.
 
     ``robot``: the model's robot (``scanner_forward_m``, ``scanner_height_m``); the paper's
     KURT3D if None. ``scanner``: the model's sensor; a lidar's or a camera's mount
     (``pose_m_deg``, in the same base frame) is the frame the pose is made relative to.
     """
-    from afford.io.points import SensorPose
+    from afford.sensors.frames import SensorPose
     from afford.sim.robot import RobotSpec
 
     values = parse_numbers(text, ("x", "y", "z", "roll", "pitch", "yaw"), flag="--sensor-pose")
@@ -154,9 +154,9 @@ def _rpy_of(rotation: np.ndarray) -> tuple[float, float, float]:
 
 
 def parse_intrinsics(text: str | None):
-    """The :class:`~afford.io.depth.Intrinsics` of ``--intrinsics fx,fy,cx,cy``, or None."""
+    """The :class:`~afford.sensors.depth.Intrinsics` of ``--intrinsics fx,fy,cx,cy``, or None."""
     from afford.commands.flags import named_as_flags
-    from afford.io.depth import Intrinsics
+    from afford.sensors.depth import Intrinsics
 
     values = parse_numbers(text, ("fx", "fy", "cx", "cy"), flag="--intrinsics")
     if values is None:
@@ -167,9 +167,9 @@ def parse_intrinsics(text: str | None):
 
 
 def parse_fov(text: str | None):
-    """The :class:`~afford.io.points.FieldOfView` of ``--fov az0,az1,el0,el1``, or None."""
+    """The :class:`~afford.sensors.frames.FieldOfView` of ``--fov az0,az1,el0,el1``, or None."""
     from afford.commands.flags import named_as_flags
-    from afford.io.points import FieldOfView
+    from afford.sensors.frames import FieldOfView
 
     values = parse_numbers(text, ("az0", "az1", "el0", "el1"), flag="--fov")
     if values is None:

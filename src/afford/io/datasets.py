@@ -235,8 +235,8 @@ def config_objects(
         ``LidarSpec`` or ``DepthCameraSpec`` (:mod:`afford.sensors`).
     """
     from afford.config import from_dict
-    from afford.perception import FeatureConfig
-    from afford.sensors import sensor_from_dict
+    from afford.perception.layout import FeatureConfig
+    from afford.sensors.spec import sensor_from_dict
     from afford.sim.robot import RobotSpec
     from afford.sim.settings import SimConfig
 

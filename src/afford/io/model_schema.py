@@ -135,7 +135,7 @@ class ModelMetadata:
         if self.schema_version == 1 and k != 7:
             raise InputError("behaviours", f"{k} behaviours", "a version 1 file describes 7")
         if self.scanner is not None:
-            from afford.sensors import sensor_from_dict
+            from afford.sensors.spec import sensor_from_dict
 
             sensor_from_dict(self.scanner, where="scanner")
 

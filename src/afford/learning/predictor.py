@@ -174,8 +174,8 @@ class BehaviourPredictor:
         range_image : (H, W) float
             A down-scaled range image in metres (360 x 360 by default).
         coverage : (H, W) bool, optional
-            The pixels the sensor saw (:mod:`afford.io.points`). A behaviour is then *unknown*
-            where any of its selected features reads a pixel outside it
+            The pixels the sensor saw (:mod:`afford.sensors.clouds`). A behaviour is then
+            *unknown* where any of its selected features reads a pixel outside it
             (:meth:`known_behaviours`): a feature computed over pixels nobody looked at would be
             a guess presented as an answer.
         return_margins : bool

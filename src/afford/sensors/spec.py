@@ -46,6 +46,10 @@ Pose6 = tuple[Float, Float, Float, Float, Float, Float]
 MIN_SAMPLES = 10
 #: The largest pixel count of one image (a 2-megapixel camera): beyond it a scan is too slow.
 MAX_RAYS = 2_000_000
+#: The most pixels a real depth image may have (a 4K image is 8.3 million): checked on an array
+#: (:func:`afford.sensors.depth.depth_metres`) and on a file's header before it is decoded
+#: (:func:`afford.io.depth.read_depth_png`).
+MAX_DEPTH_PIXELS = 16_777_216
 
 
 def _check_pose(pose: tuple[float, ...], field: str) -> None:

@@ -1,5 +1,6 @@
 """Depth images (REP-118) to the model's range image: an analytic floor and box seen by a
-camera with known intrinsics lands where the scanner's geometry says; encodings, codes, PNG."""
+camera with known intrinsics lands where the scanner's geometry says; encodings, codes (the PNG
+files: tests/io/test_depth_png.py)."""
 
 from __future__ import annotations
 
@@ -11,14 +12,8 @@ from scipy import ndimage
 
 from afford.errors import InputError
 from afford.geometry import SCANNER_TO_ROBOT, ScannerSpec, unit_directions
-from afford.io.depth import (
-    Intrinsics,
-    depth_metres,
-    depth_rays,
-    range_image_from_depth,
-    read_depth_png,
-)
-from afford.io.frames import SensorPose
+from afford.sensors.depth import Intrinsics, depth_metres, depth_rays, range_image_from_depth
+from afford.sensors.frames import SensorPose
 
 SPEC = ScannerSpec()
 K = Intrinsics(fx_px=250.0, fy_px=250.0, cx_px=159.5, cy_px=119.5)  # 320 x 240, ~65 x 51 deg
@@ -164,25 +159,6 @@ def test_bad_depth_inputs_are_refused():
         Intrinsics(fx_px=0.0, fy_px=1.0, cx_px=0.0, cy_px=0.0)
     with pytest.raises(InputError, match="Intrinsics"):
         range_image_from_depth(np.ones(SHAPE, np.float32), (250, 250, 160, 120))
-
-
-def test_a_16_bit_png_is_read_and_others_are_refused(tmp_path):
-    from PIL import Image
-
-    mm = (np.arange(12, dtype=np.uint16).reshape(3, 4) * 1000 + 7).astype(np.uint16)
-    Image.fromarray(mm).save(tmp_path / "depth.png")
-    read = read_depth_png(tmp_path / "depth.png")
-    assert read.dtype == np.uint16
-    np.testing.assert_array_equal(read, mm)
-    Image.fromarray(mm.astype(np.uint8)).save(tmp_path / "grey8.png")
-    Image.fromarray(np.zeros((3, 4, 3), np.uint8)).save(tmp_path / "rgb.png")
-    for name, mode in (("grey8.png", "mode L"), ("rgb.png", "mode RGB")):
-        with pytest.raises(InputError, match="16-bit greyscale") as error:
-            read_depth_png(tmp_path / name)
-        assert mode in str(error.value)
-    (tmp_path / "text.png").write_text("not a picture")
-    with pytest.raises(InputError, match="not a readable PNG"):
-        read_depth_png(tmp_path / "text.png")
 
 
 def test_the_optical_frame_is_turned_into_the_body_frame():

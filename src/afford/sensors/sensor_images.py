@@ -3,11 +3,11 @@
 
 A model learned with a lidar or a camera (:mod:`afford.sensors`) reads images in that sensor's
 layout; these functions put a real cloud or depth image into it. The data is in the sensor's
-own frame (REP-103; a camera's optical frame is turned into it as in :mod:`afford.io.depth`);
+own frame (REP-103; a camera's optical frame is turned into it as in :mod:`afford.sensors.depth`);
 ``pose`` (``--sensor-pose``) is the data's frame in the model sensor's frame, for data from a
 sensor mounted otherwise (None: the same frame).
 
-Readings follow :mod:`afford.io.points` (REP-117 / REP-118) with one difference: a finite
+Readings follow :mod:`afford.sensors.clouds` (REP-117 / REP-118) with one difference: a finite
 reading is a return; ``+inf`` marks its pixel seen with no return; ``-inf`` (too close) is a
 return at ``too_close_m``; and an invalid reading (``NaN``, a 16UC1 0) of a depth image marks
 its pixel seen with no return too, where the KURT3D's projection leaves it unseen. In the
@@ -27,16 +27,11 @@ import dataclasses
 import numpy as np
 
 from afford.errors import InputError
-from afford.io.depth import Intrinsics, depth_metres, depth_rays
-from afford.io.frames import FieldOfView, SensorPose
-from afford.io.points import ProjectedImage, check_points
-from afford.sensors import (
-    DepthCameraSpec,
-    LidarSpec,
-    SensorImage,
-    project_points,
-    sensor_directions,
-)
+from afford.sensors.clouds import ProjectedImage, check_points
+from afford.sensors.depth import Intrinsics, depth_metres, depth_rays
+from afford.sensors.frames import FieldOfView, SensorPose
+from afford.sensors.projection import SensorImage, project_points, sensor_directions
+from afford.sensors.spec import DepthCameraSpec, LidarSpec
 
 __all__ = ["sensor_image_from_points", "sensor_image_from_depth", "camera_intrinsics_of"]
 
@@ -102,7 +97,7 @@ def sensor_image_from_points(
 
 
 def camera_intrinsics_of(sensor: DepthCameraSpec) -> Intrinsics:
-    """A camera sensor's intrinsics as :class:`afford.io.depth.Intrinsics`."""
+    """A camera sensor's intrinsics as :class:`afford.sensors.depth.Intrinsics`."""
     return Intrinsics(fx_px=sensor.fx, fy_px=sensor.fy, cx_px=sensor.cx, cy_px=sensor.cy)
 
 
@@ -127,7 +122,8 @@ def sensor_image_from_depth(
         The depth image's own camera (``--intrinsics``); by default the model's camera's, which
         then must have the image's size.
     pose, encoding, too_close_m
-        As :func:`sensor_image_from_points` and :func:`afford.io.depth.range_image_from_depth`.
+        As :func:`sensor_image_from_points` and
+        :func:`afford.sensors.depth.range_image_from_depth`.
 
     Raises
     ------

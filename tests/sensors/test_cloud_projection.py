@@ -21,8 +21,8 @@ from afford.geometry import (
     unit_directions,
     valid_mask,
 )
-from afford.io.frames import FieldOfView, SensorPose, fov_mask, pixel_angles_deg
-from afford.io.points import range_image_from_points, range_image_from_rays
+from afford.sensors.clouds import range_image_from_points, range_image_from_rays
+from afford.sensors.frames import FieldOfView, SensorPose, fov_mask, pixel_angles_deg
 
 SPEC = ScannerSpec()
 MODEL = Path(__file__).resolve().parents[1] / "fixtures" / "v020" / "model20.npz"

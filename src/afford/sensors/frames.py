@@ -1,7 +1,8 @@
 """The frames of real-sensor input: a sensor's pose on the scanner, and its field of view.
 
 * the **sensor frame**: a sensor's own frame, REP-103 (x forward, y left, z up), the sensor at
-  its origin (a camera's optical frame, z forward, is turned into it by :mod:`afford.io.depth`);
+  its origin (a camera's optical frame, z forward, is turned into it by
+  :mod:`afford.sensors.depth`);
 * the **scanner's body frame**: the model's scanner origin with the robot's axes (x forward,
   y left, z up); :class:`SensorPose` is a sensor frame's pose in it;
 * the **scanner frame** of :mod:`afford.geometry` (x forward, y up, z right), reached by

@@ -1,4 +1,4 @@
-"""Points and rays of a real sensor to the model's range image, with a coverage mask.
+"""A real sensor's points and rays into the model's range image, with a coverage mask.
 
 A lidar's point cloud or a depth camera's rays become the 360 x 360 range image the model was
 learned on, in the angular layout of the simulated scanner (:mod:`afford.geometry`: one layout
@@ -6,7 +6,7 @@ for both directions, :func:`~afford.geometry.unit_directions` and its inverse
 :func:`~afford.geometry.locate_points`), and a mask of the pixels the sensor saw (docs/io.md).
 
 Points are in the sensor frame (REP-103: x forward, y left, z up); ``pose`` is the sensor's
-pose in the scanner's body frame, None the identity (the frames: :mod:`afford.io.frames`).
+pose in the scanner's body frame, None the identity (the frames: :mod:`afford.sensors.frames`).
 
 How the image is made, as the simulator makes its images: every point lands in the pixel of
 its direction seen from the scanner origin *on the raw grid* (720 x 720), each raw pixel keeps
@@ -33,12 +33,10 @@ import numpy as np
 
 from afford.errors import InputError
 from afford.geometry import SCANNER_TO_ROBOT, ScannerSpec, downscale, locate_points, pixel_tables
-from afford.io.frames import FieldOfView, SensorPose, fov_mask, inferred_fov
+from afford.sensors.frames import FieldOfView, SensorPose, fov_mask, inferred_fov
 from afford.validation import PositiveFloat, frozen
 
 __all__ = [
-    "SensorPose",
-    "FieldOfView",
     "ProjectedImage",
     "check_points",
     "range_image_from_points",
