@@ -34,14 +34,15 @@ SLOW_MODULES = frozenset(
         *(
             f"tests/experiments/{path.name}"
             for path in Path(__file__).with_name("experiments").glob("test_*.py")
-            # The machinery's, the re-rendering's and reproduce's edits' tests run no
-            # experiment.
+            # The machinery's, the re-rendering's, reproduce's edits' and its re-rendering's
+            # tests run no experiment.
             if path.name
             not in (
                 "test_machinery.py",
                 "test_render.py",
                 "test_bands.py",
                 "test_reproduce_edits.py",
+                "test_reproduce_render.py",
             )
         ),
     }

@@ -350,6 +350,7 @@ def navigate(
 
 @app.command()
 def reproduce(
+    ctx: typer.Context,
     scale: ScaleOption = "quick",
     seeds: Annotated[str, typer.Option(help="Comma-separated seeds.")] = "0,1,2",
     workers: WorkersOption = None,
@@ -369,13 +370,24 @@ def reproduce(
     overwrite: Annotated[
         bool, typer.Option(help="Replace files you changed (the README, a report, the page).")
     ] = False,
+    render: Annotated[
+        str | None,
+        typer.Option(
+            help="Run nothing: rewrite DIR's README (and the --publish page) from its results."
+        ),
+    ] = None,
     as_json: JsonFlag = False,
 ) -> None:
     """Run every experiment over the seeds; OUT/README.md sets ours beside the paper's."""
-    from afford.commands.experiments import render_reproduce
+    from afford.commands.experiments import refuse_beside_render, render_reproduce
     from afford.experiments.publish import check_publish, publish_reproduction
-    from afford.experiments.reproduce import parse_seeds, run_reproduce
+    from afford.experiments.reproduce import parse_seeds, render_reproduction, run_reproduce
 
+    if render is not None:
+        refuse_beside_render(ctx, ["scale", "seeds", "workers", "out", "only", "finished_only"])
+        done = render_reproduction(render, publish=publish, overwrite=overwrite)
+        emit(done, as_json, lambda d: print(render_reproduce(d)))
+        return
     if publish is not None:
         # Before any work: the page's folder, no clash with --out, no edit of the user's.
         check_publish(publish, out, overwrite=overwrite)

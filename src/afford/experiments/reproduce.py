@@ -17,9 +17,7 @@ A folder of an older afford, whose marker has no checksums, counts its README an
 from __future__ import annotations
 
 import json
-import math
 import os
-import statistics
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -29,13 +27,18 @@ from afford import versions
 from afford._files import atomic_write_json, atomic_write_text, path_kind
 from afford.errors import InputError
 from afford.experiments.context import check_scale
-from afford.experiments.formatting import format_value
+from afford.experiments.index import (
+    RECORD_KEYS,
+    aggregate_runs,
+    render_index,
+    render_readme,
+    summarise,
+)
 from afford.experiments.registry import EXPERIMENTS, get_experiment
 from afford.experiments.runner import SEED_LIMIT, run_experiment
 from afford.experiments.written import Written
-from afford.jsondata import json_ready
 
-__all__ = ["MARKER", "aggregate_runs", "parse_seeds", "run_reproduce"]
+__all__ = ["MARKER", "aggregate_runs", "parse_seeds", "render_reproduction", "run_reproduce"]
 
 #: Marks a folder as an ``afford reproduce`` folder, and records its scale.
 MARKER = ".afford-reproduce.json"
@@ -116,7 +119,7 @@ def _written(out: Path, recorded: dict[str, Any] | None) -> Written:
         return written
     try:
         summary = json.loads((out / "results.json").read_text(encoding="utf-8"))
-        same = (out / "README.md").read_text(encoding="utf-8") == _readme(summary)
+        same = (out / "README.md").read_text(encoding="utf-8") == render_readme(summary)
     except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError, AttributeError):
         same = False
     if same:
@@ -255,22 +258,27 @@ def run_reproduce(
             runs[name].append(results)
     if not any(runs.values()):
         raise InputError("--out", str(out), "has no finished report of these experiments and seeds")
-    summary = json_ready(
-        {
-            "scale": scale,
-            "seeds": seeds,
-            "only": None if only is None else names,
-            "finished_only": finished_only,
-            "experiments": {name: aggregate_runs(name, runs[name]) for name in names if runs[name]},
-            "skipped": skipped,
-            "missing": missing,
-            "wall_s": round(time.perf_counter() - started, 1),
-            "versions": versions(),
-        },
-        where="reproduce",
-    )
-    texts = {"results.json": json.dumps(summary, indent=2) + "\n", "README.md": _readme(summary)}
+    record = {
+        "scale": scale,
+        "seeds": seeds,
+        "only": None if only is None else names,
+        "finished_only": finished_only,
+        "skipped": skipped,
+        "missing": missing,
+        "wall_s": round(time.perf_counter() - started, 1),
+        "versions": versions(),
+    }
+    summary = summarise(record, runs)
     # The README may have been edited while the experiments ran.
+    _write_index(out, scale, written, render_index(summary), overwrite=overwrite)
+    return {**summary, "out": str(out)}
+
+
+def _write_index(
+    out: Path, scale: str, written: Written, texts: dict[str, str], *, overwrite: bool
+) -> None:
+    """Write the index's files (:func:`~afford.experiments.index.render_index`) into ``out``,
+    none of them the user's (without ``overwrite``), keeping their checksums in the marker."""
     written.check(texts, overwrite=overwrite)
     for name, text in texts.items():
         # Recorded before the write and after it: a run killed between the two leaves either
@@ -281,123 +289,98 @@ def run_reproduce(
         atomic_write_text(out / name, text)
         written.record(name)
     _save_marker(out, scale, written)
-    return {**summary, "out": str(out)}
 
 
-def aggregate_runs(name: str, runs: list[dict[str, Any]]) -> dict[str, Any]:
-    """One experiment over its seeds: each headline row's mean, standard deviation and values
-    (``runs``: each seed's ``results.json``, in seed order), its seeds, commands, wall times,
-    first seed's figures, reports and, where it has one, its ``across_seeds`` part."""
-    seeds = [int(r["seed"]) for r in runs]
-    rows = []
-    for i, head in enumerate(runs[0]["headline"]):
-        values = [r["headline"][i]["ours"] for r in runs if i < len(r["headline"])]
-        finite = [float(v) for v in values if v is not None and math.isfinite(float(v))]
-        mean = statistics.fmean(finite) if finite else None
-        # statistics' exact sums: equal values have a spread of exactly 0, not a rounding residue.
-        spread = statistics.stdev(finite) if len(finite) > 1 else None
-        rows.append(
-            {
-                "name": head["name"],
-                "unit": head["unit"],
-                "paper": head["paper"],
-                "mean": mean,
-                "std": spread,
-                "values": values,
-            }
-        )
-    first = runs[0]
-    across = getattr(get_experiment(name).load(), "across_seeds", None)
-    return {
-        "seeds": seeds,
-        "title": first["title"],
-        "section": first["section"],
-        "headline": rows,
-        "commands": [r["command"] for r in runs],
-        "wall_s": [r["wall_s"] for r in runs],
-        "figures": [f"runs/seed-{seeds[0]}/{name}/{f}" for f in first["figures"]],
-        "reports": [f"runs/seed-{s}/{name}/report.md" for s in seeds],
-        "across_seeds": across(runs) if across is not None and len(runs) > 1 else None,
-    }
-
-
-def readme_header(summary: dict[str, Any]) -> str:
-    """The title of a reproduction's README and the command that made it."""
-    seeds = ", ".join(str(s) for s in summary["seeds"])
-    packages = ", ".join(f"{k} {v}" for k, v in summary["versions"].items())
-    return "\n".join(
-        [
-            "# afford: the paper's experiments, reproduced",
-            "",
-            f"Scale `{summary['scale']}`, seeds {seeds}. Ours: mean ± standard deviation over "
-            "the seeds, then the value of each seed. Made by",
-            "",
-            "```",
-            f"afford reproduce --scale {summary['scale']} --seeds {seeds.replace(' ', '')}"
-            + ("" if not summary.get("only") else f" --only {','.join(summary['only'])}")
-            + (" --finished-only" if summary.get("finished_only") else ""),
-            "```",
-            "",
-            *(
-                [f"Not finished yet, so not in this page: {', '.join(summary['missing'])}.", ""]
-                if summary.get("missing")
-                else []
-            ),
-            f"Versions: {packages}. Wall time of the experiments, summed over the seeds: "
-            f"{_experiments_wall(summary):.0f} s (datasets explored inside an experiment "
-            "count in its time; datasets it found in the cache do not). This call: "
-            f"{summary['wall_s']:.0f} s (reports already complete are not rerun).",
-            "",
-        ]
-    )
-
-
-def _experiments_wall(summary: dict[str, Any]) -> float:
-    return sum(sum(e["wall_s"]) for e in summary["experiments"].values())
-
-
-def readme_section(
-    name: str,
-    entry: dict[str, Any],
-    seeds: list[int],
+def render_reproduction(
+    folder: str | os.PathLike,
     *,
-    figures: bool = True,
-    reports: bool = True,
-) -> str:
-    """One experiment's part of the README: its headline beside the paper's over the seeds
-    (``entry["seeds"]``, its finished ones, where given; else ``seeds``)."""
-    own = entry.get("seeds", seeds)
-    lines = [f"## {name}: {entry['title']} ({entry['section']})", ""]
-    if list(own) != list(seeds):
-        lines += [f"Seeds finished: {', '.join(str(s) for s in own)}.", ""]
-    lines += ["| quantity | paper | ours | per seed |", "|---|---:|---:|---|"]
-    for row in entry["headline"]:
-        ours = format_value(row["mean"], row["unit"])
-        if row["std"] is not None:
-            spread = 100 * row["std"] if row["unit"] == "%" else row["std"]
-            ours += f" ± {spread:.2g}"
-        per_seed = ", ".join(format_value(v, row["unit"]) for v in row["values"])
-        lines.append(
-            f"| {row['name']} | {format_value(row['paper'], row['unit'])} | {ours} | {per_seed} |"
-        )
-    lines.append("")
-    if entry.get("across_seeds"):
-        lines += [entry["across_seeds"].rstrip("\n"), ""]
-    if figures:
-        for figure in entry["figures"]:
-            lines += [f"![{name}]({figure})", ""]
-    walls = ", ".join(f"{w:.0f} s" for w in entry["wall_s"])
-    if reports:
-        pairs = zip(own, entry["reports"], strict=True)
-        links = ", ".join(f"[seed {s}]({r})" for s, r in pairs)
-        lines += [f"Reports: {links}. Wall time per seed: {walls}.", ""]
-    else:
-        lines += [f"Wall time per seed: {walls}.", ""]
-    return "\n".join(lines)
+    publish: str | os.PathLike | None = None,
+    overwrite: bool = False,
+) -> dict[str, Any]:
+    """Rewrite a reproduction's index from its runs' results alone; run nothing.
+
+    ``folder/results.json`` is read for the record of the call that made it (scale, seeds,
+    ``--only``, the runs skipped and missing, its wall time and versions) and for which seeds
+    of which experiments it holds; their ``runs/seed-S/NAME/results.json`` give the rest
+    (:func:`~afford.experiments.index.summarise`). ``results.json`` and ``README.md`` are
+    rewritten from them (:func:`~afford.experiments.index.render_index`) and, with
+    ``publish``, the page and its figures (:func:`~afford.experiments.publish.render_page`):
+    byte for byte what the call that made them wrote, unless the results or the rendering
+    changed since. The reports themselves are left as they are (``afford experiment NAME
+    --render DIR`` rewrites one).
+
+    Parameters
+    ----------
+    folder : path
+        A reproduce folder (``afford reproduce --render DIR``).
+    publish : path, optional
+        The folder of the published page (``--publish DIR``).
+    overwrite : bool
+        Replace a README, results or page changed since afford wrote it.
+
+    Returns
+    -------
+    dict
+        The summary, with ``out`` (the folder), ``rendered_s`` and, with ``publish``,
+        ``published`` (the page and figures written).
+
+    Raises
+    ------
+    InputError
+        On ``--render``: not a reproduce folder, no readable summary, a run it lists missing
+        or another's; on ``--publish`` as :func:`~afford.experiments.publish.check_publish`; a
+        file of the user's that would be replaced (all before anything is written).
+    """
+    from afford.experiments.publish import check_publish, first_reports, render_page, write_page
+
+    started = time.perf_counter()
+    out = Path(folder)
+    recorded = _read_json(out / MARKER, "is not an afford reproduce folder (no readable marker)")
+    stored = _read_json(out / "results.json", "holds no readable results.json of a reproduction")
+    try:
+        scale = check_scale(stored["scale"])
+        record = {key: stored[key] for key in RECORD_KEYS if key in stored}
+        runs = {}
+        for name, entry in stored["experiments"].items():
+            if name not in EXPERIMENTS:
+                reason = f"its results.json lists {name!r}, not a registered experiment"
+                raise InputError("--render", str(out), reason)
+            seeds = entry.get("seeds", stored["seeds"])
+            runs[name] = [_run_results(out, name, int(seed)) for seed in seeds]
+        summary = summarise(record, runs)
+    except (KeyError, TypeError, ValueError, AttributeError) as error:
+        reason = f"its results.json is not a reproduction's summary ({error!r})"
+        raise InputError("--render", str(out), reason) from None
+    if not isinstance(recorded, dict) or recorded.get("scale") != scale:
+        raise InputError("--render", str(out), f"its {MARKER} is not of scale {scale!r}")
+    texts = render_index(summary)
+    written = _written(out, recorded)
+    written.check(texts, overwrite=overwrite)
+    done: dict[str, Any] = {**summary, "out": str(out)}
+    if publish is not None:
+        docs = check_publish(publish, out, overwrite=overwrite, out_flag="--render")
+        page = render_page(summary, first_reports(out, summary))
+        # Its figures are checked before it or the index is written.
+        done["published"] = write_page(docs, page, overwrite=overwrite)
+    _write_index(out, scale, written, texts, overwrite=overwrite)
+    done["rendered_s"] = round(time.perf_counter() - started, 2)
+    return done
 
 
-def _readme(summary: dict[str, Any]) -> str:
-    parts = [readme_header(summary)]
-    for name, entry in summary["experiments"].items():
-        parts.append(readme_section(name, entry, summary["seeds"]))
-    return "\n".join(parts)
+def _read_json(path: Path, reason: str) -> Any:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        raise InputError("--render", str(path.parent), reason) from None
+
+
+def _run_results(out: Path, name: str, seed: int) -> dict[str, Any]:
+    """The ``results.json`` of experiment ``name``'s seed ``seed`` under ``out``."""
+    folder = out / "runs" / f"seed-{seed}" / name
+    results = _read_json(folder / "results.json", "holds no readable results.json")
+    if not isinstance(results, dict) or (results.get("experiment"), results.get("seed")) != (
+        name,
+        seed,
+    ):
+        raise InputError("--render", str(folder), f"does not hold {name}'s results of seed {seed}")
+    return results
