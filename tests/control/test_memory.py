@@ -22,7 +22,7 @@ def fail(memory, start_yaw, end, rotate, drive, reason="blocked_drive"):
 
 
 def test_a_failed_heading_is_remembered_where_the_motion_stopped_and_forgotten_away():
-    memory = FailureMemory()
+    memory = FailureMemory(contact_radius_m=0.0)  # the headings alone (contacts: below)
     # Going straight along +x failed at (1, 0); the robot still faces +x there.
     fail(memory, 0.0, (1.0, 0.0, 0.0), 0.0, 0.7)
     assert memory.failed_here(1.0, 0.05, 0.0).tolist() == [0, 0, 0, 1, 0, 0, 0]
@@ -36,6 +36,28 @@ def test_a_failed_heading_is_remembered_where_the_motion_stopped_and_forgotten_a
     )
     assert memory.failed_here(1.0, 0.0, 0.0).sum() == 2
     assert not memory.failed_here(1.0 + memory.radius_m + 0.01, 0.0, 0.0).any()
+    assert memory.failures == []
+
+
+def test_a_failed_drive_s_contact_masks_every_drive_that_sweeps_it_from_anywhere_near():
+    memory = FailureMemory()
+    # Straight along +x was blocked at (1, 0): the contact is just ahead of the front.
+    fail(memory, 0.0, (1.0, 0.0, 0.0), 0.0, 0.7)
+    (contact,) = [f.contact_xy_m for f in memory.failures]
+    assert contact == pytest.approx((1.0 + memory.body.length_m / 2 + 0.03, 0.0))
+    # Pressed against it, the drives within +-20 deg sweep it (the body is 0.325 m wide);
+    # +-40 still do (the turned front corner meets it), +-60 clear it.
+    assert memory.failed_here(1.0, 0.0, 0.0).tolist() == [0, 1, 1, 1, 1, 1, 0]
+    # From 0.4 m to the side and 0.3 m back (outside the heading rule's 0.45 m), facing it,
+    # straight on still sweeps it; from 0.6 m to the side facing +x, only turn-60, which
+    # heads for it.
+    assert memory.failed_here(0.95, 0.4, -50.0)[3]
+    assert memory.failed_here(1.0, 0.6, 0.0).tolist() == [1, 0, 0, 0, 0, 0, 0]
+    # A back-off is no drive towards it; a turn in place is not a drive at all.
+    motions = [(0.0, -0.25), (60.0, 0.0)]
+    assert memory.failures_of(1.0, 0.0, 0.0, motions).tolist() == [0, 0]
+    # Farther than contact_radius_m from it, it is forgotten.
+    assert not memory.failed_here(1.0 - memory.contact_radius_m, 0.0, 0.0).any()
     assert memory.failures == []
 
 

@@ -19,8 +19,17 @@ perception says:
   backs off first; ``turn_radius_m`` is smaller than the back-off, so that a turn blocked by a
   corner is tried again once the robot has backed away from it.
 
+* a failed drive also leaves its **contact**: the point just ahead of the robot's front (behind
+  its back, backwards) where it stopped, where what stopped it stands. From anywhere within
+  ``contact_radius_m`` of that point, a drive whose swept rectangle (the body's width, from the
+  centre to the front at the drive's end) covers it counts as failed. So a robot does not push
+  into the same jammed thing again from a slightly different place or along a neighbouring
+  heading, which the heading alone let it do (most of the learned controllers' repeated
+  failures in rooms were such streaks, a ball or a lying cylinder pressed against a wall).
+
 Each failure is forgotten once the robot is farther than its radius from where it stopped (past
-the obstacle, the headings mean nothing).
+the obstacle, the headings mean nothing), a drive's contact once the robot is farther than
+``contact_radius_m`` from it.
 """
 
 from __future__ import annotations
@@ -32,6 +41,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from afford.behaviours import BEHAVIOUR_ANGLES_DEG, DRIVE_DISTANCE_M
+from afford.control.corridor import BodyShape
 
 __all__ = ["Failure", "FailureMemory", "wrap_deg"]
 
@@ -60,6 +70,9 @@ class Failure:
         0 for a turn in place).
     reason : str
         Why it failed (:data:`afford.sim.execution.REASONS`).
+    contact_xy_m : (float, float) or None
+        A failed drive's contact (world frame, m): just ahead of the front where it stopped
+        (behind the back for a back-off); None for a failed turn.
     """
 
     x_m: float
@@ -69,6 +82,7 @@ class Failure:
     rotate_deg: float
     drive_m: float
     reason: str = ""
+    contact_xy_m: tuple[float, float] | None = None
 
     @property
     def failed_turning(self) -> bool:
@@ -102,12 +116,25 @@ class FailureMemory:
         +10 deg) masks both neighbours.
     capacity : int
         The most failures kept (the oldest are dropped first).
+    contact_radius_m : float
+        A failed drive's contact is remembered while the robot stays within this distance of it
+        (0: no contacts, the headings alone). A little over a drive's reach (the 0.70 m drive
+        and the half body ahead of the centre), so that it masks every drive that could reach
+        it from where the robot stands.
+    contact_ahead_m : float
+        The contact lies this far ahead of the front (m): a drive stops a little short of what
+        blocks it.
+    body : BodyShape
+        The robot's outline (the KURT3D's by default).
     """
 
     radius_m: float = 0.45
     turn_radius_m: float = 0.15
     heading_tolerance_deg: float = 10.5
     capacity: int = 64
+    contact_radius_m: float = 1.0
+    contact_ahead_m: float = 0.03
+    body: BodyShape = dataclasses.field(default_factory=BodyShape)
     failures: list[Failure] = dataclasses.field(default_factory=list)
 
     def reset(self) -> None:
@@ -117,10 +144,29 @@ class FailureMemory:
     def _radius(self, failure: Failure) -> float:
         return self.turn_radius_m if failure.failed_turning else self.radius_m
 
+    def _near_contact(self, failure: Failure, x: float, y: float) -> bool:
+        contact = failure.contact_xy_m
+        return contact is not None and (
+            math.hypot(x - contact[0], y - contact[1]) <= self.contact_radius_m
+        )
+
     def _forget_far(self, x: float, y: float) -> None:
         self.failures = [
-            f for f in self.failures if math.hypot(x - f.x_m, y - f.y_m) <= self._radius(f)
+            f
+            for f in self.failures
+            if math.hypot(x - f.x_m, y - f.y_m) <= self._radius(f) or self._near_contact(f, x, y)
         ]
+
+    def _sweeps(self, x: float, y: float, travel_deg: float, drive_m: float, failure: Failure):
+        """Whether a drive of ``drive_m`` along ``travel_deg`` from ``(x, y)`` sweeps over
+        ``failure``'s contact (the body's rectangle from the centre to the front at the end)."""
+        cx, cy = failure.contact_xy_m
+        heading = math.radians(travel_deg)
+        dx, dy = cx - x, cy - y
+        along = dx * math.cos(heading) + dy * math.sin(heading)
+        across = -dx * math.sin(heading) + dy * math.cos(heading)
+        reach = abs(drive_m) + self.body.length_m / 2 + self.contact_ahead_m
+        return 0.0 <= along <= reach and abs(across) <= self.body.width_m / 2
 
     def record(
         self,
@@ -151,17 +197,23 @@ class FailureMemory:
         self._forget_far(x, y)
         if success:
             return
-        self.failures.append(
-            Failure(
-                x_m=x,
-                y_m=y,
-                start_yaw_deg=float(start_yaw_deg),
-                end_yaw_deg=yaw,
-                rotate_deg=float(rotate_deg),
-                drive_m=float(drive_m),
-                reason=str(reason),
-            )
+        failure = Failure(
+            x_m=x,
+            y_m=y,
+            start_yaw_deg=float(start_yaw_deg),
+            end_yaw_deg=yaw,
+            rotate_deg=float(rotate_deg),
+            drive_m=float(drive_m),
+            reason=str(reason),
         )
+        if not failure.failed_turning and self.contact_radius_m > 0:
+            # Where the robot stopped, facing its end yaw: what stopped it is at the front
+            # (at the back, backwards), whatever the heading it meant to hold.
+            facing = math.radians(yaw + (180.0 if drive_m < 0 else 0.0))
+            ahead = self.body.length_m / 2 + self.contact_ahead_m
+            contact = (x + ahead * math.cos(facing), y + ahead * math.sin(facing))
+            failure = dataclasses.replace(failure, contact_xy_m=contact)
+        self.failures.append(failure)
         del self.failures[: -self.capacity]
 
     def failures_of(
@@ -186,11 +238,17 @@ class FailureMemory:
         for k, (rotate, drive) in enumerate(motions):
             for failure in self.failures:
                 if failure.failed_turning:
-                    counts[k] += _turn_reaches(yaw_deg, rotate, failure)
+                    near = math.hypot(x - failure.x_m, y - failure.y_m) <= self.turn_radius_m
+                    counts[k] += near and _turn_reaches(yaw_deg, rotate, failure)
                 elif drive != 0:
                     travel = wrap_deg(yaw_deg + rotate + (180.0 if drive < 0 else 0.0))
+                    near = math.hypot(x - failure.x_m, y - failure.y_m) <= self.radius_m
                     gap = abs(wrap_deg(travel - failure.travel_heading_deg))
-                    counts[k] += gap <= self.heading_tolerance_deg
+                    repeats = near and gap <= self.heading_tolerance_deg
+                    counts[k] += repeats or (
+                        self._near_contact(failure, x, y)
+                        and self._sweeps(x, y, travel, drive, failure)
+                    )
         return counts
 
     def failed_here(self, x: float, y: float, yaw_deg: float) -> np.ndarray:
