@@ -231,3 +231,18 @@ def test_a_render_refuses_what_is_not_a_reproduction_in_one_line(fakes, tmp_path
     assert len(err.splitlines()) == 1
     with pytest.raises(InputError, match="no readable results.json"):
         render_reproduction(out)
+
+
+def test_a_first_report_that_does_not_render_is_refused_in_one_line(fakes, tmp_path, capsys):
+    out, docs = tmp_path / "repro", tmp_path / "docs"
+    docs.mkdir()
+    run_reproduce(scale="quick", seeds=[0], out=out, only=ONLY)
+    results = out / "runs" / "seed-0" / "fake-a" / "results.json"
+    stored = json.loads(results.read_text())
+    del stored["value"]  # as if an older afford wrote it, without what render reads
+    results.write_text(json.dumps(stored))
+    before = snapshot(tmp_path)
+    assert main(["reproduce", "--render", str(out), "--publish", str(docs)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: --out: ") and "does not render from its results" in err
+    assert len(err.splitlines()) == 1 and snapshot(tmp_path) == before

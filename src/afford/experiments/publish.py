@@ -163,8 +163,8 @@ def first_reports(out: str | os.PathLike, summary: Mapping[str, Any]) -> dict[st
     Raises
     ------
     InputError
-        A first seed's ``results.json`` missing or another experiment's, or a data file it
-        names missing.
+        A first seed's ``results.json`` missing or another experiment's, a data file it
+        names missing, or results its experiment's ``render`` cannot draw.
     """
     from afford.experiments.runner import render_report
 
@@ -184,7 +184,14 @@ def first_reports(out: str | os.PathLike, summary: Mapping[str, Any]) -> dict[st
             except (OSError, UnicodeDecodeError, ValueError, AttributeError) as error:
                 reason = f"its first report cannot be rendered from its results ({error})"
                 raise InputError("--out", str(source), reason) from None
-            render_report(folder, name=name)
+            try:
+                render_report(folder, name=name)
+            except InputError:
+                raise
+            except (KeyError, IndexError, TypeError, ValueError) as error:
+                # Results an older afford wrote, without a number today's render reads.
+                reason = f"its first report does not render from its results ({error!r})"
+                raise InputError("--out", str(source), reason) from None
             files = {
                 p.relative_to(folder).as_posix(): p.read_bytes()
                 for p in sorted(folder.rglob("*"))
