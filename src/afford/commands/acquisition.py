@@ -76,15 +76,40 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
         sensor: Annotated[str | None, typer.Option(help=SENSOR_HELP)] = None,
         block_size: Annotated[
             int | None,
-            typer.Option(help="Episodes per block and chunk (default: 16; at most 1024)."),
+            typer.Option(
+                help="Episodes per block and chunk (default: 16; active: the largest divisor "
+                "of --round up to 16; at most 1024)."
+            ),
         ] = None,
         resume: Annotated[bool, typer.Option(help="Continue an interrupted run.")] = False,
         overwrite: Annotated[bool, typer.Option(help="Replace an existing dataset.")] = False,
+        strategy: Annotated[
+            str,
+            typer.Option(
+                help="random (Algorithm 1) or active: episodes where the model is unsure."
+            ),
+        ] = "random",
+        round_size: Annotated[
+            int | None,
+            typer.Option("--round", help="Active: episodes per round (default: 256)."),
+        ] = None,
+        pool: Annotated[
+            int | None,
+            typer.Option(help="Active: candidate scenes scanned per round (default: 2 x --round)."),
+        ] = None,
+        reselect_every: Annotated[
+            int | None,
+            typer.Option(
+                help="Active: rounds between ReliefF's feature re-selections (default: 4)."
+            ),
+        ] = None,
         as_json: JsonOption = False,
     ) -> None:
         """Explore (Algorithm 1): run episodes, store the interaction repository (docs/dataset.md).
 
         With --sensor, the scans are that sensor's and the features are laid over its image.
+        With --strategy active, each round after the first spends its episodes on the most
+        uncertain of a pool of scanned scenes (docs/exploration.md).
         """
         from afford.commands.data import explore_command, render_explore, with_rate
         from afford.data import ExplorationInterrupted
@@ -106,6 +131,10 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
                     overwrite=overwrite,
                     progress=with_rate(update),
                     sensor=sensor,
+                    strategy=strategy,
+                    round_size=round_size,
+                    pool=pool,
+                    reselect_every=reselect_every,
                 )
         except ExplorationInterrupted as stop:
             console.print(literal(str(stop)), soft_wrap=True)

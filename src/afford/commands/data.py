@@ -80,6 +80,10 @@ EXPLORE_FLAGS = {
     "backend": "--backend",
     "block_size": "--block-size",
     "params": "--param",
+    "strategy": "--strategy",
+    "round_size": "--round",
+    "pool": "--pool",
+    "reselect_every": "--reselect-every",
 }
 
 
@@ -98,11 +102,17 @@ def explore_command(
     overwrite: bool = False,
     progress: Progress | None = None,
     sensor: str | None = None,
+    strategy: str = "random",
+    round_size: int | None = None,
+    pool: int | None = None,
+    reselect_every: int | None = None,
 ) -> dict[str, Any]:
     """``afford explore``: parse ``--param`` and ``--sensor`` and run :func:`afford.data.explore`.
 
     ``sensor``: a preset's name or a sensor JSON file (:func:`afford.sensors.read_sensor`);
     the features are then laid over its own image (``FeatureConfig.image_shape``).
+    ``strategy``, ``round_size``, ``pool``, ``reselect_every``: ``--strategy``, ``--round``,
+    ``--pool``, ``--reselect-every`` (:mod:`afford.data.active`).
 
     Returns
     -------
@@ -136,6 +146,10 @@ def explore_command(
             resume=resume,
             overwrite=overwrite,
             progress=progress,
+            strategy=strategy,
+            round_size=round_size,
+            pool=pool,
+            reselect_every=reselect_every,
         )
 
 
@@ -213,7 +227,24 @@ def render_explore(summary: dict[str, Any]) -> str:
         f"note: remove {item['path']} yourself if no afford run uses it ({item['why']})"
         for item in summary.get("leftovers", [])
     ]
-    return "\n".join([head, *_balance_lines(summary["success_rate"]), *notes])
+    lines = [head]
+    if summary.get("strategy") == "active":
+        settings = summary["exploration"]
+        lines.append(
+            f"  active exploration: {summary['rounds']} rounds of {settings['round']} episodes, "
+            f"pool {settings['pool']}, ReliefF every {settings['reselect_every']} rounds"
+        )
+    return "\n".join([*lines, *_balance_lines(summary["success_rate"]), *notes])
+
+
+def _exploration_lines(exploration: dict[str, Any]) -> list[str]:
+    if exploration.get("strategy") != "active":
+        return ["  exploration: random (Algorithm 1)"]
+    return [
+        f"  exploration: active, {exploration['rounds']} rounds of {exploration['round']} "
+        f"episodes (models of {exploration['rounds_fitted']} stored), pool "
+        f"{exploration['pool']}, ReliefF every {exploration['reselect_every']} rounds"
+    ]
 
 
 def render_info(summary: dict[str, Any]) -> str:
@@ -226,6 +257,7 @@ def render_info(summary: dict[str, Any]) -> str:
         f"  episodes: {summary['done']}/{summary['episodes']} done"
         + ("" if summary["complete"] else " (incomplete: continue with --resume)"),
         f"  size on disk: {summary['size_bytes'] / 1e6:.1f} MB",
+        *_exploration_lines(summary.get("exploration", {"strategy": "random"})),
         "  class balance:",
         *["  " + line for line in _balance_lines(summary["class_balance"])],
     ]

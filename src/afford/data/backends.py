@@ -13,6 +13,7 @@ able to limit their threads before NumPy's and Numba's thread pools start.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
 import queue as queue_module
 import time
@@ -88,14 +89,18 @@ def compute_block(
     from afford.data.store import pack_block
 
     records = []
+    # An active round's episode function names its episodes itself (their seeds are chosen).
+    label = getattr(episode_fn, "episode_label", None)
     for index in run.block_range(block):
         try:
             records.append(episode_fn(index, run))
         except Exception as error:
-            raise EpisodeFailed(
-                f"episode {index} (episode_seed {episode_seed(run.seed, index)}) "
-                f"failed: {type(error).__name__}: {error}"
-            ) from error
+            name = (
+                label(index, run)
+                if label is not None
+                else f"episode {index} (episode_seed {episode_seed(run.seed, index)})"
+            )
+            raise EpisodeFailed(f"{name} failed: {type(error).__name__}: {error}") from error
         if on_episode is not None:
             on_episode()
     return pack_block(run, block, records)
@@ -247,17 +252,22 @@ class QuietStartContext(SpawnContext):
     Process = QuietStartProcess
 
 
-def run_pool(
-    path: Path,
-    run: RunConfig,
-    blocks: Sequence[int],
-    episode_fn: EpisodeFn,
-    on_episodes: OnEpisodes,
-    on_block: OnBlock,
-    *,
-    workers: int,
-) -> None:
-    """Run ``blocks`` on ``workers`` spawned processes; each worker writes its own blocks.
+@dataclasses.dataclass(frozen=True)
+class LocalPool:
+    """A local process pool kept open across several calls of :func:`run_pool`.
+
+    Active exploration runs one call per round; a pool started per round would pay every
+    worker's ~1.5 s of imports each round.
+    """
+
+    executor: ProcessPoolExecutor
+    progress_queue: Any
+    stop: Any
+
+
+@contextlib.contextmanager
+def local_pool(workers: int) -> Iterator[LocalPool]:
+    """A pool of ``workers`` spawned processes, stopped cleanly on leaving.
 
     Processes are spawned, not forked: zarr keeps an event-loop thread, and forking a process
     with threads can deadlock. On a Ctrl-C or a failed episode the workers are asked to stop
@@ -270,29 +280,67 @@ def run_pool(
     stop = context.Event()
     # The pool's workers are the children this process starts from here on (see _stop_pool).
     children_before = set(multiprocessing.active_children())
-    pool = ProcessPoolExecutor(
+    executor = ProcessPoolExecutor(
         max_workers=workers,
         mp_context=context,
         initializer=_init_worker,
         initargs=(progress_queue, stop),
     )
     try:
-        pending: dict[Future, int] = {
-            pool.submit(_pool_block, str(path), run, block, episode_fn): block for block in blocks
-        }
-        while pending:
-            finished, _ = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
-            _drain(progress_queue, on_episodes)
-            for future in finished:
-                block = pending.pop(future)
-                on_block(block, future.result())
+        yield LocalPool(executor=executor, progress_queue=progress_queue, stop=stop)
     except BaseException:
         # An episode failed, or Ctrl-C: stop now rather than finish the queued blocks.
-        _stop_pool(pool, stop, set(multiprocessing.active_children()) - children_before)
+        _stop_pool(executor, stop, set(multiprocessing.active_children()) - children_before)
         raise
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        executor.shutdown(wait=True, cancel_futures=True)
         progress_queue.close()
+
+
+def run_pool(
+    path: Path,
+    run: RunConfig,
+    blocks: Sequence[int],
+    episode_fn: EpisodeFn,
+    on_episodes: OnEpisodes,
+    on_block: OnBlock,
+    *,
+    workers: int,
+    pool: LocalPool | None = None,
+) -> None:
+    """Run ``blocks`` on ``workers`` spawned processes; each worker writes its own blocks.
+
+    ``pool``: an open :func:`local_pool` to run them on (its own size); without, one is
+    started for this call and stopped at its end.
+    """
+    if pool is None:
+        with local_pool(workers) as own:
+            _run_on_pool(own, path, run, blocks, episode_fn, on_episodes, on_block)
+        return
+    _run_on_pool(pool, path, run, blocks, episode_fn, on_episodes, on_block)
+
+
+def _run_on_pool(
+    pool: LocalPool,
+    path: Path,
+    run: RunConfig,
+    blocks: Sequence[int],
+    episode_fn: EpisodeFn,
+    on_episodes: OnEpisodes,
+    on_block: OnBlock,
+) -> None:
+    pending: dict[Future, int] = {
+        pool.executor.submit(_pool_block, str(path), run, block, episode_fn): block
+        for block in blocks
+    }
+    while pending:
+        finished, _ = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
+        _drain(pool.progress_queue, on_episodes)
+        for future in finished:
+            block = pending.pop(future)
+            on_block(block, future.result())
+    # Progress sent after the last block's result came back.
+    _drain(pool.progress_queue, on_episodes)
 
 
 def _stop_pool(
@@ -336,6 +384,44 @@ def _ray_block(run: RunConfig, block: int, episode_fn: EpisodeFn) -> dict[str, A
     return compute_block(run, block, episode_fn)
 
 
+@contextlib.contextmanager
+def ray_session(workers: int, address: str | None) -> Iterator[None]:
+    """Ray, connected for the duration: to the cluster at ``address``, or a local instance
+    with ``workers`` CPUs (started here and stopped on leaving). Already connected: as it is.
+    """
+    from afford.data.preflight import check_backend_available
+    from afford.errors import InputError
+
+    check_backend_available("ray")  # explore checked before creating anything; kept for callers
+    import ray
+
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    if ray.is_initialized():
+        yield
+        return
+    import logging
+
+    # No runtime_env for the thread limits (it costs ~2 s of start-up): each task sets
+    # them before its first import of Numba (limit_threads).
+    options: dict[str, Any] = {
+        "log_to_driver": False,
+        "include_dashboard": False,
+        "logging_level": logging.WARNING,
+    }
+    if address:
+        check_reachable(address)
+        try:
+            ray.init(address=address, **options)
+        except (ConnectionError, ValueError, RuntimeError) as error:
+            raise InputError("--ray-address", address, f"no Ray cluster there ({error})") from None
+    else:
+        ray.init(num_cpus=workers, **options)
+    try:
+        yield
+    finally:
+        ray.shutdown()
+
+
 def run_ray(
     path: Path,
     run: RunConfig,
@@ -351,36 +437,25 @@ def run_ray(
 
     With ``address`` (``"auto"`` or ``"ray://host:port"`` or ``"host:port"``) the tasks go to that
     cluster, whose nodes need afford installed; without, a local Ray instance with ``workers``
-    CPUs is started and stopped again.
+    CPUs is started and stopped again (unless a :func:`ray_session` is open).
     """
-    from afford.data.preflight import check_backend_available
-    from afford.errors import InputError
+    with ray_session(workers, address):
+        import ray
 
-    check_backend_available("ray")  # explore checked before creating anything; kept for callers
-    import ray
+        _run_on_ray(ray, path, run, blocks, episode_fn, on_episodes, on_block, workers=workers)
 
-    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-    started_here = not ray.is_initialized()
-    if started_here:
-        import logging
 
-        # No runtime_env for the thread limits (it costs ~2 s of start-up): each task sets
-        # them before its first import of Numba (limit_threads).
-        options: dict[str, Any] = {
-            "log_to_driver": False,
-            "include_dashboard": False,
-            "logging_level": logging.WARNING,
-        }
-        if address:
-            check_reachable(address)
-            try:
-                ray.init(address=address, **options)
-            except (ConnectionError, ValueError, RuntimeError) as error:
-                raise InputError(
-                    "--ray-address", address, f"no Ray cluster there ({error})"
-                ) from None
-        else:
-            ray.init(num_cpus=workers, **options)
+def _run_on_ray(
+    ray: Any,
+    path: Path,
+    run: RunConfig,
+    blocks: Sequence[int],
+    episode_fn: EpisodeFn,
+    on_episodes: OnEpisodes,
+    on_block: OnBlock,
+    *,
+    workers: int,
+) -> None:
     in_flight: dict[Any, int] = {}
     try:
         cpus = int(ray.cluster_resources().get("CPU", workers)) or 1
@@ -409,8 +484,6 @@ def run_ray(
     finally:
         for ref in in_flight:
             ray.cancel(ref, force=True)
-        if started_here:
-            ray.shutdown()
 
 
 def check_reachable(address: str) -> None:

@@ -11,19 +11,22 @@ message)`` callback, and a Ctrl-C comes out as
 
 from __future__ import annotations
 
+import contextlib
 import os
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from afford.data import preflight, store
+from afford.data import active, preflight, store
 from afford.data.backends import (
     EpisodeFailed,
     EpisodeFn,
     check_reachable,
+    local_pool,
+    ray_session,
     run_pool,
     run_ray,
     run_serial,
@@ -75,12 +78,20 @@ def explore(
     features: Any = None,
     progress: Progress | None = None,
     episode_fn: EpisodeFn | None = None,
+    strategy: str = "random",
+    round_size: int | None = None,
+    pool: int | None = None,
+    reselect_every: int | None = None,
+    scorer: Any = None,
 ) -> dict[str, Any]:
     """Run the exploration phase and store the interaction repository at ``out``.
 
     Episode ``k`` samples a scene from ``(seed, k)`` alone, scans it, computes its features and
-    runs the seven behaviours from the same start state (Algorithm 1). The dataset written is
-    identical whatever the backend, the number of workers and the interruptions.
+    runs the seven behaviours from the same start state (Algorithm 1). With
+    ``strategy="active"`` the episodes after the first round are chosen, round by round, among
+    a pool of scanned candidate scenes, where the model learned so far is least sure
+    (:mod:`afford.data.active`, docs/exploration.md). The dataset written is identical
+    whatever the backend, the number of workers and the interruptions.
 
     Parameters
     ----------
@@ -116,14 +127,22 @@ def explore(
         episodes finish.
     episode_fn : callable, optional
         Replaces :func:`explore_episode` (a module-level function, so that it pickles); for
-        tests and extensions.
+        tests and extensions. Random exploration only.
+    strategy : {"random", "active"}
+        Algorithm 1 (the default), or active exploration (beyond the paper).
+    round_size, pool, reselect_every : int, optional
+        Active only: episodes per round (default 256), candidates scanned per round (default
+        2 x the round), rounds between ReliefF re-selections (default 4).
+    scorer : LearningConfig, optional
+        Active only: the settings of each round's model (the paper's by default).
 
     Returns
     -------
     dict
         Summary, plain JSON data: path, dataset_id, sampler, params, seed, episodes, done,
         episodes_run, resumed, backend, workers, success_rate per behaviour (over the done
-        episodes), wall_time_s, episodes_per_s, leftovers (hidden folders beside ``out`` that
+        episodes), wall_time_s, episodes_per_s, strategy (and for an active run exploration,
+        its settings, and rounds), leftovers (hidden folders beside ``out`` that
         interrupted runs left and afford will not delete: ``{"path", "why"}`` each, to remove
         by hand; see :func:`afford.data.preflight.leftovers`).
 
@@ -147,6 +166,8 @@ def explore(
     # Before any work (docs/dataset.md, "Limits"): the workers' cap, then the run's limits.
     workers = preflight.plan_workers(workers, backend=backend, address=ray_address)
     real = episode_fn is None
+    if not real and strategy == "active":
+        raise InputError("episode_fn", episode_fn, "active exploration runs afford's episodes")
     episode_fn = explore_episode if episode_fn is None else episode_fn
     path = Path(out)
     existing = path.exists() or path.is_symlink()
@@ -155,6 +176,17 @@ def explore(
         attrs = dict(open_group(path, mode="r").attrs)
         if block_size is None:
             block_size = attrs["block_size"]
+    settings = active.exploration_settings(
+        strategy,
+        episodes=episodes,
+        block_size=block_size,
+        round_size=round_size,
+        pool=pool,
+        reselect_every=reselect_every,
+        scorer=scorer,
+    )
+    if settings is not None:
+        block_size = settings.block_size
     run = make_run_config(
         sampler=sampler,
         params=params,
@@ -163,6 +195,7 @@ def explore(
         block_size=DEFAULT_BLOCK_SIZE if block_size is None else block_size,
         configs={"robot": robot, "scanner": scanner, "sim": sim, "features": features},
         strict=real,
+        exploration=None if settings is None else settings.to_attrs(),
     )
     if resuming and "block_size" in attrs:
         # A stored block size over the limit can never be finished: say so now, not at the end.
@@ -202,13 +235,19 @@ def explore(
         from afford import versions
 
         attrs = store.make_attrs(run, layout, versions=versions())
+        extra = None
+        if settings is not None:
+            n_behaviours = len(layout.behaviour_names)
+            extra = active.active_arrays(settings, run, n_behaviours, layout.n_features)
         if existing:
             store.remove_dataset(path)
-        store.create_store(path, run, layout, attrs)
+        store.create_store(path, run, layout, attrs, extra)
 
     options = {"backend": backend, "ray_address": ray_address, "workers": workers}
     try:
-        summary = _run(path, run, episode_fn, probe, resumed, progress, started, **options)
+        summary = _run(
+            path, run, episode_fn, probe, resumed, progress, started, settings=settings, **options
+        )
     except InputError:
         if not resumed:
             # A start that failed before any block was written (Ray's start-up, say) leaves no
@@ -231,8 +270,13 @@ def _run(
     backend: str,
     ray_address: str | None,
     workers: int,
+    settings: active.ActiveSettings | None = None,
 ) -> dict[str, Any]:
-    """Run the unfinished blocks of the dataset at ``path`` and return the summary."""
+    """Run the unfinished blocks of the dataset at ``path`` and return the summary.
+
+    A random run is one stage (every unfinished block); an active one a stage per round
+    (:func:`afford.data.active.stages`), on one pool or Ray session kept across them.
+    """
     with store.writer_lock(path):
         if resumed:
             store.remove_partial_writes(path)
@@ -240,41 +284,63 @@ def _run(
         todo = [int(b) for b in np.flatnonzero(~store.block_done(group, run))]
         done = int(np.asarray(group["done"][:]).sum())
         to_run = sum(len(run.block_range(b)) for b in todo)
-        workers_used = preflight.plan_workers(
-            workers, len(todo), backend=backend, address=ray_address
-        )
+        widest = len(todo) if settings is None else active.widest_stage(settings, run, todo)
+        workers_used = preflight.plan_workers(workers, widest, backend=backend, address=ray_address)
+        message = PROGRESS_MESSAGE
         if progress is not None:
-            progress(done, run.n_episodes, PROGRESS_MESSAGE)
+            progress(done, run.n_episodes, message)
 
         def on_episodes(count: int) -> None:
             nonlocal done
             check_ctrl_c()
             done += count
             if progress is not None:
-                progress(done, run.n_episodes, PROGRESS_MESSAGE)
+                progress(done, run.n_episodes, message)
 
         def on_block(block: int, outcomes: Any) -> None:
             check_ctrl_c()
 
-        try:
-            if not todo:
-                pass
-            elif backend == "ray":
-                run_ray(
-                    path,
-                    run,
-                    todo,
-                    episode_fn,
-                    on_episodes,
-                    on_block,
-                    workers=workers,
-                    address=ray_address,
-                )
-            elif workers_used == 1:
-                run_serial(path, run, todo, episode_fn, on_episodes, on_block, first=probe)
-            else:
-                run_pool(path, run, todo, episode_fn, on_episodes, on_block, workers=workers_used)
+        def note(text: str) -> None:
             check_ctrl_c()
+            if progress is not None:
+                progress(done, run.n_episodes, f"{PROGRESS_MESSAGE}: {text}")
+
+        stages: Iterable[active.Stage] = (
+            [(todo, episode_fn, PROGRESS_MESSAGE)]
+            if settings is None
+            else active.stages(path, run, settings, note)
+        )
+        try:
+            with _session(settings, backend, ray_address, workers_used) as pool:
+                for blocks, stage_fn, label in stages:
+                    message = f"{PROGRESS_MESSAGE} ({label})" if settings else label
+                    if not blocks:
+                        continue
+                    if backend == "ray":
+                        run_ray(
+                            path,
+                            run,
+                            blocks,
+                            stage_fn,
+                            on_episodes,
+                            on_block,
+                            workers=workers,
+                            address=ray_address,
+                        )
+                    elif workers_used == 1:
+                        run_serial(path, run, blocks, stage_fn, on_episodes, on_block, first=probe)
+                    else:
+                        run_pool(
+                            path,
+                            run,
+                            blocks,
+                            stage_fn,
+                            on_episodes,
+                            on_block,
+                            workers=workers_used,
+                            pool=pool,
+                        )
+                    check_ctrl_c()
         except KeyboardInterrupt as interrupt:
             raise ExplorationInterrupted(str(path)) from interrupt
         return _summary(
@@ -286,7 +352,24 @@ def _run(
             resumed=resumed,
             episodes_run=to_run,
             wall_s=time.perf_counter() - started,
+            settings=settings,
         )
+
+
+@contextlib.contextmanager
+def _session(
+    settings: active.ActiveSettings | None, backend: str, address: str | None, workers: int
+) -> Any:
+    """What an active run keeps open across its rounds: the local pool or the Ray session
+    (a random run, one stage, lets its backend start and stop its own)."""
+    if settings is None or (backend != "ray" and workers == 1):
+        yield None
+    elif backend == "ray":
+        with ray_session(workers, address):
+            yield None
+    else:
+        with local_pool(workers) as pool:
+            yield pool
 
 
 def _discard_if_empty(path: Path) -> None:
@@ -332,6 +415,7 @@ def _summary(
     resumed: bool,
     episodes_run: int,
     wall_s: float,
+    settings: active.ActiveSettings | None = None,
 ) -> dict[str, Any]:
     done = np.asarray(group["done"][:], dtype=bool)
     outcomes = np.asarray(group["outcomes"][:])[done]
@@ -356,5 +440,9 @@ def _summary(
         "wall_time_s": round(wall_s, 3),
         # Over the whole call (probe episode, store creation and start-up included).
         "episodes_per_s": round(episodes_run / wall_s, 3) if wall_s > 0 else None,
+        "strategy": "random" if settings is None else "active",
     }
+    if settings is not None:
+        summary["exploration"] = run.exploration
+        summary["rounds"] = active.n_rounds(settings, run.n_episodes)
     return json_ready(summary, where="summary")

@@ -71,6 +71,10 @@ class RunConfig:
         Episodes per block: the unit of work of a worker and the chunk length along episodes.
     robot, scanner, sim, features : dict
         ``RobotSpec``, ``ScannerSpec``, ``SimConfig`` and ``FeatureConfig`` as dicts.
+    exploration : dict or None
+        None: random exploration (Algorithm 1). Otherwise the strategy's settings, as the
+        dataset's ``exploration`` attribute holds them (``afford.data.active``); they are then
+        part of :meth:`identity`.
     """
 
     sampler: str
@@ -82,6 +86,7 @@ class RunConfig:
     scanner: dict[str, Any] = dataclasses.field(default_factory=dict)
     sim: dict[str, Any] = dataclasses.field(default_factory=dict)
     features: dict[str, Any] = dataclasses.field(default_factory=dict)
+    exploration: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.sampler, str) or not self.sampler:
@@ -104,6 +109,11 @@ class RunConfig:
             if not isinstance(plain, dict):
                 raise InputError(where, getattr(self, name), "must be a dict")
             object.__setattr__(self, name, plain)
+        if self.exploration is not None:
+            plain = json_ready(self.exploration, where="exploration", allow_nan=False)
+            if not isinstance(plain, dict):
+                raise InputError("exploration", self.exploration, "must be a dict")
+            object.__setattr__(self, "exploration", plain)
 
     @property
     def n_blocks(self) -> int:
@@ -118,8 +128,12 @@ class RunConfig:
         return range(start, min(start + self.block_size, self.n_episodes))
 
     def identity(self) -> dict[str, Any]:
-        """What the episodes' data depend on (the block size does not change the data)."""
-        return {
+        """What the episodes' data depend on (the block size does not change the data).
+
+        A random run's identity is what it was before strategies existed, so its
+        ``dataset_id`` is unchanged; an active run's adds its ``exploration`` settings.
+        """
+        identity = {
             "sampler": self.sampler,
             "params": self.params,
             "seed": self.seed,
@@ -129,6 +143,9 @@ class RunConfig:
             "sim": self.sim,
             "feature_config": self.features,
         }
+        if self.exploration is not None:
+            identity["exploration"] = self.exploration
+        return identity
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -151,6 +168,9 @@ class EpisodeRecord:
         What each behaviour achieved (``afford.sim.episode.EFFECT_NAMES``).
     scene_json : str
         The scene, as ``Scene.to_json()``, so that the episode can be rebuilt and re-run.
+    extras : dict
+        Per-episode values of a strategy's own arrays, by array path (active exploration's
+        ``active/candidate`` and ``active/uncertainty``); empty for random exploration.
     """
 
     index: int
@@ -160,6 +180,28 @@ class EpisodeRecord:
     outcomes: np.ndarray
     effects: np.ndarray
     scene_json: str
+    extras: dict[str, Any] = dataclasses.field(default_factory=dict)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ScannedScene:
+    """A scene sampled from a seed, its world settled and scanned, its features computed: an
+    episode before its behaviours (:func:`scan_scene`, :func:`finish_scanned`).
+
+    Attributes
+    ----------
+    seed : int
+        The seed the scene was sampled and scanned with (the episode's seed).
+    scene : afford.sim.scene.Scene
+    start : afford.sim.episode.EpisodeStart
+        The settled world and its range image.
+    features : ndarray, shape (n_features,), float32
+    """
+
+    seed: int
+    scene: Any
+    start: Any
+    features: np.ndarray
 
 
 @functools.lru_cache(maxsize=8)
@@ -175,12 +217,68 @@ def run_configs(run: RunConfig) -> tuple[Any, Any, Any, Any]:
     )
 
 
+def scan_scene(seed: int, run: RunConfig) -> ScannedScene:
+    """Sample the scene of ``seed``, settle and scan it, compute its features (Algorithm 1,
+    lines 2-4): all an episode does before its behaviours, with the run's configs.
+
+    Parameters
+    ----------
+    seed : int
+        An episode seed (:func:`episode_seed`, or an active run's candidate seed).
+    run : RunConfig
+
+    Returns
+    -------
+    ScannedScene
+    """
+    from afford.perception import extract_features
+    from afford.sim.episode import start_episode
+    from afford.sim.samplers import sample_scene
+
+    robot, scanner, sim, feature_config = run_configs(run)
+    scene = sample_scene(run.sampler, seed=seed, params=run.params)
+    start = start_episode(scene, seed=seed, robot=robot, scanner=scanner, sim=sim)
+    image = np.asarray(start.range_image, dtype=np.float32)
+    features = extract_features(image, feature_config=feature_config, scanner=scanner)
+    return ScannedScene(
+        seed=int(seed),
+        scene=scene,
+        start=start,
+        features=np.asarray(features, dtype=np.float32),
+    )
+
+
+def finish_scanned(
+    index: int, scanned: ScannedScene, extras: dict[str, Any] | None = None
+) -> EpisodeRecord:
+    """Run the seven behaviours of a scanned scene (Algorithm 1, lines 5-9): episode ``index``.
+
+    Each starts from the settled state the scan was taken in; the record is the one
+    :func:`explore_episode` makes of the same seed.
+    """
+    from afford.sim.episode import finish_episode
+
+    result = finish_episode(scanned.start)
+    return EpisodeRecord(
+        index=index,
+        episode_seed=scanned.seed,
+        range_image=np.asarray(result.range_image, dtype=np.float32),
+        features=scanned.features,
+        outcomes=np.asarray(result.success, dtype=bool).astype(np.int8),
+        effects=np.asarray(result.effects, dtype=np.float32),
+        scene_json=scanned.scene.to_json(),
+        extras=dict(extras or {}),
+    )
+
+
 def explore_episode(index: int, run: RunConfig) -> EpisodeRecord:
     """Run episode ``index`` of ``run``: sample a scene, scan, compute features, try 7 behaviours.
 
     Algorithm 1, lines 2-9: the robot is put in a random environment (from the episode's own
     seed), makes a 3D scan, computes ``f_k``, then performs each behaviour from the same start
     state (the world is reset between behaviours by the simulator) and records its result.
+    The episodes of a random run, and of an active run's first round; a later round's episode
+    is the same of its own (candidate) seed, ``ds.episode_seed[k]``.
 
     Parameters
     ----------
@@ -192,24 +290,6 @@ def explore_episode(index: int, run: RunConfig) -> EpisodeRecord:
     -------
     EpisodeRecord
     """
-    from afford.perception import extract_features
-    from afford.sim.episode import run_episode
-    from afford.sim.samplers import sample_scene
-
     if not 0 <= index < run.n_episodes:
         raise IndexError(f"episode {index} out of range 0..{run.n_episodes - 1}")
-    robot, scanner, sim, feature_config = run_configs(run)
-    seed = episode_seed(run.seed, index)
-    scene = sample_scene(run.sampler, seed=seed, params=run.params)
-    result = run_episode(scene, seed=seed, robot=robot, scanner=scanner, sim=sim)
-    image = np.asarray(result.range_image, dtype=np.float32)
-    features = extract_features(image, feature_config=feature_config, scanner=scanner)
-    return EpisodeRecord(
-        index=index,
-        episode_seed=seed,
-        range_image=image,
-        features=np.asarray(features, dtype=np.float32),
-        outcomes=np.asarray(result.success, dtype=bool).astype(np.int8),
-        effects=np.asarray(result.effects, dtype=np.float32),
-        scene_json=scene.to_json(),
-    )
+    return finish_scanned(index, scan_scene(episode_seed(run.seed, index), run))

@@ -91,6 +91,7 @@ def make_run_config(
     block_size: int,
     configs: Mapping[str, Any] | None = None,
     strict: bool = True,
+    exploration: dict[str, Any] | None = None,
 ) -> RunConfig:
     """The run of ``episodes`` episodes of ``sampler`` with ``seed``, as the dataset records it.
 
@@ -109,6 +110,8 @@ def make_run_config(
     strict : bool
         False for a custom episode function: the sampler, parameters and configs are its own
         and are kept as given.
+    exploration : dict, optional
+        A strategy's settings (``afford.data.active.ActiveSettings.to_attrs``); None: random.
 
     Raises
     ------
@@ -141,6 +144,7 @@ def make_run_config(
             name: config_dict(configs.get(name), config_class, where, strict)
             for name, (where, config_class) in CONFIG_CLASSES.items()
         },
+        exploration=exploration,
     )
 
 
@@ -154,11 +158,18 @@ _IDENTITY_NAMES = {
     "scanner": "scanner spec",
     "sim": "sim config",
     "feature_config": "feature config",
+    "exploration": "exploration strategy (--strategy, --round, --pool, --reselect-every)",
 }
 
 
 def _difference(mine: Any, theirs: Any) -> str:
     """What differs between a stored part of the identity and this run's, for a message."""
+    if mine is None or theirs is None:  # a strategy's settings against random's none
+        here, there = (
+            (part or {}).get("strategy", "random") if isinstance(part or {}, dict) else part
+            for part in (mine, theirs)
+        )
+        return f" ({there} there, {here} here)"
     if isinstance(mine, dict) and isinstance(theirs, dict):
         keys = sorted(set(mine) | set(theirs))
         diff = [k for k in keys if mine.get(k) != theirs.get(k)][:3]
@@ -180,13 +191,14 @@ def check_resumable(path: Path, run: RunConfig, attrs: dict[str, Any]) -> None:
     """
     stored = run_config_from_attrs(attrs)
     mine, theirs = run.identity(), stored.identity()
-    for key in mine:
-        if mine[key] != theirs[key]:
+    # A random run's identity has no "exploration": None on either side reads as random.
+    for key in [*mine, *(k for k in theirs if k not in mine)]:
+        if mine.get(key) != theirs.get(key):
             raise InputError(
                 "--resume",
                 str(path),
                 f"refused: the dataset was written with a different "
-                f"{_IDENTITY_NAMES.get(key, key)}{_difference(mine[key], theirs[key])}",
+                f"{_IDENTITY_NAMES.get(key, key)}{_difference(mine.get(key), theirs.get(key))}",
             )
     if run.block_size != stored.block_size:
         raise InputError(

@@ -149,14 +149,29 @@ def make_attrs(run: RunConfig, layout: Layout, *, versions: dict[str, str]) -> d
         "outcome_codes": {"1": "success", "0": "fail", "-1": "not done"},
         "versions": versions,
         "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        # Only a strategy other than random adds its settings: a random run's attributes are
+        # Algorithm 1's, as they were before strategies existed.
+        **({} if run.exploration is None else {"exploration": run.exploration}),
     }
 
 
-def create_store(path: Path, run: RunConfig, layout: Layout, attrs: dict[str, Any]) -> None:
+#: An extra array of a strategy: its shape, dtype, chunks, fill value and dimension names.
+ArraySpec = tuple[tuple[int, ...], Any, tuple[int, ...], Any, tuple[str, ...]]
+
+
+def create_store(
+    path: Path,
+    run: RunConfig,
+    layout: Layout,
+    attrs: dict[str, Any],
+    extra_arrays: dict[str, ArraySpec] | None = None,
+) -> None:
     """Create an empty dataset at ``path`` (which must not exist), all at once.
 
     The skeleton (attributes and every array's metadata) is built in a hidden folder beside
     ``path`` and renamed into place, so ``path`` is either absent or a complete dataset.
+    ``extra_arrays`` (path in the group -> :data:`ArraySpec`) are a strategy's own arrays
+    (active exploration's ``active/...``), created in the same skeleton.
     """
     import zarr
 
@@ -196,6 +211,16 @@ def create_store(path: Path, run: RunConfig, layout: Layout, attrs: dict[str, An
                 dimension_names=(name,),
             )
             coord[:] = np.array(values, dtype=object).astype(str)
+        for name, (shape, dtype, chunks, fill, dims) in (extra_arrays or {}).items():
+            group.create_array(
+                name,
+                shape=shape,
+                chunks=chunks,
+                dtype=dtype,
+                fill_value=fill,
+                compressors=_compressors(name),
+                dimension_names=dims,
+            )
         # Every file and folder of the skeleton is durable (DurableLocalStore); now its name.
         move_folder_into_place(tmp, path)
     except OSError as error:
@@ -221,6 +246,7 @@ def run_config_from_attrs(attrs: dict[str, Any]) -> RunConfig:
         scanner=attrs["scanner"],
         sim=attrs["sim"],
         features=attrs["feature_config"],
+        exploration=attrs.get("exploration"),
     )
 
 
@@ -232,13 +258,19 @@ def block_done(group: Any, run: RunConfig) -> np.ndarray:
 
 
 def pack_block(run: RunConfig, block: int, records: Sequence[EpisodeRecord]) -> dict[str, Any]:
-    """Stack one block's records into its chunks, in storage dtypes."""
+    """Stack one block's records into its chunks, in storage dtypes.
+
+    A strategy's per-episode values (:attr:`EpisodeRecord.extras`) go under ``"extras"``,
+    stacked in the dtype of their first value.
+    """
     indices = list(run.block_range(block))
     if [r.index for r in records] != indices:
         raise ValueError(
             f"block {block} needs episodes {indices}, got {[r.index for r in records]}"
         )
+    extras = {name: np.array([r.extras[name] for r in records]) for name in records[0].extras}
     return {
+        "extras": extras,
         "block": block,
         "range_images": np.stack([r.range_image for r in records]).astype(RANGE_IMAGE_DTYPE),
         "features": np.stack([r.features for r in records]).astype(np.float32),
@@ -266,6 +298,9 @@ def write_block(group: Any, run: RunConfig, packed: dict[str, Any]) -> None:
                 f"the dataset's {target.shape}"
             )
         target[where] = data
+    for name, data in packed.get("extras", {}).items():
+        target = group[name]
+        target[where] = data.astype(target.dtype)
     group["done"][where] = np.ones(len(episodes), dtype=bool)
 
 

@@ -29,7 +29,9 @@ def summarise_dataset(ds: Dataset) -> dict[str, Any]:
         ``path``, ``dataset_id``, ``sampler``, ``params``, ``seed``, ``episodes``, ``done``,
         ``complete``, ``block_size``, ``class_balance`` (per behaviour: ``success``, ``fail``
         among the done episodes, ``success_rate`` rounded to 4 digits or None),
-        ``range_image_dtype``, ``size_bytes`` (all files), ``created``, ``versions``.
+        ``range_image_dtype``, ``size_bytes`` (all files), ``created``, ``versions``,
+        ``exploration`` (``{"strategy": "random"}`` or an active run's settings, with its
+        ``rounds`` and how many have their model stored, ``rounds_fitted``).
     """
     done = ds.done
     outcomes = ds.outcomes[done]
@@ -62,5 +64,17 @@ def summarise_dataset(ds: Dataset) -> dict[str, Any]:
         "size_bytes": _size_bytes(ds.path),
         "created": attrs["created"],
         "versions": attrs["versions"],
+        "exploration": _exploration(ds),
     }
     return json_ready(summary, where="summary")
+
+
+def _exploration(ds: Dataset) -> dict[str, Any]:
+    """How the dataset's episodes were chosen; for an active run also its rounds."""
+    exploration = ds.exploration
+    if exploration.get("strategy") == "active":
+        fitted = ds.group["active/fitted"]
+        exploration["rounds"] = int(fitted.shape[0])
+        # Round 0 is random and has no model: the rounds after it that have theirs.
+        exploration["rounds_fitted"] = int(ds.rounds()["fitted"].sum())
+    return exploration

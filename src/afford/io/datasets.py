@@ -31,6 +31,9 @@ from afford.io.integrity import (
 )
 
 __all__ = [
+    "ACTIVE_EPISODE_ARRAYS",
+    "ACTIVE_GROUP",
+    "ACTIVE_ROUND_ARRAYS",
     "COORD_ARRAYS",
     "EPISODE_ARRAYS",
     "FORMAT",
@@ -71,6 +74,26 @@ EPISODE_ARRAYS: dict[str, tuple[tuple[str, ...], Any]] = {
 }
 #: Coordinate arrays: the names along the behaviour and effect axes.
 COORD_ARRAYS = ("behaviour", "effect")
+#: The group of active exploration's arrays (a dataset whose ``exploration`` attribute has
+#: ``strategy`` "active"; docs/dataset.md, "Active exploration"). Random datasets have none.
+ACTIVE_GROUP = "active"
+#: Its per-episode arrays (chunked like the episodes): dimension names, fill value, dtype.
+ACTIVE_EPISODE_ARRAYS: dict[str, tuple[tuple[str, ...], Any, Any]] = {
+    "candidate": (("episode",), -1, np.dtype("int32")),
+    "uncertainty": (("episode",), float("nan"), np.dtype("float64")),
+}
+#: Its per-round arrays, the model each round scored its pool with (one round a chunk).
+ACTIVE_ROUND_ARRAYS: dict[str, tuple[tuple[str, ...], Any, Any]] = {
+    "fitted": (("round",), False, np.dtype("bool")),
+    "trained_on": (("round",), 0, np.dtype("int64")),
+    "reselected": (("round", "behaviour"), False, np.dtype("bool")),
+    "selected": (("round", "behaviour", "slot"), -1, np.dtype("int32")),
+    "scale": (("round", "behaviour", "slot"), float("nan"), np.dtype("float64")),
+    "offset": (("round", "behaviour", "slot"), float("nan"), np.dtype("float64")),
+    "coef": (("round", "behaviour", "slot"), float("nan"), np.dtype("float64")),
+    "intercept": (("round", "behaviour"), float("nan"), np.dtype("float64")),
+    "margin_scale": (("round", "behaviour"), float("nan"), np.dtype("float64")),
+}
 #: The dtypes a reader relies on (the range images' is :data:`RANGE_IMAGE_DTYPE`).
 ARRAY_DTYPES = {
     "outcomes": np.dtype("int8"),
@@ -171,6 +194,29 @@ def _check_arrays(path: Path, group: Any, attrs: dict[str, Any]) -> None:
                 _WHERE,
                 str(path),
                 f"is corrupt: array {name!r} has dtype {group[name].dtype}, expected {dtype}",
+            )
+    if _is_active(attrs):
+        _check_active(path, group, n)
+
+
+def _is_active(attrs: dict[str, Any]) -> bool:
+    exploration = attrs.get("exploration")
+    return isinstance(exploration, dict) and exploration.get("strategy") == "active"
+
+
+def _check_active(path: Path, group: Any, n: int) -> None:
+    """An active dataset's own arrays are there, with their dtypes and the episodes' length."""
+    for name, (_, _, dtype) in {**ACTIVE_EPISODE_ARRAYS, **ACTIVE_ROUND_ARRAYS}.items():
+        key = f"{ACTIVE_GROUP}/{name}"
+        try:
+            array = group[key]
+        except Exception:  # noqa: BLE001 - KeyError or a damaged zarr.json
+            raise InputError(_WHERE, str(path), f"is corrupt: array {key!r} is missing") from None
+        if array.dtype != dtype or (name in ACTIVE_EPISODE_ARRAYS and array.shape != (n,)):
+            raise InputError(
+                _WHERE,
+                str(path),
+                f"is corrupt: array {key!r} has shape {array.shape} and dtype {array.dtype}",
             )
 
 
@@ -373,7 +419,46 @@ class Dataset:
             episodes of its damaged chunks; ``None`` for the ``behaviour``/``effect`` names),
             ``episodes`` (sorted episodes affected in any array). Plain JSON data.
         """
-        return verify_arrays(self.group, EPISODE_ARRAYS, COORD_ARRAYS)
+        episode_arrays, name_arrays = list(EPISODE_ARRAYS), list(COORD_ARRAYS)
+        if _is_active(self.attrs):
+            episode_arrays += [f"{ACTIVE_GROUP}/{name}" for name in ACTIVE_EPISODE_ARRAYS]
+            name_arrays += [f"{ACTIVE_GROUP}/{name}" for name in ACTIVE_ROUND_ARRAYS]
+        return verify_arrays(self.group, episode_arrays, name_arrays)
+
+    @property
+    def exploration(self) -> dict[str, Any]:
+        """How the episodes were chosen: ``{"strategy": "random"}`` (Algorithm 1, the paper's
+        and every dataset without the attribute), or an active run's settings
+        (``strategy``, ``round``, ``pool``, ``reselect_every``, ``block_size``, ``scorer``)."""
+        return dict(self.attrs.get("exploration") or {"strategy": "random"})
+
+    def rounds(self) -> dict[str, np.ndarray] | None:
+        """An active dataset's own arrays, read whole (None for a random one).
+
+        Returns
+        -------
+        dict or None
+            ``candidate`` (N,) int32 and ``uncertainty`` (N,) float64 per episode, and per
+            round (``R`` rounds, ``S`` slots) ``fitted`` (R,), ``trained_on`` (R,),
+            ``reselected`` (R, k), ``selected`` (R, k, S) int32 (-1 past a behaviour's
+            features), ``scale``, ``offset``, ``coef`` (R, k, S) and ``intercept``,
+            ``margin_scale`` (R, k) float64; docs/dataset.md, "Active exploration".
+        """
+        if not _is_active(self.attrs):
+            return None
+        where = str(self.path)
+        return {
+            name: np.asarray(
+                read_checked(
+                    self.group[f"{ACTIVE_GROUP}/{name}"],
+                    slice(None),
+                    f"{ACTIVE_GROUP}/{name}",
+                    where,
+                    per_episode=name in ACTIVE_EPISODE_ARRAYS,
+                )
+            )
+            for name in (*ACTIVE_EPISODE_ARRAYS, *ACTIVE_ROUND_ARRAYS)
+        }
 
     @property
     def scenes(self) -> SceneList:
