@@ -13,7 +13,7 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 
-from afford.commands import acquisition, sensors
+from afford.commands import acquisition, live, sensors
 from afford.commands.messages import is_click, literal, usage_message
 from afford.errors import InputError
 
@@ -211,6 +211,8 @@ def progress_bar(total_label: str = "working"):
 # afford scan and explore, predict and convert (real sensor data), and the sensor group.
 acquisition.register(app, emit=emit, progress_bar=progress_bar, console=console)
 sensors.register(app, emit=emit, progress_bar=progress_bar)
+# afford live: a ROS 2 node (Cyclone DDS, the live extra).
+live.register(app, emit=emit)
 
 
 @app.command()

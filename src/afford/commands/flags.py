@@ -79,6 +79,7 @@ TYPED: dict[str, dict[str, str]] = {
     "evaluate": {"model": "MODEL", "dataset": "DATA"},
     "predict": {"model": "MODEL", "range image": "INPUT", "RANGE": "INPUT"},
     "convert": {"model": "--model", "range image": "INPUT", "RANGE": "INPUT"},
+    "live": {"model": "MODEL"},
     "navigate": {"model": "--model", **_scene("--scene")},
     "sensor info": {"sensor": "NAME"},
 }

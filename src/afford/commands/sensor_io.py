@@ -44,6 +44,7 @@ __all__ = [
     "check_range_input",
     "scanner_and_robot",
     "project_message",
+    "project_sensor_message",
     "prediction_rows",
     "save_picture",
     "json_line",
@@ -268,35 +269,52 @@ def project_message(
     InputError
         ``--intrinsics`` for a depth topic with neither.
     """
-    from afford.sensors.depth import Intrinsics, range_image_from_depth
+    from afford.sensors.depth import Intrinsics
 
-    if message.kind == "points":
-        projected = project_points_for(message.points, scanner=scanner, pose=pose, fov=fov)
-        return projected, intrinsics
-    if intrinsics is None:
+    if message.kind == "depth" and intrinsics is None:
         from afford.io.bags import camera_intrinsics
 
         found = camera_intrinsics(bag, message.topic, field="INPUT")
         if found is not None:
             intrinsics = Intrinsics(fx_px=found.fx, fy_px=found.fy, cx_px=found.cx, cy_px=found.cy)
+    projected = project_sensor_message(
+        message, scanner=scanner, pose=pose, intrinsics=intrinsics, fov=fov
+    )
+    return projected, intrinsics
+
+
+def project_sensor_message(
+    message: Any, *, scanner: Any, pose: Any, intrinsics: Any, fov: Any
+) -> Any:
+    """The ProjectedImage of one :class:`afford.io.bags.SensorMessage` (a bag's, or one
+    received live by ``afford live``): a cloud, or a depth image with ``intrinsics`` (None: the
+    model camera's own, for an image of its size).
+
+    Raises
+    ------
+    InputError
+        ``--intrinsics`` for a depth image that needs them and has none.
+    """
+    from afford.sensors.depth import range_image_from_depth
+
+    if message.kind == "points":
+        return project_points_for(message.points, scanner=scanner, pose=pose, fov=fov)
     if _own_image(scanner):
         # A camera model's own size needs no intrinsics (its own are taken).
         from afford.sensors.sensor_images import sensor_image_from_depth
 
-        projected = sensor_image_from_depth(
+        return sensor_image_from_depth(
             message.depth, scanner, intrinsics, pose=pose, encoding=message.encoding
         )
-        return projected, intrinsics
     if intrinsics is None:
         raise InputError(
             "--intrinsics",
             f"none, for {message.topic}",
             "must be given (fx,fy,cx,cy in pixels): the depth topic has no camera_info beside it",
         )
-    projected = range_image_from_depth(
+    return range_image_from_depth(
         message.depth, intrinsics, scanner=scanner, pose=pose, encoding=message.encoding
     )
-    return projected, intrinsics
 
 
 def prediction_rows(saved: Any, projected: Any) -> tuple[list[dict[str, Any]], Any]:

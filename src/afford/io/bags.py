@@ -45,6 +45,7 @@ __all__ = [
     "sensor_topics",
     "count_messages",
     "iter_sensor_messages",
+    "sensor_message",
     "CameraIntrinsics",
     "camera_intrinsics",
 ]
@@ -411,7 +412,7 @@ def _stream(path: Path, chosen: BagTopic, field: str) -> Iterator[SensorMessage]
                 return
             except Exception as error:
                 raise _unreadable(path, field, error) from None
-            yield _sensor_message(
+            yield sensor_message(
                 msg,
                 connection.msgtype,
                 chosen.topic,
@@ -421,7 +422,29 @@ def _stream(path: Path, chosen: BagTopic, field: str) -> Iterator[SensorMessage]
             index += 1
 
 
-def _sensor_message(msg: Any, msgtype: str, topic: str, log_ns: int, where: str) -> SensorMessage:
+def sensor_message(msg: Any, msgtype: str, topic: str, log_ns: int, where: str) -> SensorMessage:
+    """One deserialised PointCloud2 or Image message as a :class:`SensorMessage`.
+
+    The decoding of :func:`iter_sensor_messages`, for any object with the message's fields (a
+    bag's, or one received live: :mod:`afford.live`).
+
+    Parameters
+    ----------
+    msg : object
+        The message (``header``, and PointCloud2's or Image's fields).
+    msgtype : str
+        ``"sensor_msgs/msg/PointCloud2"`` or ``"sensor_msgs/msg/Image"``.
+    topic : str
+    log_ns : int
+        When it was logged or received (ns): its stamp where ``header.stamp`` is zero.
+    where : str
+        Names the message in errors (``"run.bag: /points[3]"``).
+
+    Raises
+    ------
+    InputError
+        As :func:`afford.io.pointcloud2.decode_pointcloud2` and ``decode_depth_image``.
+    """
     header = msg.header
     stamp_ns = int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
     points = depth = encoding = None

@@ -1,0 +1,161 @@
+"""Playing the robot for the tests of ``afford live``, on loopback only.
+
+A test module calls :func:`confine_to_loopback` before anything opens DDS (Cyclone DDS reads
+``CYCLONEDDS_URI`` when a domain starts): no multicast, no interface but 127.0.0.1, so nothing
+leaves the machine. Each module takes its own domain id (:func:`domain_for`), and each test its
+own topics, so that two runs of the suite side by side do not hear each other.
+
+:class:`Robot` is the robot: a publisher of one sensor topic, and a subscriber of the node's
+answers; :func:`start_node` runs ``afford live`` as its own process, as on a robot.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+REAL = Path(__file__).resolve().parents[1] / "data" / "real"
+
+
+def confine_to_loopback() -> None:
+    """Cyclone DDS on 127.0.0.1 only, for this process and the nodes it starts."""
+    from afford.live.names import loopback_config
+
+    os.environ["CYCLONEDDS_URI"] = loopback_config()
+    os.environ.pop("ROS_DOMAIN_ID", None)
+
+
+def domain_for(base: int) -> int:
+    """A module's domain id: ``base`` plus this run's offset (0..29)."""
+    return base + os.getpid() % 30
+
+
+def unique(name: str) -> str:
+    """A topic of this run only: ``/t<pid>_<counter>/<name>``."""
+    unique.counter = getattr(unique, "counter", 0) + 1
+    return f"/t{os.getpid()}_{unique.counter}/{name}"
+
+
+def start_node(model: str | Path, topic: str, domain: int, *args: str) -> subprocess.Popen:
+    """``afford live MODEL --topic TOPIC --domain-id DOMAIN --prefix TOPIC's ns ARGS`` as its
+    own process (stdout and stderr piped)."""
+    prefix = topic.rsplit("/", 1)[0] + "/afford"
+    argv = [sys.executable, "-m", "afford", "live", str(model), "--topic", topic]
+    argv += ["--domain-id", str(domain), "--prefix", prefix, *args]
+    return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def finish(node: subprocess.Popen, timeout_s: float = 30.0) -> tuple[int, str, str]:
+    """Wait for the node to exit: (exit status, stdout, stderr)."""
+    try:
+        out, err = node.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        node.kill()
+        out, err = node.communicate()
+        raise AssertionError(f"afford live did not exit; its log:\n{err}") from None
+    return node.returncode, out, err
+
+
+class Robot:
+    """One sensor topic's publisher and the listener of the node's answers.
+
+    Parameters
+    ----------
+    domain : int
+    topic : str
+        The sensor topic; the answers are read under its namespace (``start_node``'s prefix).
+    cls : type
+        The sensor topic's message class (:mod:`afford.live.messages`).
+    """
+
+    def __init__(self, domain: int, topic: str, cls: type) -> None:
+        from afford.live import messages
+        from afford.live.node import Participant
+
+        self.participant = Participant(domain)
+        self.topic = topic
+        self.writer = self.participant.writer(topic, cls, sensor=True)
+        prefix = topic.rsplit("/", 1)[0] + "/afford"
+        self.answers_reader = self.participant.reader(f"{prefix}/affordances", messages.String)
+        self.markers_reader = self.participant.reader(f"{prefix}/markers", messages.MarkerArray)
+        self.extra: dict[str, Any] = {}
+
+    def also(self, topic: str, cls: type) -> Any:
+        """A second writer (a depth camera's camera_info)."""
+        self.extra[topic] = self.participant.writer(topic, cls, sensor=True)
+        return self.extra[topic]
+
+    def wait_for_node(self, timeout_s: float = 60.0) -> None:
+        """Until the node's reader matched this publisher (it has started and subscribed)."""
+        from afford.live.node import wait_for_match
+
+        assert wait_for_match(self.writer, timeout_s), "afford live never subscribed"
+        assert wait_for_match(self.answers_reader, timeout_s), "afford live never answered"
+
+    def answer(self, message: Any, timeout_s: float = 20.0) -> dict[str, Any]:
+        """Publish ``message`` and return the node's answer to it (its JSON), resending it
+        while none came (a best-effort sample may be lost)."""
+        from afford.live.samples import stamp_ns_of
+
+        stamp = stamp_ns_of(message)
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            self.writer.write(message)
+            sent = time.monotonic()
+            while time.monotonic() < sent + 2.0:
+                for sample in self.answers_reader.take(N=16):
+                    if hasattr(sample, "data"):
+                        line = json.loads(sample.data)
+                        if line["stamp_ns"] == stamp:
+                            return line
+                time.sleep(0.01)
+        raise AssertionError(f"no answer to the message of stamp {stamp}")
+
+    def markers(self) -> list[Any]:
+        """The MarkerArrays received so far."""
+        return [m for m in self.markers_reader.take(N=64) if hasattr(m, "markers")]
+
+    def close(self) -> None:
+        self.participant.close()
+
+
+def live_cloud(msg: Any) -> Any:
+    """A ``rosbags`` PointCloud2 as :mod:`afford.live.messages`' (the same bytes)."""
+    from afford.live import messages as m
+
+    stamp = msg.header.stamp
+    return m.PointCloud2(
+        header=m.Header(
+            stamp=m.Time(sec=int(stamp.sec), nanosec=int(stamp.nanosec)),
+            frame_id=str(msg.header.frame_id),
+        ),
+        height=int(msg.height),
+        width=int(msg.width),
+        fields=[
+            m.PointField(name=f.name, offset=int(f.offset), datatype=int(f.datatype), count=f.count)
+            for f in msg.fields
+        ],
+        is_bigendian=bool(msg.is_bigendian),
+        point_step=int(msg.point_step),
+        row_step=int(msg.row_step),
+        data=bytes(msg.data),
+        is_dense=bool(msg.is_dense),
+    )
+
+
+def bag_messages(bag: Path, topic: str) -> list[Any]:
+    """Every message of a bag's topic, deserialised by ``rosbags``."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
+        connections = [c for c in reader.connections if c.topic == topic]
+        return [
+            reader.deserialize(raw, connection.msgtype)
+            for connection, _, raw in reader.messages(connections=connections)
+        ]
