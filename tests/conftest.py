@@ -31,6 +31,8 @@ SLOW_MODULES = frozenset(
         "tests/envs/test_navigate_cli.py",
         "tests/envs/test_recovery_goals.py",
         "tests/io/test_sensor_real.py",
+        # afford live as its own process on loopback DDS: seconds a node to start.
+        "tests/live/test_live_node.py",
         *(
             f"tests/experiments/{path.name}"
             for path in Path(__file__).with_name("experiments").glob("test_*.py")

@@ -97,14 +97,20 @@ class Robot:
         assert wait_for_match(self.writer, timeout_s), "afford live never subscribed"
         assert wait_for_match(self.answers_reader, timeout_s), "afford live never answered"
 
-    def answer(self, message: Any, timeout_s: float = 20.0) -> dict[str, Any]:
+    def answer(
+        self, message: Any, timeout_s: float = 20.0, before: list | None = None
+    ) -> dict[str, Any]:
         """Publish ``message`` and return the node's answer to it (its JSON), resending it
-        while none came (a best-effort sample may be lost)."""
+        while none came (a best-effort sample may be lost). ``before``: (writer, message)
+        pairs written first each time (a camera's CameraInfo)."""
         from afford.live.samples import stamp_ns_of
 
         stamp = stamp_ns_of(message)
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
+            for writer, first in before or ():
+                writer.write(first)
+                time.sleep(0.05)
             self.writer.write(message)
             sent = time.monotonic()
             while time.monotonic() < sent + 2.0:
@@ -124,38 +130,18 @@ class Robot:
         self.participant.close()
 
 
-def live_cloud(msg: Any) -> Any:
-    """A ``rosbags`` PointCloud2 as :mod:`afford.live.messages`' (the same bytes)."""
-    from afford.live import messages as m
+def as_live(ts: Any, msg: Any, msgtype: str) -> Any:
+    """A ``rosbags`` message as :mod:`afford.live.messages`' class of ``msgtype``, through its
+    CDR bytes (as a ROS 2 node would put it on the wire)."""
+    from afford.live.messages import ROS_TYPES
 
-    stamp = msg.header.stamp
-    return m.PointCloud2(
-        header=m.Header(
-            stamp=m.Time(sec=int(stamp.sec), nanosec=int(stamp.nanosec)),
-            frame_id=str(msg.header.frame_id),
-        ),
-        height=int(msg.height),
-        width=int(msg.width),
-        fields=[
-            m.PointField(name=f.name, offset=int(f.offset), datatype=int(f.datatype), count=f.count)
-            for f in msg.fields
-        ],
-        is_bigendian=bool(msg.is_bigendian),
-        point_step=int(msg.point_step),
-        row_step=int(msg.row_step),
-        data=bytes(msg.data),
-        is_dense=bool(msg.is_dense),
-    )
+    return ROS_TYPES[msgtype].deserialize(bytes(ts.serialize_cdr(msg, msgtype)))
 
 
-def bag_messages(bag: Path, topic: str) -> list[Any]:
-    """Every message of a bag's topic, deserialised by ``rosbags``."""
+def bag_raw(bag: Path, topic: str) -> list[bytes]:
+    """The CDR bytes of every message of a ROS 2 bag's topic, as the recorder stored them."""
     from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
 
-    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
+    with AnyReader([bag]) as reader:
         connections = [c for c in reader.connections if c.topic == topic]
-        return [
-            reader.deserialize(raw, connection.msgtype)
-            for connection, _, raw in reader.messages(connections=connections)
-        ]
+        return [bytes(raw) for _, _, raw in reader.messages(connections=connections)]
