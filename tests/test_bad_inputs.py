@@ -90,6 +90,8 @@ def snapshot(root: Path) -> dict[str, tuple[bool, int, int]]:
 
 S = "{in}/scene.json"
 DATA = "{in}/clutter4.zarr"
+#: An explore of 20 episodes into a fresh dataset, for the --strategy rows.
+EXPLORE = ("explore", "--sampler", "clutter", "--episodes", "20", "--out", "{out}/d.zarr")
 MODEL = "{in}/model20.npz"
 RANGE = "{in}/range.npy"
 
@@ -648,6 +650,53 @@ ROWS: dict[str, Row] = {
         ("--seed", "-1"),
     ),
     # -- end of afford learn --learner ------------------------------------------------------------
+    # -- explore --strategy (issue 28, deliverable 1; tests/data/test_active_plan.py) -----------
+    "explore unknown strategy": Row(
+        (*EXPLORE, "--strategy", "greedy"), ("--strategy", "greedy", "random, active")
+    ),
+    "explore pool with random": Row(
+        (*EXPLORE, "--pool", "8"), ("--pool", "8", "--strategy active only")
+    ),
+    "explore round with random": Row(
+        (*EXPLORE, "--round", "4"), ("--round", "4", "--strategy active only")
+    ),
+    "explore reselect-every with random": Row(
+        (*EXPLORE, "--reselect-every", "2"), ("--reselect-every", "2", "--strategy active only")
+    ),
+    "explore active round 0": Row(
+        (*EXPLORE, "--strategy", "active", "--round", "0"), ("--round", "0", ">= 1")
+    ),
+    "explore active pool 0": Row(
+        (*EXPLORE, "--strategy", "active", "--round", "4", "--pool", "0"), ("--pool", "0", ">= 1")
+    ),
+    "explore active pool under the round": Row(
+        (*EXPLORE, "--strategy", "active", "--round", "8", "--pool", "4"),
+        ("--pool", "4", "at least --round (8)"),
+    ),
+    "explore active one round only": Row(
+        (*EXPLORE, "--strategy", "active", "--round", "16"),
+        ("--episodes", "20", "two rounds"),
+    ),
+    "explore active default round, few episodes": Row(
+        (*EXPLORE, "--strategy", "active"), ("--episodes", "20", "--round 256")
+    ),
+    "explore active round across blocks": Row(
+        (*EXPLORE, "--strategy", "active", "--round", "10", "--block-size", "4"),
+        ("--round", "10", "multiple of --block-size (4)"),
+    ),
+    "explore active reselect-every 0": Row(
+        (*EXPLORE, "--strategy", "active", "--round", "4", "--reselect-every", "0"),
+        ("--reselect-every", "0"),
+    ),
+    "explore active resume of a random dataset": Row(
+        (
+            *("explore", "--sampler", "clutter", "--episodes", "4", "--seed", "3"),
+            *("--out", DATA, "--resume"),
+            *("--strategy", "active", "--round", "2", "--block-size", "2"),
+        ),
+        ("--resume", "exploration strategy", "random there, active here"),
+    ),
+    # -- end of explore --strategy --------------------------------------------------------------
 }
 
 
