@@ -217,6 +217,12 @@ ROWS = {
     ),
     "F sensor info's sensor is NAME": Row(("sensor", "info", "nosuch"), "NAME"),
     "F experiment's name is NAME": Row(("experiment", "nosuch", "--out", "{out}/e"), "NAME"),
+    # afford live refuses these before it joins a domain (no DDS is opened here).
+    "F live's model is MODEL": Row(("live", "{in}/nope.npz", "--topic", "/points"), "MODEL"),
+    "F live --domain-id": Row(
+        ("live", "general", "--topic", "/points", "--domain-id", "233"), "--domain-id", needle="232"
+    ),
+    "F live --topic": Row(("live", "general", "--topic", "/a//b"), "--topic", needle="ROS 2"),
 }
 
 
