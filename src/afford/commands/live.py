@@ -23,7 +23,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Annotated, Any
 
@@ -40,22 +40,24 @@ _POLL_S = 0.1
 
 
 def _percentile(values: list[float], q: float) -> float | None:
+    """The ``q``-th percentile of ``values`` (ms, 2 decimals), or None if there are none."""
     return round(float(np.percentile(values, q)), 2) if values else None
 
 
 def _log_stderr(text: str) -> None:
+    """One line of the node's log, on stderr at once (a log read while it runs)."""
     sys.stderr.write(f"afford live: {text}\n")
     sys.stderr.flush()
 
 
 @contextmanager
-def _sigterm_as_interrupt():
+def _sigterm_as_interrupt() -> Iterator[None]:
     """SIGTERM (``ros2 launch``, systemd) stops the node as Ctrl-C does, in the main thread."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
 
-    def interrupt(signum, frame):
+    def interrupt(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
 
     previous = signal.signal(signal.SIGTERM, interrupt)
@@ -79,16 +81,31 @@ def _model_mount(scanner: Any, robot: dict | None) -> tuple[np.ndarray, list[flo
     return np.eye(3), [forward, 0.0, height]
 
 
-def _warm_up(saved: Any, scanner: Any, pose: Any, fov: Any) -> None:
-    """Project and predict once on a made-up cloud, so that the first real message does not
-    pay for loading the compiled kernels (~0.5 s)."""
-    from afford.commands.sensor_io import prediction_rows, project_points_for
+def _warm_up(saved: Any, scanner: Any, pose: Any, fov: Any, sensor_type: str) -> None:
+    """Project and predict once on made-up data of the topic's kind, so that the first real
+    message does not pay for loading the compiled kernels (~0.5 s)."""
+    from types import SimpleNamespace
+
+    from afford.commands.sensor_io import prediction_rows, project_sensor_message
+    from afford.live.node import IMAGE
+    from afford.sensors.depth import Intrinsics
 
     rng = np.random.default_rng(0)
     directions = rng.normal(size=(20_000, 3))
     points = 3.0 * directions / np.linalg.norm(directions, axis=1, keepdims=True)
-    projected = project_points_for(points, scanner=scanner, pose=pose, fov=fov)
-    prediction_rows(saved, projected)
+    made_up = SimpleNamespace(kind="points", points=points, topic="(warm-up)")
+    intrinsics = None
+    if sensor_type == IMAGE:
+        depth = np.full((24, 32), 2.0, np.float32)
+        made_up = SimpleNamespace(kind="depth", depth=depth, encoding="32FC1", topic="(warm-up)")
+        intrinsics = Intrinsics(fx_px=20.0, fy_px=20.0, cx_px=15.5, cy_px=11.5)
+    try:
+        projected = project_sensor_message(
+            made_up, scanner=scanner, pose=pose, intrinsics=intrinsics, fov=fov
+        )
+        prediction_rows(saved, projected)
+    except InputError:
+        pass  # made-up data a sensor cannot take: the first real message then compiles
 
 
 class _Skips:
@@ -222,8 +239,8 @@ def live_command(
     stopped = "max-messages"
     try:
         with _sigterm_as_interrupt():
-            _warm_up(saved, scanner, pose, parsed_fov)
             state["type"] = _wait_for_type(node, node.topic, log)
+            _warm_up(saved, scanner, pose, parsed_fov, state["type"])
             node.subscribe(state["type"])
             log(
                 f"reading {node.topic} ({state['type']}); answering on {node.answers_topic} "
@@ -269,8 +286,21 @@ def live_command(
     return summary
 
 
-def _answer(node, saved, *, scanner, mount, pose, fov, intrinsics, max_messages, state, log):
-    """The loop: take, decode, project, predict, publish, log; until ``max_messages``."""
+def _answer(
+    node: Any,
+    saved: Any,
+    *,
+    scanner: Any,
+    mount: tuple[np.ndarray, list[float]],
+    pose: Any,
+    fov: Any,
+    intrinsics: Any,
+    max_messages: int | None,
+    state: dict[str, Any],
+    log: Callable[[str], None] | None,
+) -> None:
+    """The loop: take, decode, project, predict, publish, log; until ``max_messages``
+    answers (``state`` collects the counts and latencies; ``log`` None: no line a message)."""
     from afford.commands.sensor_io import json_line, prediction_rows, project_sensor_message
     from afford.io.bags import sensor_message
     from afford.live.node import IMAGE, BadSample
@@ -353,6 +383,7 @@ def _answer(node, saved, *, scanner, mount, pose, fov, intrinsics, max_messages,
 
 
 def _say(log: Callable[[str], None] | None, text: str) -> None:
+    """``log(text)`` unless the log is quiet (None)."""
     if log is not None:
         log(text)
 
@@ -364,7 +395,8 @@ def render_live(result: dict[str, Any]) -> str:
     """``afford live``'s summary for people."""
     latency = result["latency_ms"]
     text = (
-        f"{result['topic']} ({result['type']}): {result['n_answered']} answered on "
+        f"{result['topic']} ({result['type'] or 'no publisher seen'}): "
+        f"{result['n_answered']} answered on "
         f"{result['answers_topic']}, {result['n_skipped']} skipped"
     )
     if latency["median"] is not None:
