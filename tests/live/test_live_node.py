@@ -1,6 +1,7 @@
 """``afford live`` as a ROS 2 node, on loopback only: a small publisher in the test plays the
 robot, the node runs as its own process, and its answers are those of ``afford predict`` on a
-bag of the same messages (KITTI's real clouds; a real depth image with its camera_info).
+bag of the same messages (KITTI's real clouds; a real depth image with its camera_info, into
+a model of its camera fit on random features).
 
 Every participant here is confined to 127.0.0.1 (``CYCLONEDDS_URI``, set before any starts)
 in this module's own domain, on topics of this run only. Each node's start (imports, model,
@@ -45,9 +46,9 @@ FULL = "-90,90,-90,90"
 KITTI = "/kitti/velo/pointcloud"
 
 
-def _predicted(bag: Path, folder: Path, *args: str, capsys) -> list[dict]:
+def _predicted(bag: Path, folder: Path, *args: str, capsys, model: Path = MODEL) -> list[dict]:
     out = folder / f"{bag.name}.jsonl"
-    code = main(["predict", str(MODEL), str(bag), "--out", str(out), *args])
+    code = main(["predict", str(model), str(bag), "--out", str(out), *args])
     assert code == 0, capsys.readouterr().err
     return [json.loads(line) for line in out.read_text().splitlines()]
 
@@ -92,18 +93,64 @@ def test_live_answers_kitti_clouds_as_predict_answers_the_bags(tmp_path, capsys)
     assert err.count("ms receive to publish") == 3
 
 
-def test_a_depth_camera_with_its_camera_info_answers_as_predict_on_its_bag(tmp_path, capsys):
-    """The Middlebury depth image (16UC1) and its intrinsics as CameraInfo, into the KURT3D's
-    model; then bad images mid-run are logged once and skipped."""
-    from _bag_writers import CAMERA_INFO, IMAGE, camera_info, depth_image, typestore_for, write_bag
-
+def _half_middlebury() -> tuple[np.ndarray, tuple[float, float, float, float]]:
+    """The Middlebury depth image at every other pixel (371 x 250, 185 kB: a sample that fits a
+    default ~208 kB socket buffer whole, where the kernel's rmem_max is the default) and its
+    intrinsics."""
     from afford.io.depth import read_depth_png
 
     k = json.loads((REAL / "motorcycle_depth.json").read_text())
-    depth = read_depth_png(REAL / "motorcycle_depth.png")
+    depth = np.ascontiguousarray(read_depth_png(REAL / "motorcycle_depth.png")[::2, ::2])
+    return depth, tuple(k[name] / 2 for name in ("fx", "fy", "cx", "cy"))
+
+
+@pytest.fixture(scope="module")
+def camera_model(tmp_path_factory) -> Path:
+    """A model of that camera, fit on random features (in a second): its answers are known
+    wherever the camera sees, which is what comparing them needs."""
+    from afford.io.models import save_model
+    from afford.learning import AffordanceModel, LearningConfig
+    from afford.perception import FeatureConfig, feature_table
+    from afford.sensors import read_sensor
+
+    depth, (fx, fy, cx, cy) = _half_middlebury()
+    sensor = read_sensor(
+        {
+            "kind": "depth_camera",
+            "pose": [0.22, 0.0, 0.3, 0.0, 0.0, 0.0],
+            "width": depth.shape[1],
+            "height": depth.shape[0],
+            "fx": fx,
+            "fy": fy,
+            "cx": cx,
+            "cy": cy,
+            "max_range_m": 8.0,
+        }
+    )
+    config = FeatureConfig(image_shape=sensor.image_shape)
+    rng = np.random.default_rng(0)
+    X = rng.random((100, feature_table(config).size)).astype(np.float32)
+    Y = rng.integers(0, 2, (100, 7)).astype(np.int8)
+    learning = LearningConfig(n_relevant=8, C=10.0, n_iterations=50)
+    model = AffordanceModel(learning, feature_config=config, scanner=sensor).fit(X, Y)
+    angles = [float(a) for a in range(-60, 61, 20)]
+    provenance = {"behaviour_names": [f"turn{a:+.0f}" for a in angles], "rotation_deg": angles}
+    return save_model(
+        model, tmp_path_factory.mktemp("camera") / "camera.npz", provenance=provenance
+    )
+
+
+def test_a_depth_camera_with_its_camera_info_answers_as_predict_on_its_bag(
+    camera_model, tmp_path, capsys
+):
+    """The Middlebury depth image (16UC1) and its intrinsics as CameraInfo, into its camera's
+    model; then bad images mid-run are logged once and skipped."""
+    from _bag_writers import CAMERA_INFO, IMAGE, camera_info, depth_image, typestore_for, write_bag
+
+    depth, (fx, fy, cx, cy) = _half_middlebury()
     ts = typestore_for("mcap")
     stamps = [1_700_000_000_000_000_000 + i * 100_000_000 for i in range(2)]
-    info = camera_info(ts, k["fx"], k["fy"], k["cx"], k["cy"], width=741, height=500)
+    info = camera_info(ts, fx, fy, cx, cy, width=depth.shape[1], height=depth.shape[0])
     images = [depth_image(ts, depth, encoding="16UC1", stamp_ns=s) for s in stamps]
     bag = write_bag(
         tmp_path / "camera",
@@ -111,19 +158,19 @@ def test_a_depth_camera_with_its_camera_info_answers_as_predict_on_its_bag(tmp_p
         [("/cam/depth/camera_info", CAMERA_INFO, stamps[0], info)]
         + [("/cam/depth/image_rect_raw", IMAGE, s, images[i]) for i, s in enumerate(stamps)],
     )
-    expected = _predicted(bag, tmp_path, capsys=capsys)
+    expected = _predicted(bag, tmp_path, capsys=capsys, model=camera_model)
 
     topic = unique("depth/image_rect_raw")
     robot = Robot(DOMAIN, topic, m.Image)
     info_writer = robot.also(topic.rsplit("/", 1)[0] + "/camera_info", m.CameraInfo)
-    node = start_node(MODEL, topic, DOMAIN, "--max-messages", "2", "--json")
+    node = start_node(camera_model, topic, DOMAIN, "--max-messages", "2", "--json")
     try:
         robot.wait_for_node()
         # The camera_info publisher is known to the node: it waits for its first message.
         with_info = [(info_writer, as_live(ts, info, CAMERA_INFO))]
         first = robot.answer(as_live(ts, images[0], IMAGE), before=with_info)
-        colour = as_live(ts, images[1], IMAGE)
-        colour.encoding = "rgb8"
+        colour = m.Image(header=m.Header(), height=2, width=2, encoding="rgb8", step=6)
+        colour.data = bytes(12)
         for _ in range(2):
             robot.writer.write(colour)
             time.sleep(0.3)
@@ -136,6 +183,7 @@ def test_a_depth_camera_with_its_camera_info_answers_as_predict_on_its_bag(tmp_p
     assert code == 0, err
     assert [_without_topic(a) for a in (first, second)] == [_without_topic(e) for e in expected]
     assert first["frame_id"] == "camera_depth_optical_frame"
+    assert None not in first["afforded"] and first["coverage"] == 1.0, first
     summary = json.loads(out)
     assert summary["n_answered"] == 2 and summary["n_skipped"] == 2, summary
     assert summary["type"] == "sensor_msgs/msg/Image"
