@@ -880,7 +880,8 @@ def test_learn_refuses_too_many_iterations_before_fitting(tmp_path, monkeypatch)
     def fit(*args, **kwargs):
         raise Fitted
 
-    monkeypatch.setattr(command, "learn", fit)
+    # learn_command imports the fit on first use (afford's start stays free of scikit-learn).
+    monkeypatch.setattr("afford.learning.learn", fit)
     for m in (300, 1000, "all"):
         with pytest.raises(Fitted):
             command.learn_command(

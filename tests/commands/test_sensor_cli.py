@@ -24,7 +24,7 @@ def afford(monkeypatch, capsys):
     def _root() -> None:
         """A throwaway CLI."""
 
-    sensor_cli.register(app, emit=cli.emit)
+    sensor_cli.register(app, emit=cli.emit, progress_bar=cli.progress_bar, console=cli.console)
     monkeypatch.setattr(cli, "app", app)
 
     def run(*argv: str) -> tuple[int, str, str]:

@@ -259,7 +259,8 @@ def test_cli_learn_defaults_are_the_library_defaults():
 
     from afford import cli
 
-    params = inspect.signature(cli.learn).parameters
+    (learn,) = [c.callback for c in cli.app.registered_commands if c.name == "learn"]
+    params = inspect.signature(learn).parameters
     default = LearningConfig()
     assert params["features"].default == default.n_relevant
     assert params["cost"].default == default.C

@@ -11,17 +11,22 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Annotated, Any
+
+import typer
 
 from afford._files import atomic_savefig, check_writable
 from afford.commands.flags import named_as_flags
+from afford.commands.messages import literal
+from afford.commands.options import SENSOR_HELP, JsonFlag
 from afford.commands.params import parse_sampler_params
-from afford.data import explore, summarise_dataset
+from afford.data import ExplorationInterrupted, explore, summarise_dataset
 from afford.data.plot import dataset_figure
 from afford.errors import InputError
 from afford.io.datasets import describe_episodes, open_dataset
 
 __all__ = [
+    "register",
     "EXPLORE_FLAGS",
     "explore_command",
     "info_command",
@@ -274,3 +279,111 @@ def render_info(summary: dict[str, Any]) -> str:
     if "png" in summary:
         lines.append(f"  picture: {summary['png']}")
     return "\n".join(lines)
+
+
+def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, console: Any) -> None:
+    """Add ``afford explore`` and ``afford info`` to the CLI's ``app``.
+
+    ``emit(result, as_json, render)`` prints a result, ``progress_bar(label)`` makes the CLI's
+    progress bar, ``console`` is its rich console on stderr (all :mod:`afford.cli`'s).
+    """
+
+    @app.command()
+    def info(
+        path: Annotated[str, typer.Argument(help="An exploration dataset directory.")],
+        png: Annotated[
+            str | None, typer.Option(help="Save a few range images with outcomes.")
+        ] = None,
+        overwrite: Annotated[bool, typer.Option(help="Replace an existing --png.")] = False,
+        verify: Annotated[
+            bool, typer.Option(help="Read every chunk and check its checksum first.")
+        ] = False,
+        as_json: JsonFlag = False,
+    ) -> None:
+        """Summarise an exploration dataset: episodes, class balance, a picture."""
+        result = info_command(path, png=png, overwrite=overwrite, verify=verify)
+        emit(result, as_json, lambda r: print(render_info(r)))
+
+    @app.command()
+    def explore(
+        sampler: Annotated[
+            str, typer.Option(help="Scene sampler: clutter, hanging, ramp, gap, ...")
+        ],
+        episodes: Annotated[int, typer.Option(help="Number of episodes (the paper: 5000).")],
+        out: Annotated[str, typer.Option(help="Dataset directory to write (a zarr v3 store).")],
+        seed: Annotated[int, typer.Option(help="Global seed; episode k depends on (seed, k).")] = 0,
+        workers: Annotated[
+            int | None, typer.Option(help="Parallel workers (default: cores; at most 4 per core).")
+        ] = None,
+        backend: Annotated[str, typer.Option(help="local (process pool) or ray.")] = "local",
+        ray_address: Annotated[
+            str | None,
+            typer.Option(help="Ray cluster: auto or an address (default: a local Ray)."),
+        ] = None,
+        param: Annotated[
+            list[str] | None, typer.Option(help="Override a sampler parameter: key=value.")
+        ] = None,
+        sensor: Annotated[str | None, typer.Option(help=SENSOR_HELP)] = None,
+        block_size: Annotated[
+            int | None,
+            typer.Option(
+                help="Episodes per block and chunk (default: 16; active: the largest divisor "
+                "of --round up to 16; at most 1024)."
+            ),
+        ] = None,
+        resume: Annotated[bool, typer.Option(help="Continue an interrupted run.")] = False,
+        overwrite: Annotated[bool, typer.Option(help="Replace an existing dataset.")] = False,
+        strategy: Annotated[
+            str,
+            typer.Option(
+                help="random (Algorithm 1) or active: episodes where the model is unsure."
+            ),
+        ] = "random",
+        round_size: Annotated[
+            int | None,
+            typer.Option("--round", help="Active: episodes per round (default: 256)."),
+        ] = None,
+        pool: Annotated[
+            int | None,
+            typer.Option(help="Active: candidate scenes scanned per round (default: 2 x --round)."),
+        ] = None,
+        reselect_every: Annotated[
+            int | None,
+            typer.Option(
+                help="Active: rounds between ReliefF's feature re-selections (default: 4)."
+            ),
+        ] = None,
+        as_json: JsonFlag = False,
+    ) -> None:
+        """Explore (Algorithm 1): run episodes, store the interaction repository (docs/dataset.md).
+
+        With --sensor, the scans are that sensor's and the features are laid over its image.
+        With --strategy active, each round after the first spends its episodes on the most
+        uncertain of a pool of scanned scenes (docs/exploration.md).
+        """
+        bar, update = progress_bar("exploring")
+        try:
+            with bar:
+                result = explore_command(
+                    sampler=sampler,
+                    episodes=episodes,
+                    seed=seed,
+                    out=out,
+                    workers=workers,
+                    backend=backend,
+                    ray_address=ray_address,
+                    param=param or (),
+                    block_size=block_size,
+                    resume=resume,
+                    overwrite=overwrite,
+                    progress=with_rate(update),
+                    sensor=sensor,
+                    strategy=strategy,
+                    round_size=round_size,
+                    pool=pool,
+                    reselect_every=reselect_every,
+                )
+        except ExplorationInterrupted as stop:
+            console.print(literal(str(stop)), soft_wrap=True)
+            raise
+        emit(result, as_json, lambda r: print(render_explore(r)))

@@ -6,9 +6,14 @@ The demo itself (exploring, learning, evaluating, the report folder) is
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from typing import Annotated, Any
+
+import typer
 
 from afford.commands.flags import named_as_flags
+from afford.commands.messages import literal
+from afford.commands.options import JsonFlag
 from afford.experiments.demo import DemoConfig
 from afford.experiments.formatting import percent
 
@@ -67,3 +72,42 @@ def render_demo(report: dict[str, Any]) -> str:
     ]
     lines.append(f"report: {report['out']}/README.md ({report['wall_s']:.0f} s)")
     return "\n".join(lines)
+
+
+def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, console: Any) -> None:
+    """Add ``afford demo`` to the CLI's ``app``.
+
+    ``emit(result, as_json, render)`` prints a result, ``progress_bar(label)`` makes the CLI's
+    progress bar, ``console`` is its rich console on stderr (all :mod:`afford.cli`'s).
+    """
+
+    @app.command()
+    def demo(
+        out: Annotated[str, typer.Option(help="Report folder to write.")] = "afford-demo",
+        train_episodes: Annotated[int, typer.Option(help="Training episodes.")] = 300,
+        test_episodes: Annotated[int, typer.Option(help="Held-out episodes.")] = 100,
+        scenes: Annotated[int, typer.Option(help="New scenes: prediction beside physics.")] = 3,
+        seed: Annotated[int, typer.Option(help="The one seed of the whole run.")] = 0,
+        workers: Annotated[int | None, typer.Option(help="Exploration processes.")] = None,
+        overwrite: Annotated[bool, typer.Option(help="Replace an existing report.")] = False,
+        as_json: JsonFlag = False,
+    ) -> None:
+        """The whole loop at small scale: explore, learn, evaluate held-out, predict; a report."""
+        from afford.experiments.demo import run_demo
+        from afford.experiments.report import ReportInterrupted
+
+        config = config_from_flags(
+            train_episodes=train_episodes,
+            test_episodes=test_episodes,
+            scenes=scenes,
+            seed=seed,
+            workers=workers,
+        )
+        bar, update = progress_bar("demo")
+        try:
+            with bar:
+                report = run_demo(out, config=config, overwrite=overwrite, progress=update)
+        except ReportInterrupted as stop:
+            console.print(literal(str(stop)), soft_wrap=True)
+            raise
+        emit(report, as_json, lambda r: print(render_demo(r)))

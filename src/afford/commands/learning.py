@@ -11,23 +11,27 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import numpy as np
+import typer
 
 from afford.commands.flags import named_as_flags
+from afford.commands.messages import literal
+from afford.commands.options import JsonFlag
 from afford.commands.outputs import check_outputs
 from afford.commands.sensor_io import check_range_input
 from afford.errors import InputError
 from afford.geometry import ScannerSpec
 from afford.io.datasets import open_dataset
-from afford.io.models import read_model, save_model
 from afford.io.range_images import load_range_image
-from afford.learning import BoostingConfig, LearningConfig, evaluate, learn, predict
-from afford.learning.config import LEARNERS, check_iterations
 from afford.validation import from_dict
 
+if TYPE_CHECKING:
+    from afford.learning import BoostingConfig, LearningConfig
+
 __all__ = [
+    "register",
     "MIN_EPISODES",
     "parse_iterations",
     "config_from_flags",
@@ -100,6 +104,9 @@ def config_from_flags(
         ``--learner`` not one of :data:`afford.learning.LEARNERS`, an SVM flag given with
         ``hgb``, or a bad value (naming its flag).
     """
+    from afford.learning import BoostingConfig, LearningConfig
+    from afford.learning.config import LEARNERS
+
     if learner not in LEARNERS:
         raise InputError("--learner", learner, f"must be one of {', '.join(LEARNERS)}")
     if learner == "hgb":
@@ -249,6 +256,10 @@ def learn_command(
         ``learner`` (``kind`` and the resolved ``config``), ``behaviours`` (see
         :class:`afford.learning.LearnResult`), ``mean``, ``seconds``.
     """
+    from afford.io.models import save_model
+    from afford.learning import BoostingConfig, LearningConfig, learn
+    from afford.learning.config import check_iterations
+
     started = time.perf_counter()
     boosted = isinstance(config, BoostingConfig)
     if search and boosted:
@@ -315,6 +326,9 @@ def evaluate_command(
         ``model``, ``dataset``, ``dataset_id``, ``training_dataset_id``, ``same_as_training``
         (the figures are then not held-out), ``n_samples``, ``behaviours``, ``mean``.
     """
+    from afford.io.models import read_model
+    from afford.learning import evaluate
+
     saved = read_model(model_path)
     data = load_training_data(dataset_path)
     attrs = data["attrs"]
@@ -369,6 +383,9 @@ def predict_command(
         ``model``, ``image``, ``behaviours`` (``name``, ``rotation_deg``, ``afforded``,
         ``margin``), ``n_features_computed``, ``png``.
     """
+    from afford.io.models import read_model
+    from afford.learning import predict
+
     check_outputs({"--png": png}, overwrite=overwrite)
     saved = read_model(model_path)
     scanner_dict = saved.model.scanner
@@ -452,3 +469,71 @@ def render_predict(result: dict[str, Any]) -> str:
     if result["png"]:
         lines.append(f"picture: {result['png']}")
     return "\n".join(lines)
+
+
+def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, console: Any) -> None:
+    """Add ``afford learn`` and ``afford evaluate`` to the CLI's ``app``.
+
+    ``emit(result, as_json, render)`` prints a result, ``progress_bar(label)`` makes the CLI's
+    progress bar, ``console`` is its rich console on stderr (all :mod:`afford.cli`'s).
+    """
+
+    @app.command("learn")
+    def learn_(
+        data: Annotated[
+            list[str],
+            typer.Argument(metavar="DATA...", help="Exploration datasets, learned together."),
+        ],
+        out: Annotated[str, typer.Option(help="Model file to write (.npz, docs/learning.md).")],
+        features: Annotated[
+            int, typer.Option("--features", help="Relevant features per behaviour (ReliefF top n).")
+        ] = 320,
+        cost: Annotated[float, typer.Option("--C", help="SVM cost C.")] = 250.0,
+        search: Annotated[
+            bool, typer.Option(help="Choose n and C per behaviour by cross-validation (5.1).")
+        ] = False,
+        cv: Annotated[int, typer.Option(help="Cross-validation folds (0: none).")] = 5,
+        solver: Annotated[
+            str, typer.Option(help="liblinear (default, fast) or libsvm.")
+        ] = "liblinear",
+        iterations: Annotated[
+            str,
+            typer.Option(
+                help="ReliefF samples m (the paper: 1000; at most max(episodes, 1000)), or 'all'."
+            ),
+        ] = "1000",
+        seed: Annotated[int, typer.Option(help="Seed of ReliefF's draws and the folds.")] = 0,
+        false_afforded_cost: Annotated[
+            float,
+            typer.Option(help="SVM weight of a failed outcome against an afforded one (1: paper)."),
+        ] = 1.0,
+        learner: Annotated[
+            str, typer.Option(help="svm (the paper's) or hgb (boosted trees).")
+        ] = "svm",
+        overwrite: Annotated[bool, typer.Option(help="Replace an existing model file.")] = False,
+        as_json: JsonFlag = False,
+    ) -> None:
+        """Learn the seven behaviours' models (Algorithm 2); print cross-validated accuracy."""
+        flags = dict(features=features, C=cost, solver=solver, iterations=iterations, seed=seed)
+        config = config_from_flags(
+            **flags, false_afforded_cost=false_afforded_cost, learner=learner
+        )
+        result = learn_command(
+            data,
+            out,
+            config=config,
+            search=search,
+            cv=cv,
+            overwrite=overwrite,
+            progress=lambda message: console.print(literal(message), soft_wrap=True),
+        )
+        emit(result, as_json, lambda r: print(render_learn(r)))
+
+    @app.command("evaluate")
+    def evaluate_(
+        model: Annotated[str, typer.Argument(metavar="MODEL", help="A model file.")],
+        data: Annotated[str, typer.Argument(metavar="DATA", help="An exploration dataset.")],
+        as_json: JsonFlag = False,
+    ) -> None:
+        """Accuracy, balanced accuracy and confusion per behaviour of a model on a dataset."""
+        emit(evaluate_command(model, data), as_json, lambda r: print(render_evaluate(r)))

@@ -404,8 +404,9 @@ def render_live(result: dict[str, Any]) -> str:
     return text
 
 
-def register(app: typer.Typer, *, emit: Callable) -> None:
-    """Add ``afford live`` to the CLI's ``app`` (``emit``: :mod:`afford.cli`'s printer)."""
+def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, console: Any) -> None:
+    """Add ``afford live`` to the CLI's ``app`` (``emit``: :mod:`afford.cli`'s printer; the
+    progress bar and the console are not used)."""
 
     @app.command()
     def live(

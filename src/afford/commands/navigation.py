@@ -13,12 +13,14 @@ import math
 import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
+import typer
 
 from afford._files import atomic_savefig, atomic_write_json, atomic_write_text
 from afford.commands.flags import named_as_flags
+from afford.commands.options import JsonFlag
 from afford.commands.outputs import check_seed
 from afford.commands.params import parse_sampler_params
 from afford.errors import InputError
@@ -326,3 +328,61 @@ def render_navigate(summary: dict[str, Any]) -> str:
         )
     lines.append(f"run: {summary['out']}")
     return "\n".join(lines)
+
+
+def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, console: Any) -> None:
+    """Add ``afford navigate`` to the CLI's ``app``.
+
+    ``emit(result, as_json, render)`` prints a result, ``progress_bar(label)`` makes the CLI's
+    progress bar, ``console`` is its rich console on stderr (all :mod:`afford.cli`'s).
+    """
+
+    @app.command()
+    def navigate(
+        controller: Annotated[
+            str,
+            typer.Option(
+                help="aggressive, cautious, avoid, random or oracle (docs/navigation.md)."
+            ),
+        ],
+        out: Annotated[str, typer.Option(help="Run folder: summary, steps, trajectory, pictures.")],
+        model: Annotated[
+            str | None, typer.Option(help="Model file to perceive with (default: the rooms model).")
+        ] = None,
+        room: Annotated[str | None, typer.Option(help="Draw a room: office.")] = None,
+        scene: Annotated[
+            str | None, typer.Option(help="Or drive in this room (scene JSON).")
+        ] = None,
+        seed: Annotated[int, typer.Option(help="Seed of the room, the noise, random choices.")] = 0,
+        steps: Annotated[int, typer.Option(help="Steps to drive.")] = 200,
+        param: Annotated[list[str] | None, typer.Option(help="Room parameter key=value.")] = None,
+        goal: Annotated[
+            str | None,
+            typer.Option(help="Drive to X,Y (m, room frame); the run ends within 0.35 m of it."),
+        ] = None,
+        learn_online: Annotated[
+            bool, typer.Option(help="Learn from outcomes as it drives.")
+        ] = False,
+        png: Annotated[bool, typer.Option(help="Draw run.png and situations.png.")] = False,
+        overwrite: Annotated[bool, typer.Option(help="Replace an earlier run folder.")] = False,
+        as_json: JsonFlag = False,
+    ) -> None:
+        """Drive the robot through a room with learned affordances (paper 5.5) or a baseline."""
+        bar, update = progress_bar("navigate")
+        with bar:
+            summary = navigate_command(
+                model=model,
+                controller=controller,
+                out=out,
+                room=room,
+                scene=scene,
+                seed=seed,
+                steps=steps,
+                params=param or (),
+                goal=goal,
+                learn_online=learn_online,
+                png=png,
+                overwrite=overwrite,
+                progress=update,
+            )
+        emit(summary, as_json, lambda s: print(render_navigate(s)))

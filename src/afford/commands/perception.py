@@ -8,19 +8,22 @@ for people is rendered here.
 from __future__ import annotations
 
 import os
-from typing import Any
+from collections.abc import Callable
+from typing import Annotated, Any
 
 import numpy as np
+import typer
 
 from afford._files import atomic_save_npy
 from afford._version import versions
+from afford.commands.options import JsonFlag
 from afford.commands.outputs import check_outputs
 from afford.geometry import ScannerSpec, valid_mask
 from afford.io.range_images import load_range_image
 from afford.perception import FeatureConfig, check_range_image, extract_features
 from afford.validation import to_dict
 
-__all__ = ["features_command", "render_features"]
+__all__ = ["features_command", "render_features", "register"]
 
 
 def features_command(
@@ -114,3 +117,26 @@ def render_features(summary: dict[str, Any]) -> str:
         if key in summary:
             lines.append(f"wrote {summary[key]}")
     return "\n".join(lines)
+
+
+def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, console: Any) -> None:
+    """Add ``afford features`` to the CLI's ``app`` (``emit``, ``progress_bar``, ``console``:
+    :mod:`afford.cli`'s printer, progress bar and console)."""
+
+    @app.command()
+    def features(
+        range_path: Annotated[
+            str, typer.Argument(metavar="RANGE", help="Range image (.npy, metres).")
+        ],
+        out: Annotated[str | None, typer.Option(help="Feature vector to write (.npy).")] = None,
+        png: Annotated[str | None, typer.Option(help="Picture: grid layers, theta, phi.")] = None,
+        grid: Annotated[int, typer.Option(help="Grid cells per side.")] = 5,
+        overlap: Annotated[bool, typer.Option(help="Four half-shifted grid layers.")] = True,
+        overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,
+        as_json: JsonFlag = False,
+    ) -> None:
+        """Compute the paper's features (3900 by default) of a range image."""
+        result = features_command(
+            range_path, out=out, png=png, grid_size=grid, overlap=overlap, overwrite=overwrite
+        )
+        emit(result, as_json, lambda r: print(render_features(r)))

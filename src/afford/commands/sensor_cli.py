@@ -17,6 +17,7 @@ from typing import Annotated, Any
 import typer
 
 from afford._files import atomic_savefig
+from afford.commands.options import JsonOption
 from afford.commands.outputs import check_outputs
 from afford.sensors import PRESET_NOTES, PRESETS, read_sensor, sensor_kind
 from afford.sim.robot import RobotSpec
@@ -29,8 +30,6 @@ __all__ = [
     "render_info",
     "register",
 ]
-
-JsonOption = Annotated[bool, typer.Option("--json", help="Print the result as JSON on stdout.")]
 
 
 def list_command() -> list[dict[str, Any]]:
@@ -145,10 +144,11 @@ def render_info(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def register(app: typer.Typer, *, emit: Callable) -> None:
+def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, console: Any) -> None:
     """Add ``afford sensor list`` and ``afford sensor info`` to the CLI's ``app``.
 
-    ``emit(result, as_json, render)`` prints a result (:mod:`afford.cli`'s).
+    ``emit(result, as_json, render)`` prints a result (:mod:`afford.cli`'s; the progress bar and
+    the console are not used).
     """
     sensor_app = typer.Typer(
         name="sensor",

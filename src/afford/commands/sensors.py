@@ -1,9 +1,9 @@
 """``afford predict`` (a range image, a cloud, a depth image or a bag) and ``afford convert``:
 the commands, their flags and their text.
 
-The commands are defined here and added to the CLI by :func:`register` (``afford.cli`` would
-grow past 500 lines with their options). What INPUT is, how it is read and projected, and the
-bag's stream are :mod:`afford.commands.sensor_io`'s; reading is :mod:`afford.io`'s.
+The commands are defined here and added to the CLI by :func:`register`. What INPUT is, how it
+is read and projected, and the bag's stream are :mod:`afford.commands.sensor_io`'s; reading is
+:mod:`afford.io`'s.
 
 ``--sensor-pose x,y,z,roll,pitch,yaw`` is the sensor's pose on the robot (metres, radians, the
 robot frame of :mod:`afford.sim.robot`: body centre on the floor, x forward, y left, z up; for a
@@ -23,6 +23,7 @@ from typing import Annotated, Any
 import numpy as np
 import typer
 
+from afford.commands.options import JsonOption
 from afford.commands.sensor_io import (
     KINDS,
     check_png_folder,
@@ -77,7 +78,6 @@ FovOption = Annotated[
 LinesOption = Annotated[
     str | None, typer.Option(help="Also write the predictions as JSON lines (one a message).")
 ]
-JsonOption = Annotated[bool, typer.Option("--json", help="Print the result as JSON on stdout.")]
 INPUT_HELP = "Range image, cloud (.npy .npz .ply .pcd), depth image (.npy .png) or bag."
 
 
@@ -385,12 +385,11 @@ def _stdout_line(text: str) -> None:
     sys.stdout.flush()
 
 
-def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable) -> None:
-    """Add ``afford predict`` and ``afford convert`` to the CLI's ``app`` (defined here, not in
-    :mod:`afford.cli`, which would grow past 500 lines with their options).
+def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, console: Any) -> None:
+    """Add ``afford predict`` and ``afford convert`` to the CLI's ``app``.
 
     ``emit(result, as_json, render)`` prints a result, ``progress_bar(label)`` makes the CLI's
-    progress bar (both :mod:`afford.cli`'s).
+    progress bar, ``console`` is its rich console on stderr (all :mod:`afford.cli`'s).
     """
 
     @app.command()

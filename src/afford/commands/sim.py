@@ -8,29 +8,33 @@ through :mod:`afford.io` and the picture modules; it returns plain data for ``--
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import numpy as np
+import typer
 
 from afford._files import atomic_savefig
 from afford._version import versions
 from afford.commands.flags import named_as_flags
+from afford.commands.messages import literal
+from afford.commands.options import SENSOR_HELP, JsonFlag
 from afford.commands.outputs import check_outputs, check_seed
 from afford.commands.params import parse_sampler_params
 from afford.errors import InputError
 from afford.geometry import ScannerSpec
 from afford.io.scenes import load_scene, save_scene
 from afford.sensors import sensor_to_dict
-from afford.sim.episode import EFFECT_NAMES, EpisodeResult, run_episode
-from afford.sim.plot import save_outcome_view, save_top_view
 from afford.sim.robot import RobotSpec
-from afford.sim.samplers import sample_scene
 from afford.sim.scene import Scene
-from afford.sim.world import SimConfig
+
+if TYPE_CHECKING:
+    from afford.sim.episode import EpisodeResult
+    from afford.sim.world import SimConfig
 
 __all__ = [
+    "register",
     "SCENE_FLAGS",
     "scene_command",
     "simulate_command",
@@ -66,6 +70,9 @@ def scene_command(
     InputError
         For a bad sampler, parameter or seed, or an output that exists without ``overwrite``.
     """
+    from afford.sim.plot import save_top_view
+    from afford.sim.samplers import sample_scene
+
     with named_as_flags(SCENE_FLAGS):
         overrides = parse_sampler_params(list(param), sampler)
         scene = sample_scene(sampler, seed=seed, params=overrides)
@@ -79,6 +86,8 @@ def scene_command(
 
 def episode_summary(scene: Scene, result: EpisodeResult, seed: int) -> dict[str, Any]:
     """Plain-data summary of one episode (what ``afford simulate --json`` prints)."""
+    from afford.sim.episode import EFFECT_NAMES
+
     return {
         "seed": int(seed),
         "n_objects": len(scene.objects),
@@ -105,6 +114,9 @@ def simulate_command(
     dict
         :func:`episode_summary`: per behaviour success, reason and the effect.
     """
+    from afford.sim.episode import run_episode
+    from afford.sim.plot import save_outcome_view
+
     check_seed(seed)
     scene = load_scene(scene_path)
     _outputs_free({"--png": png}, overwrite)
@@ -219,3 +231,72 @@ def print_outcomes(result: dict, literal) -> None:
             Text(literal(str(b["reason"]))),
         )
     Console(markup=False, emoji=False, highlight=False).print(table)
+
+
+def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, console: Any) -> None:
+    """Add ``afford scene``, ``afford simulate`` and ``afford scan`` to the CLI's ``app``.
+
+    ``emit(result, as_json, render)`` prints a result, ``progress_bar(label)`` makes the CLI's
+    progress bar, ``console`` is its rich console on stderr (all :mod:`afford.cli`'s).
+    """
+
+    @app.command()
+    def scene(
+        sampler: Annotated[
+            str,
+            typer.Option(
+                help="clutter, hanging, ramp, gap, simple, furniture, office or office-ahead."
+            ),
+        ],
+        out: Annotated[str, typer.Option(help="Scene JSON to write.")],
+        seed: Annotated[int, typer.Option(help="Random seed (the only source of randomness).")] = 0,
+        png: Annotated[str | None, typer.Option(help="Also draw the scene from above.")] = None,
+        param: Annotated[
+            list[str] | None, typer.Option(help="Override a sampler parameter: key=value.")
+        ] = None,
+        overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,
+        as_json: JsonFlag = False,
+    ) -> None:
+        """Sample a random scene and write it as JSON (docs/scenes.md)."""
+        result = scene_command(
+            sampler=sampler, seed=seed, out=out, png=png, param=param or (), overwrite=overwrite
+        )
+        emit(
+            result, as_json, lambda r: print(f"{out}: {r['sampler']}, {len(r['objects'])} objects")
+        )
+
+    @app.command()
+    def simulate(
+        scene_path: Annotated[str, typer.Argument(metavar="SCENE", help="Scene JSON file.")],
+        seed: Annotated[int, typer.Option(help="Seed of the range noise.")] = 0,
+        png: Annotated[str | None, typer.Option(help="Draw the scene and the seven paths.")] = None,
+        overwrite: Annotated[bool, typer.Option(help="Replace an existing picture.")] = False,
+        as_json: JsonFlag = False,
+    ) -> None:
+        """Run the seven move behaviours in a scene; print success, displacement and rotation."""
+        result = simulate_command(scene_path, seed=seed, png=png, overwrite=overwrite)
+        emit(result, as_json, lambda r: print_outcomes(r, literal))
+
+    @app.command()
+    def scan(
+        scene_path: Annotated[str, typer.Argument(metavar="SCENE", help="Scene JSON file.")],
+        out: Annotated[str, typer.Option(help="Range image to write (.npy, float32 metres).")],
+        png: Annotated[str | None, typer.Option(help="Also write a picture of it.")] = None,
+        raw: Annotated[bool, typer.Option(help="Write the raw 720 x 720 scan.")] = False,
+        seed: Annotated[int, typer.Option(help="Seed of the range noise.")] = 0,
+        sensor: Annotated[str | None, typer.Option(help=SENSOR_HELP)] = None,
+        overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,
+        as_json: JsonFlag = False,
+    ) -> None:
+        """Take a 3D range scan of a scene from the robot's start pose."""
+        result = scan_command(
+            scene_path, out=out, png=png, raw=raw, seed=seed, overwrite=overwrite, sensor=sensor
+        )
+        emit(
+            result,
+            as_json,
+            lambda r: print(
+                f"{r['out']}: {r['shape'][0]} x {r['shape'][1]} {r['dtype']}, "
+                f"{100 * r['returns_fraction']:.1f} % returns, nearest {r['min_range_m']:.3f} m"
+            ),
+        )
