@@ -5,12 +5,13 @@ workers, each strategy twice, alternating) or ``python bench/bench_active.py --l
 (1024 episodes in rounds of 256: the default round, at a fifth of the paper's run). Options:
 ``--sampler``, ``--episodes``, ``--round``, ``--pool`` (default 2 x the round), ``--workers``,
 ``--repeats``, ``--param key=value``. Prints a Markdown table for docs/benchmarks.md
-("Active exploration"): per strategy the median wall time of a whole ``explore`` call
-(start-up included) per episode and its ratio to random's, the same for the CPU time of the
-driver and its workers (steadier than wall time on a shared machine), and for active the time
-its driver spent relearning. An interaction is one episode (its scan and its seven
-behaviours), the same unit in both; active's time includes the scans of the candidates it did
-not keep.
+("Active exploration"): per strategy the medians, per episode and as a ratio to random's, of a
+whole ``explore`` call's wall time (start-up included), of its CPU time (driver and workers:
+steadier than wall time on a shared machine), and of the wall time of the episodes after the
+first round (active's own rounds; random's episodes there are others than active's, its first
+round the same), and for active the time its driver spent relearning. An interaction is one
+episode (its scan and its seven behaviours), the same unit in both; active's time includes the
+scans of the candidates it did not keep.
 """
 
 from __future__ import annotations
@@ -34,8 +35,10 @@ def _cpu_s() -> float:
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
-def _explore(out: Path, args: argparse.Namespace, strategy: str) -> tuple[float, float, float]:
-    """Wall and CPU seconds of one explore call, and the seconds its driver spent relearning."""
+def _explore(out: Path, args: argparse.Namespace, strategy: str) -> dict[str, float]:
+    """One explore call: its wall and CPU seconds, the wall seconds of its episodes after the
+    first round (from the first progress report past it to the end), and the seconds its driver
+    spent relearning."""
     from afford.data import active, explore
 
     learning = [0.0]
@@ -51,6 +54,14 @@ def _explore(out: Path, args: argparse.Namespace, strategy: str) -> tuple[float,
     options = {}
     if strategy == "active":
         options = {"strategy": "active", "round_size": args.round, "pool": args.pool}
+    past_first: list[tuple[float, int]] = []
+
+    def progress(done: int, total: int, message: str) -> None:
+        # The first report at or past the first round's end: random's episodes there are the
+        # same as active's first round, so what follows compares like with like.
+        if done >= args.round and not past_first:
+            past_first.append((time.perf_counter(), done))
+
     active.relearn = timed
     try:
         start, cpu = time.perf_counter(), _cpu_s()
@@ -61,9 +72,17 @@ def _explore(out: Path, args: argparse.Namespace, strategy: str) -> tuple[float,
             out=out,
             params=args.params,
             workers=args.workers,
+            progress=progress,
             **options,
         )
-        return time.perf_counter() - start, _cpu_s() - cpu, learning[0]
+        end = time.perf_counter()
+        mark, done = past_first[0]
+        return {
+            "wall": end - start,
+            "cpu": _cpu_s() - cpu,
+            "later_per_episode": (end - mark) / (args.episodes - done),
+            "relearning": learning[0],
+        }
     finally:
         active.relearn = relearn
 
@@ -92,25 +111,22 @@ def main(argv: list[str] | None = None) -> None:
     args.repeats = args.repeats or (1 if args.large else 2)
     args.params = _params(args.param, args.sampler)
     folder = Path(tempfile.mkdtemp(prefix="bench-active-"))
-    times: dict[str, list[float]] = {"random": [], "active": []}
-    cpu: dict[str, list[float]] = {"random": [], "active": []}
-    learning: list[float] = []
+    found: dict[str, list[dict[str, float]]] = {"random": [], "active": []}
     try:
         for repeat in range(args.repeats):
             # Alternating, so that both strategies share the machine's load as it changes.
             for strategy in ("random", "active"):
                 out = folder / f"{strategy}-{repeat}.zarr"
-                wall, used, learnt = _explore(out, args, strategy)
-                times[strategy].append(wall)
-                cpu[strategy].append(used)
-                if strategy == "active":
-                    learning.append(learnt)
+                result = _explore(out, args, strategy)
+                found[strategy].append(result)
                 shutil.rmtree(out)
-                print(f"# {strategy} {repeat}: {wall:.1f} s, {used:.1f} s CPU", file=sys.stderr)
+                print(f"# {strategy} {repeat}: {result}", file=sys.stderr)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
-    per = {s: 1e3 * statistics.median(t) / args.episodes for s, t in times.items()}
-    per_cpu = {s: 1e3 * statistics.median(t) / args.episodes for s, t in cpu.items()}
+
+    def median(strategy: str, key: str) -> float:
+        return statistics.median(r[key] for r in found[strategy])
+
     rounds = -(-args.episodes // args.round)
     print(
         f"{args.sampler} {args.params or ''}, {args.episodes} episodes, "
@@ -118,16 +134,20 @@ def main(argv: list[str] | None = None) -> None:
         f"{os.cpu_count()} cores, {args.repeats} run(s) each, alternating\n"
     )
     print(
-        "| strategy | wall per episode (median) | ratio to random | CPU per episode | "
-        "ratio to random | relearning (driver) |"
+        "| strategy | wall per episode | CPU per episode | wall per episode after the first "
+        "round | relearning (driver) |"
     )
-    print("|---|---|---|---|---|---|")
-    print(f"| random | {per['random']:.0f} ms | 1.00 | {per_cpu['random']:.0f} ms | 1.00 | - |")
-    print(
-        f"| active | {per['active']:.0f} ms | {per['active'] / per['random']:.2f} | "
-        f"{per_cpu['active']:.0f} ms | {per_cpu['active'] / per_cpu['random']:.2f} | "
-        f"{statistics.median(learning):.1f} s a run |"
-    )
+    print("|---|---|---|---|---|")
+    base = {key: median("random", key) for key in ("wall", "cpu", "later_per_episode")}
+    for strategy in ("random", "active"):
+        cells = []
+        for key in ("wall", "cpu", "later_per_episode"):
+            value = median(strategy, key)
+            per = value / (1 if key == "later_per_episode" else args.episodes)
+            unit = base[key] / (1 if key == "later_per_episode" else args.episodes)
+            cells.append(f"{1e3 * per:.0f} ms ({per / unit:.2f} x)")
+        learnt = "-" if strategy == "random" else f"{median(strategy, 'relearning'):.1f} s a run"
+        print(f"| {strategy} | {' | '.join(cells)} | {learnt} |")
 
 
 if __name__ == "__main__":

@@ -233,3 +233,11 @@ def test_active_with_a_lidar(tmp_path, capsys):
     ds = open_dataset(out)
     assert ds.done.all() and ds.attrs["scanner"]["kind"] == "lidar"
     assert ds.features.shape == (4, 3900) and (ds.rounds()["candidate"][2:] >= 0).all()
+
+
+def test_ray_equals_the_local_pool(reference, tmp_path):
+    pytest.importorskip("ray")
+    out, _ = reference
+    other = tmp_path / "ray.zarr"
+    explore(out=other, workers=2, backend="ray", **OPTIONS)
+    assert_same_dataset(out, other)

@@ -9,8 +9,10 @@
   :func:`afford.data.plot.dataset_figure` draws a few of its episodes.
 
 Modules: ``records`` (run config, episode seed and record, one episode), ``runs`` (making a run
-config, resume checks), ``exploration``, ``backends``, ``store`` (the writer), ``durable``
-(fsync), ``interrupts`` (Ctrl-C), ``summary``, ``plot``. See ``docs/dataset.md``.
+config, resume checks), ``exploration``, ``active``, ``scoring`` and ``selection`` (``--strategy
+active``: rounds, each round's model, the episodes kept from its pool), ``backends``, ``store``
+(the writer), ``durable`` (fsync), ``interrupts`` (Ctrl-C), ``summary``, ``plot``. See
+``docs/dataset.md`` and ``docs/exploration.md``.
 """
 
 from afford.data.exploration import explore

@@ -14,7 +14,7 @@ from __future__ import annotations
 import contextlib
 import os
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +24,7 @@ from afford.data import active, preflight, store
 from afford.data.backends import (
     EpisodeFailed,
     EpisodeFn,
+    LocalPool,
     check_reachable,
     local_pool,
     ray_session,
@@ -359,7 +360,7 @@ def _run(
 @contextlib.contextmanager
 def _session(
     settings: active.ActiveSettings | None, backend: str, address: str | None, workers: int
-) -> Any:
+) -> Iterator[LocalPool | None]:
     """What an active run keeps open across its rounds: the local pool or the Ray session
     (a random run, one stage, lets its backend start and stop its own)."""
     if settings is None or (backend != "ray" and workers == 1):
