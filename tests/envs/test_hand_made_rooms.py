@@ -136,9 +136,9 @@ class FixedModel:
         return self.afforded.copy(), np.where(self.afforded, 1.0, -1.0)
 
 
-def decisions_after_failures(name, afforded, n=3):
+def decisions_after_failures(name, afforded, n=3, memory=None):
     """The controller's decisions when each motion it decides fails where it stands."""
-    policy = ControllerPolicy(make_controller(name), FixedModel(afforded))
+    policy = ControllerPolicy(make_controller(name), FixedModel(afforded), memory=memory)
     policy.reset(0)
     image = np.full((360, 360), 8.0, dtype=np.float32)
     info = {"pose": [0.0, 0.0, 0.15, 0.0, 0.0, 0.0]}
@@ -157,8 +157,15 @@ def decisions_after_failures(name, afforded, n=3):
 
 
 def test_a_failed_behaviour_is_not_tried_again_from_the_same_spot():
-    first, second, third = decisions_after_failures("aggressive", [0, 0, 0, 1, 1, 0, 0])
+    # By heading alone, the failed behaviour is masked and its neighbour is tried next ...
+    headings = FailureMemory(contact_radius_m=0.0)
+    first, second, third = decisions_after_failures(
+        "aggressive", [0, 0, 0, 1, 1, 0, 0], memory=headings
+    )
     assert (first.behaviour, second.behaviour, third.kind) == (3, 4, "recovery")
+    # ... and with the contact (the default), the neighbour would sweep the same spot too.
+    first, second, _ = decisions_after_failures("aggressive", [0, 0, 0, 1, 1, 0, 0])
+    assert (first.behaviour, second.kind) == (3, "recovery")
     first, second, _ = decisions_after_failures("cautious", [0, 0, 1, 1, 1, 0, 0])
     assert first.behaviour == 3 and second.kind == "recovery"
 
