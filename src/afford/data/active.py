@@ -26,8 +26,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Iterator
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -50,7 +48,6 @@ __all__ = [
     "n_rounds",
     "read_round_model",
     "round_blocks",
-    "stages",
     "write_round_model",
 ]
 
@@ -423,48 +420,6 @@ def relearn(group: Any, run: RunConfig, settings: ActiveSettings, round_index: i
     reselect = (round_index - 1) % settings.reselect_every == 0
     with threadpool_limits(limits=1, user_api="blas"):
         return fit_round_model(X, Y, config=settings.scorer, reselect=reselect, kept=kept)
-
-
-def stages(
-    path: Path, run: RunConfig, settings: ActiveSettings, note: Callable[[str], None]
-) -> Iterator[Stage]:
-    """The rounds of an active run, in order, each once the rounds before it are done.
-
-    Round 0 runs :func:`afford.data.records.explore_episode`; a later round first reads its
-    model from the dataset or, if it is not there, learns it (:func:`relearn`) and stores it,
-    then runs :class:`afford.data.selection.RoundEpisodes`. A round whose blocks are all done is
-    skipped, so a resumed run picks up at the first unfinished block of its round.
-
-    Parameters
-    ----------
-    path : path
-        The dataset (the caller holds its writer lock).
-    run : RunConfig
-    settings : ActiveSettings
-    note : callable
-        ``note(message)``: progress while relearning.
-    """
-    from afford.data import store
-    from afford.data.records import explore_episode
-    from afford.data.selection import RoundEpisodes
-
-    group = store.open_for_writing(path)
-    total = n_rounds(settings, run.n_episodes)
-    for r in range(total):
-        done = store.block_done(group, run)
-        todo = [b for b in round_blocks(settings, run, r) if not done[b]]
-        if not todo:
-            continue
-        message = f"round {r + 1}/{total}"
-        if r == 0:
-            yield todo, explore_episode, message
-            continue
-        model = read_round_model(group, r, str(path))
-        if model is None:
-            note(f"relearning for round {r + 1}/{total}")
-            model = relearn(group, run, settings, r)
-            write_round_model(group, r, model)
-        yield todo, RoundEpisodes(round_index=r, settings=settings, model=model), message
 
 
 def widest_stage(settings: ActiveSettings, run: RunConfig, todo: list[int]) -> int:

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from afford.data import active, preflight, store
+from afford.data import active, preflight, selection, store
 from afford.data.backends import (
     EpisodeFailed,
     EpisodeFn,
@@ -276,7 +276,7 @@ def _run(
     """Run the unfinished blocks of the dataset at ``path`` and return the summary.
 
     A random run is one stage (every unfinished block); an active one a stage per round
-    (:func:`afford.data.active.stages`), on one pool or Ray session kept across them.
+    (:func:`afford.data.selection.stages`), on one pool or Ray session kept across them.
     """
     with store.writer_lock(path):
         if resumed:
@@ -309,7 +309,7 @@ def _run(
         stages: Iterable[active.Stage] = (
             [(todo, episode_fn, PROGRESS_MESSAGE)]
             if settings is None
-            else active.stages(path, run, settings, note)
+            else selection.stages(path, run, settings, note)
         )
         try:
             with _session(settings, backend, ray_address, workers_used) as pool:

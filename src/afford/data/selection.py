@@ -12,14 +12,26 @@ block and the round's model only, never on the worker or the order the blocks ru
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from afford.data.active import ActiveSettings, block_candidates, candidate_seed
+from afford.data.active import (
+    ActiveSettings,
+    Stage,
+    block_candidates,
+    candidate_seed,
+    n_rounds,
+    read_round_model,
+    relearn,
+    round_blocks,
+    write_round_model,
+)
 from afford.data.records import EpisodeRecord, RunConfig, ScannedScene
 
-__all__ = ["RoundEpisodes", "choose"]
+__all__ = ["RoundEpisodes", "choose", "stages"]
 
 
 def choose(scores: np.ndarray, count: int) -> np.ndarray:
@@ -114,3 +126,44 @@ class RoundEpisodes:
             f"episode {index} (round {self.round_index}, scanning candidates "
             f"{candidates.start}-{candidates.stop - 1} of its pool)"
         )
+
+
+def stages(
+    path: Path, run: RunConfig, settings: ActiveSettings, note: Callable[[str], None]
+) -> Iterator[Stage]:
+    """The rounds of an active run, in order, each once the rounds before it are done.
+
+    Round 0 runs :func:`afford.data.records.explore_episode`; a later round first reads its
+    model from the dataset or, if it is not there, learns it (:func:`relearn`) and stores it,
+    then runs :class:`RoundEpisodes`. A round whose blocks are all done is
+    skipped, so a resumed run picks up at the first unfinished block of its round.
+
+    Parameters
+    ----------
+    path : path
+        The dataset (the caller holds its writer lock).
+    run : RunConfig
+    settings : ActiveSettings
+    note : callable
+        ``note(message)``: progress while relearning.
+    """
+    from afford.data import store
+    from afford.data.records import explore_episode
+
+    group = store.open_for_writing(path)
+    total = n_rounds(settings, run.n_episodes)
+    for r in range(total):
+        done = store.block_done(group, run)
+        todo = [b for b in round_blocks(settings, run, r) if not done[b]]
+        if not todo:
+            continue
+        message = f"round {r + 1}/{total}"
+        if r == 0:
+            yield todo, explore_episode, message
+            continue
+        model = read_round_model(group, r, str(path))
+        if model is None:
+            note(f"relearning for round {r + 1}/{total}")
+            model = relearn(group, run, settings, r)
+            write_round_model(group, r, model)
+        yield todo, RoundEpisodes(round_index=r, settings=settings, model=model), message
