@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from afford._files import atomic_savefig
+from afford.envs.metrics import per_100m
 from afford.envs.plot import curve_figure, runs_figure
 from afford.experiments.navigation_goals import GOAL_CONTROLLERS, ball_passage, run_goal
 from afford.io.pretrained import model_path
@@ -42,7 +43,7 @@ def pooled(paths: list[str]) -> dict[str, Any]:
         curve.append(
             {
                 "last_step": windows[0]["last_step"],
-                "move_failures_per_100m": 100 * failed / distance if distance else None,
+                "move_failures_per_100m": per_100m(failed, distance),
             }
         )
     return {"failure_curve": curve}
