@@ -120,6 +120,7 @@ def navigate_command(
     params: Sequence[str] = (),
     goal: str | None = None,
     learn_online: bool = False,
+    min_margin: float = 0.0,
     png: bool = False,
     overwrite: bool = False,
     progress: Callable[[int, int, str], None] | None = None,
@@ -141,6 +142,10 @@ def navigate_command(
     robot drives (:class:`afford.learning.online.OnlineLearner`, svm models only); the summary
     adds ``online`` (examples, updates) and, with ``png``, ``learning.png`` draws the failures
     per 100 m over the run (``failure_curve``, in every summary).
+
+    With ``min_margin`` a behaviour counts as afforded only where the model's margin is above
+    it (:class:`afford.envs.rollout.ControllerPolicy`; 0, the default, is the model's own
+    prediction).
 
     Raises
     ------
@@ -191,9 +196,14 @@ def navigate_command(
                 "--learn-online", controller, "needs a controller that perceives with a model"
             )
         learner = OnlineLearner(saved.model)
-    policy = ControllerPolicy(
-        policy_controller, None if saved is None else saved.model, learner=learner, scanner=scanner
-    )
+    with named_as_flags({"min_margin": "--min-margin"}):
+        policy = ControllerPolicy(
+            policy_controller,
+            None if saved is None else saved.model,
+            learner=learner,
+            scanner=scanner,
+            min_margin=min_margin,
+        )
     env = TraverseEnv(
         scene=the_scene,
         max_steps=steps,
@@ -216,6 +226,7 @@ def navigate_command(
         "goal_radius_m": env.goal_radius_m,
         "learn_online": bool(learn_online),
         "online_aggressiveness": None if learner is None else learner.aggressiveness,
+        "min_margin": policy.min_margin,
         "recovery_deg": env.recovery_deg,
         "backoff_m": env.backoff_m,
         "robot": to_dict(robot),
@@ -363,6 +374,10 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
         learn_online: Annotated[
             bool, typer.Option(help="Learn from outcomes as it drives.")
         ] = False,
+        min_margin: Annotated[
+            float,
+            typer.Option(help="Afforded only where the model's margin is above this (default 0)."),
+        ] = 0.0,
         png: Annotated[bool, typer.Option(help="Draw run.png and situations.png.")] = False,
         overwrite: Annotated[bool, typer.Option(help="Replace an earlier run folder.")] = False,
         as_json: JsonFlag = False,
@@ -381,6 +396,7 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
                 params=param or (),
                 goal=goal,
                 learn_online=learn_online,
+                min_margin=min_margin,
                 png=png,
                 overwrite=overwrite,
                 progress=update,

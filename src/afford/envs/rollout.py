@@ -19,10 +19,12 @@ import numpy as np
 from afford.envs.traverse import TraverseEnv, motion_action
 
 __all__ = [
+    "MAX_MIN_MARGIN",
     "ControllerPolicy",
     "NavigationRun",
     "SituationPicker",
     "StepRecord",
+    "check_min_margin",
     "run_navigation",
 ]
 
@@ -158,6 +160,27 @@ class SituationPicker:
         return True
 
 
+#: The largest ``min_margin`` either way: past it nearly nothing (or everything) is afforded
+#: for any model kind (SVM margins are about +-1 at the support vectors, the boosted trees'
+#: log-odds rarely pass +-10).
+MAX_MIN_MARGIN = 20.0
+
+
+def check_min_margin(value: Any, field: str = "min_margin") -> float:
+    """``value`` as a float margin threshold, or an :class:`~afford.errors.InputError` naming
+    ``field``."""
+    from afford.errors import InputError
+
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(field, value, "must be a number")
+    number = float(value)
+    if not np.isfinite(number) or abs(number) > MAX_MIN_MARGIN:
+        raise InputError(
+            field, value, f"must be finite, in [-{MAX_MIN_MARGIN:g}, {MAX_MIN_MARGIN:g}]"
+        )
+    return number
+
+
 class ControllerPolicy:
     """A controller of :mod:`afford.control` as a policy on a ``"headings"`` environment.
 
@@ -181,6 +204,12 @@ class ControllerPolicy:
         (:class:`afford.control.surroundings.Surroundings`, for the recovery's escapes).
         ``False``: the paper's architectures as drawn, acting on perception alone at every
         step.
+    min_margin : float
+        A behaviour is afforded when its margin is above this (default 0: the model's own
+        prediction, the paper's). Above 0 the controller acts only on the predictions the
+        model is surer of (the margin is the SVM's distance to its plane, the boosted trees'
+        log-odds); measured in rooms in docs/navigation.md. Finite, in
+        [-``MAX_MIN_MARGIN``, ``MAX_MIN_MARGIN``].
     """
 
     def __init__(
@@ -192,6 +221,7 @@ class ControllerPolicy:
         remember: bool = True,
         learner: Any = None,
         scanner: Any = None,
+        min_margin: float = 0.0,
     ) -> None:
         from afford.control.memory import FailureMemory
         from afford.control.surroundings import Surroundings
@@ -201,6 +231,7 @@ class ControllerPolicy:
             model = learner.model
         if "prediction" in controller.needs and model is None:
             raise InputError("model", None, f"the {controller.name} controller needs a model")
+        self.min_margin = check_min_margin(min_margin)
         self.controller = controller
         self.model = model
         self.learner = learner
@@ -281,6 +312,8 @@ class ControllerPolicy:
         afforded = margins = None
         if "prediction" in self.controller.needs:
             afforded, margins = self.model.predict_image(observation, return_margins=True)
+            if self.min_margin != 0.0:
+                afforded = np.asarray(margins) > self.min_margin
         truly = info.get("truly_afforded")
         decision = self.controller.decide(
             Observation(
