@@ -305,3 +305,24 @@ def test_a_goal_run_reports_whether_and_how_well_it_got_there(tmp_path, capsys):
         assert summary["steps_to_goal"] is None and summary["spl"] == 0
     first = json.loads((out / "steps.jsonl").read_text().splitlines()[0])
     assert first["goal_distance_m"] > 0
+
+
+@pytest.mark.parametrize("bad", ["nan", "30", "-inf", "x"])
+def test_a_bad_margin_threshold_exits_2_naming_the_flag(bad, tmp_path, capsys):
+    out = tmp_path / "run"
+    code, _, err = navigate(
+        capsys,
+        "--controller",
+        "avoid",
+        "--room",
+        "office",
+        "--steps",
+        1,
+        "--min-margin",
+        bad,
+        "--out",
+        out,
+    )
+    assert code == 2
+    assert "--min-margin" in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()

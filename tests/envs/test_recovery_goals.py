@@ -180,3 +180,29 @@ def test_learning_while_driving_takes_each_executed_behaviour_as_an_example(mode
     curve = summary["failure_curve"]
     assert sum(w["move_failures"] for w in curve) == summary["move_failures"]
     assert curve[0]["first_step"] == 0 and curve[-1]["last_step"] == len(run.steps) - 1
+
+
+class Margins:
+    """A stand-in model with fixed margins: positive (afforded) for all seven, surer ahead."""
+
+    margins = np.array([0.2, 0.4, 1.5, 3.0, 1.5, 0.4, 0.2])
+
+    def predict_image(self, image, return_margins=False):
+        return self.margins > 0, self.margins.copy()
+
+
+@pytest.mark.parametrize(("min_margin", "afforded"), [(0.0, 7), (1.0, 3), (2.0, 1), (5.0, 0)])
+def test_a_margin_threshold_affords_only_what_the_model_is_surer_of(min_margin, afforded):
+    controller = make_controller("aggressive", seed=0)
+    env = TraverseEnv(scene=OPEN, max_steps=1, actions="headings")
+    policy = ControllerPolicy(controller, Margins(), min_margin=min_margin)
+    observation, info = env.reset(seed=0)
+    policy(observation, info, recovery_deg=env.recovery_deg)
+    assert int(np.sum(policy.last["afforded"])) == afforded
+    assert policy.last["decision"].kind == ("recovery" if afforded == 0 else "behaviour")
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), 21.0, -25, "1", True, None])
+def test_a_bad_margin_threshold_is_refused_naming_it(bad):
+    with pytest.raises(InputError, match="min_margin"):
+        ControllerPolicy(make_controller("cautious", seed=0), Margins(), min_margin=bad)
