@@ -32,15 +32,18 @@ from afford.behaviours import BEHAVIOUR_ANGLES_DEG, N_BEHAVIOURS
 from afford.control.attitude import quat_yaw_deg, tilt_from_up_z_deg, wrap_deg
 from afford.control.move import MotionMonitor, drive_speeds, rotate_speeds, skid_odometry
 from afford.errors import InputError
+from afford.sim.settings import SimConfig
 from afford.sim.world import World
 
 __all__ = [
+    "BUDGET_TURN_DEG",
     "EFFECT_NAMES",
     "MAX_REVERSE_M",
     "N_BEHAVIOURS",
     "REASONS",
     "BehaviourResult",
     "run_behaviour",
+    "rotation_budget_s",
     "run_motion",
 ]
 
@@ -63,6 +66,15 @@ EFFECT_NAMES = (
 #: The longest drive backwards a motion may ask for (m): navigation's back-off is a short step
 #: away from what blocked the robot, not a way of travelling (the scanner sees nothing behind).
 MAX_REVERSE_M = 0.5
+
+#: The largest turn of the seven behaviours (deg): ``SimConfig.rotate_budget_s`` is the time
+#: budget of a turn up to this; a larger one (navigation's recovery turns of 100 and 140 deg)
+#: gets the budget in proportion to its angle. With one budget for all, a 140 deg turn had 1.25
+#: times its time on a bare floor where a 60 deg one has about 3 times, and a turn slowed by a
+#: corner scraping a wall ran out of time a few degrees short though it never stopped turning
+#: (measured in office rooms: 137-138 of 140 deg). A turn that can turn no further still ends
+#: early, by the stuck check.
+BUDGET_TURN_DEG = 60.0
 
 #: Why a behaviour ended as it did.
 REASONS = (
@@ -174,6 +186,12 @@ class _Sensors:
         return skid_odometry(travel, self._track)
 
 
+def rotation_budget_s(sim: SimConfig, rotate_deg: float) -> float:
+    """The time a turn in place of ``rotate_deg`` may take (s): ``sim.rotate_budget_s`` up to
+    :data:`BUDGET_TURN_DEG`, in proportion to the angle beyond."""
+    return sim.rotate_budget_s * max(1.0, abs(float(rotate_deg)) / BUDGET_TURN_DEG)
+
+
 def run_behaviour(world: World, index: int) -> BehaviourResult:
     """Run behaviour ``index`` from the world's start state and judge its outcome.
 
@@ -203,9 +221,9 @@ def run_motion(
     ----------
     world : World
     rotate_deg : float
-        Rotation in place (deg, positive = left), in [-180, 180]. It must fit in
-        ``sim.rotate_budget_s`` (skid steering turns at roughly 35 deg/s), or it fails as
-        ``"blocked_rotation"``.
+        Rotation in place (deg, positive = left), in [-180, 180]. It must fit in its time
+        budget (:func:`rotation_budget_s`: ``sim.rotate_budget_s`` up to 60 deg, in proportion
+        beyond), or it fails as ``"blocked_rotation"``.
     drive_m : float, optional
         Distance by the wheel encoders (m); ``sim.drive_distance_m`` (0.70 m) by default. 0 is
         a turn in place: it succeeds when the rotation was achieved (final heading within
@@ -247,7 +265,7 @@ def run_motion(
         sensors.tick()
 
     # Phase 1: rotate in place, closed on the measured yaw.
-    ticks = int(round(sim.rotate_budget_s / sim.control_period_s))
+    ticks = int(round(rotation_budget_s(sim, target_rotation) / sim.control_period_s))
     phase_start = len(monitor.trajectory)
     rotated = abs(target_rotation) < sim.rotate_tolerance_deg
     for _ in range(ticks if not rotated else 0):

@@ -51,7 +51,10 @@ class SimConfig:
     rotate_tolerance_deg : float
         The rotation phase ends when the measured yaw is within this of its target.
     rotate_budget_s, drive_budget_s : float
-        Time budgets of the two phases; a phase that runs out fails the behaviour.
+        Time budgets of the two phases; a phase that runs out fails the behaviour. The
+        rotation's is that of a turn up to 60 deg (the seven behaviours'); a larger turn
+        (navigation's recoveries) gets it in proportion to its angle
+        (:func:`afford.sim.execution.rotation_budget_s`).
     stuck_window_s, stuck_distance_m, stuck_angle_deg : float
         Stop a phase early when the body moved less than ``stuck_distance_m`` and turned less
         than ``stuck_angle_deg`` over ``stuck_window_s`` while commanded to move: it cannot
