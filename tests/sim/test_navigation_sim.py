@@ -9,7 +9,14 @@ import pytest
 from afford.behaviours import BEHAVIOUR_ANGLES_DEG
 from afford.errors import InputError
 from afford.geometry import ScannerSpec
-from afford.sim.execution import EFFECT_NAMES, run_behaviour, run_motion
+from afford.sim.execution import (
+    BUDGET_TURN_DEG,
+    EFFECT_NAMES,
+    rotation_budget_s,
+    run_behaviour,
+    run_motion,
+)
+from afford.sim.settings import SimConfig
 from afford.sim.navigation import PUSHED_M, MotionOutcome, NavigationSim
 from afford.sim.scanner import StaticScene, cast_rays
 from afford.sim.scene import Box, Gap, Scene, Sphere
@@ -55,6 +62,28 @@ def test_a_turn_in_place_succeeds_and_stays_in_place(angle):
     assert abs(effect(result, "final_x_m")) < 0.05 and abs(effect(result, "final_y_m")) < 0.05
     assert effect(result, "encoder_distance_m") == pytest.approx(0.0, abs=0.02)
     assert result.drive_m == 0.0 and result.rotate_deg == angle
+
+
+def test_a_turn_beyond_the_behaviours_gets_its_budget_in_proportion():
+    sim = SimConfig()
+    assert rotation_budget_s(sim, BUDGET_TURN_DEG) == rotation_budget_s(sim, -20) == 4.0
+    assert rotation_budget_s(sim, -140.0) == pytest.approx(4.0 * 140 / 60)
+    # A slowed turn (wheels at 0.2 m/s: about 5 s for 140 deg, as against a scraping corner)
+    # runs past the behaviours' 4 s and fits its own budget (with 4 s it stopped at 124 deg).
+    slow = SimConfig(turn_speed_m_s=0.2)
+    world = World(Scene(), sim=slow)
+    world.settle()
+    result = run_motion(world, 140.0, drive_m=0.0)
+    assert result.success, result.reason
+    assert effect(result, "duration_s") > slow.rotate_budget_s
+
+
+def test_a_blocked_long_turn_still_ends_early():
+    walls = [Box(center=(0.0, y), size=(1.2, 0.1, 0.6)) for y in (0.26, -0.26)]
+    result = run_motion(settled(walls), 140.0, drive_m=0.0)
+    assert not result.success
+    # The stuck check ends it long before its 9.3 s budget.
+    assert effect(result, "duration_s") < SimConfig().rotate_budget_s
 
 
 def test_a_heading_between_two_behaviours():
