@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from afford.cli import main
-from afford.io.pretrained import ROOMS_DATASET_IDS
+from afford.io.pretrained import NAVIGATION_MIN_MARGIN, ROOMS_DATASET_IDS
 from afford.io.scenes import load_scene, save_scene
 from afford.sim.room import Room, Start
 from afford.sim.scene import Box, Scene, Sphere
@@ -158,6 +158,11 @@ def test_a_run_exits_0_and_prints_its_summary_as_json(first_run):
     assert text.startswith("cautious: 5 steps") and str(first_run["out"]) in text
 
 
+def test_a_model_file_drives_with_its_own_predictions(first_run):
+    summary = json.loads((first_run["out"] / "summary.json").read_text())
+    assert summary["config"]["min_margin"] == 0.0
+
+
 def test_the_run_folder_holds_the_steps_trajectory_room_and_pictures(first_run):
     out = first_run["out"]
     names = {p.name for p in out.iterdir() if not p.name.startswith(".")}
@@ -273,6 +278,8 @@ def test_a_perceiving_controller_without_a_model_uses_the_rooms_model(tmp_path, 
     summary = json.loads((out / "summary.json").read_text())
     assert summary["config"]["model"] == "rooms"
     assert summary["config"]["model_training"]["dataset_id"] == "+".join(ROOMS_DATASET_IDS)
+    # It drives with its margin threshold; a model file of one's own with none.
+    assert summary["config"]["min_margin"] == NAVIGATION_MIN_MARGIN["rooms"] == 1.0
 
 
 def test_a_goal_run_reports_whether_and_how_well_it_got_there(tmp_path, capsys):

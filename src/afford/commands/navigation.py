@@ -120,7 +120,7 @@ def navigate_command(
     params: Sequence[str] = (),
     goal: str | None = None,
     learn_online: bool = False,
-    min_margin: float = 0.0,
+    min_margin: float | None = None,
     png: bool = False,
     overwrite: bool = False,
     progress: Callable[[int, int, str], None] | None = None,
@@ -144,8 +144,9 @@ def navigate_command(
     per 100 m over the run (``failure_curve``, in every summary).
 
     With ``min_margin`` a behaviour counts as afforded only where the model's margin is above
-    it (:class:`afford.envs.rollout.ControllerPolicy`; 0, the default, is the model's own
-    prediction).
+    it (:class:`afford.envs.rollout.ControllerPolicy`; 0 is the model's own prediction). By
+    default a packaged model drives with its threshold
+    (:data:`afford.io.pretrained.NAVIGATION_MIN_MARGIN`: 1 for ``rooms``), any other with 0.
 
     Raises
     ------
@@ -196,6 +197,10 @@ def navigate_command(
                 "--learn-online", controller, "needs a controller that perceives with a model"
             )
         learner = OnlineLearner(saved.model)
+    if min_margin is None:
+        from afford.io.pretrained import navigation_min_margin
+
+        min_margin = navigation_min_margin(model)
     with named_as_flags({"min_margin": "--min-margin"}):
         policy = ControllerPolicy(
             policy_controller,
@@ -375,9 +380,12 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
             bool, typer.Option(help="Learn from outcomes as it drives.")
         ] = False,
         min_margin: Annotated[
-            float,
-            typer.Option(help="Afforded only where the model's margin is above this (default 0)."),
-        ] = 0.0,
+            float | None,
+            typer.Option(
+                help="Afforded only where the model's margin is above this "
+                "(default: 1 for the rooms model, else 0)."
+            ),
+        ] = None,
         png: Annotated[bool, typer.Option(help="Draw run.png and situations.png.")] = False,
         overwrite: Annotated[bool, typer.Option(help="Replace an earlier run folder.")] = False,
         as_json: JsonFlag = False,

@@ -33,6 +33,8 @@ walls, crowds and near poses", has their commands and what they are worth):
 Furniture is in their training scenes, so they are not the furniture-generalisation model.
 ``rooms`` drives office rooms best (docs/navigation.md) and is ``afford navigate``'s default;
 ``rooms-svm`` is its default with ``--learn-online``, which updates linear models only.
+``rooms`` drives with a margin threshold (:data:`NAVIGATION_MIN_MARGIN`; ``afford navigate
+--min-margin``): a behaviour is afforded where its log-odds of success are above 1.
 """
 
 from __future__ import annotations
@@ -40,7 +42,14 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["GENERAL_DATASET_ID", "PACKAGED_MODELS", "ROOMS_DATASET_IDS", "model_path"]
+__all__ = [
+    "GENERAL_DATASET_ID",
+    "NAVIGATION_MIN_MARGIN",
+    "PACKAGED_MODELS",
+    "ROOMS_DATASET_IDS",
+    "model_path",
+    "navigation_min_margin",
+]
 
 #: Name -> file in ``afford/pretrained/``.
 PACKAGED_MODELS: dict[str, str] = {
@@ -59,7 +68,27 @@ GENERAL_DATASET_ID = "27e1f180b82d2292"
 #: ``start_wall_margin_m=0.05``).
 ROOMS_DATASET_IDS: tuple[str, ...] = (GENERAL_DATASET_ID, "e7ee14fe9a0aaef9", "18128f94cad9da65")
 
+#: The margin threshold each packaged model drives with by default (``afford navigate``; any
+#: other model: 0, its own prediction). ``rooms``' margins are boosted trees' log-odds; the
+#: aggressive robot, which takes the first afforded behaviour, acted mostly on its least sure
+#: ones: in the 8 tuning rooms (docs/navigation.md) 39 of its 77 failed moves came from the
+#: 114 of 851 moves with a margin under 1.5. Measured there, threshold 1: aggressive 13.1 ->
+#: 7.0 failed moves per 100 m, cautious 3.9 -> 3.6, both as far; 2 cost distance and
+#: recoveries (aggressive 65.7 m a room against 73.6).
+NAVIGATION_MIN_MARGIN: dict[str, float] = {"rooms": 1.0}
+
 _FOLDER = Path(__file__).resolve().parents[1] / "pretrained"
+
+
+def navigation_min_margin(model: str | os.PathLike | None) -> float:
+    """The margin threshold to drive with ``model`` by default: :data:`NAVIGATION_MIN_MARGIN`
+    for a packaged model's name (not a user's file of that name), else 0."""
+    if model is None:
+        return 0.0
+    text = os.fspath(model)
+    if text in NAVIGATION_MIN_MARGIN and model_path(text) != Path(text):
+        return NAVIGATION_MIN_MARGIN[text]
+    return 0.0
 
 
 def model_path(path: str | os.PathLike) -> Path:
