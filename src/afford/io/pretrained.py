@@ -72,10 +72,9 @@ ROOMS_DATASET_IDS: tuple[str, ...] = (GENERAL_DATASET_ID, "e7ee14fe9a0aaef9", "1
 #: other model: 0, its own prediction). ``rooms``' margins are boosted trees' log-odds; the
 #: aggressive robot, which takes the first afforded behaviour, acted mostly on its least sure
 #: ones: in the 8 tuning rooms (docs/navigation.md) 39 of its 77 failed moves came from the
-#: 114 of 851 moves with a margin under 1.5. Measured there (with the turn budget of
-#: afford.sim.execution.rotation_budget_s), threshold 1 against 0: aggressive 13.1 -> 8.3 failed
-#: moves per 100 m, cautious 3.9 -> 2.9, both as far; 2 cost distance and recoveries
-#: (aggressive 65.7 m a room against 73.6).
+#: 114 of 851 moves with a margin under 1.5. Measured there, aggressive, threshold 0 / 1 / 2:
+#: 13.1 / 8.1 / 7.8 failed moves per 100 m at 73.6 / 75.3 / 65.7 m a room; with 1 and the turn
+#: budget (afford.sim.execution.rotation_budget_s) aggressive 8.3, cautious 2.9 (3.9 with 0).
 NAVIGATION_MIN_MARGIN: dict[str, float] = {"rooms": 1.0}
 
 _FOLDER = Path(__file__).resolve().parents[1] / "pretrained"
