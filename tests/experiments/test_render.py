@@ -31,8 +31,8 @@ CASES = [
 
 
 def test_the_committed_reports_cover_the_experiments():
-    # rooms has no committed report yet.
-    assert {p.name for p in REPORTS} == set(EXPERIMENTS) - {"rooms"}
+    # rooms and active have no committed report yet.
+    assert {p.name for p in REPORTS} == set(EXPERIMENTS) - {"rooms", "active"}
 
 
 @pytest.mark.parametrize("report", CASES, ids=lambda p: f"{p.parent.name}/{p.name}")

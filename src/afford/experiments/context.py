@@ -149,12 +149,19 @@ class ExperimentContext:
         params: Mapping[str, Any] | None = None,
         robot: Any = None,
         seed: int | None = None,
+        active: Mapping[str, Any] | None = None,
     ) -> Path:
         """The cached exploration dataset of ``episodes`` episodes of ``sampler``.
 
         Explored (or resumed, when an earlier run was stopped) into
         ``data_dir/datasets/<sampler>-<episodes>-s<seed>-<key>.zarr``; ``seed`` defaults to the
         run's, so experiments of one seed share their datasets.
+
+        With ``active`` (the keyword arguments of :func:`afford.data.explore` for
+        ``strategy="active"``: ``round_size``, ``pool``, ``reselect_every``, ``scorer``, a
+        ``LearningConfig``), the run is active exploration (docs/exploration.md), kept as
+        ``<sampler>-active-<episodes>-s<seed>-<key>.zarr`` and keyed by those settings too; a
+        random dataset's key is what it always was.
         """
         from afford.config import to_dict
         from afford.data import explore
@@ -177,10 +184,17 @@ class ExperimentContext:
             "seed": int(seed),
             "versions": _result_versions(),
         }
+        strategy: dict[str, Any] = {}
+        if active is not None:
+            strategy = {"strategy": "active", **active}
+            key["exploration"] = {
+                k: to_dict(v) if dataclasses.is_dataclass(v) else v for k, v in strategy.items()
+            }
         folder = self.data_dir / "datasets"
         folder.mkdir(parents=True, exist_ok=True)
-        path = folder / f"{sampler}-{episodes}-s{seed}-{cache_key(key)}.zarr"
-        label = f"exploring {episodes} {sampler} episodes"
+        kind = f"{sampler}-active" if active is not None else sampler
+        path = folder / f"{kind}-{episodes}-s{seed}-{cache_key(key)}.zarr"
+        label = f"exploring {episodes} {kind} episodes"
 
         def bar(done: int, total: int, message: str) -> None:
             self.say(done, total, label)
@@ -196,6 +210,7 @@ class ExperimentContext:
                 resume=True,
                 workers=self.workers,
                 progress=bar,
+                **strategy,
             )
         return path
 

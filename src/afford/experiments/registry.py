@@ -215,6 +215,12 @@ EXPERIMENTS: dict[str, Experiment] = {
             title="Where the shipped model errs in office rooms, and the single-object situations",
             module="afford.experiments.rooms",
         ),
+        Experiment(
+            name="active",
+            section="beyond the paper, issue 28",
+            title="Active exploration against random: held-out accuracy against interactions",
+            module="afford.experiments.active",
+        ),
     )
 }
 
