@@ -23,7 +23,14 @@ from afford.experiments.paper import (
 )
 from afford.experiments.ramps import RAMP_CLEARANCE_M, RAMP_LENGTH_M, critical_slopes, ramp_scene
 from afford.experiments.runner import run_experiment
-from afford.experiments.sweep_tables import front_reach_m, grid, table_markdown
+from afford.experiments.sweep_tables import (
+    PAPER_READINGS,
+    behaviour_maes,
+    front_reach_m,
+    grid,
+    reading_maes,
+    table_markdown,
+)
 from afford.sim.episode import run_episode
 from afford.sim.robot import RobotSpec
 from afford.sim.scene import Scene, footprint_corners
@@ -304,6 +311,65 @@ def test_headline_and_paper_numbers(runs, name):
     actual_head = next(h for h in results["headline"] if h["name"].startswith("actual critical"))
     value = forward[f"actual_{unit}"]
     assert actual_head["ours"] == (None if value is None else pytest.approx(value * scale))
+
+
+def test_mae_per_behaviour_and_over_the_papers_three():
+    # Two orientations: behaviour b errs by b + 1 at the first, is exact at the second; turn+60
+    # never fails in the model at the first (left out), and turn-60 not at all in the physics.
+    rows = []
+    for orientation, exact in ((-15.0, False), (15.0, True)):
+        for b in range(7):
+            actual = None if b == 0 else 10.0
+            predicted = 10.0 if exact else 10.0 + b + 1
+            if b == 6 and not exact:
+                predicted = None
+            rows.append(
+                {
+                    "orientation_deg": orientation,
+                    "behaviour_index": b,
+                    "actual_deg": actual,
+                    "predicted_deg": predicted,
+                }
+            )
+    per = behaviour_maes(rows, "deg")
+    assert list(per) == list(BEHAVIOUR_NAMES)
+    assert per["turn-60"] == {"mae": None, "cells": 0}
+    assert per["turn-40"] == {"mae": pytest.approx(1.0), "cells": 2}  # (2 + 0) / 2
+    assert per["turn+0"] == {"mae": pytest.approx(2.0), "cells": 2}
+    assert per["turn+60"] == {"mae": pytest.approx(0.0), "cells": 1}
+    three = reading_maes(rows, "deg")
+    assert list(three) == list(PAPER_READINGS)
+    # turn-20, turn+0, turn+20: errors 3, 4, 5 and three zeros.
+    assert three["turn-20, turn+0, turn+20"] == {"mae": pytest.approx(2.0), "cells": 6}
+    # turn-60 has no cells; turn+0 errs 4 and 0; turn+60 only its exact cell.
+    assert three["turn-60, turn+0, turn+60"] == {"mae": pytest.approx(4 / 3), "cells": 3}
+    assert all(len(indices) == 3 and 3 in indices for indices in PAPER_READINGS.values())
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_three_behaviour_maes_in_results_and_headline(runs, name):
+    results = runs[1][name]
+    key, unit, _build = KINDS[name]
+    scale = 1.0 if unit == "deg" else 100.0
+    quantity = "slope" if name == "ramps" else "width"
+    heads = {h["name"]: h for h in results["headline"]}
+    for reading, indices in PAPER_READINGS.items():
+        errors = [
+            abs(r[f"predicted_{unit}"] - r[f"actual_{unit}"])
+            for r in results[key]
+            if r["behaviour_index"] in indices
+            and r[f"predicted_{unit}"] is not None
+            and r[f"actual_{unit}"] is not None
+        ]
+        stored = results[f"mae_{unit}_three_behaviours"][reading]
+        assert stored["cells"] == len(errors)
+        head = heads[f"critical {quantity} MAE, {reading}"]
+        if errors:
+            assert stored["mae"] == pytest.approx(np.mean(errors))
+            assert head["ours"] == pytest.approx(np.mean(errors) * scale)
+        else:
+            assert stored["mae"] is None and head["ours"] is None
+    assert set(results[f"mae_{unit}_by_behaviour"]) == set(BEHAVIOUR_NAMES)
 
 
 @pytest.mark.parametrize("name", KINDS)

@@ -32,7 +32,10 @@ __all__ = [
     "critical_figure",
     "front_reach_m",
     "grid",
+    "PAPER_READINGS",
+    "behaviour_maes",
     "paper_rows",
+    "reading_maes",
     "rows_mae",
     "run_table_experiment",
     "table_markdown",
@@ -144,6 +147,38 @@ def critical_sweep(
 def rows_mae(rows: Sequence[Mapping[str, Any]], unit: str) -> tuple[float | None, int]:
     """Mean ``|predicted - actual|`` over the rows where both critical values are known."""
     return mean_absolute_error([(r[f"predicted_{unit}"], r[f"actual_{unit}"]) for r in rows])
+
+
+#: The paper's Tables 1 and 2 have three behaviours (``↑``, ``↗``, ``↘``) and the text does not
+#: say which turns the slanted arrows are; ``↑`` is the forward drive. Each reading of the
+#: arrows picks three of our seven (by index into ``BEHAVIOUR_NAMES``), and the MAE over each is
+#: reported, so the paper's three-behaviour MAE is set beside ours over the same count of
+#: behaviours, whichever turns the paper meant.
+PAPER_READINGS: dict[str, tuple[int, int, int]] = {
+    "turn-20, turn+0, turn+20": (2, 3, 4),
+    "turn-40, turn+0, turn+40": (1, 3, 5),
+    "turn-60, turn+0, turn+60": (0, 3, 6),
+}
+
+
+def behaviour_maes(rows: Sequence[Mapping[str, Any]], unit: str) -> dict[str, dict[str, Any]]:
+    """Per behaviour (by name, in ``BEHAVIOUR_NAMES`` order): ``mae`` and ``cells``, the MAE
+    over that behaviour's orientations with both critical values known, and their count."""
+    out: dict[str, dict[str, Any]] = {}
+    for index, name in enumerate(BEHAVIOUR_NAMES):
+        mae, cells = rows_mae([r for r in rows if r["behaviour_index"] == index], unit)
+        out[name] = {"mae": mae, "cells": cells}
+    return out
+
+
+def reading_maes(rows: Sequence[Mapping[str, Any]], unit: str) -> dict[str, dict[str, Any]]:
+    """Per reading of the paper's three arrows (:data:`PAPER_READINGS`): ``mae`` and
+    ``cells`` over the rows of those three behaviours."""
+    out: dict[str, dict[str, Any]] = {}
+    for reading, indices in PAPER_READINGS.items():
+        mae, cells = rows_mae([r for r in rows if r["behaviour_index"] in indices], unit)
+        out[reading] = {"mae": mae, "cells": cells}
+    return out
 
 
 def _cell(value: float | None, scale: float, digits: int) -> str:
@@ -326,6 +361,7 @@ def _headline(
     mae: float | None,
     paper_mae: float,
     forward: Mapping[str, Any] | None,
+    readings: Mapping[str, Mapping[str, Any]],
 ) -> list[Any]:
     """The rows ``afford reproduce`` sets beside the paper's (shown units: %, deg or cm)."""
     from afford.experiments.paper import ACCURACY
@@ -353,7 +389,46 @@ def _headline(
                 paper=_scaled(theirs[index], k),
             )
         )
+    # After the rows earlier runs have, so that an index over old and new runs lines them up.
+    heads.extend(
+        Headline(
+            name=f"critical {spec.quantity} MAE, {reading}",
+            unit=shown,
+            ours=_scaled(numbers["mae"], k),
+            paper=paper_mae * k,
+        )
+        for reading, numbers in readings.items()
+    )
     return heads
+
+
+def _mae_breakdown(
+    rows: Sequence[Mapping[str, Any]],
+    spec: TableExperiment,
+    fmt: Callable[[float | None], str],
+    paper_mae: float,
+    paper_n: int,
+) -> list[str]:
+    """The MAE per behaviour and over each reading of the paper's three arrows (from the rows,
+    so a report of an earlier run gets it too)."""
+    u = spec.unit
+    per = behaviour_maes(rows, u)
+    lines = [
+        "Per behaviour (over the orientations with both values):",
+        "",
+        "| " + " | ".join(["", *per]) + " |",
+        "|---|" + "---:|" * len(per),
+        "| MAE | " + " | ".join(fmt(v["mae"]) for v in per.values()) + " |",
+        "| cells | " + " | ".join(str(v["cells"]) for v in per.values()) + " |",
+        "",
+        f"The paper's {spec.table} has three behaviours, the forward drive and two slanted arrows "
+        "the text does not name; over three of ours, like for like (paper: "
+        f"{fmt(paper_mae)} over {paper_n} cells):",
+        "",
+    ]
+    for reading, numbers in reading_maes(rows, u).items():
+        lines.append(f"- {reading}: {fmt(numbers['mae'])} over {numbers['cells']} cells")
+    return [*lines, ""]
 
 
 def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
@@ -393,6 +468,8 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
         "mean": mean,
         spec.rows_key: rows,
         f"mae_{u}": mae,
+        f"mae_{u}_by_behaviour": behaviour_maes(rows, u),
+        f"mae_{u}_three_behaviours": reading_maes(rows, u),
         "counts": counts,
         "non_monotone": [{key: r[key] for key in keep} for r in rows if not r["monotone"]],
         "paper_table": {
@@ -409,7 +486,7 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
     }
     return ExperimentOutput(
         results=results,
-        headline=_headline(spec, mean, mae, paper_mae, forward),
+        headline=_headline(spec, mean, mae, paper_mae, forward, reading_maes(rows, u)),
     )
 
 
@@ -489,6 +566,7 @@ def render_table_experiment(results: dict[str, Any], folder: Path, spec: TableEx
         f"{counts['predicted_above_actual']} (daring); no swept value fails in the physics in "
         f"{counts['actual_never_fails']} cells, in the model in {counts['predicted_never_fails']}.",
         "",
+        *_mae_breakdown(rows, spec, fmt, paper_mae, paper_n),
         *head_on,
         f"The paper's {spec.table} (three behaviours, drawn as arrows; the text does not say "
         "which turns the slanted ones are, so they are shown verbatim):",
