@@ -279,7 +279,7 @@ def test_a_perceiving_controller_without_a_model_uses_the_rooms_model(tmp_path, 
     assert summary["config"]["model"] == "rooms"
     assert summary["config"]["model_training"]["dataset_id"] == "+".join(ROOMS_DATASET_IDS)
     # It drives with its margin threshold; a model file of one's own with none.
-    assert summary["config"]["min_margin"] == NAVIGATION_MIN_MARGIN["rooms"] == 1.0
+    assert summary["config"]["min_margin"] == NAVIGATION_MIN_MARGIN["rooms"] == 1.5
 
 
 def test_a_goal_run_reports_whether_and_how_well_it_got_there(tmp_path, capsys):

@@ -146,7 +146,7 @@ def navigate_command(
     With ``min_margin`` a behaviour counts as afforded only where the model's margin is above
     it (:class:`afford.envs.rollout.ControllerPolicy`; 0 is the model's own prediction). By
     default a packaged model drives with its threshold
-    (:data:`afford.io.pretrained.NAVIGATION_MIN_MARGIN`: 1 for ``rooms``), any other with 0.
+    (:data:`afford.io.pretrained.NAVIGATION_MIN_MARGIN`: 1.5 for ``rooms``), any other with 0.
 
     Raises
     ------
@@ -383,7 +383,7 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
             float | None,
             typer.Option(
                 help="Afforded only where the model's margin is above this "
-                "(default: 1 for the rooms model, else 0)."
+                "(default: 1.5 for the rooms model, else 0)."
             ),
         ] = None,
         png: Annotated[bool, typer.Option(help="Draw run.png and situations.png.")] = False,

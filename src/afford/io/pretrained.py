@@ -34,7 +34,7 @@ Furniture is in their training scenes, so they are not the furniture-generalisat
 ``rooms`` drives office rooms best (docs/navigation.md) and is ``afford navigate``'s default;
 ``rooms-svm`` is its default with ``--learn-online``, which updates linear models only.
 ``rooms`` drives with a margin threshold (:data:`NAVIGATION_MIN_MARGIN`; ``afford navigate
---min-margin``): a behaviour is afforded where its log-odds of success are above 1.
+--min-margin``): a behaviour is afforded where its log-odds of success are above 1.5.
 """
 
 from __future__ import annotations
@@ -73,9 +73,11 @@ ROOMS_DATASET_IDS: tuple[str, ...] = (GENERAL_DATASET_ID, "e7ee14fe9a0aaef9", "1
 #: aggressive robot, which takes the first afforded behaviour, acted mostly on its least sure
 #: ones: in the 8 tuning rooms (docs/navigation.md) 39 of its 77 failed moves came from the
 #: 114 of 851 moves with a margin under 1.5. Measured there, aggressive, threshold 0 / 1 / 2:
-#: 13.1 / 8.1 / 7.8 failed moves per 100 m at 73.6 / 75.3 / 65.7 m a room; with 1 and the turn
-#: budget (afford.sim.execution.rotation_budget_s) aggressive 8.3, cautious 2.9 (3.9 with 0).
-NAVIGATION_MIN_MARGIN: dict[str, float] = {"rooms": 1.0}
+#: 13.1 / 8.1 / 7.8 failed moves per 100 m at 73.6 / 75.3 / 65.7 m a room; with the turn
+#: budget (afford.sim.execution.rotation_budget_s), aggressive 1 / 1.25 / 1.5 / 1.75 / 2: 8.3 /
+#: 7.1 / 6.7 / 6.1 / 6.9 at 74.1 / 74.2 / 76.5 / 73.9 / 70.3 m, cautious 2.9 with 1, 2.0 with 1.5;
+#: 1.5 ships (the most distance, no failed recovery). The 8 rooms never tuned on measure it.
+NAVIGATION_MIN_MARGIN: dict[str, float] = {"rooms": 1.5}
 
 _FOLDER = Path(__file__).resolve().parents[1] / "pretrained"
 
