@@ -402,6 +402,14 @@ def _rows_mae(
     return {**mae(pairs, e["k"]), "inner3": mae(inner, e["k"])["mae"]}
 
 
+def _committed(seed: int, datasets: dict[str, Path]):
+    """(name, settings, committed results) of each experiment with both results and data."""
+    for name, e in EXPERIMENTS.items():
+        r = load_results(name, seed)
+        if r is not None and name in datasets:
+            yield name, e, r
+
+
 def part_model(
     seed: int,
     datasets: dict[str, Path],
@@ -416,10 +424,7 @@ def part_model(
 
     table = feature_table()
     out: dict[str, Any] = {}
-    for name, e in EXPERIMENTS.items():
-        r = load_results(name, seed)
-        if r is None or name not in datasets:
-            continue
+    for name, e, r in _committed(seed, datasets):
         started = time.perf_counter()
         data = open_dataset(datasets[name])
         done = np.flatnonzero(data.done)[:episodes]
@@ -558,10 +563,7 @@ def part_active(
 
     ctx = _context(seed, cache)
     out: dict[str, Any] = {}
-    for name, e in EXPERIMENTS.items():
-        r = load_results(name, seed)
-        if r is None or name not in datasets:
-            continue
+    for name, e, r in _committed(seed, datasets):
         started = time.perf_counter()
         active = {
             "round_size": round_size,
