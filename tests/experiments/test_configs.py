@@ -41,12 +41,20 @@ def test_a_config_gives_the_recorded_sizes_key_order_included(name, scale):
     assert type(config)(**sizes) == config
 
 
+#: Config fields added after some committed runs were made: per experiment, the field and the
+#: results key only a run made with it has (ramps' and gaps' active side, issue 28).
+ADDED_SINCE = {"ramps": {"active_round": "active"}, "gaps": {"active_round": "active"}}
+
+
 def test_the_committed_runs_recorded_the_configs_sizes():
     runs = sorted(RUNS.glob("seed-*/*/results.json"))
     assert runs
     for path in runs:
         results = json.loads(path.read_text())
         sizes = _config(results["experiment"], results["scale"]).sizes()
+        for field, marker in ADDED_SINCE.get(results["experiment"], {}).items():
+            if marker not in results:  # an earlier run: the field did not exist yet
+                del sizes[field]
         assert json.dumps(results["sizes"]) == json.dumps(sizes), path
 
 

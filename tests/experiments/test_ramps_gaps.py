@@ -13,7 +13,12 @@ from _report_numbers import missing_numbers
 
 from afford.behaviours import BEHAVIOUR_NAMES
 from afford.experiments.context import ExperimentContext
-from afford.experiments.critical import critical_value
+from afford.experiments.critical import (
+    PAPER_READINGS,
+    behaviour_maes,
+    critical_value,
+    reading_maes,
+)
 from afford.experiments.gaps import GAP_CLEARANCE_M, critical_widths, gap_scene
 from afford.experiments.paper import (
     ACCURACY,
@@ -23,14 +28,7 @@ from afford.experiments.paper import (
 )
 from afford.experiments.ramps import RAMP_CLEARANCE_M, RAMP_LENGTH_M, critical_slopes, ramp_scene
 from afford.experiments.runner import run_experiment
-from afford.experiments.sweep_tables import (
-    PAPER_READINGS,
-    behaviour_maes,
-    front_reach_m,
-    grid,
-    reading_maes,
-    table_markdown,
-)
+from afford.experiments.sweep_tables import front_reach_m, grid, table_markdown
 from afford.sim.episode import run_episode
 from afford.sim.robot import RobotSpec
 from afford.sim.scene import Scene, footprint_corners
@@ -378,3 +376,46 @@ def test_every_reported_number_is_in_results(runs, name):
     results = json.loads((out / name / "results.json").read_text())
     missing = missing_numbers((out / name / "report.md").read_text(), results)
     assert not missing, f"{name}: numbers in report.md not in results.json: {missing}"
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_active_side_reads_the_same_sweep_with_its_own_model(runs, name, experiment_cache):
+    from afford.experiments.sweep_active import merged_rows
+    from afford.io.datasets import open_dataset
+
+    out, results = runs
+    results = results[name]
+    key, unit, _build = KINDS[name]
+    active = results["active"]
+    assert active["settings"] == {"round_size": 150, "pool": 300, "reselect_every": 4}
+    assert "-active-" in active["dataset"] and active["dataset"] != results["dataset"]
+    rows, values = results[key], results["sweep"]["values"]
+    assert len(active["rows"]) == len(rows)
+    for mine, theirs in zip(active["rows"], rows, strict=True):
+        assert (mine["orientation_deg"], mine["behaviour_index"]) == (
+            theirs["orientation_deg"],
+            theirs["behaviour_index"],
+        )
+        # Its predicted critical value is the first value its own predictions refuse.
+        refused = [v for v, c in zip(values, mine["predicted_outcomes"], strict=True) if c == "0"]
+        assert mine[f"predicted_{unit}"] == (refused[0] if refused else None)
+    errors = [
+        abs(r[f"predicted_{unit}"] - r[f"actual_{unit}"])
+        for r in merged_rows(rows, active, unit)
+        if r[f"predicted_{unit}"] is not None and r[f"actual_{unit}"] is not None
+    ]
+    assert active[f"mae_{unit}"] == (pytest.approx(np.mean(errors)) if errors else None)
+    # A real active run of the same size: its trials' success rates are the dataset's.
+    data = open_dataset(experiment_cache / "datasets" / active["dataset"])
+    assert int(np.sum(data.done)) == results["sizes"]["episodes"]
+    assert data.exploration["strategy"] == "active"
+    success = np.asarray(data.outcomes)[np.asarray(data.done)].mean(axis=0)
+    assert active["success_rate"] == pytest.approx(success.tolist())
+    quantity = "slope" if name == "ramps" else "width"
+    heads = {h["name"]: h for h in results["headline"]}
+    assert heads[f"critical {quantity} MAE, active exploration"]["ours"] == (
+        None
+        if active[f"mae_{unit}"] is None
+        else pytest.approx(active[f"mae_{unit}"] * (1 if unit == "deg" else 100))
+    )
+    assert "## Active exploration, side by side" in (out / name / "report.md").read_text()

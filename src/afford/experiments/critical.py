@@ -11,12 +11,21 @@ report those sweeps instead of smoothing them away.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-__all__ = ["critical_value", "mean_absolute_error"]
+from afford.behaviours import BEHAVIOUR_NAMES
+
+__all__ = [
+    "PAPER_READINGS",
+    "behaviour_maes",
+    "critical_value",
+    "mean_absolute_error",
+    "reading_maes",
+    "rows_mae",
+]
 
 
 def critical_value(values: Sequence[float], afforded: Sequence[bool]) -> dict[str, Any]:
@@ -67,3 +76,40 @@ def mean_absolute_error(
     if not errors:
         return None, 0
     return float(np.mean(errors)), len(errors)
+
+
+def rows_mae(rows: Sequence[Mapping[str, Any]], unit: str) -> tuple[float | None, int]:
+    """Mean ``|predicted - actual|`` over the rows where both critical values are known."""
+    return mean_absolute_error([(r[f"predicted_{unit}"], r[f"actual_{unit}"]) for r in rows])
+
+
+#: The paper's Tables 1 and 2 have three behaviours (``↑``, ``↗``, ``↘``) and the text does not
+#: say which turns the slanted arrows are; ``↑`` is the forward drive. Each reading of the
+#: arrows picks three of our seven (by index into ``BEHAVIOUR_NAMES``), and the MAE over each is
+#: reported, so the paper's three-behaviour MAE is set beside ours over the same count of
+#: behaviours, whichever turns the paper meant.
+PAPER_READINGS: dict[str, tuple[int, int, int]] = {
+    "turn-20, turn+0, turn+20": (2, 3, 4),
+    "turn-40, turn+0, turn+40": (1, 3, 5),
+    "turn-60, turn+0, turn+60": (0, 3, 6),
+}
+
+
+def behaviour_maes(rows: Sequence[Mapping[str, Any]], unit: str) -> dict[str, dict[str, Any]]:
+    """Per behaviour (by name, in ``BEHAVIOUR_NAMES`` order): ``mae`` and ``cells``, the MAE
+    over that behaviour's orientations with both critical values known, and their count."""
+    out: dict[str, dict[str, Any]] = {}
+    for index, name in enumerate(BEHAVIOUR_NAMES):
+        mae, cells = rows_mae([r for r in rows if r["behaviour_index"] == index], unit)
+        out[name] = {"mae": mae, "cells": cells}
+    return out
+
+
+def reading_maes(rows: Sequence[Mapping[str, Any]], unit: str) -> dict[str, dict[str, Any]]:
+    """Per reading of the paper's three arrows (:data:`PAPER_READINGS`): ``mae`` and
+    ``cells`` over the rows of those three behaviours."""
+    out: dict[str, dict[str, Any]] = {}
+    for reading, indices in PAPER_READINGS.items():
+        mae, cells = rows_mae([r for r in rows if r["behaviour_index"] in indices], unit)
+        out[reading] = {"mae": mae, "cells": cells}
+    return out

@@ -20,6 +20,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from afford.errors import InputError
 from afford.experiments.config import LearnedConfig, Orientations, check_below
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import TABLE2_CRITICAL_WIDTHS_M
@@ -34,7 +35,7 @@ from afford.experiments.sweep_tables import (
 )
 from afford.sim.robot import RobotSpec
 from afford.sim.scene import Gap, Scene
-from afford.validation import PositiveFloat, frozen
+from afford.validation import PositiveFloat, PositiveInt, frozen
 
 __all__ = [
     "GAP_CLEARANCE_M",
@@ -67,14 +68,25 @@ class GapsConfig(LearnedConfig):
         The sweep's widest trench.
     width_step_m : float
         Its step (at most ``width_max_m``).
+    active_round : int
+        The side-by-side active exploration (issue 28): episodes per round of an active run of
+        ``episodes`` (a pool of two rounds, ReliefF re-selected every 4 rounds, this config's
+        learner scoring), whose model is read on the same sweep; at least two rounds.
     """
 
     orientations_deg: Orientations
     width_max_m: PositiveFloat
     width_step_m: PositiveFloat
+    active_round: PositiveInt
 
     def __post_init__(self) -> None:
         check_below(self, "width_step_m", "width_max_m")
+        if 2 * self.active_round > self.episodes:
+            raise InputError(
+                "active_round",
+                self.active_round,
+                f"must leave two rounds in episodes {self.episodes}",
+            )
 
 
 #: The config per scale. Quick: the dataset shared with the other experiments and a coarse
@@ -88,6 +100,7 @@ SIZES: dict[str, GapsConfig] = {
         orientations_deg=(-45.0, 0.0, 45.0),
         width_max_m=0.60,
         width_step_m=0.03,
+        active_round=150,
     ),
     "paper": GapsConfig(
         episodes=5000,
@@ -97,6 +110,7 @@ SIZES: dict[str, GapsConfig] = {
         orientations_deg=(-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0),
         width_max_m=0.60,
         width_step_m=0.01,
+        active_round=256,
     ),
 }
 

@@ -20,6 +20,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from afford.errors import InputError
 from afford.experiments.config import LearnedConfig, Orientations, SlopeDeg, check_below
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import TABLE1_CRITICAL_SLOPES_DEG
@@ -35,7 +36,7 @@ from afford.experiments.sweep_tables import (
 from afford.sim.robot import RobotSpec
 from afford.sim.samplers.params import RampParams
 from afford.sim.scene import Ramp, Scene
-from afford.validation import PositiveFloat, frozen
+from afford.validation import PositiveFloat, PositiveInt, frozen
 
 __all__ = [
     "RAMP_CLEARANCE_M",
@@ -74,14 +75,25 @@ class RampsConfig(LearnedConfig):
         The sweep's steepest slope.
     slope_step_deg : float
         Its step (at most ``slope_max_deg``).
+    active_round : int
+        The side-by-side active exploration (issue 28): episodes per round of an active run of
+        ``episodes`` (a pool of two rounds, ReliefF re-selected every 4 rounds, this config's
+        learner scoring), whose model is read on the same sweep; at least two rounds.
     """
 
     orientations_deg: Orientations
     slope_max_deg: SlopeDeg
     slope_step_deg: PositiveFloat
+    active_round: PositiveInt
 
     def __post_init__(self) -> None:
         check_below(self, "slope_step_deg", "slope_max_deg")
+        if 2 * self.active_round > self.episodes:
+            raise InputError(
+                "active_round",
+                self.active_round,
+                f"must leave two rounds in episodes {self.episodes}",
+            )
 
 
 #: The config per scale. Quick: the dataset shared with the other experiments and a coarse
@@ -95,6 +107,7 @@ SIZES: dict[str, RampsConfig] = {
         orientations_deg=(-45.0, 0.0, 45.0),
         slope_max_deg=40.0,
         slope_step_deg=2.0,
+        active_round=150,
     ),
     "paper": RampsConfig(
         episodes=5000,
@@ -104,6 +117,7 @@ SIZES: dict[str, RampsConfig] = {
         orientations_deg=(-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0),
         slope_max_deg=40.0,
         slope_step_deg=0.5,
+        active_round=256,
     ),
 }
 

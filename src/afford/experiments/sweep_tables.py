@@ -24,7 +24,14 @@ import numpy as np
 
 from afford._files import atomic_savefig
 from afford.behaviours import BEHAVIOUR_ANGLES_DEG, BEHAVIOUR_NAMES, DRIVE_DISTANCE_M, N_BEHAVIOURS
-from afford.experiments.critical import critical_value, mean_absolute_error
+from afford.experiments.critical import (
+    PAPER_READINGS,
+    behaviour_maes,
+    critical_value,
+    reading_maes,
+    rows_mae,
+)
+from afford.experiments.sweep_active import active_markdown, active_side
 
 __all__ = [
     "TableExperiment",
@@ -32,11 +39,7 @@ __all__ = [
     "critical_figure",
     "front_reach_m",
     "grid",
-    "PAPER_READINGS",
-    "behaviour_maes",
     "paper_rows",
-    "reading_maes",
-    "rows_mae",
     "run_table_experiment",
     "table_markdown",
 ]
@@ -142,43 +145,6 @@ def critical_sweep(
     n_trials = len(scenes) * N_BEHAVIOURS
     info = dict(label=label, orientations_deg=orientations, values=values, n_scenes=len(scenes))
     return rows, {**info, "n_trials": n_trials, "wall_s": round(wall, 2)}
-
-
-def rows_mae(rows: Sequence[Mapping[str, Any]], unit: str) -> tuple[float | None, int]:
-    """Mean ``|predicted - actual|`` over the rows where both critical values are known."""
-    return mean_absolute_error([(r[f"predicted_{unit}"], r[f"actual_{unit}"]) for r in rows])
-
-
-#: The paper's Tables 1 and 2 have three behaviours (``↑``, ``↗``, ``↘``) and the text does not
-#: say which turns the slanted arrows are; ``↑`` is the forward drive. Each reading of the
-#: arrows picks three of our seven (by index into ``BEHAVIOUR_NAMES``), and the MAE over each is
-#: reported, so the paper's three-behaviour MAE is set beside ours over the same count of
-#: behaviours, whichever turns the paper meant.
-PAPER_READINGS: dict[str, tuple[int, int, int]] = {
-    "turn-20, turn+0, turn+20": (2, 3, 4),
-    "turn-40, turn+0, turn+40": (1, 3, 5),
-    "turn-60, turn+0, turn+60": (0, 3, 6),
-}
-
-
-def behaviour_maes(rows: Sequence[Mapping[str, Any]], unit: str) -> dict[str, dict[str, Any]]:
-    """Per behaviour (by name, in ``BEHAVIOUR_NAMES`` order): ``mae`` and ``cells``, the MAE
-    over that behaviour's orientations with both critical values known, and their count."""
-    out: dict[str, dict[str, Any]] = {}
-    for index, name in enumerate(BEHAVIOUR_NAMES):
-        mae, cells = rows_mae([r for r in rows if r["behaviour_index"] == index], unit)
-        out[name] = {"mae": mae, "cells": cells}
-    return out
-
-
-def reading_maes(rows: Sequence[Mapping[str, Any]], unit: str) -> dict[str, dict[str, Any]]:
-    """Per reading of the paper's three arrows (:data:`PAPER_READINGS`): ``mae`` and
-    ``cells`` over the rows of those three behaviours."""
-    out: dict[str, dict[str, Any]] = {}
-    for reading, indices in PAPER_READINGS.items():
-        mae, cells = rows_mae([r for r in rows if r["behaviour_index"] in indices], unit)
-        out[reading] = {"mae": mae, "cells": cells}
-    return out
 
 
 def _cell(value: float | None, scale: float, digits: int) -> str:
@@ -362,6 +328,7 @@ def _headline(
     paper_mae: float,
     forward: Mapping[str, Any] | None,
     readings: Mapping[str, Mapping[str, Any]],
+    active: Mapping[str, Any] | None = None,
 ) -> list[Any]:
     """The rows ``afford reproduce`` sets beside the paper's (shown units: %, deg or cm)."""
     from afford.experiments.paper import ACCURACY
@@ -399,6 +366,23 @@ def _headline(
         )
         for reading, numbers in readings.items()
     )
+    if active is not None:
+        inner = next(iter(PAPER_READINGS))
+        for name, value in (
+            ("active exploration", active[f"mae_{spec.unit}"]),
+            (
+                f"active exploration, {inner}",
+                active[f"mae_{spec.unit}_three_behaviours"][inner]["mae"],
+            ),
+        ):
+            heads.append(
+                Headline(
+                    name=f"critical {spec.quantity} MAE, {name}",
+                    unit=shown,
+                    ours=_scaled(value, k),
+                    paper=paper_mae * k,
+                )
+            )
     return heads
 
 
@@ -458,6 +442,21 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
     )
     info["dataset_and_model_wall_s"] = round(learn_wall, 2)
     mae, _ = rows_mae(rows, u)
+
+    def read(model: Any) -> list[dict[str, Any]]:
+        """The same sweep (cached: the same scenes, scans and physics) read with ``model``."""
+        return critical_sweep(
+            ctx,
+            build=spec.build,
+            model=model,
+            robot=None,
+            orientations_deg=orientations,
+            values=values,
+            label=f"{spec.name}-critical",
+            unit=u,
+        )[0]
+
+    active = active_side(ctx, spec, read=read, random_rows=rows)
     paper_mae, paper_n = table_mae(spec.paper_table)
     counts = _counts(rows, u)
     keep = ("orientation_deg", "behaviour", f"actual_{u}", "recoveries", "actual_outcomes")
@@ -483,10 +482,11 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
         "behaviours": {"turn_deg": list(BEHAVIOUR_ANGLES_DEG), "drive_m": DRIVE_DISTANCE_M},
         "build": spec.build_record,
         "robot": to_dict(RobotSpec()),
+        "active": active,
     }
     return ExperimentOutput(
         results=results,
-        headline=_headline(spec, mean, mae, paper_mae, forward, reading_maes(rows, u)),
+        headline=_headline(spec, mean, mae, paper_mae, forward, reading_maes(rows, u), active),
     )
 
 
@@ -582,6 +582,7 @@ def render_table_experiment(results: dict[str, Any], folder: Path, spec: TableEx
         "",
         *(_nonmonotone_lines(rows, spec) or ["- none: every outcome is monotone."]),
         "",
+        *active_markdown(results, spec, fmt, table),
         "### Choices",
         "",
         spec.choices.strip(),

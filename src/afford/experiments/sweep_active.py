@@ -1,0 +1,158 @@
+"""Active exploration beside the paper's random one in ``ramps`` and ``gaps`` (issue 28).
+
+The paper's robot learns its Tables 1 and 2 from random exploration (Algorithm 1). Here the
+same experiment also learns from an active run of the same size (``afford explore --strategy
+active``, docs/exploration.md: after a random first round, each round's episodes are the
+scanned candidates the model of the rounds before is least sure of) and reads that model on
+the same sweep: the same scenes, the same scans and noise, the same physics (the sweep is
+cached by its label, so nothing is run twice); only the predictions differ. The report sets
+the two side by side (:func:`active_markdown`).
+
+The active model is not cross-validated: its episodes are chosen near the boundary, so their
+accuracy says nothing about a random scene's; the sweep is the comparison.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from afford.behaviours import BEHAVIOUR_NAMES
+from afford.experiments.critical import PAPER_READINGS, behaviour_maes, reading_maes, rows_mae
+
+__all__ = ["REEXAMINED_EVERY", "active_markdown", "active_settings", "active_side", "merged_rows"]
+
+#: ReliefF's re-selection in the active run, in rounds (``explore``'s default).
+REEXAMINED_EVERY = 4
+
+
+def active_settings(sizes: Mapping[str, Any]) -> dict[str, Any]:
+    """The keyword arguments of the active run (:meth:`ExperimentContext.dataset`'s
+    ``active``): rounds of ``active_round``, a pool of two rounds, the experiment's learner
+    scoring the candidates."""
+    from afford.learning import LearningConfig
+
+    round_size = int(sizes["active_round"])
+    return {
+        "round_size": round_size,
+        "pool": 2 * round_size,
+        "reselect_every": REEXAMINED_EVERY,
+        "scorer": LearningConfig(n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"])),
+    }
+
+
+def active_side(
+    ctx: Any,
+    spec: Any,
+    *,
+    read: Callable[[Any], list[dict[str, Any]]],
+    random_rows: Sequence[Mapping[str, Any]],
+) -> dict[str, Any]:
+    """Explore actively, learn and read the model on ``spec``'s sweep.
+
+    Parameters
+    ----------
+    ctx : ExperimentContext
+    spec : TableExperiment
+        ``ramps``' or ``gaps``' (its sampler, build, unit and sweep label).
+    read : callable
+        ``read(model) -> rows``: the random side's sweep (the same scenes, scans and physics,
+        cached) read with another model (``sweep_tables.critical_sweep``'s rows).
+    random_rows : sequence of dict
+        The random side's rows (their ``actual_<unit>``: the physics, shared).
+
+    Returns
+    -------
+    dict
+        ``dataset`` (name), ``settings`` (round, pool, re-selection), ``success_rate`` (per
+        behaviour, the active run's trials), ``rows`` (per orientation and behaviour:
+        ``orientation_deg``, ``behaviour``, ``behaviour_index``, ``predicted_<unit>``,
+        ``predicted_outcomes``), ``mae_<unit>``, ``mae_<unit>_by_behaviour``,
+        ``mae_<unit>_three_behaviours``.
+    """
+    from afford.io.datasets import open_dataset
+
+    sizes, u = ctx.sizes, spec.unit
+    settings = active_settings(sizes)
+    path = ctx.dataset(spec.sampler, int(sizes["episodes"]), active=settings)
+    learned = ctx.learned(path, n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"]), cv=0)
+    rows = read(learned.model)
+    for mine, theirs in zip(rows, random_rows, strict=True):
+        # The same sweep: the physics' side must agree cell for cell.
+        if mine[f"actual_{u}"] != theirs[f"actual_{u}"]:
+            raise RuntimeError(f"{spec.name}: the active side's sweep differs from the random one")
+    data = open_dataset(path)
+    success = np.asarray(data.outcomes)[data.done].astype(np.float64).mean(axis=0)
+    keep = ("orientation_deg", "behaviour", "behaviour_index", f"predicted_{u}")
+    return {
+        "dataset": path.name,
+        "settings": {k: v for k, v in settings.items() if k != "scorer"},
+        "success_rate": [float(s) for s in success],
+        "rows": [
+            {**{k: r[k] for k in keep}, "predicted_outcomes": r["predicted_outcomes"]} for r in rows
+        ],
+        f"mae_{u}": rows_mae(rows, u)[0],
+        f"mae_{u}_by_behaviour": behaviour_maes(rows, u),
+        f"mae_{u}_three_behaviours": reading_maes(rows, u),
+    }
+
+
+def merged_rows(
+    random_rows: Sequence[Mapping[str, Any]], active: Mapping[str, Any], unit: str
+) -> list[dict[str, Any]]:
+    """The random side's rows with the active model's predictions in place of its own."""
+    return [
+        {**r, f"predicted_{unit}": a[f"predicted_{unit}"]}
+        for r, a in zip(random_rows, active["rows"], strict=True)
+    ]
+
+
+def active_markdown(
+    results: Mapping[str, Any],
+    spec: Any,
+    fmt: Callable[[float | None], str],
+    table: Callable[..., str],
+) -> list[str]:
+    """The report's side-by-side section (no lines for results from before it existed)."""
+    active = results.get("active")
+    if active is None:
+        return []
+    u = spec.unit
+    rows = results[spec.rows_key]
+    merged = merged_rows(rows, active, u)
+    random_by, active_by = behaviour_maes(rows, u), active[f"mae_{u}_by_behaviour"]
+    random_three, active_three = reading_maes(rows, u), active[f"mae_{u}_three_behaviours"]
+    settings = active["settings"]
+    lines = [
+        "## Active exploration, side by side (beyond the paper)",
+        "",
+        f"The same learner on an active run of the same {results['sizes']['episodes']} episodes "
+        f"(`afford explore --strategy active --round {settings['round_size']} --pool "
+        f"{settings['pool']} --reselect-every {settings['reselect_every']}`: a random first "
+        "round, then each round's episodes the scanned candidates the model so far is least "
+        f"sure of; dataset `{active['dataset']}`), read on the same sweep (the same scenes, "
+        "scans and physics). Its trials succeed less often (per behaviour "
+        + ", ".join(f"{100 * s:.1f} %" for s in active["success_rate"])
+        + "): it spends them nearer the boundary.",
+        "",
+        "| MAE | random (the paper's setup) | active |",
+        "|---|---:|---:|",
+        f"| all seven behaviours | {fmt(results[f'mae_{u}'])} | {fmt(active[f'mae_{u}'])} |",
+    ]
+    for reading in PAPER_READINGS:
+        lines.append(
+            f"| {reading} | {fmt(random_three[reading]['mae'])} | "
+            f"{fmt(active_three[reading]['mae'])} |"
+        )
+    for name in BEHAVIOUR_NAMES:
+        lines.append(f"| {name} | {fmt(random_by[name]['mae'])} | {fmt(active_by[name]['mae'])} |")
+    lines += [
+        "",
+        f"Predicted (active) / actual critical {spec.quantity} ({spec.shown_unit}):",
+        "",
+        table(merged),
+        "",
+    ]
+    return lines
