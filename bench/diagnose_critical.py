@@ -534,15 +534,17 @@ def part_model(
     return out
 
 
-def _draws_mae(rows, values, F, X, Y, e) -> dict[str, Any]:
+def _draws_mae(rows, values, F, X, Y, e, costs=None) -> dict[str, Any]:
     """The paper's learner fitted on (X, Y), read on every noise draw of the sweep: the MAE (and
     over the three inner behaviours) per draw and their mean, since one draw's MAE moves by
-    about a degree with the noise alone."""
+    about a degree with the noise alone. ``costs``: per behaviour, the failures' weight."""
     n_scenes, scans = F.shape[:2]
     margins = np.zeros((n_scenes, scans, 7))
     flat = F.reshape(-1, F.shape[-1])
     for b in range(7):
-        margins[:, :, b] = _fit(X, Y[:, b]).decision_function(flat).reshape(n_scenes, scans)
+        settings = {} if costs is None else {"false_afforded_cost": float(costs[b])}
+        model = _fit(X, Y[:, b], **settings)
+        margins[:, :, b] = model.decision_function(flat).reshape(n_scenes, scans)
     draws = [_rows_mae(rows, values, margins[:, d] > 0, e) for d in range(scans)]
     return {
         "draws": draws,
@@ -589,6 +591,17 @@ def part_active(
                 **_draws_mae(rows, values, F, X, Y, e),
                 "success_rate": [round(float(s), 4) for s in Y.mean(axis=0)],
             }
+            if strategy == "active":
+                # The chosen rounds are enriched in failures; the first round is random, an
+                # unbiased estimate of the success rate the robot can make itself. Weighting
+                # each class by its random share over its active share undoes the shift.
+                first = Y[:round_size].mean(axis=0).clip(1e-3, 1 - 1e-3)
+                whole = Y.mean(axis=0).clip(1e-3, 1 - 1e-3)
+                costs = ((1 - first) / (1 - whole)) / (first / whole)
+                res["active_prior_corrected"] = {
+                    **_draws_mae(rows, values, F, X, Y, e, costs=costs),
+                    "failure_weight": [round(float(c), 3) for c in costs],
+                }
         res["explore_s"] = round(explored, 1)
         res["wall_s"] = round(time.perf_counter() - started, 1)
         out[name] = res
