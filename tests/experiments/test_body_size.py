@@ -193,6 +193,35 @@ def test_boundary_results(runs):
     assert boundary["accuracy_change"] == pytest.approx(rows[-1]["accuracy"] - rows[0]["accuracy"])
 
 
+def test_boundary_active_side(runs, experiment_cache):
+    """The active side: an active hanging run of the same size, the same n, the same boxes."""
+    from afford.io.datasets import open_dataset
+
+    out, _, boundary = runs
+    active = boundary["active"]
+    assert active["settings"] == {
+        "round_size": 150,
+        "pool": 300,
+        "reselect_every": 4,
+        "scorer_n_relevant": 160,
+    }
+    assert "-active-" in active["dataset"] and active["dataset"] != boundary["dataset"]
+    data = open_dataset(experiment_cache / "datasets" / active["dataset"])
+    assert data.exploration["strategy"] == "active"
+    done = np.asarray(data.done)
+    assert int(done.sum()) == boundary["sizes"]["episodes"]
+    assert active["success_rate"] == pytest.approx(np.asarray(data.outcomes)[done][:, 3].mean())
+    assert [r["n"] for r in active["by_n"]] == [r["n"] for r in boundary["by_n"]]
+    for r in active["by_n"]:
+        errors = r["false_afforded"] + r["false_blocked"]
+        assert r["accuracy"] == pytest.approx(1 - errors / boundary["n_boxes"])
+    headline = {h["name"]: h for h in boundary["headline"]}
+    head = headline["boundary accuracy, 320 features, active exploration"]
+    assert head["ours"] == active["by_n"][-1]["accuracy"] and head["paper"] == 0.85
+    report = (out / "boundary" / "report.md").read_text()
+    assert "## Active exploration, side by side" in report
+
+
 def test_boundary_160_features_is_body_size_model(runs, tmp_path, experiment_cache):
     """The boundary's go-forward classifier at n = 160 is the same fit as body-size's model
     (one pipeline, one seed): on the grid's scans it predicts the same."""

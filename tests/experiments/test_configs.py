@@ -42,8 +42,12 @@ def test_a_config_gives_the_recorded_sizes_key_order_included(name, scale):
 
 
 #: Config fields added after some committed runs were made: per experiment, the field and the
-#: results key only a run made with it has (ramps' and gaps' active side, issue 28).
-ADDED_SINCE = {"ramps": {"active_round": "active"}, "gaps": {"active_round": "active"}}
+#: results key only a run made with it has (the active sides of ramps, gaps and boundary, issue 28).
+ADDED_SINCE = {
+    "ramps": {"active_round": "active"},
+    "gaps": {"active_round": "active"},
+    "boundary": {"active_round": "active", "active_n_relevant": "active"},
+}
 
 
 def test_the_committed_runs_recorded_the_configs_sizes():

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from afford.experiments import body_size
+from afford.experiments.boundary_active import active_boundary, active_boundary_markdown
 from afford.experiments.config import Counts, ExperimentConfig, Folds
 from afford.experiments.context import ExperimentContext, cache_key
 from afford.experiments.formatting import percent
@@ -65,6 +66,11 @@ class BoundaryConfig(ExperimentConfig):
         boundary, half on its succeeding side).
     grid_step_m : float
         The spacing of ``body-size``'s grids at this scale (so the cached sweeps are shared).
+    active_round : int
+        The side-by-side active exploration (issue 28): episodes per round of an active
+        hanging run of ``episodes`` (a pool of two rounds; ``boundary_active``).
+    active_n_relevant : int
+        The features of the models that score its candidates (``body-size``'s learner's).
     """
 
     episodes: PositiveInt
@@ -74,6 +80,8 @@ class BoundaryConfig(ExperimentConfig):
     band_m: PositiveFloat
     boxes_per_plane: PositiveInt
     grid_step_m: PositiveFloat
+    active_round: PositiveInt
+    active_n_relevant: PositiveInt
 
 
 #: The config per scale, ``body-size``'s dataset and grids.
@@ -86,8 +94,12 @@ SIZES: dict[str, BoundaryConfig] = {
         band_m=0.10,
         boxes_per_plane=boxes,
         grid_step_m=sizes.step_m,
+        active_round=round_size,
+        active_n_relevant=sizes.n_relevant,
     )
-    for (scale, sizes), boxes in zip(body_size.SIZES.items(), (24, 150), strict=True)
+    for (scale, sizes), boxes, round_size in zip(
+        body_size.SIZES.items(), (24, 150), (150, 256), strict=True
+    )
 }
 
 #: The report's figures: Figure 15(b) and 15(a).
@@ -363,6 +375,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
                 "cv_baseline": c["cv_baseline"],
             }
         )
+    active = active_boundary(ctx, F, y, rows)
     last = np.asarray(classifiers[-1]["predicted"], dtype=bool)
     start = 0
     boxes_json: dict[str, Any] = {}
@@ -406,6 +419,17 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         )
     headline.append(Headline(name="boxes inside the boundary", unit="", ours=inside))
     headline.append(Headline(name="boxes outside the boundary", unit="", ours=outside))
+    # After the rows earlier runs have, so that an index over old and new runs lines them up.
+    most = max(BOUNDARY_ACCURACY)
+    at_most = next((r for r in active["by_n"] if r["n"] == most), None)
+    headline.append(
+        Headline(
+            name=f"boundary accuracy, {most} features, active exploration",
+            unit="%",
+            ours=None if at_most is None else at_most["accuracy"],
+            paper=BOUNDARY_ACCURACY[most],
+        )
+    )
     results = {
         "dataset": dataset.name,
         "band_m": sizes["band_m"],
@@ -424,6 +448,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         # Figure 15(a)'s background: body-size's grids (the same cached physics) and the body.
         "robot": to_dict(robot),
         "grids": {plane: outcomes_to_json(grids[plane]) for plane in PLANES},
+        "active": active,
     }
     return ExperimentOutput(
         results=results,
@@ -511,5 +536,6 @@ def _markdown(sizes: dict[str, Any], results: dict[str, Any]) -> str:
             f"view (boxes ahead, over and under) {percent(final['accuracy_side'])}.",
             "",
             "![accuracy against n](accuracy_vs_n.png)",
+            *active_boundary_markdown(results),
         ]
     )
