@@ -430,21 +430,10 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
     learn_wall = time.perf_counter() - started
     mean = learned.mean
     values, orientations = spec.values(sizes), [float(o) for o in sizes["orientations_deg"]]
-    rows, info = critical_sweep(
-        ctx,
-        build=spec.build,
-        model=learned.model,
-        robot=None,
-        orientations_deg=orientations,
-        values=values,
-        label=f"{spec.name}-critical",
-        unit=u,
-    )
-    info["dataset_and_model_wall_s"] = round(learn_wall, 2)
-    mae, _ = rows_mae(rows, u)
 
-    def read(model: Any) -> list[dict[str, Any]]:
-        """The same sweep (cached: the same scenes, scans and physics) read with ``model``."""
+    def sweep_with(model: Any) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+        """The sweep read with ``model`` (cached: a second model reads the same scenes, scans
+        and physics)."""
         return critical_sweep(
             ctx,
             build=spec.build,
@@ -454,9 +443,12 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
             values=values,
             label=f"{spec.name}-critical",
             unit=u,
-        )[0]
+        )
 
-    active = active_side(ctx, spec, read=read, random_rows=rows)
+    rows, info = sweep_with(learned.model)
+    info["dataset_and_model_wall_s"] = round(learn_wall, 2)
+    mae, _ = rows_mae(rows, u)
+    active = active_side(ctx, spec, read=lambda model: sweep_with(model)[0], random_rows=rows)
     paper_mae, paper_n = table_mae(spec.paper_table)
     counts = _counts(rows, u)
     keep = ("orientation_deg", "behaviour", f"actual_{u}", "recoveries", "actual_outcomes")
