@@ -51,24 +51,16 @@ def curves_figure(rows: Sequence[Mapping[str, Any]], goal_fraction: float) -> Fi
         for strategy, (colour, marker) in STYLE.items():
             curve = row["curves"][strategy]
             n = [p["episodes"] for p in curve]
-            top.plot(
-                n,
-                [100 * p["accuracy"] for p in curve],
-                "-" + marker,
-                color=colour,
-                ms=4,
-                lw=1.2,
-                label=strategy,
-            )
-            bottom.plot(
-                n,
-                [100 * p["mean_train_success_rate"] for p in curve],
-                "-" + marker,
-                color=colour,
-                ms=4,
-                lw=1.2,
-                label=strategy,
-            )
+            for axis, key in ((top, "accuracy"), (bottom, "mean_train_success_rate")):
+                axis.plot(
+                    n,
+                    [100 * p[key] for p in curve],
+                    "-" + marker,
+                    color=colour,
+                    ms=4,
+                    lw=1.2,
+                    label=strategy,
+                )
         target = row["target"]
         top.axhline(
             100 * target["accuracy"], color="black", ls="--", lw=0.8, label="random's final"

@@ -18,11 +18,9 @@ import numpy as np
 
 from afford.experiments.formatting import percent
 from afford.experiments.hanging_grid import GO_FORWARD
+from afford.experiments.sweep_active import active_settings
 
-__all__ = ["REEXAMINED_EVERY", "active_boundary", "active_boundary_markdown"]
-
-#: ReliefF's re-selection in the active run, in rounds (``explore``'s default).
-REEXAMINED_EVERY = 4
+__all__ = ["active_boundary", "active_boundary_markdown"]
 
 
 def active_boundary(
@@ -54,13 +52,10 @@ def active_boundary(
     from afford.learning.pipeline import BehaviourClassifier
 
     sizes = ctx.sizes
-    round_size = int(sizes["active_round"])
-    scorer = LearningConfig(n_relevant=int(sizes["active_n_relevant"]), C=float(sizes["C"]))
-    settings = {
-        "round_size": round_size,
-        "pool": 2 * round_size,
-        "reselect_every": REEXAMINED_EVERY,
-    }
+    settings = active_settings(
+        sizes["active_round"], n_relevant=sizes["active_n_relevant"], C=sizes["C"]
+    )
+    scorer = settings.pop("scorer")
     path = ctx.dataset("hanging", int(sizes["episodes"]), active={**settings, "scorer": scorer})
     key = {"dataset": path.name, "n_grid": sizes["n_grid"], "C": sizes["C"]}
     boxes = np.asarray(features)

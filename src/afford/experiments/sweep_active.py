@@ -22,24 +22,22 @@ import numpy as np
 from afford.behaviours import BEHAVIOUR_NAMES
 from afford.experiments.critical import PAPER_READINGS, behaviour_maes, reading_maes, rows_mae
 
-__all__ = ["REEXAMINED_EVERY", "active_markdown", "active_settings", "active_side", "merged_rows"]
-
-#: ReliefF's re-selection in the active run, in rounds (``explore``'s default).
-REEXAMINED_EVERY = 4
+__all__ = ["active_markdown", "active_settings", "active_side", "merged_rows"]
 
 
-def active_settings(sizes: Mapping[str, Any]) -> dict[str, Any]:
-    """The keyword arguments of the active run (:meth:`ExperimentContext.dataset`'s
-    ``active``): rounds of ``active_round``, a pool of two rounds, the experiment's learner
-    scoring the candidates."""
+def active_settings(round_size: int, *, n_relevant: int, C: float) -> dict[str, Any]:
+    """The keyword arguments of a side-by-side active run (:meth:`ExperimentContext.dataset`'s
+    ``active``): rounds of ``round_size`` with ``afford explore --strategy active``'s pool
+    factor and re-selection, the experiment's learner (``n_relevant``, ``C``) scoring the
+    candidates."""
+    from afford.data.active import DEFAULT_POOL_FACTOR, DEFAULT_RESELECT_EVERY
     from afford.learning import LearningConfig
 
-    round_size = int(sizes["active_round"])
     return {
-        "round_size": round_size,
-        "pool": 2 * round_size,
-        "reselect_every": REEXAMINED_EVERY,
-        "scorer": LearningConfig(n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"])),
+        "round_size": int(round_size),
+        "pool": DEFAULT_POOL_FACTOR * int(round_size),
+        "reselect_every": DEFAULT_RESELECT_EVERY,
+        "scorer": LearningConfig(n_relevant=int(n_relevant), C=float(C)),
     }
 
 
@@ -75,7 +73,7 @@ def active_side(
     from afford.io.datasets import open_dataset
 
     sizes, u = ctx.sizes, spec.unit
-    settings = active_settings(sizes)
+    settings = active_settings(sizes["active_round"], n_relevant=sizes["n_relevant"], C=sizes["C"])
     path = ctx.dataset(spec.sampler, int(sizes["episodes"]), active=settings)
     learned = ctx.learned(path, n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"]), cv=0)
     rows = read(learned.model)
@@ -122,8 +120,9 @@ def active_markdown(
     u = spec.unit
     rows = results[spec.rows_key]
     merged = merged_rows(rows, active, u)
-    random_by, active_by = behaviour_maes(rows, u), active[f"mae_{u}_by_behaviour"]
-    random_three, active_three = reading_maes(rows, u), active[f"mae_{u}_three_behaviours"]
+    random_by, active_by = results[f"mae_{u}_by_behaviour"], active[f"mae_{u}_by_behaviour"]
+    random_three = results[f"mae_{u}_three_behaviours"]
+    active_three = active[f"mae_{u}_three_behaviours"]
     settings = active["settings"]
     lines = [
         "## Active exploration, side by side (beyond the paper)",

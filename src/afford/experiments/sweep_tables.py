@@ -387,16 +387,15 @@ def _headline(
 
 
 def _mae_breakdown(
-    rows: Sequence[Mapping[str, Any]],
+    results: Mapping[str, Any],
     spec: TableExperiment,
     fmt: Callable[[float | None], str],
     paper_mae: float,
     paper_n: int,
 ) -> list[str]:
-    """The MAE per behaviour and over each reading of the paper's three arrows (from the rows,
-    so a report of an earlier run gets it too)."""
+    """The MAE per behaviour and over each reading of the paper's three arrows."""
     u = spec.unit
-    per = behaviour_maes(rows, u)
+    per = results[f"mae_{u}_by_behaviour"]
     lines = [
         "Per behaviour (over the orientations with both values):",
         "",
@@ -410,7 +409,7 @@ def _mae_breakdown(
         f"{fmt(paper_mae)} over {paper_n} cells):",
         "",
     ]
-    for reading, numbers in reading_maes(rows, u).items():
+    for reading, numbers in results[f"mae_{u}_three_behaviours"].items():
         lines.append(f"- {reading}: {fmt(numbers['mae'])} over {numbers['cells']} cells")
     return [*lines, ""]
 
@@ -558,7 +557,7 @@ def render_table_experiment(results: dict[str, Any], folder: Path, spec: TableEx
         f"{counts['predicted_above_actual']} (daring); no swept value fails in the physics in "
         f"{counts['actual_never_fails']} cells, in the model in {counts['predicted_never_fails']}.",
         "",
-        *_mae_breakdown(rows, spec, fmt, paper_mae, paper_n),
+        *_mae_breakdown(results, spec, fmt, paper_mae, paper_n),
         *head_on,
         f"The paper's {spec.table} (three behaviours, drawn as arrows; the text does not say "
         "which turns the slanted ones are, so they are shown verbatim):",
