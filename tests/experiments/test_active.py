@@ -71,6 +71,8 @@ def test_active_scans_is_what_the_runs_blocks_scan(episodes, round_size, pool):
         ({"curve_episodes": (16, 31)}, "curve_episodes"),
         ({"pool": 8}, "pool"),
         ({"held_out_offset": -1}, "held_out_offset"),
+        ({"n_relevant": (160, 160)}, "n_relevant"),
+        ({"n_relevant": (0,)}, "n_relevant[0]"),
     ],
 )
 def test_a_bad_setting_is_an_input_error_naming_it(change, field):
@@ -86,6 +88,38 @@ def test_registered_last_and_paper_scale_is_the_issues():
     # afford explore --strategy active's defaults, and a size at a third of 5000.
     assert (paper.round_size, paper.pool, paper.reselect_every) == (256, 512, 4)
     assert 5000 * GOAL_FRACTION - 1 < 1666 <= 5000 * GOAL_FRACTION
+
+
+def test_paper_scale_learns_and_explores_as_each_setups_paper_experiment():
+    """So the random and active runs are the datasets those experiments explore (one key)."""
+    from afford.experiments import boundary, clutter, gaps, ramps
+    from afford.experiments.sweep_active import active_settings
+
+    paper = SIZES["paper"]
+    mine = dict(zip(paper.setups, paper.n_relevant, strict=True))
+    assert mine["clutter"] == clutter.SIZES["paper"].n_relevant
+    assert mine["ramp"] == ramps.SIZES["paper"].n_relevant
+    assert mine["gap"] == gaps.SIZES["paper"].n_relevant
+    assert mine["boundary"] == boundary.SIZES["paper"].active_n_relevant
+    for their_round, their_features, setup in (
+        (ramps.SIZES["paper"].active_round, ramps.SIZES["paper"].n_relevant, "ramp"),
+        (gaps.SIZES["paper"].active_round, gaps.SIZES["paper"].n_relevant, "gap"),
+        (
+            boundary.SIZES["paper"].active_round,
+            boundary.SIZES["paper"].active_n_relevant,
+            "boundary",
+        ),
+    ):
+        theirs = active_settings(their_round, n_relevant=their_features, C=paper.C)
+        assert theirs["scorer"].n_relevant == mine[setup]
+        assert (theirs["round_size"], theirs["pool"], theirs["reselect_every"]) == (
+            paper.round_size,
+            paper.pool,
+            paper.reselect_every,
+        )
+    assert paper.curve_episodes[-1] == ramps.SIZES["paper"].episodes == gaps.SIZES["paper"].episodes
+    assert paper.curve_episodes[-1] == clutter.SIZES["paper"].episodes
+    assert paper.curve_episodes[-1] == boundary.SIZES["paper"].episodes
 
 
 # -- end to end ---------------------------------------------------------------------------------
@@ -134,7 +168,7 @@ def test_the_datasets_are_random_active_and_a_held_out_stream(run):
     exploration = data["active"].attrs["exploration"]
     assert exploration["strategy"] == "active"
     assert (exploration["round"], exploration["pool"]) == (QUICK.round_size, QUICK.pool)
-    assert exploration["scorer"]["n_relevant"] == QUICK.n_relevant
+    assert exploration["scorer"]["n_relevant"] == QUICK.n_relevant[0] == row["n_relevant"]
     assert data["random"].attrs.get("exploration") is None  # random: Algorithm 1
     # Round 0 of the active run is the random run's first round; the rest differ.
     seeds = {k: np.asarray(d.episode_seed) for k, d in data.items()}
@@ -156,7 +190,7 @@ def test_a_curve_point_is_the_learner_on_the_first_episodes(run):
             str(folder / row["datasets"]["active"]),
             n,
             str(folder / row["datasets"]["held_out"]),
-            QUICK.n_relevant,
+            QUICK.n_relevant[0],
             QUICK.C,
         )
     )

@@ -50,6 +50,7 @@ __all__ = [
     "episodes_to_match",
     "render",
     "run",
+    "setup_features",
 ]
 
 #: The setups and the sampler each explores (those of the paper's experiments).
@@ -83,11 +84,14 @@ class ActiveConfig(ExperimentConfig):
         Active: candidates scanned per round (``--pool``), at least ``round_size``.
     reselect_every : int
         Active: rounds between ReliefF's re-selections (``--reselect-every``).
-    n_relevant : int
-        The learner's features per behaviour (ReliefF's top), for the curves and the active
-        runs' scorer alike.
+    n_relevant : tuple of int
+        Per setup, in the order of ``setups``: the learner's features per behaviour (ReliefF's
+        top), for the curves and the active run's scorer alike. At paper scale each setup's
+        paper experiment's (``clutter``'s 320; ``ramps``', ``gaps``' and ``boundary``'s active
+        side's 160), so both runs are the very datasets those experiments explore (shared by
+        key).
     C : float
-        The linear SVMs' regularisation, the same for both.
+        The linear SVMs' regularisation, the same for every setup and both strategies.
     """
 
     setups: Setups
@@ -97,7 +101,7 @@ class ActiveConfig(ExperimentConfig):
     round_size: PositiveInt
     pool: PositiveInt
     reselect_every: PositiveInt
-    n_relevant: PositiveInt
+    n_relevant: tuple[PositiveInt, ...]
     C: PositiveFloat
 
     def __post_init__(self) -> None:
@@ -112,6 +116,12 @@ class ActiveConfig(ExperimentConfig):
                 sizes,
                 f"the largest must hold two rounds of round_size {self.round_size}",
             )
+        if len(self.n_relevant) != len(self.setups):
+            raise InputError(
+                "n_relevant",
+                list(self.n_relevant),
+                f"must give one per setup ({', '.join(self.setups)})",
+            )
         if self.pool < self.round_size:
             raise InputError("pool", self.pool, f"must be at least round_size {self.round_size}")
 
@@ -119,7 +129,7 @@ class ActiveConfig(ExperimentConfig):
 #: The config per scale. Quick: one setup, two rounds of 16 (a test's end-to-end run); paper:
 #: the four setups up to the paper's 5000 episodes with ``afford explore --strategy active``'s
 #: defaults (rounds of 256, a pool of 512, ReliefF every 4 rounds) and the paper's learner
-#: (320 features, C = 250); 1666 is a third of 5000, the goal's mark.
+#: per setup (its paper experiment's features, C = 250); 1666 is a third of 5000, the goal's mark.
 SIZES: dict[str, ActiveConfig] = {
     "quick": ActiveConfig(
         setups=("ramp",),
@@ -129,7 +139,7 @@ SIZES: dict[str, ActiveConfig] = {
         round_size=16,
         pool=32,
         reselect_every=4,
-        n_relevant=160,
+        n_relevant=(160,),
         C=250.0,
     ),
     "paper": ActiveConfig(
@@ -140,7 +150,7 @@ SIZES: dict[str, ActiveConfig] = {
         round_size=256,
         pool=512,
         reselect_every=4,
-        n_relevant=320,
+        n_relevant=(320, 160, 160, 160),
         C=250.0,
     ),
 }
@@ -198,6 +208,11 @@ def episodes_to_match(curve: list[dict[str, Any]], target: float) -> int | None:
     return None
 
 
+def setup_features(sizes: dict[str, Any], setup: str) -> int:
+    """The learner's features per behaviour for ``setup`` (its entry of ``n_relevant``)."""
+    return int(sizes["n_relevant"][list(sizes["setups"]).index(setup)])
+
+
 def _datasets(ctx: ExperimentContext, setup: str) -> dict[str, Path]:
     """The random, active and held-out datasets of ``setup`` (cached, shared by name)."""
     from afford.learning import LearningConfig
@@ -208,7 +223,7 @@ def _datasets(ctx: ExperimentContext, setup: str) -> dict[str, Path]:
         "round_size": int(sizes["round_size"]),
         "pool": int(sizes["pool"]),
         "reselect_every": int(sizes["reselect_every"]),
-        "scorer": LearningConfig(n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"])),
+        "scorer": LearningConfig(n_relevant=setup_features(sizes, setup), C=float(sizes["C"])),
     }
     return {
         "random": ctx.dataset(sampler, top),
@@ -257,22 +272,17 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     paths = {setup: _datasets(ctx, setup) for setup in sizes["setups"]}
     jobs = []
     for setup, found in paths.items():
+        features = setup_features(sizes, setup)
         for strategy in ("random", "active"):
             for n in curve_sizes:
                 key = {
                     "train": found[strategy].name,
                     "episodes": n,
                     "held_out": found["held_out"].name,
-                    "n_relevant": sizes["n_relevant"],
+                    "n_relevant": features,
                     "C": sizes["C"],
                 }
-                task = (
-                    str(found[strategy]),
-                    n,
-                    str(found["held_out"]),
-                    sizes["n_relevant"],
-                    sizes["C"],
-                )
+                task = (str(found[strategy]), n, str(found["held_out"]), features, sizes["C"])
                 jobs.append((f"active-curve-{setup}-{strategy}", key, task))
     points = iter(ctx.memo_map(curve_point, jobs, f"learning curves ({len(jobs)} fits)"))
     rows, matched, headline = [], {}, []
@@ -287,6 +297,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             {
                 "setup": setup,
                 "sampler": SAMPLERS[setup],
+                "n_relevant": setup_features(sizes, setup),
                 "datasets": {k: p.name for k, p in found.items()},
                 "held_out": _held_out_summary(found["held_out"]),
                 "active_scans": scans,

@@ -170,6 +170,9 @@ def render_report(results: Mapping[str, Any], folder: Path) -> Rendered:
     goal = results["goal_fraction"]
     atomic_savefig(Path(folder) / FIGURE, curves_figure(rows, goal), dpi=110)
     top = sizes["curve_episodes"][-1]
+    features = ", ".join(
+        f"{setup} {n}" for setup, n in zip(sizes["setups"], sizes["n_relevant"], strict=True)
+    )
     lines = [
         "## What is compared",
         "",
@@ -180,8 +183,9 @@ def render_report(results: Mapping[str, Any], folder: Path) -> Rendered:
         f"{sizes['reselect_every']}`: the first round random, then each round's episodes the "
         "scanned candidates the model of the rounds before is least sure of). At each size n "
         f"of {', '.join(str(n) for n in sizes['curve_episodes'])}, the paper's learner (per "
-        f"behaviour ReliefF's {sizes['n_relevant']} features and a linear SVM, C = "
-        f"{sizes['C']:g}; the active runs score with the same) is fitted on each run's first n "
+        f"behaviour ReliefF's top features, {features}, and a linear SVM, C = "
+        f"{sizes['C']:g}; each setup's active run scores with the same) is fitted on each "
+        "run's first n "
         f"episodes and scored on {sizes['held_out_episodes']} fresh random episodes of the "
         "same sampler (seed + "
         f"{sizes['held_out_offset']}, a stream neither run draws from). Accuracy is the mean "
