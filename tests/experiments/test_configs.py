@@ -47,6 +47,7 @@ ADDED_SINCE = {
     "ramps": {"active_round": "active"},
     "gaps": {"active_round": "active"},
     "boundary": {"active_round": "active", "active_n_relevant": "active"},
+    "generalisation": {"active_round": "active"},
 }
 
 

@@ -11,6 +11,7 @@ import pytest
 
 from afford.experiments.furniture_transfer import FAMILIES, GO_FORWARD
 from afford.experiments.generalisation import (
+    ACTIVE,
     RECIPE,
     SIZES,
     TESTS,
@@ -123,7 +124,22 @@ def test_generalisation_quick_end_to_end(quick_run, experiment_cache, quick_clut
         for got in row["tests"].values():
             (tn, fp), (fn, tp) = got["confusion"]
             assert got["go_forward"] == pytest.approx((tn + tp) / (tn + fp + fn + tp))
-    for name in ("clutter", RECIPE):
+    # The active simple run: as many simple episodes, its first round the random run's, its
+    # summary what its dataset holds, its model fitted on it alone.
+    active = open_dataset(datasets / results["datasets"]["simple-active"])
+    assert results["active"]["dataset"] == results["datasets"]["simple-active"]
+    assert active.attrs["exploration"]["strategy"] == "active"
+    assert active.attrs["exploration"]["round"] == sizes["active_round"]
+    assert int(active.done.sum()) == rows[ACTIVE]["n_train"] == sizes["simple_episodes"]
+    first = sizes["active_round"]
+    seeds = np.asarray(active.episode_seed), np.asarray(simple.episode_seed)
+    assert np.array_equal(seeds[0][:first], seeds[1][:first])
+    assert not np.array_equal(seeds[0][first:], seeds[1][first:])
+    outcomes = np.asarray(active.outcomes[:]).astype(bool)[:, GO_FORWARD]
+    assert results["active"]["go_forward_success_rate"] == pytest.approx(outcomes.mean())
+    assert rows[ACTIVE]["study"] == "training scenes"
+    assert "`simple, active exploration`: the same number" in (folder / "report.md").read_text()
+    for name in ("clutter", RECIPE, ACTIVE):
         for family in FAMILIES:
             bands = results["depth_bands"][name][family]
             assert sum(b["n"] for b in bands) == sizes["test_per_family"]
@@ -216,3 +232,15 @@ def test_spread_lines_give_mean_std_and_each_seed_of_every_variant():
     three = spread_lines(runs)
     assert len(three) == 3 and three[2].startswith("| **simple (the recipe)** | 90.0 ± 10.0 ")
     assert "over seeds 0, 1, 2" in across_seeds(runs)
+
+
+def test_an_active_round_leaving_fewer_than_two_rounds_is_an_input_error():
+    import dataclasses
+
+    from afford.errors import InputError
+
+    quick = SIZES["quick"]
+    with pytest.raises(InputError) as caught:
+        dataclasses.replace(quick, active_round=quick.simple_episodes // 2 + 1)
+    assert caught.value.field == "active_round"
+    assert dataclasses.replace(quick, active_round=quick.simple_episodes // 2).active_round

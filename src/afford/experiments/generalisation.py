@@ -5,7 +5,10 @@ chairs (docs/generalisation.md). This experiment measures, on the same held-out 
 episodes and a held-out clutter set, what each candidate cause is worth:
 
 * the **training scenes**: ``clutter`` (5.1) against ``simple`` (clutter's objects with fixed
-  posts, bars, slabs and blocks; :mod:`afford.sim.samplers.simple`) and both together;
+  posts, bars, slabs and blocks; :mod:`afford.sim.samplers.simple`) and both together, and
+  ``simple`` explored actively (issue 28: after a random first round, each round's episodes the
+  scanned candidates the model of the rounds before is least sure of, ``afford explore
+  --strategy active``), as many episodes, the recipe's learner scoring them;
 * the **amount of data**: the clutter model from a quarter and a half of its episodes;
 * the **class balance and decision threshold**: a cost on false "afforded"
   (``LearningConfig.false_afforded_cost``);
@@ -28,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from afford.errors import InputError
 from afford.experiments.bands import error_bands
 from afford.experiments.clutter import SIZES as CLUTTER_SIZES
 from afford.experiments.clutter import ClutterConfig
@@ -40,6 +44,7 @@ from afford.experiments.registry import ExperimentOutput, Headline, Rendered
 from afford.validation import NonNegativeInt, PositiveInt, frozen
 
 __all__ = [
+    "ACTIVE",
     "DEPTH_BANDS_M",
     "RECIPE",
     "SIZES",
@@ -58,6 +63,9 @@ TESTS: tuple[str, ...] = (*FAMILIES, "clutter")
 #: The recommended recipe's variant (docs/generalisation.md): ``simple`` scenes, the paper's
 #: learner and settings.
 RECIPE = "simple"
+#: The variant trained on the active ``simple`` run (issue 28), and its training set's name.
+ACTIVE = "simple, active exploration"
+ACTIVE_TRAIN = "simple-active"
 
 
 @frozen
@@ -85,6 +93,9 @@ class GeneralisationConfig(ClutterConfig):
         The numbers of features tried.
     tree_iterations : int
         The boosted trees' ``max_iter`` (scikit-learn's default 100 at paper scale).
+    active_round : int
+        Episodes per round of the active ``simple`` run (a pool of two rounds, ReliefF every 4
+        rounds: ``afford explore``'s defaults); the run holds at least two rounds.
     """
 
     simple_episodes: PositiveInt
@@ -95,6 +106,15 @@ class GeneralisationConfig(ClutterConfig):
     costs: PositiveFloats
     features: Counts
     tree_iterations: PositiveInt
+    active_round: PositiveInt
+
+    def __post_init__(self) -> None:
+        if 2 * self.active_round > self.simple_episodes:
+            raise InputError(
+                "active_round",
+                self.active_round,
+                f"must leave two rounds in simple_episodes {self.simple_episodes}",
+            )
 
 
 #: The config per scale.
@@ -109,6 +129,7 @@ SIZES: dict[str, GeneralisationConfig] = {
         costs=(4.0,),
         features=(40,),
         tree_iterations=20,
+        active_round=50,
     ),
     "paper": GeneralisationConfig(
         **dataclasses.asdict(CLUTTER_SIZES["paper"]),
@@ -120,6 +141,7 @@ SIZES: dict[str, GeneralisationConfig] = {
         costs=(2.0, 4.0),
         features=(80, 1000),
         tree_iterations=100,
+        active_round=256,
     ),
 }
 
@@ -244,6 +266,7 @@ def _variants(sizes: Mapping[str, Any]) -> list[dict[str, Any]]:
         {"name": "clutter", "study": "baseline", "train": "clutter", **base},
         {"name": "simple", "study": "training scenes", "train": "simple", **base},
         {"name": "clutter + simple", "study": "training scenes", "train": "both", **base},
+        {"name": ACTIVE, "study": "training scenes", "train": ACTIVE_TRAIN, **base},
     ]
     for subset in sizes["subsets"]:
         out.append(
@@ -340,12 +363,19 @@ def _evaluate(
 
 def run(ctx: ExperimentContext) -> ExperimentOutput:
     """Explore (or reuse) the training and test sets, fit every variant, score it."""
+    from afford.experiments.sweep_active import active_settings
+    from afford.io.datasets import open_dataset
+
     sizes = ctx.sizes
     episodes = int(sizes["episodes"])
     held_out = ctx.seed + int(sizes["held_out_offset"])
+    settings = active_settings(
+        int(sizes["active_round"]), n_relevant=sizes["n_relevant"], C=sizes["C"]
+    )
     paths = {
         "clutter": ctx.dataset("clutter", episodes),
         "simple": ctx.dataset("simple", int(sizes["simple_episodes"])),
+        ACTIVE_TRAIN: ctx.dataset("simple", int(sizes["simple_episodes"]), active=settings),
     }
     test_paths = {
         family: ctx.dataset(
@@ -363,6 +393,11 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         name: ctx.learned(paths[name], n_relevant=sizes["n_relevant"], C=sizes["C"], cv=sizes["cv"])
         for name in ("clutter", "simple")
     }
+    # Not cross-validated: its episodes are chosen near the boundary, so their accuracy says
+    # nothing about a random scene's; the held-out tests are the comparison.
+    learned[ACTIVE_TRAIN] = ctx.learned(
+        paths[ACTIVE_TRAIN], n_relevant=sizes["n_relevant"], C=sizes["C"], cv=0
+    )
     rows = []
     variants = _variants(sizes)
     for k, variant in enumerate(variants):
@@ -376,7 +411,9 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         )
         key = {
             "variant": variant,
-            "train": [p.name for p in paths.values()],
+            # The random sets as keyed before the active one existed (memos stay found).
+            "train": [paths[name].name for name in ("clutter", "simple")]
+            + ([paths[ACTIVE_TRAIN].name] if variant["train"] == ACTIVE_TRAIN else []),
             "tests": {name: p.name for name, p in test_paths.items()},
         }
 
@@ -395,9 +432,10 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             )
             for family in FAMILIES
         }
-        for name in ("clutter", RECIPE)
+        for name in ("clutter", RECIPE, ACTIVE_TRAIN)
     }
-    cv = {name: learned[name].mean for name in learned}
+    bands[ACTIVE] = bands.pop(ACTIVE_TRAIN)
+    cv = {name: learned[name].mean for name in ("clutter", "simple")}
     recipe = next(r for r in rows if r["name"] == RECIPE)
     headline = [
         Headline(
@@ -425,8 +463,17 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         )
         for name, r in (("clutter", baseline), (RECIPE, recipe))
     ]
+    outcomes = np.asarray(open_dataset(paths[ACTIVE_TRAIN]).outcomes[:])
     results = {
         "datasets": {name: p.name for name, p in paths.items()},
+        "active": {
+            "variant": ACTIVE,
+            "dataset": paths[ACTIVE_TRAIN].name,
+            "settings": {k: v for k, v in settings.items() if k != "scorer"},
+            "scorer": {"n_relevant": int(sizes["n_relevant"]), "C": float(sizes["C"])},
+            "go_forward_success_rate": float(outcomes[:, GO_FORWARD].mean()),
+            "random_go_forward_success_rate": float(train["simple"][1][:, GO_FORWARD].mean()),
+        },
         "tests": {name: p.name for name, p in test_paths.items()},
         "held_out_seed": held_out,
         "recipe": RECIPE,
@@ -455,5 +502,6 @@ def render(results: dict[str, Any], folder: Path) -> Rendered:
         held_out=results["held_out_seed"],
         recipe=results["recipe"],
         bands=results["depth_bands"],
+        active=results.get("active"),
     )
     return Rendered(markdown=markdown, figures=["generalisation.png"])

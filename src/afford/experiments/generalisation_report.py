@@ -120,8 +120,10 @@ def body(
     held_out: int,
     recipe: str,
     bands: Mapping[str, Mapping[str, Sequence[Mapping[str, Any]]]],
+    active: Mapping[str, Any] | None = None,
 ) -> str:
-    """The report's Markdown body (``held_out``: the test sets' seed, ``seed``: the run's)."""
+    """The report's Markdown body (``held_out``: the test sets' seed, ``seed``: the run's;
+    ``active``: the active ``simple`` run's summary, absent from runs made before it existed)."""
     header = (
         "| variant | study | training episodes | "
         + " | ".join(f"{f.replace('_', ' ')}: go-forward / mean of 7" for f in FAMILIES)
@@ -182,6 +184,7 @@ def body(
             "The false-afforded rate is the share of the furniture episodes in which going "
             "forward failed that the model called afforded: the errors that make a robot crash.",
             "",
+            *active_lines(active),
             "![go-forward accuracy per variant](generalisation.png)",
             "",
             f"## The recipe (`{recipe}`) against the goal",
@@ -201,6 +204,25 @@ def body(
             "\n".join(band_lines(bands)),
         ]
     )
+
+
+def active_lines(active: Mapping[str, Any] | None) -> list[str]:
+    """What the active ``simple`` run is (issue 28), when the run has one."""
+    if active is None:
+        return []
+    settings = active["settings"]
+    return [
+        f"`{active['variant']}`: the same number of `simple` episodes explored with `afford "
+        f"explore --strategy active --round {settings['round_size']} --pool {settings['pool']} "
+        f"--reselect-every {settings['reselect_every']}` (the first round random, then each "
+        "round's episodes the scanned candidates the model of the rounds before is least sure "
+        f"of; the recipe's learner, {active['scorer']['n_relevant']} features and C = "
+        f"{active['scorer']['C']:g}, scores them). Go-forward succeeded in "
+        f"{_pct(active['go_forward_success_rate'])} of its trials against "
+        f"{_pct(active['random_go_forward_success_rate'])} of the random run's. Its model is "
+        "not cross-validated: its episodes are chosen near the boundary.",
+        "",
+    ]
 
 
 def band_lines(bands: Mapping[str, Mapping[str, Sequence[Mapping[str, Any]]]]) -> list[str]:
