@@ -18,6 +18,8 @@ from afford.experiments.critical import (
     behaviour_maes,
     critical_value,
     reading_maes,
+    relative_error,
+    relative_errors,
 )
 from afford.experiments.gaps import GAP_CLEARANCE_M, critical_widths, gap_scene
 from afford.experiments.paper import (
@@ -342,6 +344,43 @@ def test_mae_per_behaviour_and_over_the_papers_three():
     # turn-60 has no cells; turn+0 errs 4 and 0; turn+60 only its exact cell.
     assert three["turn-60, turn+0, turn+60"] == {"mae": pytest.approx(4 / 3), "cells": 3}
     assert all(len(indices) == 3 and 3 in indices for indices in PAPER_READINGS.values())
+
+
+def test_relative_error_divides_each_cells_error_by_its_actual_value():
+    rows = [
+        {"behaviour_index": 3, "actual_deg": 10.0, "predicted_deg": 11.0},  # 10 %
+        {"behaviour_index": 3, "actual_deg": 20.0, "predicted_deg": 14.0},  # 30 %
+        {"behaviour_index": 0, "actual_deg": 40.0, "predicted_deg": 38.0},  # 5 %
+        {"behaviour_index": 2, "actual_deg": None, "predicted_deg": 12.0},  # unknown: left out
+        {"behaviour_index": 4, "actual_deg": 12.0, "predicted_deg": None},  # unknown: left out
+    ]
+    assert relative_error(rows, "deg") == (pytest.approx(0.15), 3)
+    assert relative_error(rows, "deg", (3,)) == (pytest.approx(0.2), 2)
+    assert relative_error(rows, "deg", (5, 6)) == (None, 0)
+    every = relative_errors(rows, "deg")
+    assert list(every) == ["all seven", *PAPER_READINGS]
+    assert every["turn-20, turn+0, turn+20"] == {"error": pytest.approx(0.2), "cells": 2}
+    assert every["turn-60, turn+0, turn+60"] == {"error": pytest.approx(0.15), "cells": 3}
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_relative_errors_in_results_are_the_rows(runs, name):
+    from afford.experiments.sweep_active import merged_rows
+
+    results = runs[1][name]
+    key, unit, _build = KINDS[name]
+    assert results["relative_error"] == relative_errors(results[key], unit)
+    paper = relative_error(results["paper_table"]["rows"], unit)
+    assert (
+        results["paper_relative_error"]["error"],
+        results["paper_relative_error"]["cells"],
+    ) == paper
+    # The paper's own tables agree to 8.8 % (ramps) and 8.7 % (gaps) of the critical value.
+    assert paper[0] == pytest.approx(0.088 if name == "ramps" else 0.087, abs=5e-4)
+    active = results["active"]
+    assert active["relative_error"] == relative_errors(
+        merged_rows(results[key], active, unit), unit
+    )
 
 
 @pytest.mark.parametrize("name", KINDS)

@@ -24,6 +24,8 @@ __all__ = [
     "critical_value",
     "mean_absolute_error",
     "reading_maes",
+    "relative_error",
+    "relative_errors",
     "rows_mae",
 ]
 
@@ -95,6 +97,28 @@ PAPER_READINGS: dict[str, tuple[int, int, int]] = {
 }
 
 
+def relative_error(
+    rows: Sequence[Mapping[str, Any]], unit: str, indices: Sequence[int] | None = None
+) -> tuple[float | None, int]:
+    """Mean ``|predicted - actual| / actual`` over the rows (of the behaviours ``indices``, all
+    when None) where both critical values are known (and the actual is not zero), and their
+    count.
+
+    Sets tables of bodies whose critical values differ side by side: afford's robot climbs
+    ramps about twice as steep as the paper's (the reports' head-on line), so an error in
+    degrees is not the same agreement on both.
+    """
+    chosen = [r for r in rows if indices is None or r["behaviour_index"] in indices]
+    errors = [
+        abs(r[f"predicted_{unit}"] - r[f"actual_{unit}"]) / r[f"actual_{unit}"]
+        for r in chosen
+        if r[f"predicted_{unit}"] is not None and r[f"actual_{unit}"]
+    ]
+    if not errors:
+        return None, 0
+    return float(np.mean(errors)), len(errors)
+
+
 def behaviour_maes(rows: Sequence[Mapping[str, Any]], unit: str) -> dict[str, dict[str, Any]]:
     """Per behaviour (by name, in ``BEHAVIOUR_NAMES`` order): ``mae`` and ``cells``, the MAE
     over that behaviour's orientations with both critical values known, and their count."""
@@ -112,4 +136,15 @@ def reading_maes(rows: Sequence[Mapping[str, Any]], unit: str) -> dict[str, dict
     for reading, indices in PAPER_READINGS.items():
         mae, cells = rows_mae([r for r in rows if r["behaviour_index"] in indices], unit)
         out[reading] = {"mae": mae, "cells": cells}
+    return out
+
+
+def relative_errors(rows: Sequence[Mapping[str, Any]], unit: str) -> dict[str, dict[str, Any]]:
+    """:func:`relative_error` over all seven behaviours (``"all seven"``) and over each reading
+    of the paper's three arrows (:data:`PAPER_READINGS`): ``error`` (a fraction) and
+    ``cells``."""
+    out: dict[str, dict[str, Any]] = {}
+    for label, indices in (("all seven", None), *PAPER_READINGS.items()):
+        error, cells = relative_error(rows, unit, indices)
+        out[label] = {"error": error, "cells": cells}
     return out

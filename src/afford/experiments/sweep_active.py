@@ -20,7 +20,14 @@ from typing import Any
 import numpy as np
 
 from afford.behaviours import BEHAVIOUR_NAMES
-from afford.experiments.critical import PAPER_READINGS, behaviour_maes, reading_maes, rows_mae
+from afford.experiments.critical import (
+    PAPER_READINGS,
+    behaviour_maes,
+    reading_maes,
+    relative_errors,
+    rows_mae,
+)
+from afford.experiments.formatting import percent
 
 __all__ = ["active_markdown", "active_settings", "active_side", "merged_rows"]
 
@@ -94,6 +101,7 @@ def active_side(
         f"mae_{u}": rows_mae(rows, u)[0],
         f"mae_{u}_by_behaviour": behaviour_maes(rows, u),
         f"mae_{u}_three_behaviours": reading_maes(rows, u),
+        "relative_error": relative_errors(rows, u),
     }
 
 
@@ -147,6 +155,13 @@ def active_markdown(
         )
     for name in BEHAVIOUR_NAMES:
         lines.append(f"| {name} | {fmt(random_by[name]['mae'])} | {fmt(active_by[name]['mae'])} |")
+    paper = percent(results["paper_relative_error"]["error"])
+    for label in ("all seven", "turn-20, turn+0, turn+20"):
+        lines.append(
+            f"| relative error, {label} (the paper's: {paper}) | "
+            f"{percent(results['relative_error'][label]['error'])} | "
+            f"{percent(active['relative_error'][label]['error'])} |"
+        )
     lines += [
         "",
         f"Predicted (active) / actual critical {spec.quantity} ({spec.shown_unit}):",

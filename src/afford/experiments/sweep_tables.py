@@ -29,8 +29,11 @@ from afford.experiments.critical import (
     behaviour_maes,
     critical_value,
     reading_maes,
+    relative_error,
+    relative_errors,
     rows_mae,
 )
+from afford.experiments.formatting import percent
 from afford.experiments.sweep_active import active_markdown, active_side
 
 __all__ = [
@@ -411,6 +414,15 @@ def _mae_breakdown(
     ]
     for reading, numbers in results[f"mae_{u}_three_behaviours"].items():
         lines.append(f"- {reading}: {fmt(numbers['mae'])} over {numbers['cells']} cells")
+    ours, paper = results["relative_error"], results["paper_relative_error"]
+    lines += [
+        "",
+        "Relative to the actual critical value (the mean of |predicted - actual| / actual over "
+        "the cells with both), which sets bodies with different critical values side by side: "
+        f"{percent(ours['all seven']['error'])} over all seven, "
+        f"{percent(ours['turn-20, turn+0, turn+20']['error'])} over turn-20, turn+0, turn+20; "
+        f"the paper's {spec.table} {percent(paper['error'])} over its {paper['cells']} cells.",
+    ]
     return [*lines, ""]
 
 
@@ -468,6 +480,10 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
         },
         "paper_mae": paper_mae,
         "paper_mae_cells": paper_n,
+        "relative_error": relative_errors(rows, u),
+        "paper_relative_error": dict(
+            zip(("error", "cells"), relative_error(paper_rows(spec.paper_table, u), u), strict=True)
+        ),
         "paper_accuracy": ACCURACY[spec.name],
         "sweep": {**info, "n_values": len(values)},
         "behaviours": {"turn_deg": list(BEHAVIOUR_ANGLES_DEG), "drive_m": DRIVE_DISTANCE_M},
