@@ -32,8 +32,8 @@ CASES = [
 
 
 def test_the_committed_reports_cover_the_experiments():
-    # rooms and active have no committed report yet.
-    assert {p.name for p in REPORTS} == set(EXPERIMENTS) - {"rooms", "active"}
+    # rooms has no committed report yet.
+    assert {p.name for p in REPORTS} == set(EXPERIMENTS) - {"rooms"}
 
 
 @pytest.mark.parametrize("report", CASES, ids=lambda p: f"{p.parent.name}/{p.name}")
