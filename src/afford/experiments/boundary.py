@@ -312,16 +312,24 @@ def _setup_figure(results: dict[str, Any]) -> Any:
     return figure
 
 
-def run(ctx: ExperimentContext) -> ExperimentOutput:
-    """Place the boxes, simulate and scan them, train per n: every number of the report (the
-    grids' physics and each box's outcome and prediction for Figure 15(a) too) in the results."""
-    from afford.config import to_dict
-    from afford.learning.evaluation import behaviour_scores
-    from afford.sim.robot import RobotSpec
+def boundary_boxes(
+    ctx: ExperimentContext, grids: Any, robot: Any
+) -> tuple[dict[str, dict[str, Any]], np.ndarray, np.ndarray, np.ndarray]:
+    """The boxes near each plane's boundary, simulated (go-forward) and scanned (cached sweeps).
 
+    Returns
+    -------
+    placed : dict
+        Per plane, :func:`band_positions`' arrays with ``success`` (n,) bool, each box's own
+        physics, and ``scene_key``.
+    F : ndarray, shape (n_boxes, 3900)
+        The boxes' features, the planes in :data:`PLANES` order.
+    y : ndarray, shape (n_boxes,), bool
+        Go-forward succeeded.
+    plane_of : ndarray, shape (n_boxes,), str
+        Each box's plane.
+    """
     sizes = ctx.sizes
-    robot = RobotSpec()
-    grids = grid_sweeps(ctx, label=body_size.GRID_LABEL, step_m=sizes["grid_step_m"])
     placed: dict[str, dict[str, Any]] = {}
     features, actual, plane_of = [], [], []
     for plane in PLANES:
@@ -344,7 +352,20 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         actual.append(boxes["success"])
         plane_of += [plane] * len(scenes)
     F, y = np.concatenate(features), np.concatenate(actual)
-    plane_of = np.array(plane_of)
+    return placed, F, y, np.array(plane_of)
+
+
+def run(ctx: ExperimentContext) -> ExperimentOutput:
+    """Place the boxes, simulate and scan them, train per n: every number of the report (the
+    grids' physics and each box's outcome and prediction for Figure 15(a) too) in the results."""
+    from afford.config import to_dict
+    from afford.learning.evaluation import behaviour_scores
+    from afford.sim.robot import RobotSpec
+
+    sizes = ctx.sizes
+    robot = RobotSpec()
+    grids = grid_sweeps(ctx, label=body_size.GRID_LABEL, step_m=sizes["grid_step_m"])
+    placed, F, y, plane_of = boundary_boxes(ctx, grids, robot)
     dataset = ctx.dataset("hanging", sizes["episodes"])
     key = {
         "boxes": [placed[p]["scene_key"] for p in PLANES],

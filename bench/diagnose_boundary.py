@@ -1,0 +1,163 @@
+"""What keeps the boundary experiment's accuracy (Figure 15(b)) off the paper's 85 %: measured.
+
+Issue 28, deliverable 3, for the collision boundary. The boxes near the boundary are the
+committed ``boundary`` run's (placed by the run's seed, simulated and scanned once, read back
+from the experiment's cache); only the training side varies, and nothing is chosen on the
+boxes. The go-forward classifier is the experiment's (ReliefF top n, a linear SVM, C = 250),
+trained on:
+
+* the first 1250, 2500 and 5000 episodes of the random hanging run (the learning curve: is it
+  the amount of data?);
+* the active hanging run of 5000 (the experiment's active side), and both runs together
+  (10,000 interactions: does data near the boundary keep helping?);
+* more features than Figure 15's largest n (640, 1280: is it the features?);
+* a cost of 2 on a false "afforded" (``LearningConfig.false_afforded_cost``: is it the prior?
+  most errors are boxes called traversable).
+
+Each row: the accuracy on the boxes, the balanced accuracy, and the false "afforded" and false
+"blocked" counts. Run (from the repository root, with the ``boundary`` experiment's data
+folder of a paper-scale run, ``afford experiment boundary --scale paper --seed S --out DIR``
+writes it to ``DIR/data``)::
+
+    nice python bench/diagnose_boundary.py --data runs/boundary/seed-0/data --seed 0 \\
+        --json runs/diagnose/boundary-0.json
+
+Nothing is explored or simulated that the run did not cache (a missing cache is an error, not
+a run of hours). docs/experiments.md, "What keeps the critical values off", has the numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+GO_FORWARD = 3
+
+
+def _context(seed: int, data: Path) -> Any:
+    from afford.experiments import boundary
+    from afford.experiments.context import ExperimentContext
+
+    return ExperimentContext(
+        name="boundary",
+        scale="paper",
+        seed=seed,
+        folder=data / "diagnose",
+        data_dir=data,
+        sizes=boundary.SIZES["paper"].sizes(),
+        workers=1,
+    )
+
+
+def boxes(ctx: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The committed run's boxes: features (n, 3900) and go-forward's physics (n,) bool."""
+    from afford.experiments import body_size
+    from afford.experiments.boundary import boundary_boxes
+    from afford.experiments.hanging_grid import grid_sweeps
+    from afford.sim.robot import RobotSpec
+
+    grids = grid_sweeps(ctx, label=body_size.GRID_LABEL, step_m=ctx.sizes["grid_step_m"])
+    _, F, y, _ = boundary_boxes(ctx, grids, RobotSpec())
+    return np.asarray(F), np.asarray(y, dtype=bool)
+
+
+def training(path: Path, first: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    from afford.io.datasets import open_dataset
+
+    data = open_dataset(path)
+    done = np.asarray(data.done)
+    if not done.all():
+        raise SystemExit(f"{path} has unfinished episodes")
+    n = done.size if first is None else first
+    X = np.asarray(data.features[:n], dtype=np.float32)
+    y = np.asarray(data.outcomes[:n])[:, GO_FORWARD].astype(np.int64)
+    return X, y
+
+
+def score(X: np.ndarray, y: np.ndarray, F: np.ndarray, truth: np.ndarray, **settings: Any):
+    from afford.learning import LearningConfig
+    from afford.learning.pipeline import BehaviourClassifier
+
+    started = time.perf_counter()
+    classifier = BehaviourClassifier(LearningConfig(**settings)).fit(X, y)
+    predicted = classifier.predict(F) == 1
+    recall = [float(np.mean(predicted[truth == v] == v)) for v in (False, True)]
+    return {
+        "accuracy": float(np.mean(predicted == truth)),
+        "balanced_accuracy": float(np.mean(recall)),
+        "false_afforded": int(np.sum(predicted & ~truth)),
+        "false_blocked": int(np.sum(~predicted & truth)),
+        "fit_s": round(time.perf_counter() - started, 1),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--data", type=Path, required=True, help="the boundary run's data dir")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", type=Path, default=None)
+    args = parser.parse_args(argv)
+    folder = args.data / "datasets"
+    found = {
+        kind: sorted(folder.glob(f"hanging-{kind}5000-s{args.seed}-*.zarr"))
+        for kind in ("", "active-")
+    }
+    if not all(len(paths) == 1 for paths in found.values()):
+        raise SystemExit(
+            f"--data {args.data}: no single random and active hanging run of seed "
+            f"{args.seed} ({found})"
+        )
+    random_path, active_path = found[""][0], found["active-"][0]
+    ctx = _context(args.seed, args.data)
+    F, truth = boxes(ctx)
+    rows: list[dict[str, Any]] = []
+
+    def add(name: str, X: np.ndarray, y: np.ndarray, **settings: Any) -> None:
+        settings = {"C": 250.0, **settings}
+        row = {
+            "training": name,
+            "episodes": int(len(y)),
+            **settings,
+            **score(X, y, F, truth, **settings),
+        }
+        rows.append(row)
+        print(json.dumps(row), file=sys.stderr, flush=True)
+
+    for first in (1250, 2500, None):
+        X, y = training(random_path, first)
+        add("random", X, y, n_relevant=320)
+    X, y = training(random_path)
+    for n in (640, 1280):
+        add("random", X, y, n_relevant=n)
+    add("random", X, y, n_relevant=320, false_afforded_cost=2.0)
+    Xa, ya = training(active_path)
+    for n in (320, 640):
+        add("active", Xa, ya, n_relevant=n)
+    add("active", Xa, ya, n_relevant=320, false_afforded_cost=2.0)
+    both = np.concatenate([X, Xa]), np.concatenate([y, ya])
+    for n in (320, 640):
+        add("random + active", *both, n_relevant=n)
+    add("random + active", *both, n_relevant=320, false_afforded_cost=2.0)
+    report = {
+        "seed": args.seed,
+        "boxes": int(truth.size),
+        "inside": int(np.sum(~truth)),
+        "datasets": {"random": random_path.name, "active": active_path.name},
+        "rows": rows,
+    }
+    text = json.dumps(report, indent=1)
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(text, encoding="utf-8")
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
