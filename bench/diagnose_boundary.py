@@ -40,21 +40,6 @@ import numpy as np
 GO_FORWARD = 3
 
 
-def _context(seed: int, data: Path) -> Any:
-    from afford.experiments import boundary
-    from afford.experiments.context import ExperimentContext
-
-    return ExperimentContext(
-        name="boundary",
-        scale="paper",
-        seed=seed,
-        folder=data / "diagnose",
-        data_dir=data,
-        sizes=boundary.SIZES["paper"].sizes(),
-        workers=1,
-    )
-
-
 def boxes(ctx: Any) -> tuple[np.ndarray, np.ndarray]:
     """The committed run's boxes: features (n, 3900) and go-forward's physics (n,) bool."""
     from afford.experiments import body_size
@@ -114,7 +99,11 @@ def main(argv: list[str] | None = None) -> int:
             f"{args.seed} ({found})"
         )
     random_path, active_path = found[""][0], found["active-"][0]
-    ctx = _context(args.seed, args.data)
+    from diagnose_critical import context_for, write_report
+
+    from afford.experiments import boundary
+
+    ctx = context_for(args.seed, args.data, name="boundary", sizes=boundary.SIZES["paper"].sizes())
     F, truth = boxes(ctx)
     rows: list[dict[str, Any]] = []
 
@@ -151,11 +140,7 @@ def main(argv: list[str] | None = None) -> int:
         "datasets": {"random": random_path.name, "active": active_path.name},
         "rows": rows,
     }
-    text = json.dumps(report, indent=1)
-    if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(text, encoding="utf-8")
-    print(text)
+    write_report(report, args.json)
     return 0
 
 

@@ -563,7 +563,7 @@ def part_active(
     from afford.io.datasets import open_dataset
     from afford.learning import LearningConfig
 
-    ctx = _context(seed, cache)
+    ctx = context_for(seed, cache)
     out: dict[str, Any] = {}
     for name, e, r in _committed(seed, datasets):
         started = time.perf_counter()
@@ -609,23 +609,26 @@ def part_active(
     return out
 
 
-def _context(seed: int, cache: Path) -> Any:
+def context_for(
+    seed: int, cache: Path, *, name: str = "diagnose", sizes: dict[str, Any] | None = None
+) -> Any:
+    """A paper-scale experiment context on the data folder ``cache`` (one worker)."""
     from afford.experiments.context import ExperimentContext
 
     return ExperimentContext(
-        name="diagnose",
+        name=name,
         scale="paper",
         seed=seed,
         folder=cache / "folder",
         data_dir=cache,
-        sizes={},
+        sizes=dict(sizes or {}),
         workers=1,
     )
 
 
 def datasets_for(seed: int, episodes: int, cache: Path) -> dict[str, Path]:
     """The cached datasets (explored into ``cache`` if missing, one process)."""
-    ctx = _context(seed, cache)
+    ctx = context_for(seed, cache)
     return {name: ctx.dataset(e["sampler"], episodes) for name, e in EXPERIMENTS.items()}
 
 
@@ -669,12 +672,17 @@ def main(argv: list[str] | None = None) -> int:
             report.setdefault("active", {})[seed] = part_active(
                 seed, data, args.scans, args.cache, args.episodes, args.round
             )
-    text = json.dumps(report, indent=1, default=float)
-    if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(text, encoding="utf-8")
-    print(text)
+    write_report(report, args.json)
     return 0
+
+
+def write_report(report: dict[str, Any], path: Path | None) -> None:
+    """Print the report as JSON and, given a ``path``, write it there too."""
+    text = json.dumps(report, indent=1, default=float)
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text, encoding="utf-8")
+    print(text)
 
 
 if __name__ == "__main__":
