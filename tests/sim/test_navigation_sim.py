@@ -16,10 +16,10 @@ from afford.sim.execution import (
     run_behaviour,
     run_motion,
 )
-from afford.sim.settings import SimConfig
 from afford.sim.navigation import PUSHED_M, MotionOutcome, NavigationSim
 from afford.sim.scanner import StaticScene, cast_rays
 from afford.sim.scene import Box, Gap, Scene, Sphere
+from afford.sim.settings import SimConfig
 from afford.sim.world import World
 
 FORWARD = 3
