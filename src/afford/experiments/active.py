@@ -271,18 +271,24 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     curve_sizes = [int(n) for n in sizes["curve_episodes"]]
     paths = {setup: _datasets(ctx, setup) for setup in sizes["setups"]}
     jobs = []
+    features = {setup: setup_features(sizes, setup) for setup in paths}
     for setup, found in paths.items():
-        features = setup_features(sizes, setup)
         for strategy in ("random", "active"):
             for n in curve_sizes:
                 key = {
                     "train": found[strategy].name,
                     "episodes": n,
                     "held_out": found["held_out"].name,
-                    "n_relevant": features,
+                    "n_relevant": features[setup],
                     "C": sizes["C"],
                 }
-                task = (str(found[strategy]), n, str(found["held_out"]), features, sizes["C"])
+                task = (
+                    str(found[strategy]),
+                    n,
+                    str(found["held_out"]),
+                    features[setup],
+                    sizes["C"],
+                )
                 jobs.append((f"active-curve-{setup}-{strategy}", key, task))
     points = iter(ctx.memo_map(curve_point, jobs, f"learning curves ({len(jobs)} fits)"))
     rows, matched, headline = [], {}, []
@@ -297,7 +303,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             {
                 "setup": setup,
                 "sampler": SAMPLERS[setup],
-                "n_relevant": setup_features(sizes, setup),
+                "n_relevant": features[setup],
                 "datasets": {k: p.name for k, p in found.items()},
                 "held_out": _held_out_summary(found["held_out"]),
                 "active_scans": scans,

@@ -18,7 +18,7 @@ import numpy as np
 
 from afford.experiments.formatting import percent
 from afford.experiments.hanging_grid import GO_FORWARD
-from afford.experiments.sweep_active import active_settings
+from afford.experiments.sweep_active import active_settings, run_settings
 
 __all__ = ["active_boundary", "active_boundary_markdown"]
 
@@ -55,8 +55,7 @@ def active_boundary(
     settings = active_settings(
         sizes["active_round"], n_relevant=sizes["active_n_relevant"], C=sizes["C"]
     )
-    scorer = settings.pop("scorer")
-    path = ctx.dataset("hanging", int(sizes["episodes"]), active={**settings, "scorer": scorer})
+    path = ctx.dataset("hanging", int(sizes["episodes"]), active=settings)
     key = {"dataset": path.name, "n_grid": sizes["n_grid"], "C": sizes["C"]}
     boxes = np.asarray(features)
     y = np.asarray(success, dtype=bool)
@@ -87,7 +86,7 @@ def active_boundary(
     found = ctx.memo("boundary-active-classifiers", key, compute)
     return {
         "dataset": path.name,
-        "settings": {**settings, "scorer_n_relevant": scorer.n_relevant},
+        "settings": {**run_settings(settings), "scorer_n_relevant": settings["scorer"].n_relevant},
         **found,
     }
 

@@ -33,6 +33,7 @@ __all__ = [
     "PositiveFloats",
     "SlopeDeg",
     "check_below",
+    "check_two_rounds",
 ]
 
 #: Cross-validation folds: at least two (one fold leaves nothing to test on).
@@ -84,3 +85,11 @@ def check_below(config: Any, step: str, top: str) -> None:
     """InputError on ``step`` unless it is at most ``top`` (a sweep's step and its end)."""
     if getattr(config, step) > getattr(config, top):
         raise InputError(step, getattr(config, step), f"must be <= {top} ({getattr(config, top)})")
+
+
+def check_two_rounds(config: Any, round_size: str, episodes: str) -> None:
+    """InputError on ``round_size`` unless an active run of ``episodes`` holds two such rounds
+    (its first, random round and at least one chosen by a model)."""
+    size, total = getattr(config, round_size), getattr(config, episodes)
+    if 2 * size > total:
+        raise InputError(round_size, size, f"must leave two rounds in {episodes} {total}")

@@ -20,8 +20,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from afford.errors import InputError
-from afford.experiments.config import LearnedConfig, Orientations, check_below
+from afford.experiments.config import LearnedConfig, Orientations, check_below, check_two_rounds
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import TABLE2_CRITICAL_WIDTHS_M
 from afford.experiments.registry import ExperimentOutput, Rendered
@@ -81,12 +80,7 @@ class GapsConfig(LearnedConfig):
 
     def __post_init__(self) -> None:
         check_below(self, "width_step_m", "width_max_m")
-        if 2 * self.active_round > self.episodes:
-            raise InputError(
-                "active_round",
-                self.active_round,
-                f"must leave two rounds in episodes {self.episodes}",
-            )
+        check_two_rounds(self, "active_round", "episodes")
 
 
 #: The config per scale. Quick: the dataset shared with the other experiments and a coarse

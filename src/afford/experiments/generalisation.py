@@ -31,11 +31,10 @@ from typing import Any
 
 import numpy as np
 
-from afford.errors import InputError
 from afford.experiments.bands import error_bands
 from afford.experiments.clutter import SIZES as CLUTTER_SIZES
 from afford.experiments.clutter import ClutterConfig
-from afford.experiments.config import Counts, PositiveFloats
+from afford.experiments.config import Counts, PositiveFloats, check_two_rounds
 from afford.experiments.context import ExperimentContext
 from afford.experiments.furniture_transfer import FAMILIES, GO_FORWARD
 from afford.experiments.generalisation_report import across_seeds
@@ -109,12 +108,7 @@ class GeneralisationConfig(ClutterConfig):
     active_round: PositiveInt
 
     def __post_init__(self) -> None:
-        if 2 * self.active_round > self.simple_episodes:
-            raise InputError(
-                "active_round",
-                self.active_round,
-                f"must leave two rounds in simple_episodes {self.simple_episodes}",
-            )
+        check_two_rounds(self, "active_round", "simple_episodes")
 
 
 #: The config per scale.
@@ -363,8 +357,7 @@ def _evaluate(
 
 def run(ctx: ExperimentContext) -> ExperimentOutput:
     """Explore (or reuse) the training and test sets, fit every variant, score it."""
-    from afford.experiments.sweep_active import active_settings
-    from afford.io.datasets import open_dataset
+    from afford.experiments.sweep_active import active_settings, run_settings
 
     sizes = ctx.sizes
     episodes = int(sizes["episodes"])
@@ -423,18 +416,18 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
 
         rows.append({**variant, **ctx.memo(f"generalisation-{variant['name']}", key, compute)})
     ctx.say(len(variants), len(variants), "generalisation: scored")
+    # Keyed by variant name; each variant's model is its training set's.
     bands = {
         name: {
             family: depth_bands(
                 _near_x(test_paths[family]),
-                np.asarray(learned[name].model.predict(tests[family][0]))[:, GO_FORWARD] > 0,
+                np.asarray(learned[trained].model.predict(tests[family][0]))[:, GO_FORWARD] > 0,
                 tests[family][1][:, GO_FORWARD],
             )
             for family in FAMILIES
         }
-        for name in ("clutter", RECIPE, ACTIVE_TRAIN)
+        for name, trained in (("clutter", "clutter"), (RECIPE, "simple"), (ACTIVE, ACTIVE_TRAIN))
     }
-    bands[ACTIVE] = bands.pop(ACTIVE_TRAIN)
     cv = {name: learned[name].mean for name in ("clutter", "simple")}
     recipe = next(r for r in rows if r["name"] == RECIPE)
     headline = [
@@ -463,15 +456,14 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         )
         for name, r in (("clutter", baseline), (RECIPE, recipe))
     ]
-    outcomes = np.asarray(open_dataset(paths[ACTIVE_TRAIN]).outcomes[:])
     results = {
         "datasets": {name: p.name for name, p in paths.items()},
         "active": {
             "variant": ACTIVE,
             "dataset": paths[ACTIVE_TRAIN].name,
-            "settings": {k: v for k, v in settings.items() if k != "scorer"},
+            "settings": run_settings(settings),
             "scorer": {"n_relevant": int(sizes["n_relevant"]), "C": float(sizes["C"])},
-            "go_forward_success_rate": float(outcomes[:, GO_FORWARD].mean()),
+            "go_forward_success_rate": float(train[ACTIVE_TRAIN][1][:, GO_FORWARD].mean()),
             "random_go_forward_success_rate": float(train["simple"][1][:, GO_FORWARD].mean()),
         },
         "tests": {name: p.name for name, p in test_paths.items()},

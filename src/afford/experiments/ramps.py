@@ -20,8 +20,13 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from afford.errors import InputError
-from afford.experiments.config import LearnedConfig, Orientations, SlopeDeg, check_below
+from afford.experiments.config import (
+    LearnedConfig,
+    Orientations,
+    SlopeDeg,
+    check_below,
+    check_two_rounds,
+)
 from afford.experiments.context import ExperimentContext
 from afford.experiments.paper import TABLE1_CRITICAL_SLOPES_DEG
 from afford.experiments.registry import ExperimentOutput, Rendered
@@ -88,12 +93,7 @@ class RampsConfig(LearnedConfig):
 
     def __post_init__(self) -> None:
         check_below(self, "slope_step_deg", "slope_max_deg")
-        if 2 * self.active_round > self.episodes:
-            raise InputError(
-                "active_round",
-                self.active_round,
-                f"must leave two rounds in episodes {self.episodes}",
-            )
+        check_two_rounds(self, "active_round", "episodes")
 
 
 #: The config per scale. Quick: the dataset shared with the other experiments and a coarse

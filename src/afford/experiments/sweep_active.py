@@ -29,7 +29,7 @@ from afford.experiments.critical import (
 )
 from afford.experiments.formatting import percent
 
-__all__ = ["active_markdown", "active_settings", "active_side", "merged_rows"]
+__all__ = ["active_markdown", "active_settings", "active_side", "merged_rows", "run_settings"]
 
 
 def active_settings(round_size: int, *, n_relevant: int, C: float) -> dict[str, Any]:
@@ -46,6 +46,12 @@ def active_settings(round_size: int, *, n_relevant: int, C: float) -> dict[str, 
         "reselect_every": DEFAULT_RESELECT_EVERY,
         "scorer": LearningConfig(n_relevant=int(n_relevant), C=float(C)),
     }
+
+
+def run_settings(settings: Mapping[str, Any]) -> dict[str, Any]:
+    """What results record of :func:`active_settings`: the round, the pool and the
+    re-selection (the scorer is the experiment's learner, recorded with its sizes)."""
+    return {k: v for k, v in settings.items() if k != "scorer"}
 
 
 def active_side(
@@ -93,7 +99,7 @@ def active_side(
     keep = ("orientation_deg", "behaviour", "behaviour_index", f"predicted_{u}")
     return {
         "dataset": path.name,
-        "settings": {k: v for k, v in settings.items() if k != "scorer"},
+        "settings": run_settings(settings),
         "success_rate": [float(s) for s in success],
         "rows": [
             {**{k: r[k] for k in keep}, "predicted_outcomes": r["predicted_outcomes"]} for r in rows
