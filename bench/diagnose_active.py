@@ -1,0 +1,294 @@
+"""How many episodes active exploration could save: rules of choosing, replayed offline.
+
+Issue 28's goal for the ``active`` experiment is that active exploration reach random
+exploration's held-out accuracy at 5000 episodes in a third of them (1666). The committed runs
+reach it at 3000-5000. This replays the choosing without the physics, to measure what the rule,
+the pool and the round are worth: the candidates are the episodes of random runs already
+explored (each a fresh draw of the sampler with its scan, features and seven outcomes, exactly
+what an active run's candidate would be once tried), so a replayed round picks among them with
+the model of the episodes kept so far and "tries" the chosen ones by reading their outcomes.
+
+Each replay: round 0 is the first ``round`` episodes of the random run of ``--seed`` (as an
+active run's first round is random); every later round fits the scorer on the episodes kept so
+far (``afford.data.scoring.fit_round_model``: ReliefF every ``--reselect-every`` rounds, the
+setup's features and C = 250), takes the next ``pool`` unused candidates in order, and keeps
+``round`` of them, chosen by the rule, block by block as ``explore --strategy active`` does
+(each block of 16 episodes keeps the most uncertain of its share of the pool; ``--global``
+keeps the round's most uncertain of the whole pool instead). At each checkpoint the setup's
+learner (``AffordanceModel``, the ``active`` experiment's) is fitted on the episodes kept and
+scored on the experiment's held-out episodes (1000 fresh random ones).
+
+Rules (``u_b = |margin_b| / median training |margin_b|`` per behaviour with two outcomes):
+
+* ``min``: the smallest ``u_b`` (``explore --strategy active``'s rule);
+* ``mean``: the mean of ``u_b`` over the behaviours (unsure in many behaviours at once: the
+  held-out score is the mean over the seven);
+* ``count``: the number of behaviours with ``u_b < 1`` (most first), ties by ``mean``;
+* ``random``: pool order (a control: the replay of a random run).
+
+Candidates come from the random run of ``--seed`` after its first round, then from the random
+runs in each ``--pool-data`` folder (other seeds' draws of the same sampler: the same
+distribution, none of them the held-out episodes). Run, from the repository root, with the
+``active`` experiment's data folders of paper-scale runs::
+
+    nice python bench/diagnose_active.py --data runs/active/seed-0/data \\
+        --pool-data runs/active/seed-1/data runs/active/seed-2/data \\
+        --setup clutter --seed 0 --rules min mean count random --json runs/diagnose/active-0.json
+
+Prints a Markdown table for docs/experiments.md ("What active exploration could save").
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+SAMPLERS = {"clutter": "clutter", "ramp": "ramp", "gap": "gap", "boundary": "hanging"}
+#: The learner's features per setup: the ``active`` experiment's paper-scale ``n_relevant``.
+N_RELEVANT = {"clutter": 320, "ramp": 160, "gap": 160, "boundary": 160}
+C = 250.0
+BLOCK = 16
+RULES = ("min", "mean", "count", "random")
+
+
+def _one(folder: Path, pattern: str) -> Path:
+    found = sorted(folder.glob(pattern))
+    if len(found) != 1:
+        sys.exit(f"--data: expected one {pattern} in {folder}, found {len(found)}")
+    return found[0]
+
+
+def _arrays(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    from afford.io.datasets import open_dataset
+
+    data = open_dataset(path)
+    if not bool(np.all(data.done)):
+        sys.exit(f"--data: {path} has unfinished episodes")
+    return np.asarray(data.features, dtype=np.float32), np.asarray(data.outcomes).astype(np.int8)
+
+
+def scaled_margins(model: Any, features: np.ndarray) -> np.ndarray:
+    """``u_b`` per candidate and behaviour, shape (n, n_behaviours); NaN where unscored."""
+    out = np.full((features.shape[0], len(model.behaviours)), np.nan)
+    for b, (fitted, scale) in enumerate(zip(model.behaviours, model.margin_scale, strict=True)):
+        if fitted is not None:
+            out[:, b] = np.abs(fitted.margins(features)) / scale
+    return out
+
+
+def order(rule: str, u: np.ndarray) -> np.ndarray:
+    """Candidate indices, most uncertain first (a stable sort: ties in pool order)."""
+    if rule == "random" or np.all(np.isnan(u)):
+        return np.arange(u.shape[0])
+    if rule == "min":
+        return np.argsort(np.nanmin(u, axis=1), kind="stable")
+    mean = np.nanmean(u, axis=1)
+    if rule == "mean":
+        return np.argsort(mean, kind="stable")
+    count = np.sum(np.nan_to_num(u, nan=np.inf) < 1.0, axis=1)
+    return np.lexsort((mean, -count))
+
+
+def choose(rule: str, u: np.ndarray, round_size: int, global_pick: bool) -> np.ndarray:
+    """Pool indices kept this round: block by block (each block of BLOCK episodes its share
+    of the pool, as ``explore --strategy active``), or the round's best of the whole pool."""
+    if global_pick:
+        return np.sort(order(rule, u)[:round_size])
+    n_blocks = round_size // BLOCK
+    counts = [u.shape[0] * BLOCK // round_size] * n_blocks
+    for i in range(u.shape[0] - sum(counts)):
+        counts[i] += 1
+    kept, start = [], 0
+    for count in counts:
+        share = order(rule, u[start : start + count])[:BLOCK]
+        kept.extend(start + np.sort(share))
+        start += count
+    return np.asarray(kept)
+
+
+def score(X: np.ndarray, Y: np.ndarray, test: tuple[np.ndarray, np.ndarray], n: int) -> float:
+    from afford.learning import AffordanceModel, LearningConfig
+    from afford.learning.evaluation import evaluate_model
+
+    model = AffordanceModel(LearningConfig(n_relevant=n, C=C)).fit(X, Y.astype(np.int64))
+    return float(evaluate_model(model, test[0], test[1])["mean"]["accuracy"])
+
+
+def replay(
+    rule: str,
+    first: tuple[np.ndarray, np.ndarray],
+    pool: tuple[np.ndarray, np.ndarray],
+    evaluate: Any,
+    *,
+    n_relevant: int,
+    behaviours: list[int] | None,
+    round_size: int,
+    pool_size: int,
+    reselect_every: int,
+    checkpoints: list[int],
+    global_pick: bool,
+) -> dict[str, Any]:
+    """One replay (module docstring): ``evaluate(X, Y)`` of the episodes kept at each
+    checkpoint it reaches; the scorer models ``behaviours`` only (all by default)."""
+    from threadpoolctl import threadpool_limits
+
+    from afford.data.scoring import fit_round_model
+    from afford.learning import LearningConfig
+
+    scorer = LearningConfig(n_relevant=n_relevant, C=C)
+    scored = list(range(first[1].shape[1])) if behaviours is None else list(behaviours)
+    X, Y = first[0][:round_size], first[1][:round_size]
+    cursor, previous, round_index, points = 0, None, 1, {}
+    success_share = []
+    while X.shape[0] < max(checkpoints) and cursor + pool_size <= pool[0].shape[0]:
+        kept = None
+        if previous is not None:
+            kept = [None if m is None else m.selected for m in previous.behaviours]
+        reselect = (round_index - 1) % reselect_every == 0
+        with threadpool_limits(limits=1, user_api="blas"):
+            model = fit_round_model(X, Y[:, scored], config=scorer, reselect=reselect, kept=kept)
+        candidates = slice(cursor, cursor + pool_size)
+        u = scaled_margins(model, pool[0][candidates])
+        chosen = cursor + choose(rule, u, round_size, global_pick)
+        cursor += pool_size
+        X = np.concatenate([X, pool[0][chosen]])
+        Y = np.concatenate([Y, pool[1][chosen]])
+        success_share.append(float(pool[1][chosen].mean()))
+        previous, round_index = model, round_index + 1
+        for n in checkpoints:
+            if n not in points and X.shape[0] >= n:
+                points[n] = evaluate(X[:n], Y[:n])
+    return {
+        "rule": rule,
+        "accuracy": {str(n): points.get(n) for n in checkpoints},
+        "candidates_used": cursor,
+        "kept_success_share": success_share,
+    }
+
+
+def held_out_evaluator(test: tuple[np.ndarray, np.ndarray], n_relevant: int) -> Any:
+    """The ``active`` experiment's score: mean held-out accuracy over the seven behaviours."""
+    return lambda X, Y: {"held_out": score(X, Y, test, n_relevant)}
+
+
+def boxes_evaluator(data: Path, seed: int) -> Any:
+    """The ``boundary`` experiment's score (Figure 15, 320 features): go-forward accuracy on
+    the committed run's boxes near the collision boundary, with the false-afforded cost 1 (the
+    paper's) and 2 (``diagnose_boundary``'s)."""
+    sys.path.insert(0, str(Path(__file__).parent))
+    from diagnose_boundary import GO_FORWARD, boxes
+    from diagnose_boundary import score as box_score
+    from diagnose_critical import context_for
+
+    from afford.experiments import boundary
+
+    ctx = context_for(seed, data, name="boundary", sizes=boundary.SIZES["paper"].sizes())
+    F, truth = boxes(ctx)
+
+    def evaluate(X: np.ndarray, Y: np.ndarray) -> dict[str, float]:
+        y = Y[:, GO_FORWARD].astype(np.int64)
+        return {
+            f"boxes, cost {cost:g}": box_score(
+                X, y, F, truth, n_relevant=320, C=C, false_afforded_cost=cost
+            )["accuracy"]
+            for cost in (1.0, 2.0)
+        }
+
+    return evaluate
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--data", type=Path, required=True, help="the run's data folder")
+    parser.add_argument("--pool-data", type=Path, nargs="*", default=[])
+    parser.add_argument("--setup", choices=sorted(SAMPLERS), required=True)
+    parser.add_argument("--seed", type=int, required=True)
+    parser.add_argument("--rules", nargs="+", choices=RULES, default=list(RULES))
+    parser.add_argument("--round", type=int, default=256)
+    parser.add_argument("--pool", type=int, default=512)
+    parser.add_argument("--reselect-every", type=int, default=4)
+    parser.add_argument("--checkpoints", type=int, nargs="+", default=[1666])
+    parser.add_argument("--global", dest="global_pick", action="store_true")
+    parser.add_argument(
+        "--behaviours", type=int, nargs="+", help="score only these behaviours (0-6)"
+    )
+    parser.add_argument(
+        "--boxes",
+        action="store_true",
+        help="score on the boundary experiment's boxes (--data: its data folder)",
+    )
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args(argv)
+    if args.round % BLOCK or args.pool < args.round:
+        sys.exit(f"--round must be a multiple of {BLOCK} and --pool at least the round")
+    if args.boxes and args.setup != "boundary":
+        sys.exit("--boxes: only with --setup boundary")
+
+    sampler = SAMPLERS[args.setup]
+    own = _arrays(_one(args.data / "datasets", f"{sampler}-5000-s{args.seed}-*.zarr"))
+    sources = [(own[0][args.round :], own[1][args.round :])]
+    for folder in args.pool_data:
+        sources.append(_arrays(_one(folder / "datasets", f"{sampler}-5000-s*-*.zarr")))
+    pool = (np.concatenate([s[0] for s in sources]), np.concatenate([s[1] for s in sources]))
+    n_relevant = N_RELEVANT[args.setup]
+    if args.boxes:
+        evaluate = boxes_evaluator(args.data, args.seed)
+    else:
+        test = _arrays(_one(args.data / "datasets", f"{sampler}-1000-s{300 + args.seed}-*.zarr"))
+        evaluate = held_out_evaluator(test, n_relevant)
+    target = evaluate(*own)
+    rows = []
+    for rule in args.rules:
+        start = time.perf_counter()
+        row = replay(
+            rule,
+            own,
+            pool,
+            evaluate,
+            n_relevant=n_relevant,
+            behaviours=args.behaviours,
+            round_size=args.round,
+            pool_size=args.pool,
+            reselect_every=args.reselect_every,
+            checkpoints=sorted(args.checkpoints),
+            global_pick=args.global_pick,
+        )
+        row["wall_s"] = round(time.perf_counter() - start, 1)
+        rows.append(row)
+        print(json.dumps(row), file=sys.stderr, flush=True)
+    result = {
+        "setup": args.setup,
+        "seed": args.seed,
+        "round": args.round,
+        "pool": args.pool,
+        "global": args.global_pick,
+        "behaviours": args.behaviours,
+        "random_5000": target,
+        "rows": rows,
+    }
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result, indent=1) + "\n")
+    scores = list(target)
+    head = " | ".join(f"{name} at {n}" for n in sorted(args.checkpoints) for name in scores)
+    print(f"| setup | seed | pool | rule | {head} | random at 5000 |")
+    print("|---|---:|---:|---|" + "---:|" * (len(scores) * len(args.checkpoints) + 1))
+    for row in rows:
+        cells = " | ".join(
+            "-" if point is None else f"{100 * point[name]:.2f} %"
+            for point in row["accuracy"].values()
+            for name in scores
+        )
+        reference = " / ".join(f"{100 * v:.2f} %" for v in target.values())
+        row_head = f"| {args.setup} | {args.seed} | {args.pool} | {row['rule']}"
+        print(f"{row_head} | {cells} | {reference} |")
+
+
+if __name__ == "__main__":
+    main()
