@@ -26,6 +26,14 @@ Rules (``u_b = |margin_b| / median training |margin_b|`` per behaviour with two 
 * ``count``: the number of behaviours with ``u_b < 1`` (most first), ties by ``mean``;
 * ``random``: pool order (a control: the replay of a random run).
 
+Options: ``--pool`` (candidates per round, 512 by default: twice the round), ``--global``,
+``--behaviours`` (score only these, e.g. ``3``, go-forward), ``--prior`` (also score the learner
+with each behaviour's failures weighted so that the success share of the episodes kept reads as
+the random first round's: importance weighting for the shift the choosing makes) and
+``--boxes`` (score, with ``--setup boundary`` and the ``boundary`` experiment's data folder as
+``--data``, go-forward on that run's boxes near the collision boundary, Figure 15's 320
+features, false-afforded costs 1 and 2, instead of on held-out episodes).
+
 Candidates come from the random run of ``--seed`` after its first round, then from the random
 runs in each ``--pool-data`` folder (other seeds' draws of the same sampler: the same
 distribution, none of them the held-out episodes). Run, from the repository root, with the
@@ -35,7 +43,7 @@ distribution, none of them the held-out episodes). Run, from the repository root
         --pool-data runs/active/seed-1/data runs/active/seed-2/data \\
         --setup clutter --seed 0 --rules min mean count random --json runs/diagnose/active-0.json
 
-Prints a Markdown table for docs/experiments.md ("What active exploration could save").
+Prints a Markdown table for docs/experiments.md ("What a better choosing could save").
 """
 
 from __future__ import annotations
@@ -172,9 +180,39 @@ def replay(
     }
 
 
-def held_out_evaluator(test: tuple[np.ndarray, np.ndarray], n_relevant: int) -> Any:
-    """The ``active`` experiment's score: mean held-out accuracy over the seven behaviours."""
-    return lambda X, Y: {"held_out": score(X, Y, test, n_relevant)}
+def prior_corrected(
+    X: np.ndarray, Y: np.ndarray, test: tuple[np.ndarray, np.ndarray], n: int, first: int
+) -> float:
+    """Mean held-out accuracy of the learner with each behaviour's failures weighted so that
+    the training set's success share reads as the random first round's (its first ``first``
+    episodes): cost ``((1 - p0) / (1 - p)) / (p0 / p)``, ``p0`` the first round's share, ``p``
+    the whole set's (importance weighting for the shift active choosing makes)."""
+    from afford.learning import LearningConfig
+    from afford.learning.pipeline import BehaviourClassifier
+
+    correct = []
+    for b in range(Y.shape[1]):
+        p0, p = float(Y[:first, b].mean()), float(Y[:, b].mean())
+        cost = 1.0 if min(p0, p) <= 0 or max(p0, p) >= 1 else ((1 - p0) / (1 - p)) / (p0 / p)
+        config = LearningConfig(n_relevant=n, C=C, false_afforded_cost=cost)
+        classifier = BehaviourClassifier(config).fit(X, Y[:, b].astype(np.int64))
+        correct.append(float(np.mean(classifier.predict(test[0]) == test[1][:, b])))
+    return float(np.mean(correct))
+
+
+def held_out_evaluator(
+    test: tuple[np.ndarray, np.ndarray], n_relevant: int, prior_first: int | None = None
+) -> Any:
+    """The ``active`` experiment's score: mean held-out accuracy over the seven behaviours
+    (and, with ``prior_first``, the same with the prior corrected, :func:`prior_corrected`)."""
+
+    def evaluate(X: np.ndarray, Y: np.ndarray) -> dict[str, float]:
+        scores = {"held_out": score(X, Y, test, n_relevant)}
+        if prior_first is not None:
+            scores["prior corrected"] = prior_corrected(X, Y, test, n_relevant, prior_first)
+        return scores
+
+    return evaluate
 
 
 def boxes_evaluator(data: Path, seed: int) -> Any:
@@ -223,6 +261,11 @@ def main(argv: list[str] | None = None) -> None:
         action="store_true",
         help="score on the boundary experiment's boxes (--data: its data folder)",
     )
+    parser.add_argument(
+        "--prior",
+        action="store_true",
+        help="also score with the success share corrected to the first round's",
+    )
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
     if args.round % BLOCK or args.pool < args.round:
@@ -241,7 +284,7 @@ def main(argv: list[str] | None = None) -> None:
         evaluate = boxes_evaluator(args.data, args.seed)
     else:
         test = _arrays(_one(args.data / "datasets", f"{sampler}-1000-s{300 + args.seed}-*.zarr"))
-        evaluate = held_out_evaluator(test, n_relevant)
+        evaluate = held_out_evaluator(test, n_relevant, args.round if args.prior else None)
     target = evaluate(*own)
     rows = []
     for rule in args.rules:
