@@ -241,6 +241,39 @@ def boxes_evaluator(data: Path, seed: int) -> Any:
     return evaluate
 
 
+def critical_evaluator(setup: str, seed: int, cache: Path) -> Any:
+    """The ``ramps`` or ``gaps`` experiment's score: the MAE of the predicted critical values
+    (deg or cm; all seven behaviours and the paper's three, turn-20 / turn+0 / turn+20) on the
+    committed run's sweep, read on draw 0 (the committed sweep's noise) and as the mean over
+    ``diagnose_critical``'s four noise draws (its cached scans, ``cache/scans``)."""
+    sys.path.insert(0, str(Path(__file__).parent))
+    from diagnose_critical import EXPERIMENTS, draws_mae, load_results, sweep_scans
+
+    name = "ramps" if setup == "ramp" else "gaps"
+    spec, results = EXPERIMENTS[name], load_results(name, seed)
+    if results is None:
+        sys.exit(f"--critical: no committed {name} results of seed {seed}")
+    F = sweep_scans(name, seed, results, 4, cache)
+    values = np.asarray(results["sweep"]["values"], dtype=float)
+    rows = results[spec["rows"]]
+
+    def evaluate(X: np.ndarray, Y: np.ndarray) -> dict[str, float]:
+        read = draws_mae(rows, values, F, X, (Y == 1).astype(np.int64), spec)
+        return {
+            "MAE, draw 0": read["draws"][0]["mae"],
+            "three, draw 0": read["draws"][0]["inner3"],
+            "MAE, 4 draws": read["mean_mae"],
+            "three, 4 draws": read["mean_inner3"],
+        }
+
+    return evaluate
+
+
+def _cell(name: str, value: float) -> str:
+    """A score as printed: accuracies in %, critical-value errors in their own unit."""
+    return f"{value:.2f}" if name.startswith(("MAE", "three")) else f"{100 * value:.2f} %"
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--data", type=Path, required=True, help="the run's data folder")
@@ -262,6 +295,13 @@ def main(argv: list[str] | None = None) -> None:
         help="score on the boundary experiment's boxes (--data: its data folder)",
     )
     parser.add_argument(
+        "--critical",
+        type=Path,
+        metavar="CACHE",
+        help="score, with --setup ramp or gap, the critical values on the committed sweep"
+        " (diagnose_critical's cache folder, with its scans)",
+    )
+    parser.add_argument(
         "--prior",
         action="store_true",
         help="also score with the success share corrected to the first round's",
@@ -280,8 +320,12 @@ def main(argv: list[str] | None = None) -> None:
         sources.append(_arrays(_one(folder / "datasets", f"{sampler}-5000-s*-*.zarr")))
     pool = (np.concatenate([s[0] for s in sources]), np.concatenate([s[1] for s in sources]))
     n_relevant = N_RELEVANT[args.setup]
+    if args.critical is not None and args.setup not in ("ramp", "gap"):
+        sys.exit("--critical: only with --setup ramp or gap")
     if args.boxes:
         evaluate = boxes_evaluator(args.data, args.seed)
+    elif args.critical is not None:
+        evaluate = critical_evaluator(args.setup, args.seed, args.critical)
     else:
         test = _arrays(_one(args.data / "datasets", f"{sampler}-1000-s{300 + args.seed}-*.zarr"))
         evaluate = held_out_evaluator(test, n_relevant, args.round if args.prior else None)
@@ -324,11 +368,11 @@ def main(argv: list[str] | None = None) -> None:
     print("|---|---:|---:|---|" + "---:|" * (len(scores) * len(args.checkpoints) + 1))
     for row in rows:
         cells = " | ".join(
-            "-" if point is None else f"{100 * point[name]:.2f} %"
+            "-" if point is None else _cell(name, point[name])
             for point in row["accuracy"].values()
             for name in scores
         )
-        reference = " / ".join(f"{100 * v:.2f} %" for v in target.values())
+        reference = " / ".join(_cell(name, v) for name, v in target.items())
         row_head = f"| {args.setup} | {args.seed} | {args.pool} | {row['rule']}"
         print(f"{row_head} | {cells} | {reference} |")
 

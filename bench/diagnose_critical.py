@@ -534,7 +534,7 @@ def part_model(
     return out
 
 
-def _draws_mae(rows, values, F, X, Y, e, costs=None) -> dict[str, Any]:
+def draws_mae(rows, values, F, X, Y, e, costs=None) -> dict[str, Any]:
     """The paper's learner fitted on (X, Y), read on every noise draw of the sweep: the MAE (and
     over the three inner behaviours) per draw and their mean, since one draw's MAE moves by
     about a degree with the noise alone. ``costs``: per behaviour, the failures' weight."""
@@ -588,7 +588,7 @@ def part_active(
             X = np.asarray(data.features[done], dtype=np.float32)
             Y = (np.asarray(data.outcomes)[done] == 1).astype(np.int64)
             res[strategy] = {
-                **_draws_mae(rows, values, F, X, Y, e),
+                **draws_mae(rows, values, F, X, Y, e),
                 "success_rate": [round(float(s), 4) for s in Y.mean(axis=0)],
             }
             if strategy == "active":
@@ -599,7 +599,7 @@ def part_active(
                 whole = Y.mean(axis=0).clip(1e-3, 1 - 1e-3)
                 costs = ((1 - first) / (1 - whole)) / (first / whole)
                 res["active_prior_corrected"] = {
-                    **_draws_mae(rows, values, F, X, Y, e, costs=costs),
+                    **draws_mae(rows, values, F, X, Y, e, costs=costs),
                     "failure_weight": [round(float(c), 3) for c in costs],
                 }
         res["explore_s"] = round(explored, 1)
