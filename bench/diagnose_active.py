@@ -27,12 +27,16 @@ Rules (``u_b = |margin_b| / median training |margin_b|`` per behaviour with two 
 * ``random``: pool order (a control: the replay of a random run).
 
 Options: ``--pool`` (candidates per round, 512 by default: twice the round), ``--global``,
+``--lag`` (score round r with the model of the rounds before r - lag: what relearning beside
+the next round, instead of between rounds, would choose),
 ``--behaviours`` (score only these, e.g. ``3``, go-forward), ``--prior`` (also score the learner
 with each behaviour's failures weighted so that the success share of the episodes kept reads as
-the random first round's: importance weighting for the shift the choosing makes) and
-``--boxes`` (score, with ``--setup boundary`` and the ``boundary`` experiment's data folder as
-``--data``, go-forward on that run's boxes near the collision boundary, Figure 15's 320
-features, false-afforded costs 1 and 2, instead of on held-out episodes).
+the random first round's: importance weighting for the shift the choosing makes), ``--boxes``
+(score, with ``--setup boundary`` and the ``boundary`` experiment's data folder as ``--data``,
+go-forward on that run's boxes near the collision boundary, Figure 15's 320 features,
+false-afforded costs 1 and 2, instead of on held-out episodes) and ``--critical CACHE`` (score,
+with ``--setup ramp`` or ``gap``, the MAE of the critical values on the committed ``ramps`` or
+``gaps`` sweep, read on ``diagnose_critical``'s cached noise draws in ``CACHE/scans``).
 
 Candidates come from the random run of ``--seed`` after its first round, then from the random
 runs in each ``--pool-data`` folder (other seeds' draws of the same sampler: the same
@@ -141,9 +145,12 @@ def replay(
     reselect_every: int,
     checkpoints: list[int],
     global_pick: bool,
+    lag: int = 0,
 ) -> dict[str, Any]:
     """One replay (module docstring): ``evaluate(X, Y)`` of the episodes kept at each
-    checkpoint it reaches; the scorer models ``behaviours`` only (all by default)."""
+    checkpoint it reaches; the scorer models ``behaviours`` only (all by default). With ``lag``
+    k, round r is scored by the model of the rounds before r - k (so that relearning could run
+    beside the k rounds in between)."""
     from threadpoolctl import threadpool_limits
 
     from afford.data.scoring import fit_round_model
@@ -152,7 +159,7 @@ def replay(
     scorer = LearningConfig(n_relevant=n_relevant, C=C)
     scored = list(range(first[1].shape[1])) if behaviours is None else list(behaviours)
     X, Y = first[0][:round_size], first[1][:round_size]
-    cursor, previous, round_index, points = 0, None, 1, {}
+    cursor, previous, round_index, points, models = 0, None, 1, {}, []
     success_share = []
     while X.shape[0] < max(checkpoints) and cursor + pool_size <= pool[0].shape[0]:
         kept = None
@@ -161,8 +168,12 @@ def replay(
         reselect = (round_index - 1) % reselect_every == 0
         with threadpool_limits(limits=1, user_api="blas"):
             model = fit_round_model(X, Y[:, scored], config=scorer, reselect=reselect, kept=kept)
+        models.append(model)
         candidates = slice(cursor, cursor + pool_size)
-        u = scaled_margins(model, pool[0][candidates])
+        if len(models) > lag:
+            u = scaled_margins(models[-1 - lag], pool[0][candidates])
+        else:  # with a lag, the first rounds have no model old enough: pool order
+            u = np.full((pool_size, Y.shape[1]), np.nan)
         chosen = cursor + choose(rule, u, round_size, global_pick)
         cursor += pool_size
         X = np.concatenate([X, pool[0][chosen]])
@@ -287,6 +298,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--checkpoints", type=int, nargs="+", default=[1666])
     parser.add_argument("--global", dest="global_pick", action="store_true")
     parser.add_argument(
+        "--lag", type=int, default=0, help="score with the model of this many rounds before"
+    )
+    parser.add_argument(
         "--behaviours", type=int, nargs="+", help="score only these behaviours (0-6)"
     )
     parser.add_argument(
@@ -345,6 +359,7 @@ def main(argv: list[str] | None = None) -> None:
             reselect_every=args.reselect_every,
             checkpoints=sorted(args.checkpoints),
             global_pick=args.global_pick,
+            lag=args.lag,
         )
         row["wall_s"] = round(time.perf_counter() - start, 1)
         rows.append(row)
@@ -355,6 +370,7 @@ def main(argv: list[str] | None = None) -> None:
         "round": args.round,
         "pool": args.pool,
         "global": args.global_pick,
+        "lag": args.lag,
         "behaviours": args.behaviours,
         "random_5000": target,
         "rows": rows,
