@@ -241,7 +241,10 @@ def test_ctrl_c_stops_the_node_cleanly_with_its_summary():
     while "waiting for a publisher" not in log and time.monotonic() < deadline:
         log += node.stderr.readline()
     node.send_signal(signal.SIGINT)
-    code, out, err = finish(node, timeout_s=10)
+    # 30 s, as every other wait here: once, in a slow-tier run on the 2-core machine, the node
+    # had not exited 10 s after the signal (nothing logged after its wait; what held it is not
+    # known), and it passed in every rerun, alone or beside two busy cores.
+    code, out, err = finish(node, timeout_s=30)
     assert code == 0, log + err
     summary = json.loads(out)
     assert summary["stopped"] == "interrupted" and summary["n_answered"] == 0
