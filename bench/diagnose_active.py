@@ -94,34 +94,37 @@ def scaled_margins(model: Any, features: np.ndarray) -> np.ndarray:
     return out
 
 
-def order(rule: str, u: np.ndarray) -> np.ndarray:
-    """Candidate indices, most uncertain first (a stable sort: ties in pool order)."""
+def ranks(rule: str, u: np.ndarray) -> np.ndarray:
+    """Each candidate's rank under ``rule``, 0 the most uncertain (ties in pool order)."""
     if rule == "random" or np.all(np.isnan(u)):
-        return np.arange(u.shape[0])
-    if rule == "min":
-        return np.argsort(np.nanmin(u, axis=1), kind="stable")
-    mean = np.nanmean(u, axis=1)
-    if rule == "mean":
-        return np.argsort(mean, kind="stable")
-    count = np.sum(np.nan_to_num(u, nan=np.inf) < 1.0, axis=1)
-    return np.lexsort((mean, -count))
+        order = np.arange(u.shape[0])
+    elif rule == "min":
+        order = np.argsort(np.nanmin(u, axis=1), kind="stable")
+    elif rule == "mean":
+        order = np.argsort(np.nanmean(u, axis=1), kind="stable")
+    else:
+        count = np.sum(np.nan_to_num(u, nan=np.inf) < 1.0, axis=1)
+        order = np.lexsort((np.nanmean(u, axis=1), -count))
+    rank = np.empty(u.shape[0], dtype=np.int64)
+    rank[order] = np.arange(u.shape[0])
+    return rank
 
 
 def choose(rule: str, u: np.ndarray, round_size: int, global_pick: bool) -> np.ndarray:
     """Pool indices kept this round: block by block (each block of BLOCK episodes its share
-    of the pool, as ``explore --strategy active``), or the round's best of the whole pool."""
+    of the pool, as ``afford.data.active.block_candidates`` shares a full round's), or the
+    round's best of the whole pool; within a share, ``afford.data.selection.choose``."""
+    from afford.data.selection import choose as keep
+
     if global_pick:
-        return np.sort(order(rule, u)[:round_size])
-    n_blocks = round_size // BLOCK
-    counts = [u.shape[0] * BLOCK // round_size] * n_blocks
+        return keep(ranks(rule, u), round_size)
+    counts = [u.shape[0] * BLOCK // round_size] * (round_size // BLOCK)
     for i in range(u.shape[0] - sum(counts)):
         counts[i] += 1
-    kept, start = [], 0
-    for count in counts:
-        share = order(rule, u[start : start + count])[:BLOCK]
-        kept.extend(start + np.sort(share))
-        start += count
-    return np.asarray(kept)
+    starts = np.cumsum([0, *counts[:-1]])
+    shares = zip(starts, counts, strict=True)
+    kept = [start + keep(ranks(rule, u[start : start + n]), BLOCK) for start, n in shares]
+    return np.concatenate(kept)
 
 
 def score(X: np.ndarray, Y: np.ndarray, test: tuple[np.ndarray, np.ndarray], n: int) -> float:
@@ -159,13 +162,13 @@ def replay(
     scorer = LearningConfig(n_relevant=n_relevant, C=C)
     scored = list(range(first[1].shape[1])) if behaviours is None else list(behaviours)
     X, Y = first[0][:round_size], first[1][:round_size]
-    cursor, previous, round_index, points, models = 0, None, 1, {}, []
-    success_share = []
+    cursor, points, models, success_share = 0, {}, [], []
     while X.shape[0] < max(checkpoints) and cursor + pool_size <= pool[0].shape[0]:
         kept = None
-        if previous is not None:
-            kept = [None if m is None else m.selected for m in previous.behaviours]
-        reselect = (round_index - 1) % reselect_every == 0
+        if models:
+            kept = [None if m is None else m.selected for m in models[-1].behaviours]
+        # Round r = len(models) + 1 re-selects at r = 1, 1 + k, ... as explore does.
+        reselect = len(models) % reselect_every == 0
         with threadpool_limits(limits=1, user_api="blas"):
             model = fit_round_model(X, Y[:, scored], config=scorer, reselect=reselect, kept=kept)
         models.append(model)
@@ -179,7 +182,6 @@ def replay(
         X = np.concatenate([X, pool[0][chosen]])
         Y = np.concatenate([Y, pool[1][chosen]])
         success_share.append(float(pool[1][chosen].mean()))
-        previous, round_index = model, round_index + 1
         for n in checkpoints:
             if n not in points and X.shape[0] >= n:
                 points[n] = evaluate(X[:n], Y[:n])
@@ -197,15 +199,16 @@ def prior_corrected(
     """Mean held-out accuracy of the learner with each behaviour's failures weighted so that
     the training set's success share reads as the random first round's (its first ``first``
     episodes): cost ``((1 - p0) / (1 - p)) / (p0 / p)``, ``p0`` the first round's share, ``p``
-    the whole set's (importance weighting for the shift active choosing makes)."""
+    the whole set's (importance weighting for the shift active choosing makes;
+    ``diagnose_critical.prior_costs``)."""
+    from diagnose_critical import prior_costs
+
     from afford.learning import LearningConfig
     from afford.learning.pipeline import BehaviourClassifier
 
     correct = []
-    for b in range(Y.shape[1]):
-        p0, p = float(Y[:first, b].mean()), float(Y[:, b].mean())
-        cost = 1.0 if min(p0, p) <= 0 or max(p0, p) >= 1 else ((1 - p0) / (1 - p)) / (p0 / p)
-        config = LearningConfig(n_relevant=n, C=C, false_afforded_cost=cost)
+    for b, cost in enumerate(prior_costs(Y, first)):
+        config = LearningConfig(n_relevant=n, C=C, false_afforded_cost=float(cost))
         classifier = BehaviourClassifier(config).fit(X, Y[:, b].astype(np.int64))
         correct.append(float(np.mean(classifier.predict(test[0]) == test[1][:, b])))
     return float(np.mean(correct))
@@ -230,7 +233,6 @@ def boxes_evaluator(data: Path, seed: int) -> Any:
     """The ``boundary`` experiment's score (Figure 15, 320 features): go-forward accuracy on
     the committed run's boxes near the collision boundary, with the false-afforded cost 1 (the
     paper's) and 2 (``diagnose_boundary``'s)."""
-    sys.path.insert(0, str(Path(__file__).parent))
     from diagnose_boundary import GO_FORWARD, boxes
     from diagnose_boundary import score as box_score
     from diagnose_critical import context_for
@@ -257,7 +259,6 @@ def critical_evaluator(setup: str, seed: int, cache: Path) -> Any:
     (deg or cm; all seven behaviours and the paper's three, turn-20 / turn+0 / turn+20) on the
     committed run's sweep, read on draw 0 (the committed sweep's noise) and as the mean over
     ``diagnose_critical``'s four noise draws (its cached scans, ``cache/scans``)."""
-    sys.path.insert(0, str(Path(__file__).parent))
     from diagnose_critical import EXPERIMENTS, draws_mae, load_results, sweep_scans
 
     name = "ramps" if setup == "ramp" else "gaps"

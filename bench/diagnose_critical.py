@@ -595,9 +595,7 @@ def part_active(
                 # The chosen rounds are enriched in failures; the first round is random, an
                 # unbiased estimate of the success rate the robot can make itself. Weighting
                 # each class by its random share over its active share undoes the shift.
-                first = Y[:round_size].mean(axis=0).clip(1e-3, 1 - 1e-3)
-                whole = Y.mean(axis=0).clip(1e-3, 1 - 1e-3)
-                costs = ((1 - first) / (1 - whole)) / (first / whole)
+                costs = prior_costs(Y, round_size)
                 res["active_prior_corrected"] = {
                     **draws_mae(rows, values, F, X, Y, e, costs=costs),
                     "failure_weight": [round(float(c), 3) for c in costs],
@@ -607,6 +605,15 @@ def part_active(
         out[name] = res
         _say(f"  {name} active part: {res['wall_s']} s")
     return out
+
+
+def prior_costs(Y: np.ndarray, first: int) -> np.ndarray:
+    """Per behaviour, the failures' weight that makes the success share of the episodes ``Y``
+    (n, 7) read as that of their first ``first`` (an active run's random first round):
+    ``((1 - p0) / (1 - p)) / (p0 / p)``, both shares clipped to [0.001, 0.999]."""
+    first_share = Y[:first].mean(axis=0).clip(1e-3, 1 - 1e-3)
+    whole = Y.mean(axis=0).clip(1e-3, 1 - 1e-3)
+    return ((1 - first_share) / (1 - whole)) / (first_share / whole)
 
 
 def context_for(
