@@ -5,6 +5,7 @@ hand-made table scenes: raising it lowers the false "afforded"."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ import pytest
 from afford.experiments.furniture_transfer import FAMILIES, GO_FORWARD
 from afford.experiments.generalisation import (
     ACTIVE,
+    PAPER_LEARNER,
     RECIPE,
     SIZES,
     TESTS,
@@ -86,7 +88,7 @@ def test_generalisation_quick_end_to_end(quick_run, experiment_cache, quick_clut
     results, folder = quick_run
     sizes = SIZES["quick"].sizes()
     rows = {r["name"]: r for r in results["rows"]}
-    assert {"clutter", RECIPE, "clutter + simple"} <= set(rows)
+    assert {"clutter", PAPER_LEARNER, RECIPE, "clutter + simple"} <= set(rows)
     assert {r["study"] for r in rows.values()} == {
         "baseline",
         "training scenes",
@@ -100,6 +102,7 @@ def test_generalisation_quick_end_to_end(quick_run, experiment_cache, quick_clut
     # The simple scenes hold simple objects only: never a table or a chair.
     simple = open_dataset(datasets / results["datasets"]["simple"])
     assert int(simple.done.sum()) == sizes["simple_episodes"] == rows[RECIPE]["n_train"]
+    assert rows[PAPER_LEARNER]["n_train"] == sizes["simple_episodes"]
     kinds = {o.kind for k in range(sizes["simple_episodes"]) for o in simple.scene(k).objects}
     assert kinds <= {"box", "sphere", "cylinder", "hanging_box"} and "hanging_box" in kinds
     # Test sets: each family's episodes hold that family; clutter's are not the training ones.
@@ -139,7 +142,18 @@ def test_generalisation_quick_end_to_end(quick_run, experiment_cache, quick_clut
     assert results["active"]["go_forward_success_rate"] == pytest.approx(outcomes.mean())
     assert rows[ACTIVE]["study"] == "training scenes"
     assert "`simple, active exploration`: the same number" in (folder / "report.md").read_text()
-    for name in ("clutter", RECIPE, ACTIVE):
+    # The recipe is `afford learn --learner hgb`'s model of the simple episodes (its file in
+    # the cache, BoostingConfig's defaults), and its row that model's scores.
+    (recipe_file,) = (experiment_cache / "models").glob(f"{Path(simple.path).stem}-hgb-*.npz")
+    saved = read_model(recipe_file)
+    assert saved.provenance["learner"]["kind"] == "hgb"
+    assert rows[RECIPE]["boosting"] == saved.provenance["learner"]["config"]
+    for name in TESTS:
+        data = open_dataset(datasets / results["tests"][name])
+        actual = np.asarray(data.outcomes[data.done]).astype(bool)
+        predicted = np.asarray(saved.model.predict(data.features[data.done])).astype(bool)
+        assert rows[RECIPE]["tests"][name] == scores(predicted, actual)
+    for name in ("clutter", PAPER_LEARNER, RECIPE, ACTIVE):
         for family in FAMILIES:
             bands = results["depth_bands"][name][family]
             assert sum(b["n"] for b in bands) == sizes["test_per_family"]
@@ -148,7 +162,8 @@ def test_generalisation_quick_end_to_end(quick_run, experiment_cache, quick_clut
             assert sum(b["false_afforded"] for b in bands) == fp
     report = (folder / "report.md").read_text()
     assert "## Where the errors are" in report
-    assert "## The recipe (`simple`) against the goal" in report
+    assert f"## The recipe (`{RECIPE}`) against the goal" in report
+    assert f"With the paper's learner on the same scenes (`{PAPER_LEARNER}`):" in report
     assert (folder / "generalisation.png").stat().st_size > 10_000
 
 

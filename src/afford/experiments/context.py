@@ -223,31 +223,42 @@ class ExperimentContext:
         C: float = 250.0,
         cv: int = 5,
         false_afforded_cost: float = 1.0,
+        boosting: Any = None,
     ) -> Learned:
         """The model learned from ``dataset`` (ReliefF top ``n_relevant``, linear SVM ``C``,
-        ``false_afforded_cost``), with its ``cv``-fold cross-validated scores; cached under
-        ``data_dir/models``."""
+        ``false_afforded_cost``; or, given ``boosting``, a :class:`~afford.learning.BoostingConfig`,
+        boosted trees as ``afford learn --learner hgb`` fits them, on one thread), with its
+        ``cv``-fold cross-validated scores; cached under ``data_dir/models``."""
         from afford.io.datasets import open_dataset
         from afford.io.models import read_model, save_model
         from afford.jsondata import json_ready
         from afford.learning import LearningConfig, learn
+        from afford.validation import to_dict
 
-        config = LearningConfig(n_relevant=n_relevant, C=C, false_afforded_cost=false_afforded_cost)
-        settings = dataclasses.asdict(config)
-        if false_afforded_cost == 1.0:
-            # Keyed as before the setting existed: models cached then are still found.
-            del settings["false_afforded_cost"]
+        if boosting is not None:
+            config: Any = boosting
+            settings = {"learner": "hgb", **to_dict(boosting)}
+            stem_kind, what = "hgb", "boosted trees"
+        else:
+            config = LearningConfig(
+                n_relevant=n_relevant, C=C, false_afforded_cost=false_afforded_cost
+            )
+            settings = dataclasses.asdict(config)
+            if false_afforded_cost == 1.0:
+                # Keyed as before the setting existed: models cached then are still found.
+                del settings["false_afforded_cost"]
+            stem_kind, what = f"n{n_relevant}", f"{n_relevant} features"
         key = cache_key({"dataset": dataset.name, "config": settings, "cv": cv})
         folder = self.data_dir / "models"
         folder.mkdir(parents=True, exist_ok=True)
-        stem = f"{dataset.stem}-n{n_relevant}-{key}"
+        stem = f"{dataset.stem}-{stem_kind}-{key}"
         model_path, scores_path = folder / f"{stem}.npz", folder / f"{stem}.json"
         if model_path.exists() and scores_path.exists():
             saved = read_model(model_path)
             model, provenance = saved.model, saved.provenance
             scores = json.loads(scores_path.read_text(encoding="utf-8"))
         else:
-            self.say(0, 1, f"learning from {dataset.name} ({n_relevant} features)")
+            self.say(0, 1, f"learning from {dataset.name} ({what})")
             with self.timed("learn"):
                 data = open_dataset(dataset)
                 done, attrs = data.done, data.attrs
@@ -261,6 +272,9 @@ class ExperimentContext:
                     scanner=attrs["scanner"],
                     robot=attrs["robot"],
                     dataset_id=attrs["dataset_id"],
+                    # One OpenMP thread: the trees do not depend on it, and on a shared
+                    # machine the threads' spin-waits slow a fit many times over.
+                    n_threads=1 if boosting is not None else None,
                 )
                 model, provenance = result.model, result.provenance
                 save_model(model, model_path, provenance=provenance, overwrite=True)

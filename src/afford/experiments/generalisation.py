@@ -15,7 +15,9 @@ episodes and a held-out clutter set, what each candidate cause is worth:
 * the **feature normalisation**: the min-max scaling fitted on the training scenes, clipped to
   [0, 1] at prediction so that a new scene's features cannot leave the range the SVM saw;
 * the **number of features** n;
-* a **stronger learner**: gradient-boosted trees on all 3900 features.
+* a **stronger learner**: gradient-boosted trees on all 3900 features, at a fixed number of
+  iterations and, the recipe (:data:`RECIPE`), as ``afford learn --learner hgb`` fits them
+  (:class:`~afford.learning.BoostingConfig`'s defaults, early stopping).
 
 Furniture never enters training; tables and chairs are only ever test scenes, explored with
 seeds apart from those the recipe was chosen on (the ``furniture`` experiment's). Every label
@@ -40,11 +42,13 @@ from afford.experiments.furniture_transfer import FAMILIES, GO_FORWARD
 from afford.experiments.generalisation_report import across_seeds
 from afford.experiments.paper import FURNITURE
 from afford.experiments.registry import ExperimentOutput, Headline, Rendered
-from afford.validation import NonNegativeInt, PositiveInt, frozen
+from afford.learning.config import BoostingConfig
+from afford.validation import NonNegativeInt, PositiveInt, frozen, to_dict
 
 __all__ = [
     "ACTIVE",
     "DEPTH_BANDS_M",
+    "PAPER_LEARNER",
     "RECIPE",
     "SIZES",
     "GeneralisationConfig",
@@ -59,9 +63,14 @@ __all__ = [
 #: The test sets: the three furniture families and held-out clutter.
 TESTS: tuple[str, ...] = (*FAMILIES, "clutter")
 
-#: The recommended recipe's variant (docs/generalisation.md): ``simple`` scenes, the paper's
-#: learner and settings.
-RECIPE = "simple"
+#: The ``simple`` scenes with the paper's learner and settings (ReliefF 320, linear SVM C = 250):
+#: the packaged ``general`` model's recipe.
+PAPER_LEARNER = "simple"
+#: The recommended recipe's variant (docs/generalisation.md): ``simple`` scenes, boosted trees
+#: as ``afford learn --learner hgb`` fits them (the packaged ``general-hgb`` model's recipe).
+RECIPE = "simple, boosted trees (--learner hgb)"
+#: The training set key of the recipe's model (the ``simple`` episodes, learned as trees).
+RECIPE_TRAIN = "simple-hgb"
 #: The variant trained on the active ``simple`` run (issue 28), and its training set's name.
 ACTIVE = "simple, active exploration"
 ACTIVE_TRAIN = "simple-active"
@@ -298,6 +307,15 @@ def _variants(sizes: Mapping[str, Any]) -> list[dict[str, Any]]:
                 **{**base, "n_relevant": int(k)},
             }
         )
+    out.append(
+        {
+            "name": RECIPE,
+            "study": "stronger learner",
+            "train": "simple",
+            **{**base, "learner": "hgb", "n_relevant": None, "C": None},
+            "boosting": to_dict(BoostingConfig()),
+        }
+    )
     if sizes["tree_iterations"]:
         for train in ("clutter", "simple"):
             out.append(
@@ -324,12 +342,15 @@ def _evaluate(
     seed: int,
     cached: Any = None,
 ) -> dict[str, Any]:
-    """The variant's scores on every test set (a model is fit unless ``cached`` is given)."""
+    """The variant's scores on every test set (a model is fit unless ``cached`` is given; an
+    ``hgb`` variant's is always given: the context's learned model)."""
     from afford.learning import LearningConfig
 
     X, Y = train
     if variant["subset"] is not None:
         X, Y = X[: variant["subset"]], Y[: variant["subset"]]
+    if variant["learner"] == "hgb" and cached is None:
+        raise ValueError(f"variant {variant['name']!r}: its learned model is not given")
     if variant["learner"] == "trees":
         predict = _fit_trees(X, Y, seed, variant["iterations"])
     else:
@@ -391,6 +412,9 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
     learned[ACTIVE_TRAIN] = ctx.learned(
         paths[ACTIVE_TRAIN], n_relevant=sizes["n_relevant"], C=sizes["C"], cv=0
     )
+    # The recipe's trees, as `afford learn simple.zarr --learner hgb --cv 0` learns them; the
+    # held-out tests, not cross-validation, compare the variants.
+    learned[RECIPE_TRAIN] = ctx.learned(paths["simple"], boosting=BoostingConfig(), cv=0)
     rows = []
     variants = _variants(sizes)
     for k, variant in enumerate(variants):
@@ -412,6 +436,8 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
 
         def compute(variant: Mapping[str, Any] = variant, reuse: bool = reuse) -> Any:
             cached = learned[variant["train"]].model if reuse else None
+            if variant["learner"] == "hgb":
+                cached = learned[RECIPE_TRAIN].model
             return _evaluate(variant, train[variant["train"]], tests, ctx.seed, cached)
 
         rows.append({**variant, **ctx.memo(f"generalisation-{variant['name']}", key, compute)})
@@ -426,17 +452,24 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             )
             for family in FAMILIES
         }
-        for name, trained in (("clutter", "clutter"), (RECIPE, "simple"), (ACTIVE, ACTIVE_TRAIN))
+        for name, trained in (
+            ("clutter", "clutter"),
+            (PAPER_LEARNER, "simple"),
+            (RECIPE, RECIPE_TRAIN),
+            (ACTIVE, ACTIVE_TRAIN),
+        )
     }
     cv = {name: learned[name].mean for name in ("clutter", "simple")}
     recipe = next(r for r in rows if r["name"] == RECIPE)
+    paper_learner = next(r for r in rows if r["name"] == PAPER_LEARNER)
     headline = [
         Headline(
-            name=f"{RECIPE} model, {family.replace('_', ' ')}: go-forward accuracy",
+            name=f"{name} model, {family.replace('_', ' ')}: go-forward accuracy",
             unit="%",
-            ours=recipe["tests"][family]["go_forward"],
+            ours=r["tests"][family]["go_forward"],
             paper=FURNITURE[family]["accuracy"],
         )
+        for name, r in ((RECIPE, recipe), (PAPER_LEARNER, paper_learner))
         for family in FAMILIES
     ]
     headline += [
@@ -469,6 +502,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
         "tests": {name: p.name for name, p in test_paths.items()},
         "held_out_seed": held_out,
         "recipe": RECIPE,
+        "paper_learner": PAPER_LEARNER,
         "cv": cv,
         "rows": rows,
         "depth_bands": bands,
@@ -493,6 +527,7 @@ def render(results: dict[str, Any], folder: Path) -> Rendered:
         seed=results["seed"],
         held_out=results["held_out_seed"],
         recipe=results["recipe"],
+        paper_learner=results.get("paper_learner"),
         bands=results["depth_bands"],
         active=results.get("active"),
     )

@@ -121,9 +121,12 @@ def body(
     recipe: str,
     bands: Mapping[str, Mapping[str, Sequence[Mapping[str, Any]]]],
     active: Mapping[str, Any] | None = None,
+    paper_learner: str | None = None,
 ) -> str:
     """The report's Markdown body (``held_out``: the test sets' seed, ``seed``: the run's;
-    ``active``: the active ``simple`` run's summary, absent from runs made before it existed)."""
+    ``active``: the active ``simple`` run's summary, absent from runs made before it existed;
+    ``paper_learner``: the variant of the recipe's scenes with the paper's learner, absent from
+    runs whose recipe was that variant)."""
     header = (
         "| variant | study | training episodes | "
         + " | ".join(f"{f.replace('_', ' ')}: go-forward / mean of 7" for f in FAMILIES)
@@ -146,7 +149,7 @@ def body(
         "|---|" + "---|" * len(FAMILIES),
     ]
     for r in rows:
-        if r["name"] in ("clutter", recipe):
+        if r["name"] in ("clutter", recipe, paper_learner):
             cells = " | ".join(str(r["tests"][f]["confusion"]) for f in FAMILIES)
             confusion.append(f"| {r['name']} | {cells} |")
     shares = ", ".join(
@@ -191,6 +194,16 @@ def body(
             "",
             "\n".join(goal_lines(rows, recipe)),
             "",
+            *(
+                [
+                    f"With the paper's learner on the same scenes (`{paper_learner}`):",
+                    "",
+                    "\n".join(goal_lines(rows, paper_learner)),
+                    "",
+                ]
+                if paper_learner is not None
+                else []
+            ),
             "## Go-forward confusion [[TN, FP], [FN, TP]]",
             "",
             "\n".join(confusion),
@@ -216,7 +229,7 @@ def active_lines(active: Mapping[str, Any] | None) -> list[str]:
         f"explore --strategy active --round {settings['round_size']} --pool {settings['pool']} "
         f"--reselect-every {settings['reselect_every']}` (the first round random, then each "
         "round's episodes the scanned candidates the model of the rounds before is least sure "
-        f"of; the recipe's learner, {active['scorer']['n_relevant']} features and C = "
+        f"of; the paper's learner, {active['scorer']['n_relevant']} features and C = "
         f"{active['scorer']['C']:g}, scores them). Go-forward succeeded in "
         f"{_pct(active['go_forward_success_rate'])} of its trials against "
         f"{_pct(active['random_go_forward_success_rate'])} of the random run's. Its model is "
