@@ -40,3 +40,23 @@ def test_a_file_of_that_name_wins(tmp_path):
         assert str(model_path("model.npz")) == "model.npz"
     finally:
         os.chdir(here)
+
+
+def test_the_recipe_model_is_boosted_trees_on_the_same_simple_episodes():
+    path = model_path("general-hgb")
+    assert path.is_file() and path.name == PACKAGED_MODELS["general-hgb"]
+    assert path.stat().st_size < 2_000_000  # 7 x 50-100 trees as arrays
+    saved = read_model("general-hgb")
+    assert saved.provenance["learner"]["kind"] == "hgb"
+    linear = read_model("general")
+    assert saved.provenance["training"] == linear.provenance["training"]
+    assert saved.provenance["training"]["dataset_id"] == GENERAL_DATASET_ID
+    model = saved.model
+    assert len(model.behaviours_) == 7 and model.n_features_in_ == 3900
+    from afford.sim import Scene
+    from afford.sim.scanner import scan
+    from afford.sim.world import World
+
+    # The floor of an empty scene: every behaviour is afforded, as `general` says too.
+    image = scan(World(Scene(objects=())), rng=np.random.default_rng(0))
+    assert model.predict_image(image).tolist() == linear.model.predict_image(image).tolist()

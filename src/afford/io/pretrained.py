@@ -1,5 +1,6 @@
-"""Models that ship with afford, by name: ``general``, the recommended recipe's model, and
-``rooms`` and ``rooms-svm``, the models for office rooms.
+"""Models that ship with afford, by name: ``general-hgb``, the recommended recipe's model, and
+``general``, the same scenes with the paper's learner, for furniture and single things; ``rooms``
+and ``rooms-svm``, the models for office rooms.
 
 Wherever a model file is expected (``afford predict MODEL``, ``afford evaluate MODEL``,
 ``afford navigate --model``, :func:`afford.io.models.read_model`), a name of
@@ -14,9 +15,20 @@ settings (ReliefF top 320, linear SVM C = 250), by
     afford explore --sampler simple --episodes 5000 --seed 0 --out simple.zarr
     afford learn simple.zarr --out general.npz
 
-It is the model that generalises to furniture never seen in training (docs/generalisation.md)
-and the default of ``afford predict``-style use on a new sensor. Its file records its training
-data, settings and the versions that made it, like every model file.
+It generalises to furniture never seen in training (docs/generalisation.md). Its file records
+its training data, settings and the versions that made it, like every model file.
+
+``general-hgb`` is boosted trees (the ``hgb`` kind, ``BoostingConfig()``) on the same 5000
+episodes, the recommended recipe (docs/generalisation.md, "The recipe"): on furniture never
+seen it is the better of the two (the ``generalisation`` experiment, seeds 0-2), at about
+1.4 x ``general``'s prediction time and a fit of minutes rather than seconds:
+
+.. code-block:: bash
+
+    afford learn simple.zarr --learner hgb --cv 0 --out general-hgb.npz
+
+``general``, linear, is the one ``--learn-online`` and the paper's own analyses (a margin
+per behaviour, the relevant features) can use.
 
 ``rooms`` is boosted trees (the ``hgb`` kind, ``BoostingConfig()``) on those 5000 ``simple``
 episodes and 1500 ``office`` episodes from poses near things and walls; ``rooms-svm`` is
@@ -54,12 +66,14 @@ __all__ = [
 #: Name -> file in ``afford/pretrained/``.
 PACKAGED_MODELS: dict[str, str] = {
     "general": "general.npz",
+    "general-hgb": "general-hgb.npz",
     "rooms": "rooms.npz",
     "rooms-svm": "rooms-svm.npz",
 }
 
-#: The ``dataset_id`` of the 5000 ``simple`` episodes of seed 0 that ``general`` was learned
-#: from (``afford info simple.zarr`` prints it; the model file records it as its training data).
+#: The ``dataset_id`` of the 5000 ``simple`` episodes of seed 0 that ``general`` and
+#: ``general-hgb`` were learned from (``afford info simple.zarr`` prints it; the model files
+#: record it as their training data).
 GENERAL_DATASET_ID = "27e1f180b82d2292"
 
 #: The ``dataset_id`` of each dataset ``rooms`` and ``rooms-svm`` were learned from, in order
