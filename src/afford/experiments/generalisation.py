@@ -519,7 +519,7 @@ def render(results: dict[str, Any], folder: Path) -> Rendered:
     from afford.experiments.generalisation_report import body, figure
 
     rows = results["rows"]
-    figure(rows, Path(folder) / "generalisation.png")
+    figure(rows, Path(folder) / "generalisation.png", recipe=results["recipe"])
     markdown = body(
         rows,
         results["sizes"],

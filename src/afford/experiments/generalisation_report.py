@@ -251,8 +251,9 @@ def band_lines(bands: Mapping[str, Mapping[str, Sequence[Mapping[str, Any]]]]) -
     return lines
 
 
-def figure(rows: Sequence[Mapping[str, Any]], path: Any) -> None:
-    """Go-forward accuracy of every variant on each test set, the paper's as lines."""
+def figure(rows: Sequence[Mapping[str, Any]], path: Any, recipe: str | None = None) -> None:
+    """Go-forward accuracy of every variant on each test set, the paper's as lines; the
+    baseline grey, the ``recipe`` green."""
     from matplotlib.figure import Figure
 
     from afford._files import atomic_savefig
@@ -263,7 +264,14 @@ def figure(rows: Sequence[Mapping[str, Any]], path: Any) -> None:
     y = np.arange(len(rows))
     for ax, test in zip(axes, tests, strict=True):
         values = [100 * r["tests"][test]["go_forward"] for r in rows]
-        colours = ["tab:gray" if r["study"] == "baseline" else "tab:blue" for r in rows]
+        colours = [
+            "tab:gray"
+            if r["study"] == "baseline"
+            else "tab:green"
+            if r["name"] == recipe
+            else "tab:blue"
+            for r in rows
+        ]
         ax.barh(y, values, color=colours)
         if test in FURNITURE:
             ax.axvline(100 * FURNITURE[test]["accuracy"], color="tab:red", lw=1, label="paper")
