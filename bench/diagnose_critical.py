@@ -33,6 +33,8 @@ Parts (``--parts``, default all):
     Active exploration as the lever: the learner on an active run of ``--episodes`` (rounds of
     ``--round``, a pool of two rounds, the experiment's learner scoring) against the random run
     of the same size, each read on every noise draw of the sweep (the MAE per draw and its mean).
+    ``--learner hgb``: boosted trees (``afford learn --learner hgb``) as that learner, read at
+    log-odds 0 and at the training episodes' prior log-odds.
 
 Run (from the repository root; ``nice`` it on a shared machine)::
 
@@ -554,12 +556,50 @@ def draws_mae(rows, values, F, X, Y, e, costs=None) -> dict[str, Any]:
     }
 
 
+def draws_mae_trees(rows, values, F, X, Y, e) -> dict[str, Any]:
+    """Boosted trees (``afford learn --learner hgb``: ``BoostingConfig``'s defaults, one thread)
+    fitted on (X, Y), read on every noise draw of the sweep as :func:`draws_mae` reads the
+    paper's learner: afforded where the log-odds are above 0, and (``prior_threshold``) above
+    the log-odds of the behaviour's success share in the training episodes, the reading that
+    leaves out the prior the trees' probabilities carry."""
+    from afford.learning import BoostedAffordanceModel, BoostingConfig
+
+    model = BoostedAffordanceModel(BoostingConfig(), n_threads=1).fit(X, Y.astype(np.int8))
+    n_scenes, scans = F.shape[:2]
+    flat = F.reshape(-1, F.shape[-1])
+    margins = np.asarray(model.decision_function(flat)).reshape(n_scenes, scans, 7)
+    share = Y.mean(axis=0).clip(1e-3, 1 - 1e-3)
+    prior = np.log(share / (1 - share))
+
+    def read(threshold: np.ndarray | float) -> dict[str, Any]:
+        draws = [_rows_mae(rows, values, margins[:, d] > threshold, e) for d in range(scans)]
+        return {
+            "draws": draws,
+            "mean_mae": round(float(np.mean([d["mae"] for d in draws])), 3),
+            "mean_inner3": round(float(np.mean([d["inner3"] for d in draws])), 3),
+            "mean_signed": round(float(np.mean([d["signed"] for d in draws])), 3),
+        }
+
+    return {
+        **read(0.0),
+        "prior_threshold": read(prior),
+        "n_trees": [int(n) for n in model.n_trees_],
+    }
+
+
 def part_active(
-    seed: int, datasets: dict[str, Path], scans: int, cache: Path, episodes: int, round_size: int
+    seed: int,
+    datasets: dict[str, Path],
+    scans: int,
+    cache: Path,
+    episodes: int,
+    round_size: int,
+    learner: str = "svm",
 ) -> dict[str, Any]:
-    """Active exploration as the lever: the paper's learner on an active run of ``episodes``
-    (rounds of ``round_size``, a pool of two rounds, the experiment's learner as the scorer)
-    against the random run of the same size, both read on every draw of the sweep."""
+    """Active exploration as the lever: the paper's learner (``learner="svm"``) or boosted trees
+    (``"hgb"``) on an active run of ``episodes`` (rounds of ``round_size``, a pool of two
+    rounds, the experiment's learner as the scorer) against the random run of the same size,
+    both read on every draw of the sweep."""
     from afford.io.datasets import open_dataset
     from afford.learning import LearningConfig
 
@@ -581,17 +621,18 @@ def part_active(
         F = sweep_scans(name, seed, r, scans, cache)
         values = np.asarray(r["sweep"]["values"], dtype=float)
         rows = r[e["rows"]]
-        res: dict[str, Any] = {"episodes": episodes, "round_size": round_size}
+        res: dict[str, Any] = {"episodes": episodes, "round_size": round_size, "learner": learner}
         for strategy, path in paths.items():
             data = open_dataset(path)
             done = np.flatnonzero(data.done)[:episodes]
             X = np.asarray(data.features[done], dtype=np.float32)
             Y = (np.asarray(data.outcomes)[done] == 1).astype(np.int64)
+            read = draws_mae_trees if learner == "hgb" else draws_mae
             res[strategy] = {
-                **draws_mae(rows, values, F, X, Y, e),
+                **read(rows, values, F, X, Y, e),
                 "success_rate": [round(float(s), 4) for s in Y.mean(axis=0)],
             }
-            if strategy == "active":
+            if strategy == "active" and learner == "svm":
                 # The chosen rounds are enriched in failures; the first round is random, an
                 # unbiased estimate of the success rate the robot can make itself. Weighting
                 # each class by its random share over its active share undoes the shift.
@@ -648,6 +689,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--parts", default="committed,training,scans,model,active")
     parser.add_argument("--subsets", default="192,384", help="learning-curve sizes")
     parser.add_argument("--round", type=int, default=128, help="active part: episodes per round")
+    parser.add_argument(
+        "--learner", choices=("svm", "hgb"), default="svm", help="active part: the sweep's model"
+    )
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     seeds = [int(s) for s in args.seeds.split(",")]
@@ -677,7 +721,7 @@ def main(argv: list[str] | None = None) -> int:
             )
         if "active" in parts:
             report.setdefault("active", {})[seed] = part_active(
-                seed, data, args.scans, args.cache, args.episodes, args.round
+                seed, data, args.scans, args.cache, args.episodes, args.round, args.learner
             )
     write_report(report, args.json)
     return 0
