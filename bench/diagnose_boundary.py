@@ -12,7 +12,9 @@ trained on:
   (10,000 interactions: does data near the boundary keep helping?);
 * more features than Figure 15's largest n (640, 1280: is it the features?);
 * a cost of 2 on a false "afforded" (``LearningConfig.false_afforded_cost``: is it the prior?
-  most errors are boxes called traversable).
+  most errors are boxes called traversable);
+* with ``--learner hgb``, instead: boosted trees on all 3900 features (``afford learn --learner
+  hgb``'s, one thread) on the random run, the active run and both (is it the learner?).
 
 Each row: the accuracy on the boxes, the balanced accuracy, and the false "afforded" and false
 "blocked" counts. Run (from the repository root, with the ``boundary`` experiment's data
@@ -66,11 +68,17 @@ def training(path: Path, first: int | None = None) -> tuple[np.ndarray, np.ndarr
 
 
 def score(X: np.ndarray, y: np.ndarray, F: np.ndarray, truth: np.ndarray, **settings: Any):
-    from afford.learning import LearningConfig
+    """The go-forward classifier fitted on (X, y), scored on the boxes: the experiment's
+    (``LearningConfig(**settings)``), or with ``learner="hgb"`` boosted trees."""
+    from afford.learning import BoostingConfig, LearningConfig
+    from afford.learning.boosting import BoostedBehaviourClassifier
     from afford.learning.pipeline import BehaviourClassifier
 
     started = time.perf_counter()
-    classifier = BehaviourClassifier(LearningConfig(**settings)).fit(X, y)
+    if settings.get("learner") == "hgb":
+        classifier = BoostedBehaviourClassifier(BoostingConfig(), n_threads=1).fit(X, y)
+    else:
+        classifier = BehaviourClassifier(LearningConfig(**settings)).fit(X, y)
     predicted = classifier.predict(F) == 1
     recall = [float(np.mean(predicted[truth == v] == v)) for v in (False, True)]
     return {
@@ -87,6 +95,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--data", type=Path, required=True, help="the boundary run's data dir")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument(
+        "--learner", choices=("svm", "hgb"), default="svm", help="the rows' go-forward classifier"
+    )
     args = parser.parse_args(argv)
     folder = args.data / "datasets"
     found = {
@@ -108,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     rows: list[dict[str, Any]] = []
 
     def add(name: str, X: np.ndarray, y: np.ndarray, **settings: Any) -> None:
-        settings = {"C": 250.0, **settings}
+        settings = settings if settings.get("learner") == "hgb" else {"C": 250.0, **settings}
         row = {
             "training": name,
             "episodes": int(len(y)),
@@ -118,6 +129,15 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
         print(json.dumps(row), file=sys.stderr, flush=True)
 
+    if args.learner == "hgb":
+        X, y = training(random_path)
+        Xa, ya = training(active_path)
+        add("random", X, y, learner="hgb")
+        add("active", Xa, ya, learner="hgb")
+        add("random + active", np.concatenate([X, Xa]), np.concatenate([y, ya]), learner="hgb")
+        report = {"seed": args.seed, "boxes": int(truth.size), "inside": int(np.sum(~truth))}
+        write_report({**report, "rows": rows}, args.json)
+        return 0
     for first in (1250, 2500, None):
         X, y = training(random_path, first)
         add("random", X, y, n_relevant=320)
