@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -458,3 +459,40 @@ def test_active_side_reads_the_same_sweep_with_its_own_model(runs, name, experim
         else pytest.approx(active[f"mae_{unit}"] * (1 if unit == "deg" else 100))
     )
     assert "## Active exploration, side by side" in (out / name / "report.md").read_text()
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_active_side_is_also_read_by_boosted_trees_of_the_active_run(runs, name, experiment_cache):
+    from afford.experiments.sweep_active import merged_rows
+    from afford.io.models import read_model
+
+    out, results = runs
+    results = results[name]
+    key, unit, _build = KINDS[name]
+    active = results["active"]
+    trees = active["trees"]
+    assert trees["learner"]["kind"] == "hgb"
+    # Learned from the active run itself (the context's cached model file), as the SVM side is.
+    stem = Path(active["dataset"]).stem
+    (path,) = (experiment_cache / "models").glob(f"{stem}-hgb-*.npz")
+    saved = read_model(path)
+    assert saved.provenance["learner"] == trees["learner"]
+    assert saved.provenance["training"]["n_samples"] == results["sizes"]["episodes"]
+    rows, values = results[key], results["sweep"]["values"]
+    assert [(r["orientation_deg"], r["behaviour_index"]) for r in trees["rows"]] == [
+        (r["orientation_deg"], r["behaviour_index"]) for r in rows
+    ]
+    for mine in trees["rows"]:
+        refused = [v for v, c in zip(values, mine["predicted_outcomes"], strict=True) if c == "0"]
+        assert mine[f"predicted_{unit}"] == (refused[0] if refused else None)
+    errors = [
+        abs(r[f"predicted_{unit}"] - r[f"actual_{unit}"])
+        for r in merged_rows(rows, trees, unit)
+        if r[f"predicted_{unit}"] is not None and r[f"actual_{unit}"] is not None
+    ]
+    assert trees[f"mae_{unit}"] == (pytest.approx(np.mean(errors)) if errors else None)
+    quantity = "slope" if name == "ramps" else "width"
+    heads = {h["name"]: h for h in results["headline"]}
+    assert f"critical {quantity} MAE, active exploration, boosted trees" in heads
+    report = (out / name / "report.md").read_text()
+    assert "| MAE | random (the paper's setup) | active | active, trees |" in report

@@ -8,8 +8,12 @@ the same sweep: the same scenes, the same scans and noise, the same physics (the
 cached by its label, so nothing is run twice); only the predictions differ. The report sets
 the two side by side (:func:`active_markdown`).
 
-The active model is not cross-validated: its episodes are chosen near the boundary, so their
-accuracy says nothing about a random scene's; the sweep is the comparison.
+The active run is also learned by boosted trees (``afford learn --learner hgb``,
+``BoostingConfig``'s defaults), read on the same sweep (``active["trees"]``): the learner is
+the other lever measured (docs/experiments.md, "What keeps the critical values off").
+
+The active models are not cross-validated: their episodes are chosen near the boundary, so
+their accuracy says nothing about a random scene's; the sweep is the comparison.
 """
 
 from __future__ import annotations
@@ -29,7 +33,14 @@ from afford.experiments.critical import (
 )
 from afford.experiments.formatting import percent
 
-__all__ = ["active_markdown", "active_settings", "active_side", "merged_rows", "run_settings"]
+__all__ = [
+    "active_markdown",
+    "active_settings",
+    "active_side",
+    "merged_rows",
+    "run_settings",
+    "sweep_errors",
+]
 
 
 def active_settings(round_size: int, *, n_relevant: int, C: float) -> dict[str, Any]:
@@ -81,26 +92,47 @@ def active_side(
         behaviour, the active run's trials), ``rows`` (per orientation and behaviour:
         ``orientation_deg``, ``behaviour``, ``behaviour_index``, ``predicted_<unit>``,
         ``predicted_outcomes``), ``mae_<unit>``, ``mae_<unit>_by_behaviour``,
-        ``mae_<unit>_three_behaviours``.
+        ``mae_<unit>_three_behaviours``, ``relative_error`` (:func:`sweep_errors`); ``trees``:
+        the same for boosted trees learned from the active run, and their ``learner``.
     """
     from afford.io.datasets import open_dataset
+    from afford.learning import BoostingConfig
+    from afford.learning.workflow import learner_of
 
     sizes, u = ctx.sizes, spec.unit
     settings = active_settings(sizes["active_round"], n_relevant=sizes["n_relevant"], C=sizes["C"])
     path = ctx.dataset(spec.sampler, int(sizes["episodes"]), active=settings)
     learned = ctx.learned(path, n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"]), cv=0)
-    rows = read(learned.model)
-    for mine, theirs in zip(rows, random_rows, strict=True):
-        # The same sweep: the physics' side must agree cell for cell.
-        if mine[f"actual_{u}"] != theirs[f"actual_{u}"]:
-            raise RuntimeError(f"{spec.name}: the active side's sweep differs from the random one")
+    trees = ctx.learned(path, boosting=BoostingConfig(), cv=0)
+
+    def read_checked(model: Any) -> list[dict[str, Any]]:
+        rows = read(model)
+        for mine, theirs in zip(rows, random_rows, strict=True):
+            # The same sweep: the physics' side must agree cell for cell.
+            if mine[f"actual_{u}"] != theirs[f"actual_{u}"]:
+                raise RuntimeError(f"{spec.name}: the active side's sweep differs from the random")
+        return rows
+
     data = open_dataset(path)
     success = np.asarray(data.outcomes)[data.done].astype(np.float64).mean(axis=0)
-    keep = ("orientation_deg", "behaviour", "behaviour_index", f"predicted_{u}")
     return {
         "dataset": path.name,
         "settings": run_settings(settings),
         "success_rate": [float(s) for s in success],
+        **sweep_errors(read_checked(learned.model), u),
+        "trees": {
+            "learner": learner_of(BoostingConfig()),
+            **sweep_errors(read_checked(trees.model), u),
+        },
+    }
+
+
+def sweep_errors(rows: Sequence[Mapping[str, Any]], u: str) -> dict[str, Any]:
+    """A model's reading of the sweep: its ``rows`` (per orientation and behaviour, the
+    prediction), ``mae_<u>``, ``mae_<u>_by_behaviour``, ``mae_<u>_three_behaviours`` and
+    ``relative_error``."""
+    keep = ("orientation_deg", "behaviour", "behaviour_index", f"predicted_{u}")
+    return {
         "rows": [
             {**{k: r[k] for k in keep}, "predicted_outcomes": r["predicted_outcomes"]} for r in rows
         ],
@@ -134,10 +166,8 @@ def active_markdown(
     u = spec.unit
     rows = results[spec.rows_key]
     merged = merged_rows(rows, active, u)
-    random_by, active_by = results[f"mae_{u}_by_behaviour"], active[f"mae_{u}_by_behaviour"]
-    random_three = results[f"mae_{u}_three_behaviours"]
-    active_three = active[f"mae_{u}_three_behaviours"]
     settings = active["settings"]
+    trees = active.get("trees")
     lines = [
         "## Active exploration, side by side (beyond the paper)",
         "",
@@ -150,23 +180,54 @@ def active_markdown(
         + ", ".join(f"{100 * s:.1f} %" for s in active["success_rate"])
         + "): it spends them nearer the boundary.",
         "",
-        "| MAE | random (the paper's setup) | active |",
-        "|---|---:|---:|",
-        f"| all seven behaviours | {fmt(results[f'mae_{u}'])} | {fmt(active[f'mae_{u}'])} |",
+        *(
+            [
+                "The active run is also learned by boosted trees (`afford learn --learner "
+                "hgb`, `BoostingConfig`'s defaults, on every feature; column `active, trees`).",
+                "",
+            ]
+            if trees
+            else []
+        ),
+        "| MAE | random (the paper's setup) | active |" + (" active, trees |" if trees else ""),
+        "|---|---:|---:|" + ("---:|" if trees else ""),
     ]
+
+    def row(label: str, cells: Sequence[str]) -> str:
+        return f"| {label} | " + " | ".join(cells[: 3 if trees else 2]) + " |"
+
+    sides = [results, active, trees or {}]
+    lines.append(row("all seven behaviours", [fmt(side.get(f"mae_{u}")) for side in sides]))
     for reading in PAPER_READINGS:
         lines.append(
-            f"| {reading} | {fmt(random_three[reading]['mae'])} | "
-            f"{fmt(active_three[reading]['mae'])} |"
+            row(
+                reading,
+                [
+                    fmt(side[f"mae_{u}_three_behaviours"][reading]["mae"]) if side else "-"
+                    for side in sides
+                ],
+            )
         )
     for name in BEHAVIOUR_NAMES:
-        lines.append(f"| {name} | {fmt(random_by[name]['mae'])} | {fmt(active_by[name]['mae'])} |")
+        lines.append(
+            row(
+                name,
+                [
+                    fmt(side[f"mae_{u}_by_behaviour"][name]["mae"]) if side else "-"
+                    for side in sides
+                ],
+            )
+        )
     paper = percent(results["paper_relative_error"]["error"])
     for label in ("all seven", "turn-20, turn+0, turn+20"):
         lines.append(
-            f"| relative error, {label} (the paper's: {paper}) | "
-            f"{percent(results['relative_error'][label]['error'])} | "
-            f"{percent(active['relative_error'][label]['error'])} |"
+            row(
+                f"relative error, {label} (the paper's: {paper})",
+                [
+                    percent(side["relative_error"][label]["error"]) if side else "-"
+                    for side in sides
+                ],
+            )
         )
     lines += [
         "",

@@ -371,12 +371,16 @@ def _headline(
     )
     if active is not None:
         inner = next(iter(PAPER_READINGS))
+        sides = [("active exploration", active)]
+        if "trees" in active:  # after the SVM's rows, as above
+            sides.append(("active exploration, boosted trees", active["trees"]))
         for name, value in (
-            ("active exploration", active[f"mae_{spec.unit}"]),
-            (
-                f"active exploration, {inner}",
-                active[f"mae_{spec.unit}_three_behaviours"][inner]["mae"],
-            ),
+            pair
+            for label, side in sides
+            for pair in (
+                (label, side[f"mae_{spec.unit}"]),
+                (f"{label}, {inner}", side[f"mae_{spec.unit}_three_behaviours"][inner]["mae"]),
+            )
         ):
             heads.append(
                 Headline(
