@@ -220,6 +220,15 @@ def test_boundary_active_side(runs, experiment_cache):
     assert head["ours"] == active["by_n"][-1]["accuracy"] and head["paper"] == 0.85
     report = (out / "boundary" / "report.md").read_text()
     assert "## Active exploration, side by side" in report
+    # Boosted trees trained on each run, scored on the same boxes.
+    trees = active["trees"]
+    assert trees["learner"]["kind"] == "hgb"
+    for side in ("random", "active"):
+        t = trees[side]
+        errors = t["false_afforded"] + t["false_blocked"]
+        assert t["accuracy"] == pytest.approx(1 - errors / boundary["n_boxes"])
+        assert headline[f"boundary accuracy, boosted trees, {side}"]["ours"] == t["accuracy"]
+    assert "| trees trained on | accuracy |" in report
 
 
 def test_boundary_160_features_is_body_size_model(runs, tmp_path, experiment_cache):

@@ -396,7 +396,7 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
                 "cv_baseline": c["cv_baseline"],
             }
         )
-    active = active_boundary(ctx, F, y, rows)
+    active = active_boundary(ctx, F, y, rows, random_dataset=dataset)
     last = np.asarray(classifiers[-1]["predicted"], dtype=bool)
     start = 0
     boxes_json: dict[str, Any] = {}
@@ -450,6 +450,14 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             ours=None if at_most is None else at_most["accuracy"],
             paper=BOUNDARY_ACCURACY[most],
         )
+    )
+    headline.extend(
+        Headline(
+            name=f"boundary accuracy, boosted trees, {side}",
+            unit="%",
+            ours=active["trees"][side]["accuracy"],
+        )
+        for side in ("random", "active")
     )
     results = {
         "dataset": dataset.name,

@@ -5,7 +5,10 @@ hanging sampler of the same size (``afford explore --strategy active``: a random
 then each round's episodes the scanned candidates the model so far is least sure of), tested
 on the same boxes near the collision boundary (the same scenes, scans and physics). Not
 cross-validated: its episodes are chosen near the boundary, so their own accuracy says nothing
-of a random scene's.
+of a random scene's. Boosted trees on every feature (``afford learn --learner hgb``'s go-forward
+model), trained on the random and on the active run, are scored on the same boxes beside them:
+the learner is the other lever measured (docs/experiments.md, "What keeps the critical values
+off").
 """
 
 from __future__ import annotations
@@ -24,7 +27,11 @@ __all__ = ["active_boundary", "active_boundary_markdown"]
 
 
 def active_boundary(
-    ctx: Any, features: np.ndarray, success: np.ndarray, random_rows: list[dict[str, Any]]
+    ctx: Any,
+    features: np.ndarray,
+    success: np.ndarray,
+    random_rows: list[dict[str, Any]],
+    random_dataset: Any = None,
 ) -> dict[str, Any]:
     """The active side of ``boundary``.
 
@@ -38,18 +45,24 @@ def active_boundary(
         Go-forward in the physics at each box.
     random_rows : list of dict
         The random side's ``by_n`` rows (their ``n``, in order).
+    random_dataset : path, optional
+        The random side's dataset: given, boosted trees are trained on it and on the active
+        run (``trees``).
 
     Returns
     -------
     dict
         ``dataset``, ``settings`` (round, pool, re-selection, the scorer's features),
         ``success_rate`` (go-forward in the active run's trials), ``by_n`` (per n:
-        ``accuracy``, ``balanced_accuracy``, ``false_afforded``, ``false_blocked``).
+        ``accuracy``, ``balanced_accuracy``, ``false_afforded``, ``false_blocked``);
+        ``trees``: ``learner`` and, for ``random`` and ``active``, the same scores.
     """
     from afford.io.datasets import open_dataset
-    from afford.learning import LearningConfig
+    from afford.learning import BoostingConfig, LearningConfig
+    from afford.learning.boosting import BoostedBehaviourClassifier
     from afford.learning.evaluation import behaviour_scores
     from afford.learning.pipeline import BehaviourClassifier
+    from afford.learning.workflow import learner_of
 
     sizes = ctx.sizes
     settings = active_settings(
@@ -60,35 +73,59 @@ def active_boundary(
     boxes = np.asarray(features)
     y = np.asarray(success, dtype=bool)
 
-    def compute() -> dict[str, Any]:
-        data = open_dataset(path)
+    def go_forward(dataset: Any) -> tuple[np.ndarray, np.ndarray]:
+        data = open_dataset(dataset)
         done = np.asarray(data.done)
         X = np.asarray(data.features[:][done])
-        labels = np.asarray(data.outcomes[:][done])[:, GO_FORWARD].astype(np.int64)
+        return X, np.asarray(data.outcomes[:][done])[:, GO_FORWARD].astype(np.int64)
+
+    def scored(model: Any) -> dict[str, Any]:
+        predicted = model.predict(boxes) == 1
+        scores = behaviour_scores(y, predicted, majority=int(np.argmax(model.class_counts_)))
+        return {
+            "accuracy": scores["accuracy"],
+            "balanced_accuracy": scores["balanced_accuracy"],
+            "false_afforded": int(np.sum(predicted & ~y)),
+            "false_blocked": int(np.sum(~predicted & y)),
+        }
+
+    def compute() -> dict[str, Any]:
+        X, labels = go_forward(path)
         config = LearningConfig(C=float(sizes["C"]))
         rows = []
         for row in random_rows:
             n = int(row["n"])
             model = BehaviourClassifier(dataclasses.replace(config, n_relevant=n)).fit(X, labels)
-            predicted = model.predict(boxes) == 1
-            scores = behaviour_scores(y, predicted, majority=int(np.argmax(model.class_counts_)))
-            rows.append(
-                {
-                    "n": n,
-                    "accuracy": scores["accuracy"],
-                    "balanced_accuracy": scores["balanced_accuracy"],
-                    "false_afforded": int(np.sum(predicted & ~y)),
-                    "false_blocked": int(np.sum(~predicted & y)),
-                }
-            )
+            rows.append({"n": n, **scored(model)})
         return {"success_rate": float(labels.mean()), "by_n": rows}
 
     found = ctx.memo("boundary-active-classifiers", key, compute)
-    return {
+    out = {
         "dataset": path.name,
         "settings": {**run_settings(settings), "scorer_n_relevant": settings["scorer"].n_relevant},
         **found,
     }
+    if random_dataset is not None:
+        learner = learner_of(BoostingConfig())
+
+        def compute_trees() -> dict[str, Any]:
+            # One OpenMP thread: the trees do not depend on it (docs/learning.md).
+            return {
+                side: scored(
+                    BoostedBehaviourClassifier(BoostingConfig(), n_threads=1).fit(
+                        *go_forward(dataset)
+                    )
+                )
+                for side, dataset in (("random", random_dataset), ("active", path))
+            }
+
+        trees_key = {
+            "datasets": [random_dataset.name, path.name],
+            "n_grid": sizes["n_grid"],
+            "learner": learner,
+        }
+        out["trees"] = {"learner": learner, **ctx.memo("boundary-trees", trees_key, compute_trees)}
+    return out
 
 
 def active_boundary_markdown(results: Mapping[str, Any]) -> list[str]:
@@ -122,4 +159,21 @@ def active_boundary_markdown(results: Mapping[str, Any]) -> list[str]:
             f"{percent(mine['balanced_accuracy'])} | {percent(r['balanced_accuracy'])} | "
             f"{mine['false_afforded']} | {r['false_afforded']} |"
         )
+    trees = active.get("trees")
+    if trees is not None:
+        lines += [
+            "",
+            "Boosted trees on every feature (`afford learn --learner hgb`'s go-forward model, "
+            "`BoostingConfig`'s defaults), trained on each run, on the same boxes:",
+            "",
+            "| trees trained on | accuracy | balanced | predicted traversable, fails | "
+            "predicted blocked, passes |",
+            "|---|---:|---:|---:|---:|",
+        ]
+        for side in ("random", "active"):
+            t = trees[side]
+            lines.append(
+                f"| {side} | {percent(t['accuracy'])} | {percent(t['balanced_accuracy'])} | "
+                f"{t['false_afforded']} | {t['false_blocked']} |"
+            )
     return lines
