@@ -21,7 +21,7 @@ its training data, settings and the versions that made it, like every model file
 ``general-hgb`` is boosted trees (the ``hgb`` kind, ``BoostingConfig()``) on the same 5000
 episodes, the recommended recipe (docs/generalisation.md, "The recipe"): on furniture never
 seen it is the better of the two (the ``generalisation`` experiment, seeds 0-2), at about
-1.4 x ``general``'s prediction time and a fit of minutes rather than seconds:
+1.4 x ``general``'s prediction time and a fit of about four minutes on one thread:
 
 .. code-block:: bash
 
