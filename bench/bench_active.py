@@ -39,10 +39,11 @@ def _explore(out: Path, args: argparse.Namespace, strategy: str) -> dict[str, fl
     """One explore call: its wall and CPU seconds, the wall seconds of its episodes after the
     first round (from the first progress report past it to the end), and the seconds its driver
     spent relearning."""
-    from afford.data import active, explore
+    from afford.data import explore, selection
 
     learning = [0.0]
-    relearn = active.relearn
+    # The driver's loop (afford.data.selection.stages) calls it by this name.
+    relearn = selection.relearn
 
     def timed(*a, **k):
         start = time.perf_counter()
@@ -62,7 +63,7 @@ def _explore(out: Path, args: argparse.Namespace, strategy: str) -> dict[str, fl
         if done >= args.round and not past_first:
             past_first.append((time.perf_counter(), done))
 
-    active.relearn = timed
+    selection.relearn = timed
     try:
         start, cpu = time.perf_counter(), _cpu_s()
         explore(
@@ -84,7 +85,7 @@ def _explore(out: Path, args: argparse.Namespace, strategy: str) -> dict[str, fl
             "relearning": learning[0],
         }
     finally:
-        active.relearn = relearn
+        selection.relearn = relearn
 
 
 def _params(items: list[str], sampler: str) -> dict:
