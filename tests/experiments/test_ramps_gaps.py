@@ -418,10 +418,31 @@ def test_every_reported_number_is_in_results(runs, name):
     assert not missing, f"{name}: numbers in report.md not in results.json: {missing}"
 
 
-@pytest.mark.parametrize("name", KINDS)
-def test_active_side_reads_the_same_sweep_with_its_own_model(runs, name, experiment_cache):
+def check_sweep_reading(results, side, key, unit):
+    """A model's reading of the random side's sweep (``side``: the active SVM's or trees'):
+    cell for cell the same cells, each predicted critical value the first value its own
+    predictions refuse, its MAE that of its predictions against the physics."""
     from afford.experiments.sweep_active import merged_rows
+
+    rows, values = results[key], results["sweep"]["values"]
+    assert [(r["orientation_deg"], r["behaviour_index"]) for r in side["rows"]] == [
+        (r["orientation_deg"], r["behaviour_index"]) for r in rows
+    ]
+    for mine in side["rows"]:
+        refused = [v for v, c in zip(values, mine["predicted_outcomes"], strict=True) if c == "0"]
+        assert mine[f"predicted_{unit}"] == (refused[0] if refused else None)
+    errors = [
+        abs(r[f"predicted_{unit}"] - r[f"actual_{unit}"])
+        for r in merged_rows(rows, side, unit)
+        if r[f"predicted_{unit}"] is not None and r[f"actual_{unit}"] is not None
+    ]
+    assert side[f"mae_{unit}"] == (pytest.approx(np.mean(errors)) if errors else None)
+
+
+@pytest.mark.parametrize("name", KINDS)
+def test_active_side_reads_the_same_sweep_with_its_own_models(runs, name, experiment_cache):
     from afford.io.datasets import open_dataset
+    from afford.io.models import read_model
 
     out, results = runs
     results = results[name]
@@ -429,22 +450,7 @@ def test_active_side_reads_the_same_sweep_with_its_own_model(runs, name, experim
     active = results["active"]
     assert active["settings"] == {"round_size": 150, "pool": 300, "reselect_every": 4}
     assert "-active-" in active["dataset"] and active["dataset"] != results["dataset"]
-    rows, values = results[key], results["sweep"]["values"]
-    assert len(active["rows"]) == len(rows)
-    for mine, theirs in zip(active["rows"], rows, strict=True):
-        assert (mine["orientation_deg"], mine["behaviour_index"]) == (
-            theirs["orientation_deg"],
-            theirs["behaviour_index"],
-        )
-        # Its predicted critical value is the first value its own predictions refuse.
-        refused = [v for v, c in zip(values, mine["predicted_outcomes"], strict=True) if c == "0"]
-        assert mine[f"predicted_{unit}"] == (refused[0] if refused else None)
-    errors = [
-        abs(r[f"predicted_{unit}"] - r[f"actual_{unit}"])
-        for r in merged_rows(rows, active, unit)
-        if r[f"predicted_{unit}"] is not None and r[f"actual_{unit}"] is not None
-    ]
-    assert active[f"mae_{unit}"] == (pytest.approx(np.mean(errors)) if errors else None)
+    check_sweep_reading(results, active, key, unit)
     # A real active run of the same size: its trials' success rates are the dataset's.
     data = open_dataset(experiment_cache / "datasets" / active["dataset"])
     assert int(np.sum(data.done)) == results["sizes"]["episodes"]
@@ -459,17 +465,7 @@ def test_active_side_reads_the_same_sweep_with_its_own_model(runs, name, experim
         else pytest.approx(active[f"mae_{unit}"] * (1 if unit == "deg" else 100))
     )
     assert "## Active exploration, side by side" in (out / name / "report.md").read_text()
-
-
-@pytest.mark.parametrize("name", KINDS)
-def test_active_side_is_also_read_by_boosted_trees_of_the_active_run(runs, name, experiment_cache):
-    from afford.experiments.sweep_active import merged_rows
-    from afford.io.models import read_model
-
-    out, results = runs
-    results = results[name]
-    key, unit, _build = KINDS[name]
-    active = results["active"]
+    # The active run is also learned by boosted trees, read on the same sweep.
     trees = active["trees"]
     assert trees["learner"]["kind"] == "hgb"
     # Learned from the active run itself (the context's cached model file), as the SVM side is.
@@ -478,21 +474,7 @@ def test_active_side_is_also_read_by_boosted_trees_of_the_active_run(runs, name,
     saved = read_model(path)
     assert saved.provenance["learner"] == trees["learner"]
     assert saved.provenance["training"]["n_samples"] == results["sizes"]["episodes"]
-    rows, values = results[key], results["sweep"]["values"]
-    assert [(r["orientation_deg"], r["behaviour_index"]) for r in trees["rows"]] == [
-        (r["orientation_deg"], r["behaviour_index"]) for r in rows
-    ]
-    for mine in trees["rows"]:
-        refused = [v for v, c in zip(values, mine["predicted_outcomes"], strict=True) if c == "0"]
-        assert mine[f"predicted_{unit}"] == (refused[0] if refused else None)
-    errors = [
-        abs(r[f"predicted_{unit}"] - r[f"actual_{unit}"])
-        for r in merged_rows(rows, trees, unit)
-        if r[f"predicted_{unit}"] is not None and r[f"actual_{unit}"] is not None
-    ]
-    assert trees[f"mae_{unit}"] == (pytest.approx(np.mean(errors)) if errors else None)
-    quantity = "slope" if name == "ramps" else "width"
-    heads = {h["name"]: h for h in results["headline"]}
+    check_sweep_reading(results, trees, key, unit)
     assert f"critical {quantity} MAE, active exploration, boosted trees" in heads
     report = (out / name / "report.md").read_text()
     assert "| MAE | random (the paper's setup) | active | active, trees |" in report
