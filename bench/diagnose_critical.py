@@ -547,7 +547,13 @@ def draws_mae(rows, values, F, X, Y, e, costs=None) -> dict[str, Any]:
         settings = {} if costs is None else {"false_afforded_cost": float(costs[b])}
         model = _fit(X, Y[:, b], **settings)
         margins[:, :, b] = model.decision_function(flat).reshape(n_scenes, scans)
-    draws = [_rows_mae(rows, values, margins[:, d] > 0, e) for d in range(scans)]
+    return read_draws(rows, values, margins, e)
+
+
+def read_draws(rows, values, margins, e, threshold: np.ndarray | float = 0.0) -> dict[str, Any]:
+    """The sweep read from ``margins`` (n_scenes, scans, 7), afforded above ``threshold``: each
+    draw's MAE (and over the three inner behaviours) and their means over the draws."""
+    draws = [_rows_mae(rows, values, margins[:, d] > threshold, e) for d in range(margins.shape[1])]
     return {
         "draws": draws,
         "mean_mae": round(float(np.mean([d["mae"] for d in draws])), 3),
@@ -570,19 +576,9 @@ def draws_mae_trees(rows, values, F, X, Y, e) -> dict[str, Any]:
     margins = np.asarray(model.decision_function(flat)).reshape(n_scenes, scans, 7)
     share = Y.mean(axis=0).clip(1e-3, 1 - 1e-3)
     prior = np.log(share / (1 - share))
-
-    def read(threshold: np.ndarray | float) -> dict[str, Any]:
-        draws = [_rows_mae(rows, values, margins[:, d] > threshold, e) for d in range(scans)]
-        return {
-            "draws": draws,
-            "mean_mae": round(float(np.mean([d["mae"] for d in draws])), 3),
-            "mean_inner3": round(float(np.mean([d["inner3"] for d in draws])), 3),
-            "mean_signed": round(float(np.mean([d["signed"] for d in draws])), 3),
-        }
-
     return {
-        **read(0.0),
-        "prior_threshold": read(prior),
+        **read_draws(rows, values, margins, e),
+        "prior_threshold": read_draws(rows, values, margins, e, threshold=prior),
         "n_trees": [int(n) for n in model.n_trees_],
     }
 

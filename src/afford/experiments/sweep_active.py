@@ -193,42 +193,21 @@ def active_markdown(
         "|---|---:|---:|" + ("---:|" if trees else ""),
     ]
 
-    def row(label: str, cells: Sequence[str]) -> str:
-        return f"| {label} | " + " | ".join(cells[: 3 if trees else 2]) + " |"
+    sides = [results, active, *([trees] if trees else [])]
 
-    sides = [results, active, trees or {}]
-    lines.append(row("all seven behaviours", [fmt(side.get(f"mae_{u}")) for side in sides]))
+    def row(label: str, cells: Sequence[str]) -> str:
+        return f"| {label} | " + " | ".join(cells) + " |"
+
+    lines.append(row("all seven behaviours", [fmt(side[f"mae_{u}"]) for side in sides]))
     for reading in PAPER_READINGS:
-        lines.append(
-            row(
-                reading,
-                [
-                    fmt(side[f"mae_{u}_three_behaviours"][reading]["mae"]) if side else "-"
-                    for side in sides
-                ],
-            )
-        )
+        three = [fmt(side[f"mae_{u}_three_behaviours"][reading]["mae"]) for side in sides]
+        lines.append(row(reading, three))
     for name in BEHAVIOUR_NAMES:
-        lines.append(
-            row(
-                name,
-                [
-                    fmt(side[f"mae_{u}_by_behaviour"][name]["mae"]) if side else "-"
-                    for side in sides
-                ],
-            )
-        )
+        lines.append(row(name, [fmt(side[f"mae_{u}_by_behaviour"][name]["mae"]) for side in sides]))
     paper = percent(results["paper_relative_error"]["error"])
     for label in ("all seven", "turn-20, turn+0, turn+20"):
-        lines.append(
-            row(
-                f"relative error, {label} (the paper's: {paper})",
-                [
-                    percent(side["relative_error"][label]["error"]) if side else "-"
-                    for side in sides
-                ],
-            )
-        )
+        relative = [percent(side["relative_error"][label]["error"]) for side in sides]
+        lines.append(row(f"relative error, {label} (the paper's: {paper})", relative))
     lines += [
         "",
         f"Predicted (active) / actual critical {spec.quantity} ({spec.shown_unit}):",

@@ -374,22 +374,19 @@ def _headline(
         sides = [("active exploration", active)]
         if "trees" in active:  # after the SVM's rows, as above
             sides.append(("active exploration, boosted trees", active["trees"]))
-        for name, value in (
-            pair
-            for label, side in sides
-            for pair in (
+        for label, side in sides:
+            for name, value in (
                 (label, side[f"mae_{spec.unit}"]),
                 (f"{label}, {inner}", side[f"mae_{spec.unit}_three_behaviours"][inner]["mae"]),
-            )
-        ):
-            heads.append(
-                Headline(
-                    name=f"critical {spec.quantity} MAE, {name}",
-                    unit=shown,
-                    ours=_scaled(value, k),
-                    paper=paper_mae * k,
+            ):
+                heads.append(
+                    Headline(
+                        name=f"critical {spec.quantity} MAE, {name}",
+                        unit=shown,
+                        ours=_scaled(value, k),
+                        paper=paper_mae * k,
+                    )
                 )
-            )
     return heads
 
 
