@@ -129,30 +129,19 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
         print(json.dumps(row), file=sys.stderr, flush=True)
 
-    if args.learner == "hgb":
-        X, y = training(random_path)
-        Xa, ya = training(active_path)
-        add("random", X, y, learner="hgb")
-        add("active", Xa, ya, learner="hgb")
-        add("random + active", np.concatenate([X, Xa]), np.concatenate([y, ya]), learner="hgb")
-        report = {"seed": args.seed, "boxes": int(truth.size), "inside": int(np.sum(~truth))}
-        write_report({**report, "rows": rows}, args.json)
-        return 0
-    for first in (1250, 2500, None):
-        X, y = training(random_path, first)
-        add("random", X, y, n_relevant=320)
     X, y = training(random_path)
-    for n in (640, 1280):
-        add("random", X, y, n_relevant=n)
-    add("random", X, y, n_relevant=320, false_afforded_cost=2.0)
     Xa, ya = training(active_path)
-    for n in (320, 640):
-        add("active", Xa, ya, n_relevant=n)
-    add("active", Xa, ya, n_relevant=320, false_afforded_cost=2.0)
     both = np.concatenate([X, Xa]), np.concatenate([y, ya])
-    for n in (320, 640):
-        add("random + active", *both, n_relevant=n)
-    add("random + active", *both, n_relevant=320, false_afforded_cost=2.0)
+    if args.learner == "hgb":
+        for name, data in (("random", (X, y)), ("active", (Xa, ya)), ("random + active", both)):
+            add(name, *data, learner="hgb")
+    else:
+        for first in (1250, 2500):
+            add("random", *training(random_path, first), n_relevant=320)
+        for name, data in (("random", (X, y)), ("active", (Xa, ya)), ("random + active", both)):
+            for n in (320, 640) if name != "random" else (320, 640, 1280):
+                add(name, *data, n_relevant=n)
+            add(name, *data, n_relevant=320, false_afforded_cost=2.0)
     report = {
         "seed": args.seed,
         "boxes": int(truth.size),
