@@ -1,18 +1,17 @@
 """Active against random exploration: wall time per interaction, side by side in one run.
 
-Run: ``python bench/bench_active.py`` (small: clutter, 96 episodes, rounds of 32, on 2
-workers, each strategy twice, alternating) or ``python bench/bench_active.py --large``
-(1024 episodes in rounds of 256: the default round, at a fifth of the paper's run). Options:
-``--sampler``, ``--episodes``, ``--round``, ``--pool`` (default 2 x the round), ``--workers``,
-``--repeats``, ``--param key=value``. Prints a Markdown table for docs/benchmarks.md
-("Active exploration"): per strategy the medians, per episode and as a ratio to random's, of a
-whole ``explore`` call's wall time (start-up included), of its CPU time (driver and workers:
-steadier than wall time on a shared machine), and of the wall time of the episodes after the
-first round (active's own rounds; random's episodes there are others than active's, its first
-round the same), and for active the time its driver spent relearning. An interaction is one
-episode (its scan and its seven behaviours), the same unit in both; active's time includes the
-scans of the candidates it did not keep.
-"""
+Run: ``python bench/bench_active.py`` (small: clutter, 96 episodes, rounds of 32, on 2 workers,
+each strategy twice, alternating) or ``python bench/bench_active.py --large`` (1024 episodes in
+rounds of 256: the default round, at a fifth of the paper's run). Options: ``--sampler``,
+``--episodes``, ``--round``, ``--pool`` (default ``afford explore``'s, 1.5 x the round),
+``--workers``, ``--repeats``, ``--param key=value``. Prints a Markdown table for
+docs/benchmarks.md ("Active exploration"): per strategy the medians, per episode and as a ratio
+to random's, of a whole ``explore`` call's wall time (start-up included), of its CPU time
+(driver and workers: steadier than wall time on a shared machine), and of the wall time of the
+episodes after the first round (active's own rounds; random's episodes there are others than
+active's, its first round the same), and for active the time its driver spent relearning. An
+interaction is one episode (its scan and its seven behaviours), the same unit in both; active's
+time includes the scans of the candidates it did not keep."""
 
 from __future__ import annotations
 
@@ -106,9 +105,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--param", action="append", default=[])
     parser.add_argument("--large", action="store_true", help="1024 episodes, rounds of 256")
     args = parser.parse_args(argv)
+    from afford.data.active import default_pool
+
     args.episodes = args.episodes or (1024 if args.large else 96)
     args.round = args.round or (256 if args.large else 32)
-    args.pool = args.pool or 2 * args.round
+    args.pool = args.pool or default_pool(args.round)
     args.repeats = args.repeats or (1 if args.large else 2)
     args.params = _params(args.param, args.sampler)
     folder = Path(tempfile.mkdtemp(prefix="bench-active-"))

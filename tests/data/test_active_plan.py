@@ -106,7 +106,10 @@ def test_bad_options_name_their_flag(strategy, options, field, value):
 
 def test_defaults_and_the_block_size_an_active_run_takes():
     chosen = exploration_settings("active", episodes=5000, block_size=None)
-    assert (chosen.round_size, chosen.pool, chosen.reselect_every) == (256, 512, 4)
+    # The pool is the round and half as much again (the cost goal; docs/exploration.md).
+    assert (chosen.round_size, chosen.pool, chosen.reselect_every) == (256, 384, 4)
+    assert exploration_settings("active", episodes=40, block_size=None, round_size=5).pool == 7
+    assert exploration_settings("active", episodes=2, block_size=None, round_size=1).pool == 1
     assert chosen.block_size == 16 and chosen.scorer == LearningConfig()
     assert (
         exploration_settings("active", episodes=40, block_size=None, round_size=20).block_size == 4

@@ -12,7 +12,12 @@ import numpy as np
 import pytest
 from _report_numbers import missing_numbers
 
-from afford.data.active import block_candidates, exploration_settings
+from afford.data.active import (
+    DEFAULT_RESELECT_EVERY,
+    DEFAULT_ROUND,
+    block_candidates,
+    exploration_settings,
+)
 from afford.data.records import RunConfig
 from afford.errors import InputError
 from afford.experiments.active import (
@@ -26,6 +31,7 @@ from afford.experiments.active import (
 )
 from afford.experiments.registry import EXPERIMENTS
 from afford.experiments.runner import render_report, run_experiment
+from afford.experiments.sweep_active import EXPERIMENT_POOL_FACTOR
 from afford.io.datasets import open_dataset
 
 QUICK = SIZES["quick"]
@@ -85,8 +91,11 @@ def test_registered_last_and_paper_scale_is_the_issues():
     assert list(EXPERIMENTS)[-1] == "active"
     paper = SIZES["paper"]
     assert paper.setups == tuple(SAMPLERS) and paper.curve_episodes[-1] == 5000
-    # afford explore --strategy active's defaults, and a size at a third of 5000.
+    # afford explore --strategy active's rounds and re-selection, the experiments' pool of two
+    # rounds (their committed runs'; explore's default is 1.5), and a size at a third of 5000.
     assert (paper.round_size, paper.pool, paper.reselect_every) == (256, 512, 4)
+    assert paper.pool == EXPERIMENT_POOL_FACTOR * paper.round_size
+    assert paper.round_size == DEFAULT_ROUND and paper.reselect_every == DEFAULT_RESELECT_EVERY
     assert 5000 * GOAL_FRACTION - 1 < 1666 <= 5000 * GOAL_FRACTION
 
 

@@ -345,7 +345,9 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
         ] = None,
         pool: Annotated[
             int | None,
-            typer.Option(help="Active: candidate scenes scanned per round (default: 2 x --round)."),
+            typer.Option(
+                help="Active: candidate scenes scanned per round (default: 1.5 x --round)."
+            ),
         ] = None,
         reselect_every: Annotated[
             int | None,

@@ -37,13 +37,13 @@ from afford.io.datasets import ACTIVE_EPISODE_ARRAYS, ACTIVE_GROUP, ACTIVE_ROUND
 __all__ = [
     "ActiveSettings",
     "CANDIDATE_SEED_RULE",
-    "DEFAULT_POOL_FACTOR",
     "DEFAULT_RESELECT_EVERY",
     "DEFAULT_ROUND",
     "STRATEGIES",
     "active_arrays",
     "block_candidates",
     "candidate_seed",
+    "default_pool",
     "exploration_settings",
     "n_rounds",
     "read_round_model",
@@ -54,10 +54,6 @@ __all__ = [
 STRATEGIES = ("random", "active")
 #: Episodes per round by default: 16 blocks of 16, about 20 rounds in the paper's 5000.
 DEFAULT_ROUND = 256
-#: The pool is this many times the round by default: each block keeps the more uncertain half
-#: of its candidates. Every candidate not kept costs a scan (~15-20 % of an episode), so the
-#: factor sets the cost: docs/exploration.md has the measurements.
-DEFAULT_POOL_FACTOR = 2
 #: ReliefF re-selects the features every this many rounds; the SVMs are refitted every round.
 DEFAULT_RESELECT_EVERY = 4
 #: The block size an active run takes by default: the largest divisor of the round up to this.
@@ -73,6 +69,17 @@ UNCERTAINTY_RULE = (
     "min over behaviours with two outcomes so far of |SVM margin| / median |margin| over the "
     "model's training episodes (inf: no such behaviour); smallest first, ties in pool order"
 )
+
+
+def default_pool(round_size: int) -> int:
+    """``--pool``'s default: the round and half as much again (384 for rounds of 256).
+
+    Each block then keeps the more uncertain two thirds of its candidates. Every candidate
+    not kept costs a scan (~15-20 % of an episode), so the pool sets the cost. A pool of two
+    rounds (the committed experiments' runs) chose no better in replay and cost more:
+    docs/exploration.md has both measurements.
+    """
+    return int(round_size) + int(round_size) // 2
 
 
 def candidate_seed(seed: int, round_index: int, j: int) -> int:
@@ -178,7 +185,8 @@ def exploration_settings(
     block_size : int or None
         ``--block-size`` as given (None: the largest divisor of the round up to 16).
     round_size, pool, reselect_every : int, optional
-        ``--round`` (default 256), ``--pool`` (default 2 x the round), ``--reselect-every``
+        ``--round`` (default 256), ``--pool`` (default 1.5 x the round: ``default_pool``),
+        ``--reselect-every``
         (default 4); only with ``strategy="active"``.
     scorer : LearningConfig, optional
         The scoring model's settings (the paper's by default); ``n_relevant`` must be set.
@@ -201,7 +209,7 @@ def exploration_settings(
             raise InputError("scorer", scorer, "applies to --strategy active only")
         return None
     round_size = _count("--round", DEFAULT_ROUND if round_size is None else round_size)
-    pool = _count("--pool", DEFAULT_POOL_FACTOR * round_size if pool is None else pool)
+    pool = _count("--pool", default_pool(round_size) if pool is None else pool)
     reselect_every = _count(
         "--reselect-every", DEFAULT_RESELECT_EVERY if reselect_every is None else reselect_every
     )

@@ -133,7 +133,8 @@ def explore(
         Algorithm 1 (the default), or active exploration (beyond the paper).
     round_size, pool, reselect_every : int, optional
         Active only: episodes per round (default 256), candidates scanned per round (default
-        2 x the round), rounds between ReliefF re-selections (default 4).
+        1.5 x the round: ``afford.data.active.default_pool``), rounds between ReliefF
+        re-selections (default 4).
     scorer : LearningConfig, optional
         Active only: the settings of each round's model (the paper's by default).
 

@@ -127,9 +127,10 @@ class ActiveConfig(ExperimentConfig):
 
 
 #: The config per scale. Quick: one setup, two rounds of 16 (a test's end-to-end run); paper:
-#: the four setups up to the paper's 5000 episodes with ``afford explore --strategy active``'s
-#: defaults (rounds of 256, a pool of 512, ReliefF every 4 rounds) and the paper's learner
-#: per setup (its paper experiment's features, C = 250); 1666 is a third of 5000, the goal's mark.
+#: the four setups up to the paper's 5000 episodes in rounds of 256 with a pool of 512 (two
+#: rounds, ``EXPERIMENT_POOL_FACTOR``, as the other experiments' active runs; ``afford
+#: explore``'s default pool is 384), ReliefF every 4 rounds, and the paper's learner per setup
+#: (its paper experiment's features, C = 250); 1666 is a third of 5000, the goal's mark.
 SIZES: dict[str, ActiveConfig] = {
     "quick": ActiveConfig(
         setups=("ramp",),

@@ -34,6 +34,7 @@ from afford.experiments.critical import (
 from afford.experiments.formatting import percent
 
 __all__ = [
+    "EXPERIMENT_POOL_FACTOR",
     "active_markdown",
     "active_settings",
     "active_side",
@@ -43,17 +44,22 @@ __all__ = [
 ]
 
 
+#: The side-by-side active runs' pool, in rounds. Pinned here (``afford explore``'s default
+#: is now 1.5 rounds) so that the committed runs keep their cache keys and numbers.
+EXPERIMENT_POOL_FACTOR = 2
+
+
 def active_settings(round_size: int, *, n_relevant: int, C: float) -> dict[str, Any]:
     """The keyword arguments of a side-by-side active run (:meth:`ExperimentContext.dataset`'s
-    ``active``): rounds of ``round_size`` with ``afford explore --strategy active``'s pool
-    factor and re-selection, the experiment's learner (``n_relevant``, ``C``) scoring the
-    candidates."""
-    from afford.data.active import DEFAULT_POOL_FACTOR, DEFAULT_RESELECT_EVERY
+    ``active``): rounds of ``round_size`` with a pool of two rounds (``EXPERIMENT_POOL_FACTOR``)
+    and ``afford explore --strategy active``'s re-selection, the experiment's learner
+    (``n_relevant``, ``C``) scoring the candidates."""
+    from afford.data.active import DEFAULT_RESELECT_EVERY
     from afford.learning import LearningConfig
 
     return {
         "round_size": int(round_size),
-        "pool": DEFAULT_POOL_FACTOR * int(round_size),
+        "pool": EXPERIMENT_POOL_FACTOR * int(round_size),
         "reselect_every": DEFAULT_RESELECT_EVERY,
         "scorer": LearningConfig(n_relevant=int(n_relevant), C=float(C)),
     }
