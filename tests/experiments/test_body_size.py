@@ -229,6 +229,58 @@ def test_boundary_active_side(runs, experiment_cache):
         assert t["accuracy"] == pytest.approx(1 - errors / boundary["n_boxes"])
         assert headline[f"boundary accuracy, boosted trees, {side}"]["ours"] == t["accuracy"]
     assert "| trees trained on | accuracy |" in report
+    # And on the n most relevant features, at each of the SVM's n.
+    for side in ("random", "active"):
+        rows = trees["by_n"][side]
+        assert [r["n"] for r in rows] == [r["n"] for r in boundary["by_n"]]
+        for r in rows:
+            errors = r["false_afforded"] + r["false_blocked"]
+            assert r["accuracy"] == pytest.approx(1 - errors / boundary["n_boxes"])
+        name = f"boundary accuracy, 320 features, boosted trees, {side}"
+        assert headline[name]["ours"] == rows[-1]["accuracy"] and headline[name]["paper"] == 0.85
+    assert "| n | SVM, active | trees, random | trees, active |" in report
+
+
+def test_boundary_trees_on_the_relevant_features_recompute(runs, tmp_path, experiment_cache):
+    """A trees cell of the n most relevant features, fitted again from the active run on the
+    pipeline's own selection at n, scores the same on the boxes."""
+    from afford.experiments import boundary as experiment
+    from afford.experiments.boundary import boundary_boxes
+    from afford.experiments.boundary_active import relevant_columns
+    from afford.experiments.hanging_grid import grid_sweeps
+    from afford.io.datasets import open_dataset
+    from afford.learning import BoostingConfig, LearningConfig
+    from afford.learning.boosting import BoostedBehaviourClassifier
+    from afford.learning.pipeline import BehaviourClassifier
+
+    _, _, boundary = runs
+    active = boundary["active"]
+    data = open_dataset(experiment_cache / "datasets" / active["dataset"])
+    done = np.asarray(data.done)
+    X = np.asarray(data.features[:][done])
+    y = np.asarray(data.outcomes[:][done])[:, GO_FORWARD].astype(np.int64)
+    config = LearningConfig(C=boundary["sizes"]["C"])
+    columns = relevant_columns(X, y, config, [20, 320])
+    for n in (20, 320):
+        pipeline = BehaviourClassifier(LearningConfig(C=config.C, n_relevant=n)).fit(X, y)
+        np.testing.assert_array_equal(columns[n], pipeline.model_.selected)
+    sizes = experiment.SIZES["quick"].sizes()
+    ctx = ExperimentContext(
+        name="boundary",
+        scale="quick",
+        seed=0,
+        folder=tmp_path,
+        data_dir=experiment_cache,
+        sizes=sizes,
+    )
+    grids = grid_sweeps(ctx, label=GRID_LABEL, step_m=sizes["grid_step_m"])
+    _, F, truth, _ = boundary_boxes(ctx, grids, RobotSpec())
+    trees = BoostedBehaviourClassifier(BoostingConfig(), n_threads=1)
+    predicted = trees.fit(X[:, columns[320]], y).predict(np.asarray(F)[:, columns[320]]) == 1
+    cell = active["trees"]["by_n"]["active"][-1]
+    assert cell["n"] == 320
+    assert cell["false_afforded"] == int(np.sum(predicted & ~np.asarray(truth, dtype=bool)))
+    assert cell["accuracy"] == pytest.approx(np.mean(predicted == np.asarray(truth, dtype=bool)))
 
 
 def test_boundary_160_features_is_body_size_model(runs, tmp_path, experiment_cache):

@@ -231,6 +231,27 @@ def _accuracy_figure(results: dict[str, Any]) -> Any:
     ax.plot(n, [100 * r["baseline"] for r in rows], "--", color="0.5", label="majority baseline")
     cv = [np.nan if r["cv_accuracy"] is None else 100 * r["cv_accuracy"] for r in rows]
     ax.plot(n, cv, "^:", color="tab:green", label="5-fold CV on the hanging dataset")
+    active = results.get("active")
+    if active is not None:
+        # Beyond the paper: the active run's SVM and the trees at the same n (issue 28).
+        ax.plot(
+            n,
+            [100 * r["accuracy"] for r in active["by_n"]],
+            "v-",
+            color="tab:purple",
+            label="active exploration (SVM)",
+        )
+        by_n = active.get("trees", {}).get("by_n")
+        if by_n is not None:
+            for side, style in (("random", "x--"), ("active", "P-")):
+                ax.plot(
+                    n,
+                    [100 * r["accuracy"] for r in by_n[side]],
+                    style,
+                    color="tab:red",
+                    alpha=0.55 if side == "random" else 1.0,
+                    label=f"boosted trees, {side} run",
+                )
     paper = _paper(results)
     ax.plot(
         [p[0] for p in paper],
@@ -456,6 +477,16 @@ def run(ctx: ExperimentContext) -> ExperimentOutput:
             name=f"boundary accuracy, boosted trees, {side}",
             unit="%",
             ours=active["trees"][side]["accuracy"],
+        )
+        for side in ("random", "active")
+    )
+    trees_at_most = {side: active["trees"]["by_n"][side][-1] for side in ("random", "active")}
+    headline.extend(
+        Headline(
+            name=f"boundary accuracy, {most} features, boosted trees, {side}",
+            unit="%",
+            ours=trees_at_most[side]["accuracy"] if trees_at_most[side]["n"] == most else None,
+            paper=BOUNDARY_ACCURACY[most],
         )
         for side in ("random", "active")
     )

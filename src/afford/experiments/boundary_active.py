@@ -5,8 +5,9 @@ hanging sampler of the same size (``afford explore --strategy active``: a random
 then each round's episodes the scanned candidates the model so far is least sure of), tested
 on the same boxes near the collision boundary (the same scenes, scans and physics). Not
 cross-validated: its episodes are chosen near the boundary, so their own accuracy says nothing
-of a random scene's. Boosted trees on every feature (``afford learn --learner hgb``'s go-forward
-model), trained on the random and on the active run, are scored on the same boxes beside them:
+of a random scene's. Boosted trees (``afford learn --learner hgb``'s go-forward model), trained
+on the random and on the active run, are scored on the same boxes beside them, on every feature
+and, as Figure 15's axis, on ReliefF's n most relevant (the same selection as the SVM's at n):
 the learner is the other lever measured (docs/experiments.md, "What keeps the critical values
 off").
 """
@@ -23,7 +24,46 @@ from afford.experiments.formatting import percent
 from afford.experiments.hanging_grid import GO_FORWARD
 from afford.experiments.sweep_active import active_settings, run_settings
 
-__all__ = ["active_boundary", "active_boundary_markdown"]
+__all__ = ["active_boundary", "active_boundary_markdown", "relevant_columns"]
+
+
+def relevant_columns(
+    X: np.ndarray, labels: np.ndarray, config: Any, ns: list[int]
+) -> dict[int, np.ndarray]:
+    """The columns the paper's pipeline keeps at each n: ReliefF (``config``'s iterations,
+    neighbours and seed) on the min-max scaled features, its n most relevant.
+
+    Parameters
+    ----------
+    X : (N, F) float
+        Training features.
+    labels : (N,) int
+        One behaviour's outcomes.
+    config : LearningConfig
+    ns : list of int
+
+    Returns
+    -------
+    dict
+        Per n, the (n,) int64 ascending column indices: those of
+        ``BehaviourClassifier(LearningConfig(n_relevant=n))`` fitted on the same data.
+    """
+    from sklearn.preprocessing import MinMaxScaler
+
+    from afford.learning.relieff import ReliefF, selection_mask
+
+    X = np.asarray(X, dtype=np.float64)
+    relief = ReliefF(
+        n_iterations=config.n_iterations,
+        n_neighbors=config.n_neighbors,
+        random_state=config.random_state,
+    ).fit(MinMaxScaler().fit_transform(X), labels)
+    return {
+        n: np.flatnonzero(
+            selection_mask(relief.feature_importances_, relief.ranking_, n, config.threshold)
+        ).astype(np.int64)
+        for n in ns
+    }
 
 
 def active_boundary(
@@ -55,7 +95,10 @@ def active_boundary(
         ``dataset``, ``settings`` (round, pool, re-selection, the scorer's features),
         ``success_rate`` (go-forward in the active run's trials), ``by_n`` (per n:
         ``accuracy``, ``balanced_accuracy``, ``false_afforded``, ``false_blocked``);
-        ``trees``: ``learner`` and, for ``random`` and ``active``, the same scores.
+        ``trees``: ``learner`` and, for ``random`` and ``active``, the same scores of the trees
+        on every feature, and ``by_n``: per side, the trees on the n most relevant features
+        (ReliefF's, the SVM's selection at n) for each n of ``random_rows``, the same scores
+        with their ``n``.
     """
     from afford.io.datasets import open_dataset
     from afford.learning import BoostingConfig, LearningConfig
@@ -79,8 +122,8 @@ def active_boundary(
         X = np.asarray(data.features[:][done])
         return X, np.asarray(data.outcomes[:][done])[:, GO_FORWARD].astype(np.int64)
 
-    def scored(model: Any) -> dict[str, Any]:
-        predicted = model.predict(boxes) == 1
+    def scored(model: Any, columns: np.ndarray | None = None) -> dict[str, Any]:
+        predicted = model.predict(boxes if columns is None else boxes[:, columns]) == 1
         scores = behaviour_scores(y, predicted, majority=int(np.argmax(model.class_counts_)))
         return {
             "accuracy": scores["accuracy"],
@@ -124,7 +167,26 @@ def active_boundary(
             "n_grid": sizes["n_grid"],
             "learner": learner,
         }
-        out["trees"] = {"learner": learner, **ctx.memo("boundary-trees", trees_key, compute_trees)}
+        ns = [int(row["n"]) for row in random_rows]
+
+        def compute_trees_by_n() -> dict[str, Any]:
+            found = {}
+            for side, dataset in (("random", random_dataset), ("active", path)):
+                X, labels = go_forward(dataset)
+                columns = relevant_columns(X, labels, LearningConfig(C=float(sizes["C"])), ns)
+                found[side] = []
+                for n in ns:
+                    trees = BoostedBehaviourClassifier(BoostingConfig(), n_threads=1)
+                    trees.fit(X[:, columns[n]], labels)
+                    found[side].append({"n": n, **scored(trees, columns[n])})
+            return found
+
+        by_n_key = {**trees_key, "n": ns}
+        out["trees"] = {
+            "learner": learner,
+            **ctx.memo("boundary-trees", trees_key, compute_trees),
+            "by_n": ctx.memo("boundary-trees-by-n", by_n_key, compute_trees_by_n),
+        }
     return out
 
 
@@ -175,5 +237,24 @@ def active_boundary_markdown(results: Mapping[str, Any]) -> list[str]:
             lines.append(
                 f"| {side} | {percent(t['accuracy'])} | {percent(t['balanced_accuracy'])} | "
                 f"{t['false_afforded']} | {t['false_blocked']} |"
+            )
+    by_n = None if trees is None else trees.get("by_n")
+    if by_n is not None:
+        lines += [
+            "",
+            "The same trees on the n most relevant features (ReliefF's, the SVM's selection at "
+            "n), against the SVM trained on the active run:",
+            "",
+            "| n | SVM, active | trees, random | trees, active | balanced: trees, active | "
+            "predicted traversable, fails: trees, active | predicted blocked, passes |",
+            "|---:|---:|---:|---:|---:|---:|---:|",
+        ]
+        svm_by = {r["n"]: r for r in active["by_n"]}
+        for mine, t in zip(by_n["random"], by_n["active"], strict=True):
+            lines.append(
+                f"| {t['n']} | {percent(svm_by[t['n']]['accuracy'])} | "
+                f"{percent(mine['accuracy'])} | {percent(t['accuracy'])} | "
+                f"{percent(t['balanced_accuracy'])} | {t['false_afforded']} | "
+                f"{t['false_blocked']} |"
             )
     return lines
