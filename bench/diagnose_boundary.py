@@ -14,7 +14,9 @@ trained on:
 * a cost of 2 on a false "afforded" (``LearningConfig.false_afforded_cost``: is it the prior?
   most errors are boxes called traversable);
 * with ``--learner hgb``, instead: boosted trees on all 3900 features (``afford learn --learner
-  hgb``'s, one thread) on the random run, the active run and both (is it the learner?).
+  hgb``'s, one thread) and on ReliefF's 320 most relevant (the SVM's selection at 320, the
+  experiment's trees at n = 320) on the random run, the active run and both (is it the
+  learner?), each read at 0 and at the training prior's log-odds (is it the prior?).
 
 Each row: the accuracy on the boxes, the balanced accuracy, and the false "afforded" and false
 "blocked" counts. Run (from the repository root, with the ``boundary`` experiment's data
@@ -23,6 +25,12 @@ writes it to ``DIR/data``)::
 
     nice python bench/diagnose_boundary.py --data runs/boundary/seed-0/data --seed 0 \\
         --json runs/diagnose/boundary-0.json
+
+Where the errors lie: ``python bench/diagnose_boundary.py --bands
+reproduction/runs/seed-0/boundary/results.json [...]`` reads the committed runs' boxes (their
+distance to the grid's collision boundary, their physics and the paper's learner's prediction
+at the largest n) and prints, per 2 cm band inside and outside the boundary, the share called
+wrong; nothing is fitted.
 
 Nothing is explored or simulated that the run did not cache (a missing cache is an error, not
 a run of hours). docs/experiments.md, "What keeps the critical values off", has the numbers.
@@ -69,17 +77,29 @@ def training(path: Path, first: int | None = None) -> tuple[np.ndarray, np.ndarr
 
 def score(X: np.ndarray, y: np.ndarray, F: np.ndarray, truth: np.ndarray, **settings: Any):
     """The go-forward classifier fitted on (X, y), scored on the boxes: the experiment's
-    (``LearningConfig(**settings)``), or with ``learner="hgb"`` boosted trees."""
+    (``LearningConfig(**settings)``), or with ``learner="hgb"`` boosted trees (on the columns
+    of ``n_relevant`` when given; read at the training prior's log-odds with ``threshold=
+    "prior"``)."""
+    from afford.experiments.boundary_active import relevant_columns
     from afford.learning import BoostingConfig, LearningConfig
     from afford.learning.boosting import BoostedBehaviourClassifier
     from afford.learning.pipeline import BehaviourClassifier
 
     started = time.perf_counter()
     if settings.get("learner") == "hgb":
+        n = settings.get("n_relevant")
+        if n is not None:
+            columns = relevant_columns(X, y, LearningConfig(), [n])[n]
+            X, F = X[:, columns], F[:, columns]
         classifier = BoostedBehaviourClassifier(BoostingConfig(), n_threads=1).fit(X, y)
+        threshold = 0.0
+        if settings.get("threshold") == "prior":
+            prior = float(np.mean(y == 1))
+            threshold = float(np.log(prior / (1 - prior)))
+        predicted = classifier.decision_function(F) > threshold
     else:
         classifier = BehaviourClassifier(LearningConfig(**settings)).fit(X, y)
-    predicted = classifier.predict(F) == 1
+        predicted = classifier.predict(F) == 1
     recall = [float(np.mean(predicted[truth == v] == v)) for v in (False, True)]
     return {
         "accuracy": float(np.mean(predicted == truth)),
@@ -90,15 +110,53 @@ def score(X: np.ndarray, y: np.ndarray, F: np.ndarray, truth: np.ndarray, **sett
     }
 
 
+def bands(paths: list[Path], width_m: float = 0.02) -> list[dict[str, Any]]:
+    """Per band of distance to the collision boundary, over the runs' boxes: how many lie
+    inside (fail in the physics) and outside, and the share of each the model called wrong."""
+    distance, success, predicted = [], [], []
+    for path in paths:
+        boxes = json.loads(path.read_text())["boxes"]
+        for plane in boxes.values():
+            distance += plane["distance_m"]
+            success += plane["success"]
+            predicted += plane["predicted_max_n"]
+    d, s, p = np.asarray(distance), np.asarray(success, bool), np.asarray(predicted, bool)
+    rows = []
+    for lo in np.arange(0.0, d.max() + 1e-9, width_m):
+        band = (d >= lo) & (d < lo + width_m)
+        inside, outside = band & ~s, band & s
+        rows.append(
+            {
+                "from_m": round(float(lo), 3),
+                "to_m": round(float(lo + width_m), 3),
+                "inside": int(inside.sum()),
+                "inside_called_afforded": float(p[inside].mean()) if inside.any() else None,
+                "outside": int(outside.sum()),
+                "outside_called_blocked": float((~p[outside]).mean()) if outside.any() else None,
+            }
+        )
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--data", type=Path, required=True, help="the boundary run's data dir")
+    parser.add_argument("--data", type=Path, help="the boundary run's data dir")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument(
         "--learner", choices=("svm", "hgb"), default="svm", help="the rows' go-forward classifier"
     )
+    parser.add_argument(
+        "--bands", type=Path, nargs="+", default=None, help="committed results.json files"
+    )
     args = parser.parse_args(argv)
+    if args.bands is not None:
+        from diagnose_critical import write_report
+
+        write_report({"runs": [str(p) for p in args.bands], "bands": bands(args.bands)}, args.json)
+        return 0
+    if args.data is None:
+        raise SystemExit("--data: the boundary run's data dir is required without --bands")
     folder = args.data / "datasets"
     found = {
         kind: sorted(folder.glob(f"hanging-{kind}5000-s{args.seed}-*.zarr"))
@@ -134,7 +192,9 @@ def main(argv: list[str] | None = None) -> int:
     both = np.concatenate([X, Xa]), np.concatenate([y, ya])
     if args.learner == "hgb":
         for name, data in (("random", (X, y)), ("active", (Xa, ya)), ("random + active", both)):
-            add(name, *data, learner="hgb")
+            for n in (None, 320):
+                for threshold in ("0", "prior"):
+                    add(name, *data, learner="hgb", n_relevant=n, threshold=threshold)
     else:
         for first in (1250, 2500):
             add("random", *training(random_path, first), n_relevant=320)

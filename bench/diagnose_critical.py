@@ -562,24 +562,45 @@ def read_draws(rows, values, margins, e, threshold: np.ndarray | float = 0.0) ->
     }
 
 
-def draws_mae_trees(rows, values, F, X, Y, e) -> dict[str, Any]:
+def draws_mae_trees(rows, values, F, X, Y, e, n_relevant: int | None = None) -> dict[str, Any]:
     """Boosted trees (``afford learn --learner hgb``: ``BoostingConfig``'s defaults, one thread)
     fitted on (X, Y), read on every noise draw of the sweep as :func:`draws_mae` reads the
     paper's learner: afforded where the log-odds are above 0, and (``prior_threshold``) above
     the log-odds of the behaviour's success share in the training episodes, the reading that
-    leaves out the prior the trees' probabilities carry."""
-    from afford.learning import BoostedAffordanceModel, BoostingConfig
+    leaves out the prior the trees' probabilities carry. ``n_relevant``: each behaviour's trees
+    on its ReliefF n most relevant features (the paper's learner's selection at n) instead of
+    all."""
+    from afford.experiments.boundary_active import relevant_columns
+    from afford.learning import BoostedAffordanceModel, BoostingConfig, LearningConfig
+    from afford.learning.boosting import BoostedBehaviourClassifier
 
-    model = BoostedAffordanceModel(BoostingConfig(), n_threads=1).fit(X, Y.astype(np.int8))
     n_scenes, scans = F.shape[:2]
     flat = F.reshape(-1, F.shape[-1])
-    margins = np.asarray(model.decision_function(flat)).reshape(n_scenes, scans, 7)
+    if n_relevant is None:
+        model = BoostedAffordanceModel(BoostingConfig(), n_threads=1).fit(X, Y.astype(np.int8))
+        margins = np.asarray(model.decision_function(flat)).reshape(n_scenes, scans, 7)
+        n_trees = [int(n) for n in model.n_trees_]
+    else:
+        margins = np.zeros((n_scenes, scans, 7))
+        n_trees = []
+        for b in range(7):
+            y = Y[:, b]
+            columns = (
+                relevant_columns(X, y, LearningConfig(), [n_relevant])[n_relevant]
+                if np.unique(y).size == 2
+                else np.arange(n_relevant)  # one outcome: a constant model reads nothing
+            )
+            trees = BoostedBehaviourClassifier(BoostingConfig(), n_threads=1)
+            trees.fit(X[:, columns], y)
+            margins[:, :, b] = trees.decision_function(flat[:, columns]).reshape(n_scenes, scans)
+            n_trees.append(int(trees.model_.n_trees))
     share = Y.mean(axis=0).clip(1e-3, 1 - 1e-3)
     prior = np.log(share / (1 - share))
     return {
         **read_draws(rows, values, margins, e),
         "prior_threshold": read_draws(rows, values, margins, e, threshold=prior),
-        "n_trees": [int(n) for n in model.n_trees_],
+        "n_trees": n_trees,
+        "n_relevant": n_relevant,
     }
 
 
@@ -591,6 +612,7 @@ def part_active(
     episodes: int,
     round_size: int,
     learner: str = "svm",
+    trees_features: int | None = None,
 ) -> dict[str, Any]:
     """Active exploration as the lever: the paper's learner (``learner="svm"``) or boosted trees
     (``"hgb"``) on an active run of ``episodes`` (rounds of ``round_size``, a pool of two
@@ -623,9 +645,12 @@ def part_active(
             done = np.flatnonzero(data.done)[:episodes]
             X = np.asarray(data.features[done], dtype=np.float32)
             Y = (np.asarray(data.outcomes)[done] == 1).astype(np.int64)
-            read = draws_mae_trees if learner == "hgb" else draws_mae
+            if learner == "hgb":
+                read = draws_mae_trees(rows, values, F, X, Y, e, n_relevant=trees_features)
+            else:
+                read = draws_mae(rows, values, F, X, Y, e)
             res[strategy] = {
-                **read(rows, values, F, X, Y, e),
+                **read,
                 "success_rate": [round(float(s), 4) for s in Y.mean(axis=0)],
             }
             if strategy == "active" and learner == "svm":
@@ -688,6 +713,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--learner", choices=("svm", "hgb"), default="svm", help="active part: the sweep's model"
     )
+    parser.add_argument(
+        "--trees-features",
+        type=int,
+        default=None,
+        help="with --learner hgb: the trees on ReliefF's N most relevant features per behaviour",
+    )
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     seeds = [int(s) for s in args.seeds.split(",")]
@@ -717,7 +748,14 @@ def main(argv: list[str] | None = None) -> int:
             )
         if "active" in parts:
             report.setdefault("active", {})[seed] = part_active(
-                seed, data, args.scans, args.cache, args.episodes, args.round, args.learner
+                seed,
+                data,
+                args.scans,
+                args.cache,
+                args.episodes,
+                args.round,
+                args.learner,
+                args.trees_features,
             )
     write_report(report, args.json)
     return 0

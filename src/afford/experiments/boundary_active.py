@@ -246,7 +246,8 @@ def active_boundary_markdown(results: Mapping[str, Any]) -> list[str]:
             "n), against the SVM trained on the active run:",
             "",
             "| n | SVM, active | trees, random | trees, active | balanced: trees, active | "
-            "predicted traversable, fails: trees, active | predicted blocked, passes |",
+            "predicted traversable, fails: trees, active | predicted blocked, passes: trees, "
+            "active |",
             "|---:|---:|---:|---:|---:|---:|---:|",
         ]
         svm_by = {r["n"]: r for r in active["by_n"]}
