@@ -80,10 +80,9 @@ def score(X: np.ndarray, y: np.ndarray, F: np.ndarray, truth: np.ndarray, **sett
     (``LearningConfig(**settings)``), or with ``learner="hgb"`` boosted trees (on the columns
     of ``n_relevant`` when given; read at the training prior's log-odds with ``threshold=
     "prior"``)."""
-    from afford.experiments.boundary_active import relevant_columns
     from afford.learning import BoostingConfig, LearningConfig
     from afford.learning.boosting import BoostedBehaviourClassifier
-    from afford.learning.pipeline import BehaviourClassifier
+    from afford.learning.pipeline import BehaviourClassifier, relevant_columns
 
     started = time.perf_counter()
     if settings.get("learner") == "hgb":

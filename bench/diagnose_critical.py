@@ -570,9 +570,9 @@ def draws_mae_trees(rows, values, F, X, Y, e, n_relevant: int | None = None) -> 
     leaves out the prior the trees' probabilities carry. ``n_relevant``: each behaviour's trees
     on its ReliefF n most relevant features (the paper's learner's selection at n) instead of
     all."""
-    from afford.experiments.boundary_active import relevant_columns
     from afford.learning import BoostedAffordanceModel, BoostingConfig, LearningConfig
     from afford.learning.boosting import BoostedBehaviourClassifier
+    from afford.learning.pipeline import relevant_columns
 
     n_scenes, scans = F.shape[:2]
     flat = F.reshape(-1, F.shape[-1])

@@ -243,15 +243,15 @@ def test_boundary_active_side(runs, experiment_cache):
 
 def test_boundary_trees_on_the_relevant_features_recompute(runs, tmp_path, experiment_cache):
     """A trees cell of the n most relevant features, fitted again from the active run on the
-    pipeline's own selection at n, scores the same on the boxes."""
+    pipeline's own selection at n (``relevant_columns``, tests/learning/test_relieff.py), scores
+    the same on the boxes."""
     from afford.experiments import boundary as experiment
     from afford.experiments.boundary import boundary_boxes
-    from afford.experiments.boundary_active import relevant_columns
     from afford.experiments.hanging_grid import grid_sweeps
     from afford.io.datasets import open_dataset
     from afford.learning import BoostingConfig, LearningConfig
     from afford.learning.boosting import BoostedBehaviourClassifier
-    from afford.learning.pipeline import BehaviourClassifier
+    from afford.learning.pipeline import relevant_columns
 
     _, _, boundary = runs
     active = boundary["active"]
@@ -259,11 +259,7 @@ def test_boundary_trees_on_the_relevant_features_recompute(runs, tmp_path, exper
     done = np.asarray(data.done)
     X = np.asarray(data.features[:][done])
     y = np.asarray(data.outcomes[:][done])[:, GO_FORWARD].astype(np.int64)
-    config = LearningConfig(C=boundary["sizes"]["C"])
-    columns = relevant_columns(X, y, config, [20, 320])
-    for n in (20, 320):
-        pipeline = BehaviourClassifier(LearningConfig(C=config.C, n_relevant=n)).fit(X, y)
-        np.testing.assert_array_equal(columns[n], pipeline.model_.selected)
+    columns = relevant_columns(X, y, LearningConfig(C=boundary["sizes"]["C"]), [320])
     sizes = experiment.SIZES["quick"].sizes()
     ctx = ExperimentContext(
         name="boundary",

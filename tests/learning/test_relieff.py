@@ -172,3 +172,25 @@ def test_equals_skrebate_with_every_sample_once():
             ours.feature_importances_, reference.feature_importances_, rtol=0, atol=1e-9
         )
         assert np.max(np.abs(ours.feature_importances_ - reference.feature_importances_)) <= 1e-9
+
+
+def test_relevant_columns_are_the_pipelines_selection():
+    """``relevant_columns`` gives, for each n, the columns the paper's pipeline keeps at n (the
+    trees beside the SVM in ``boundary`` read the same features), and the informative ones
+    rank first on a planted problem."""
+    from _synthetic import planted_problem
+
+    from afford.learning import LearningConfig
+    from afford.learning.pipeline import BehaviourClassifier, relevant_columns
+
+    X, Y, informative = planted_problem(n_samples=300, n_features=40, seed=3)
+    y = Y[:, 2].astype(np.int64)
+    config = LearningConfig(n_iterations=200, n_neighbors=5)
+    columns = relevant_columns(X, y, config, [5, 12])
+    for n in (5, 12):
+        fitted = BehaviourClassifier(
+            LearningConfig(n_iterations=200, n_neighbors=5, n_relevant=n)
+        ).fit(X, y)
+        np.testing.assert_array_equal(columns[n], fitted.model_.selected)
+        assert columns[n].dtype == np.int64 and columns[n].size == n
+    assert set(columns[5]) == set(informative[2])

@@ -24,46 +24,7 @@ from afford.experiments.formatting import percent
 from afford.experiments.hanging_grid import GO_FORWARD
 from afford.experiments.sweep_active import active_settings, run_settings
 
-__all__ = ["active_boundary", "active_boundary_markdown", "relevant_columns"]
-
-
-def relevant_columns(
-    X: np.ndarray, labels: np.ndarray, config: Any, ns: list[int]
-) -> dict[int, np.ndarray]:
-    """The columns the paper's pipeline keeps at each n: ReliefF (``config``'s iterations,
-    neighbours and seed) on the min-max scaled features, its n most relevant.
-
-    Parameters
-    ----------
-    X : (N, F) float
-        Training features.
-    labels : (N,) int
-        One behaviour's outcomes.
-    config : LearningConfig
-    ns : list of int
-
-    Returns
-    -------
-    dict
-        Per n, the (n,) int64 ascending column indices: those of
-        ``BehaviourClassifier(LearningConfig(n_relevant=n))`` fitted on the same data.
-    """
-    from sklearn.preprocessing import MinMaxScaler
-
-    from afford.learning.relieff import ReliefF, selection_mask
-
-    X = np.asarray(X, dtype=np.float64)
-    relief = ReliefF(
-        n_iterations=config.n_iterations,
-        n_neighbors=config.n_neighbors,
-        random_state=config.random_state,
-    ).fit(MinMaxScaler().fit_transform(X), labels)
-    return {
-        n: np.flatnonzero(
-            selection_mask(relief.feature_importances_, relief.ranking_, n, config.threshold)
-        ).astype(np.int64)
-        for n in ns
-    }
+__all__ = ["active_boundary", "active_boundary_markdown"]
 
 
 def active_boundary(
@@ -104,7 +65,7 @@ def active_boundary(
     from afford.learning import BoostingConfig, LearningConfig
     from afford.learning.boosting import BoostedBehaviourClassifier
     from afford.learning.evaluation import behaviour_scores
-    from afford.learning.pipeline import BehaviourClassifier
+    from afford.learning.pipeline import BehaviourClassifier, relevant_columns
     from afford.learning.workflow import learner_of
 
     sizes = ctx.sizes

@@ -23,7 +23,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from afford.errors import InputError
 from afford.learning.config import LearningConfig, SearchConfig, make_svm
-from afford.learning.relieff import ReliefF
+from afford.learning.relieff import ReliefF, selection_mask
 from afford.learning.search import best_index, search_behaviour, stratified_folds
 
 __all__ = [
@@ -32,6 +32,7 @@ __all__ = [
     "behaviour_pipeline",
     "binary_labels",
     "grid_search",
+    "relevant_columns",
 ]
 
 
@@ -287,3 +288,38 @@ def grid_search(
         cv=stratified_folds(y, search.cv, config.random_state),
         refit=refit,
     )
+
+
+def relevant_columns(
+    X: np.ndarray, labels: np.ndarray, config: LearningConfig, ns: list[int]
+) -> dict[int, np.ndarray]:
+    """The columns the paper's pipeline keeps at each n: ReliefF (``config``'s iterations,
+    neighbours and seed) on the min-max scaled features, its n most relevant.
+
+    Parameters
+    ----------
+    X : (N, F) float
+        Training features.
+    labels : (N,) int
+        One behaviour's outcomes.
+    config : LearningConfig
+    ns : list of int
+
+    Returns
+    -------
+    dict
+        Per n, the (n,) int64 ascending column indices: those of
+        ``BehaviourClassifier(LearningConfig(n_relevant=n))`` fitted on the same data.
+    """
+    X = np.asarray(X, dtype=np.float64)
+    relief = ReliefF(
+        n_iterations=config.n_iterations,
+        n_neighbors=config.n_neighbors,
+        random_state=config.random_state,
+    ).fit(MinMaxScaler().fit_transform(X), labels)
+    return {
+        n: np.flatnonzero(
+            selection_mask(relief.feature_importances_, relief.ranking_, n, config.threshold)
+        ).astype(np.int64)
+        for n in ns
+    }
