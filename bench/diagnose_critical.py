@@ -34,7 +34,9 @@ Parts (``--parts``, default all):
     ``--round``, a pool of two rounds, the experiment's learner scoring) against the random run
     of the same size, each read on every noise draw of the sweep (the MAE per draw and its mean).
     ``--learner hgb``: boosted trees (``afford learn --learner hgb``) as that learner, read at
-    log-odds 0 and at the training episodes' prior log-odds.
+    log-odds 0 and at the training episodes' prior log-odds; ``--trees-features N``: each
+    behaviour's trees on its N most relevant features (the paper's learner's selection).
+    ``--both``: also trained on the two runs together (twice the interactions).
 
 Run (from the repository root; ``nice`` it on a shared machine)::
 
@@ -613,6 +615,7 @@ def part_active(
     round_size: int,
     learner: str = "svm",
     trees_features: int | None = None,
+    both: bool = False,
 ) -> dict[str, Any]:
     """Active exploration as the lever: the paper's learner (``learner="svm"``) or boosted trees
     (``"hgb"``) on an active run of ``episodes`` (rounds of ``round_size``, a pool of two
@@ -640,11 +643,19 @@ def part_active(
         values = np.asarray(r["sweep"]["values"], dtype=float)
         rows = r[e["rows"]]
         res: dict[str, Any] = {"episodes": episodes, "round_size": round_size, "learner": learner}
+        training = {}
         for strategy, path in paths.items():
             data = open_dataset(path)
             done = np.flatnonzero(data.done)[:episodes]
-            X = np.asarray(data.features[done], dtype=np.float32)
-            Y = (np.asarray(data.outcomes)[done] == 1).astype(np.int64)
+            training[strategy] = (
+                np.asarray(data.features[done], dtype=np.float32),
+                (np.asarray(data.outcomes)[done] == 1).astype(np.int64),
+            )
+        if both:  # the two runs' interactions together: is it the amount of data?
+            training["random + active"] = tuple(
+                np.concatenate([training["random"][k], training["active"][k]]) for k in (0, 1)
+            )
+        for strategy, (X, Y) in training.items():
             if learner == "hgb":
                 read = draws_mae_trees(rows, values, F, X, Y, e, n_relevant=trees_features)
             else:
@@ -719,6 +730,9 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="with --learner hgb: the trees on ReliefF's N most relevant features per behaviour",
     )
+    parser.add_argument(
+        "--both", action="store_true", help="active part: also train on both runs together"
+    )
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     seeds = [int(s) for s in args.seeds.split(",")]
@@ -756,6 +770,7 @@ def main(argv: list[str] | None = None) -> int:
                 args.round,
                 args.learner,
                 args.trees_features,
+                args.both,
             )
     write_report(report, args.json)
     return 0
