@@ -121,8 +121,11 @@ def bands(paths: list[Path], width_m: float = 0.02) -> list[dict[str, Any]]:
             predicted += plane["predicted_max_n"]
     d, s, p = np.asarray(distance), np.asarray(success, bool), np.asarray(predicted, bool)
     rows = []
-    for lo in np.arange(0.0, d.max() + 1e-9, width_m):
-        band = (d >= lo) & (d < lo + width_m)
+    n_bands = max(1, int(np.ceil(d.max() / width_m - 1e-9)))
+    for k in range(n_bands):
+        lo = k * width_m
+        # The last band holds its upper edge too (a box at the band's full width).
+        band = (d >= lo) & ((d < lo + width_m) | (k == n_bands - 1))
         inside, outside = band & ~s, band & s
         rows.append(
             {
