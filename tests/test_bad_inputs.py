@@ -649,6 +649,14 @@ ROWS: dict[str, Row] = {
         ("learn", DATA, "--out", "{out}/m.npz", "--learner", "hgb", "--seed", "-1"),
         ("--seed", "-1"),
     ),
+    "learn tree features with svm": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--tree-features", "5"),
+        ("--tree-features", "5", "--learner hgb only"),
+    ),
+    "learn hgb tree features 0": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--learner", "hgb", "--tree-features", "0"),
+        ("--tree-features", "0"),
+    ),
     # -- end of afford learn --learner ------------------------------------------------------------
     # -- explore --strategy (issue 28, deliverable 1; tests/data/test_active_plan.py) -----------
     "explore unknown strategy": Row(

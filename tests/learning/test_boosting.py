@@ -59,6 +59,33 @@ def test_selected_features_are_those_the_trees_split_on(boosted):
     )
 
 
+def test_on_the_relevant_features_the_trees_read_them_in_the_full_vector(problem):
+    """With ``n_relevant`` each behaviour's trees are fitted on the paper's ReliefF selection
+    (``relevant_columns``) and read the full feature vector: their margins are those of the
+    same trees fitted on the selected columns, to the bit, and they split on nothing else."""
+    from afford.learning import LearningConfig
+    from afford.learning.pipeline import relevant_columns
+
+    X, Y = problem
+    config = BoostingConfig(max_iter=15, n_relevant=6)
+    model = BoostedAffordanceModel(config, n_threads=1).fit(X, Y)
+    unseen = np.random.default_rng(5).random((40, X.shape[1])).astype(np.float32)
+    for b, behaviour in enumerate(model.behaviours_):
+        columns = relevant_columns(X, Y[:, b], LearningConfig(), [6])[6]
+        assert set(behaviour.selected) <= set(columns)
+        with threadpool_limits(limits=1, user_api="openmp"):
+            reference = make_hgb(config).fit(X[:, columns], Y[:, b])
+        for rows in (X, unseen):
+            assert np.array_equal(
+                behaviour.margins(rows), reference.decision_function(rows[:, columns])
+            )
+    # More than the data has: every feature, as without a selection.
+    every = BoostedAffordanceModel(max_iter=15, n_relevant=10**6, n_threads=1).fit(X, Y)
+    plain = BoostedAffordanceModel(max_iter=15, n_threads=1).fit(X, Y)
+    assert np.array_equal(every.decision_function(X), plain.decision_function(X))
+    assert every.config_.n_relevant == 10**6 and plain.config_.n_relevant is None
+
+
 def test_one_outcome_any_labels_and_one_column(problem):
     X, Y = problem
     Y = Y.astype(np.int64)
@@ -145,6 +172,30 @@ def test_cli_learn_hgb_then_evaluate(datasets, tmp_path, capsys):  # noqa: F811
     with threadpool_limits(limits=1, user_api="openmp"):
         assert main([*argv[:2], "--learner", "hgb", "--cv", "0", "--out", str(tmp_path / "t")]) == 0
     assert "trees" in capsys.readouterr().out
+    # --tree-features: the trees on ReliefF's n most relevant features, recorded in the file.
+    selected = tmp_path / "selected.npz"
+    with threadpool_limits(limits=1, user_api="openmp"):
+        assert (
+            main(
+                [
+                    *argv[:2],
+                    "--out",
+                    str(selected),
+                    "--learner",
+                    "hgb",
+                    "--cv",
+                    "0",
+                    "--tree-features",
+                    "20",
+                ]
+            )
+            == 0
+        )
+    capsys.readouterr()
+    saved = read_model(selected)
+    assert saved.provenance["learner"]["config"]["n_relevant"] == 20
+    assert all(c.n_relevant == 20 for c in saved.model.behaviour_configs_)
+    assert max(b.selected.size for b in saved.model.behaviours_) <= 20
     with pytest.raises(InputError, match="--search"):
         learn_command(train, tmp_path / "s.npz", config=FEW, search=True)
 

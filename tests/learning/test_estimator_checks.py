@@ -46,6 +46,8 @@ FEW_TREES = BoostingConfig(max_iter=10)
         AffordanceModel(LearningConfig(n_relevant=3, C=10.0)),
         BoostedBehaviourClassifier(FEW_TREES, n_threads=1),
         BoostedAffordanceModel(max_iter=10, n_threads=1),
+        # On ReliefF's most relevant features (fewer than the checks' data has, or more).
+        BoostedAffordanceModel(max_iter=10, n_relevant=2, n_threads=1),
         # FeatureExtractor takes a stack of range images (n, rows, cols), not a 2-D table: its
         # tags say so (two_d_array False, three_d_array True), and scikit-learn then runs only
         # check_estimator_cloneable on it (the rest it skips, with a SkipTestWarning).

@@ -91,12 +91,15 @@ def config_from_flags(
     seed: int,
     false_afforded_cost: float = 1.0,
     learner: str = "svm",
+    tree_features: int | None = None,
 ) -> LearningConfig | BoostingConfig:
     """The config of ``afford learn``'s flags; errors name the flag.
 
     ``learner`` ``"svm"`` (the paper's): a :class:`LearningConfig`; ``"hgb"``: a
-    :class:`BoostingConfig` seeded with ``seed`` (its other settings are the defaults), and
-    the SVM's flags refused unless left at their defaults.
+    :class:`BoostingConfig` seeded with ``seed``, on ReliefF's ``tree_features`` most relevant
+    features per behaviour (``--tree-features``; None: every feature), its other settings the
+    defaults, and the SVM's flags refused unless left at their defaults (``--tree-features``
+    is refused with ``svm``).
 
     Raises
     ------
@@ -109,6 +112,8 @@ def config_from_flags(
 
     if learner not in LEARNERS:
         raise InputError("--learner", learner, f"must be one of {', '.join(LEARNERS)}")
+    if learner != "hgb" and tree_features is not None:
+        raise InputError("--tree-features", tree_features, "applies to --learner hgb only")
     if learner == "hgb":
         given = {
             "--features": features,
@@ -120,8 +125,8 @@ def config_from_flags(
         for flag, value in given.items():
             if value != SVM_FLAGS[flag]:
                 raise InputError(flag, value, "applies to --learner svm only, not hgb")
-        with named_as_flags({"random_state": "--seed"}):
-            return BoostingConfig(random_state=seed)
+        with named_as_flags({"random_state": "--seed", "n_relevant": "--tree-features"}):
+            return BoostingConfig(random_state=seed, n_relevant=tree_features)
     with named_as_flags(FLAGS):
         return LearningConfig(
             n_relevant=features,
@@ -416,6 +421,9 @@ def render_learn(result: dict[str, Any]) -> str:
     """``afford learn``'s result as a table for people."""
     boosted = (result.get("learner") or {}).get("kind") == "hgb"
     head = "boosted trees" if boosted else "search" if result["search"] else "fixed n and C"
+    tree_features = (result.get("learner") or {}).get("config", {}).get("n_relevant")
+    if boosted and tree_features is not None:
+        head += f" on ReliefF's {tree_features} most relevant features"
     lines = [
         f"{result['model']}: {result['n_samples']} episodes of {result['dataset_id']}, {head}, "
         f"{result['cv']}-fold cross-validated accuracy",
@@ -510,13 +518,23 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
         learner: Annotated[
             str, typer.Option(help="svm (the paper's) or hgb (boosted trees).")
         ] = "svm",
+        tree_features: Annotated[
+            int | None,
+            typer.Option(
+                help="hgb: fit each behaviour's trees on ReliefF's N most relevant features "
+                "(the SVM's selection at N; default: every feature)."
+            ),
+        ] = None,
         overwrite: Annotated[bool, typer.Option(help="Replace an existing model file.")] = False,
         as_json: JsonFlag = False,
     ) -> None:
         """Learn the seven behaviours' models (Algorithm 2); print cross-validated accuracy."""
         flags = dict(features=features, C=cost, solver=solver, iterations=iterations, seed=seed)
         config = config_from_flags(
-            **flags, false_afforded_cost=false_afforded_cost, learner=learner
+            **flags,
+            false_afforded_cost=false_afforded_cost,
+            learner=learner,
+            tree_features=tree_features,
         )
         result = learn_command(
             data,

@@ -1,14 +1,15 @@
-"""Gradient-boosted trees per behaviour on all features: the ``hgb`` model kind.
+"""Gradient-boosted trees per behaviour: the ``hgb`` model kind.
 
 Beyond the paper: :class:`BoostedAffordanceModel` fits one scikit-learn
 ``HistGradientBoostingClassifier`` (:func:`make_hgb`, settings :class:`BoostingConfig`, the
 ``learners`` experiment's ``hgb-all``) per behaviour on all 3900 features, no scaling and no
-selection, and keeps its trees as plain arrays (:class:`BoostedBehaviour`). Prediction walks
-those arrays in NumPy, adding the trees' values to the baseline in scikit-learn's order, so
-the margins (log-odds of success) equal the fitted classifier's ``decision_function`` to the
-bit, and a model read from a file (:mod:`afford.io.models`, kind ``"hgb"``) predicts exactly
-as the fitted one did. A behaviour's ``selected`` features are those its trees split on:
-``predict_image`` computes only those (the union over the behaviours).
+selection (or, with ``n_relevant``, on the paper's ReliefF selection of that many, the trees then
+made to read the full vector: :func:`on_columns`), and keeps its trees as plain arrays
+(:class:`BoostedBehaviour`). Prediction walks those arrays in NumPy, adding the trees' values to the
+baseline in scikit-learn's order, so the margins (log-odds of success) equal the fitted classifier's
+``decision_function`` to the bit, and a model read from a file (:mod:`afford.io.models`, kind
+``"hgb"``) predicts exactly as the fitted one did. A behaviour's ``selected`` features are those its
+trees split on: ``predict_image`` computes only those (the union over the behaviours).
 
 Prediction is the shared :class:`afford.learning.predictor.BehaviourPredictor`'s, so
 ``afford predict``, ``evaluate`` and ``navigate`` take either kind. Its hyper-parameters are
@@ -211,6 +212,23 @@ def tree_arrays(hgb: HistGradientBoostingClassifier) -> BoostedBehaviour:
     )
 
 
+def relevant_features(X: np.ndarray, codes: np.ndarray, n_relevant: int) -> np.ndarray:
+    """(n,) int64 ascending: the columns of ``X`` the paper's learner keeps at ``n_relevant``
+    (at most all of them), for :attr:`BoostingConfig.n_relevant`."""
+    from afford.learning.config import LearningConfig
+    from afford.learning.pipeline import relevant_columns
+
+    n = min(int(n_relevant), X.shape[1])
+    return relevant_columns(X, codes, LearningConfig(), [n])[n]
+
+
+def on_columns(behaviour: BoostedBehaviour, columns: np.ndarray) -> BoostedBehaviour:
+    """Trees fitted on ``X[:, columns]`` made to read the full feature vector: each split's
+    feature index becomes the column it was (a leaf keeps 0). The margins are the same."""
+    feature = np.where(behaviour.leaf, 0, np.asarray(columns, np.int64)[behaviour.feature])
+    return dataclasses.replace(behaviour, feature=feature.astype(np.int64))
+
+
 def constant_behaviour(success: bool) -> BoostedBehaviour:
     """The tree-less model of a behaviour with one outcome in training: margin +1 or -1."""
     empty_i, empty_f = np.zeros(0, np.int64), np.zeros(0, np.float64)
@@ -269,9 +287,14 @@ class BoostedBehaviourClassifier(ClassifierMixin, BaseEstimator):
         self.config_ = config
         if np.unique(codes).size < 2:
             self.model_ = constant_behaviour(bool(codes[0] == 1))
-        else:
+        elif config.n_relevant is None:
             with threadpool_limits(limits=self.n_threads, user_api="openmp"):
                 self.model_ = tree_arrays(make_hgb(config).fit(X, codes))
+        else:
+            columns = relevant_features(X, codes, config.n_relevant)
+            with threadpool_limits(limits=self.n_threads, user_api="openmp"):
+                fitted = tree_arrays(make_hgb(config).fit(X[:, columns], codes))
+            self.model_ = on_columns(fitted, columns)
         return self
 
     def decision_function(self, X: np.ndarray) -> np.ndarray:
@@ -287,7 +310,8 @@ class BoostedBehaviourClassifier(ClassifierMixin, BaseEstimator):
 
 
 class BoostedAffordanceModel(ConfigParams, BehaviourPredictor, ClassifierMixin, BaseEstimator):
-    """Gradient-boosted trees per behaviour on all features, a multi-output classifier.
+    """Gradient-boosted trees per behaviour (on all features, or ReliefF's n most relevant), a
+    multi-output classifier.
 
     The ``hgb`` model kind (``afford learn --learner hgb``): the prediction API of
     :class:`afford.learning.AffordanceModel` (``predict``, ``decision_function``, ``score``,
@@ -300,9 +324,9 @@ class BoostedAffordanceModel(ConfigParams, BehaviourPredictor, ClassifierMixin, 
         the parameters below; one given beside it must agree with it or be left at its default
         (:mod:`afford.learning.params`).
     max_iter, learning_rate, max_leaf_nodes, min_samples_leaf, l2_regularization, max_bins, \
-early_stopping, validation_fraction, n_iter_no_change, random_state
+early_stopping, validation_fraction, n_iter_no_change, random_state, n_relevant
         The fields of :class:`BoostingConfig`, with its defaults (200 trees at most, learning
-        rate 0.1, early stopping), validated in ``fit``.
+        rate 0.1, early stopping, every feature), validated in ``fit``.
     feature_config : dict, FeatureConfig or None
         The perception settings of the features (for :meth:`predict_image`).
     scanner : dict, ScannerSpec or None
@@ -349,6 +373,7 @@ early_stopping, validation_fraction, n_iter_no_change, random_state
         validation_fraction: float = 0.1,
         n_iter_no_change: int = 10,
         random_state: int | None = 0,
+        n_relevant: int | None = None,
     ) -> None:
         self._init_settings(
             config,
@@ -363,6 +388,7 @@ early_stopping, validation_fraction, n_iter_no_change, random_state
                 "validation_fraction": validation_fraction,
                 "n_iter_no_change": n_iter_no_change,
                 "random_state": random_state,
+                "n_relevant": n_relevant,
             },
         )
         self.feature_config = feature_config

@@ -186,11 +186,12 @@ HGB_LEARNING_RATE = 0.1
 class BoostingConfig:
     """The hyper-parameters of one behaviour's gradient-boosted trees (``--learner hgb``).
 
-    scikit-learn's ``HistGradientBoostingClassifier`` on all features (no scaling, no
-    selection), with every setting written out, so that a model file records what was fitted
-    whatever scikit-learn's defaults become. The defaults are the ``learners`` experiment's
-    ``hgb-all`` (200 trees at most, learning rate 0.1, early stopping on a tenth of the
-    training data after 10 rounds without a better loss) and scikit-learn 1.9's own.
+    scikit-learn's ``HistGradientBoostingClassifier`` on all features (no scaling) or, with
+    ``n_relevant``, on the paper's ReliefF selection of that many, with every setting written out,
+    so that a model file records what was fitted whatever scikit-learn's defaults become. The
+    defaults are the ``learners`` experiment's ``hgb-all`` (200 trees at most, learning rate 0.1,
+    early stopping on a tenth of the training data after 10 rounds without a better loss) and
+    scikit-learn 1.9's own.
 
     Parameters
     ----------
@@ -214,6 +215,13 @@ class BoostingConfig:
     n_iter_no_change : int >= 1, default 10
     random_state : int in [0, 2**32) or None, default 0
         Seed of the early-stopping split (and of the cross-validation folds).
+    n_relevant : int >= 1 or None, default None
+        Fit each behaviour's trees on its ``n_relevant`` most relevant features, those the
+        paper's learner keeps at that n (min-max scaling, then ReliefF with
+        :class:`LearningConfig`'s 1000 iterations, 10 neighbours and seed 0:
+        :func:`afford.learning.pipeline.relevant_columns`); None: on every feature. The trees
+        still read the features by their index in the full vector, so prediction and the
+        model file are the same either way.
     """
 
     max_iter: PositiveInt = HGB_MAX_ITER
@@ -228,3 +236,4 @@ class BoostingConfig:
     validation_fraction: Annotated[float, Field(gt=0, lt=1, strict=True)] = 0.1
     n_iter_no_change: PositiveInt = 10
     random_state: Seed | None = 0
+    n_relevant: PositiveInt | None = None

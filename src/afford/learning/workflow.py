@@ -66,8 +66,9 @@ class LearnResult:
         file records beside the model (:func:`afford.io.models.save_model`); ``learner``:
         :func:`learner_of` the config (the file records it as ``kind`` and ``learning``).
     behaviours : list of dict
-        Per behaviour ``behaviour``, ``name``, ``n_features`` (ReliefF's n used; None for
-        ``hgb``), ``C`` (None for ``hgb``), ``n_trees`` (``hgb`` only),
+        Per behaviour ``behaviour``, ``name``, ``n_features`` (ReliefF's n used; for ``hgb``
+        its ``n_relevant``, None on every feature), ``C`` (None for ``hgb``), ``n_trees``
+        (``hgb`` only),
         ``n_selected`` (features used: selected, or split on), ``constant``, ``success_rate``
         and the cross-validated ``accuracy``, ``balanced_accuracy``, ``baseline`` (None without
         cross-validation).
@@ -198,7 +199,7 @@ def learn(
             {
                 "behaviour": b,
                 "name": names[b],
-                "n_features": None if boosted else used.n_relevant,
+                "n_features": used.n_relevant,
                 "C": None if boosted else used.C,
                 **({"n_trees": model.behaviours_[b].n_trees} if boosted else {}),
                 "n_selected": int(model.behaviours_[b].selected.size),
