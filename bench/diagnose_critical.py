@@ -34,7 +34,8 @@ Parts (``--parts``, default all):
     ``--round``, a pool of two rounds, the experiment's learner scoring) against the random run
     of the same size, each read on every noise draw of the sweep (the MAE per draw and its mean).
     ``--learner hgb``: boosted trees (``afford learn --learner hgb``) as that learner, read at
-    log-odds 0 and at the training episodes' prior log-odds; ``--trees-features N``: each
+    log-odds 0 and at the training episodes' prior log-odds, and from the mean of the draws'
+    margins (``mean_of_draws``: the scene scanned that many times); ``--trees-features N``: each
     behaviour's trees on its N most relevant features (the paper's learner's selection).
     ``--both``: also trained on the two runs together (twice the interactions).
 
@@ -601,6 +602,9 @@ def draws_mae_trees(rows, values, F, X, Y, e, n_relevant: int | None = None) -> 
     return {
         **read_draws(rows, values, margins, e),
         "prior_threshold": read_draws(rows, values, margins, e, threshold=prior),
+        # The sweep read from the mean of every draw's margins (a robot scanning each scene
+        # that many times): how much of the error is one scan's range noise.
+        "mean_of_draws": read_draws(rows, values, margins.mean(axis=1, keepdims=True), e),
         "n_trees": n_trees,
         "n_relevant": n_relevant,
     }
