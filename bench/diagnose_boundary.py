@@ -76,36 +76,44 @@ def training(path: Path, first: int | None = None) -> tuple[np.ndarray, np.ndarr
 
 
 def score(X: np.ndarray, y: np.ndarray, F: np.ndarray, truth: np.ndarray, **settings: Any):
-    """The go-forward classifier fitted on (X, y), scored on the boxes: the experiment's
-    (``LearningConfig(**settings)``), or with ``learner="hgb"`` boosted trees (on the columns
-    of ``n_relevant`` when given; read at the training prior's log-odds with ``threshold=
-    "prior"``)."""
-    from afford.learning import BoostingConfig, LearningConfig
-    from afford.learning.boosting import BoostedBehaviourClassifier
-    from afford.learning.pipeline import BehaviourClassifier, relevant_columns
+    """The experiment's go-forward classifier (``LearningConfig(**settings)``) fitted on
+    (X, y), scored on the boxes."""
+    from afford.learning import LearningConfig
+    from afford.learning.pipeline import BehaviourClassifier
 
     started = time.perf_counter()
-    if settings.get("learner") == "hgb":
-        n = settings.get("n_relevant")
-        if n is not None:
-            columns = relevant_columns(X, y, LearningConfig(), [n])[n]
-            X, F = X[:, columns], F[:, columns]
-        classifier = BoostedBehaviourClassifier(BoostingConfig(), n_threads=1).fit(X, y)
-        threshold = 0.0
-        if settings.get("threshold") == "prior":
-            prior = float(np.mean(y == 1))
-            threshold = float(np.log(prior / (1 - prior)))
-        predicted = classifier.decision_function(F) > threshold
-    else:
-        classifier = BehaviourClassifier(LearningConfig(**settings)).fit(X, y)
-        predicted = classifier.predict(F) == 1
+    predicted = BehaviourClassifier(LearningConfig(**settings)).fit(X, y).predict(F) == 1
+    return {**box_scores(predicted, truth), "fit_s": round(time.perf_counter() - started, 1)}
+
+
+def score_trees(
+    X: np.ndarray, y: np.ndarray, F: np.ndarray, truth: np.ndarray, n_relevant: int | None
+) -> dict[str, dict[str, Any]]:
+    """Boosted trees (``afford learn --learner hgb [--tree-features n_relevant]``, one thread)
+    fitted once on (X, y), scored on the boxes read at log-odds 0 and (``"prior"``) at the
+    training prior's log-odds."""
+    from afford.learning import BoostingConfig
+    from afford.learning.boosting import BoostedBehaviourClassifier
+
+    started = time.perf_counter()
+    config = BoostingConfig(n_relevant=n_relevant)
+    margins = BoostedBehaviourClassifier(config, n_threads=1).fit(X, y).decision_function(F)
+    fit_s = round(time.perf_counter() - started, 1)
+    prior = float(np.mean(y == 1))
+    return {
+        name: {**box_scores(margins > threshold, truth), "fit_s": fit_s}
+        for name, threshold in (("0", 0.0), ("prior", float(np.log(prior / (1 - prior)))))
+    }
+
+
+def box_scores(predicted: np.ndarray, truth: np.ndarray) -> dict[str, Any]:
+    """Accuracy, balanced accuracy and the false "afforded" / "blocked" counts on the boxes."""
     recall = [float(np.mean(predicted[truth == v] == v)) for v in (False, True)]
     return {
         "accuracy": float(np.mean(predicted == truth)),
         "balanced_accuracy": float(np.mean(recall)),
         "false_afforded": int(np.sum(predicted & ~truth)),
         "false_blocked": int(np.sum(~predicted & truth)),
-        "fit_s": round(time.perf_counter() - started, 1),
     }
 
 
@@ -178,16 +186,13 @@ def main(argv: list[str] | None = None) -> int:
     F, truth = boxes(ctx)
     rows: list[dict[str, Any]] = []
 
-    def add(name: str, X: np.ndarray, y: np.ndarray, **settings: Any) -> None:
-        settings = settings if settings.get("learner") == "hgb" else {"C": 250.0, **settings}
-        row = {
-            "training": name,
-            "episodes": int(len(y)),
-            **settings,
-            **score(X, y, F, truth, **settings),
-        }
-        rows.append(row)
-        print(json.dumps(row), file=sys.stderr, flush=True)
+    def add(name: str, y: np.ndarray, settings: dict[str, Any], scores: dict[str, Any]) -> None:
+        rows.append({"training": name, "episodes": int(len(y)), **settings, **scores})
+        print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
+
+    def add_svm(name: str, X: np.ndarray, y: np.ndarray, **settings: Any) -> None:
+        settings = {"C": 250.0, **settings}
+        add(name, y, settings, score(X, y, F, truth, **settings))
 
     X, y = training(random_path)
     Xa, ya = training(active_path)
@@ -195,15 +200,16 @@ def main(argv: list[str] | None = None) -> int:
     if args.learner == "hgb":
         for name, data in (("random", (X, y)), ("active", (Xa, ya)), ("random + active", both)):
             for n in (None, 320):
-                for threshold in ("0", "prior"):
-                    add(name, *data, learner="hgb", n_relevant=n, threshold=threshold)
+                for threshold, scores in score_trees(*data, F, truth, n).items():
+                    settings = {"learner": "hgb", "n_relevant": n, "threshold": threshold}
+                    add(name, data[1], settings, scores)
     else:
         for first in (1250, 2500):
-            add("random", *training(random_path, first), n_relevant=320)
+            add_svm("random", *training(random_path, first), n_relevant=320)
         for name, data in (("random", (X, y)), ("active", (Xa, ya)), ("random + active", both)):
             for n in (320, 640) if name != "random" else (320, 640, 1280):
-                add(name, *data, n_relevant=n)
-            add(name, *data, n_relevant=320, false_afforded_cost=2.0)
+                add_svm(name, *data, n_relevant=n)
+            add_svm(name, *data, n_relevant=320, false_afforded_cost=2.0)
     report = {
         "seed": args.seed,
         "boxes": int(truth.size),

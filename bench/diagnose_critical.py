@@ -573,30 +573,14 @@ def draws_mae_trees(rows, values, F, X, Y, e, n_relevant: int | None = None) -> 
     leaves out the prior the trees' probabilities carry. ``n_relevant``: each behaviour's trees
     on its ReliefF n most relevant features (the paper's learner's selection at n) instead of
     all."""
-    from afford.learning import BoostedAffordanceModel, BoostingConfig, LearningConfig
-    from afford.learning.boosting import BoostedBehaviourClassifier
-    from afford.learning.pipeline import relevant_columns
+    from afford.learning import BoostedAffordanceModel, BoostingConfig
 
     n_scenes, scans = F.shape[:2]
     flat = F.reshape(-1, F.shape[-1])
-    if n_relevant is None:
-        model = BoostedAffordanceModel(BoostingConfig(), n_threads=1).fit(X, Y.astype(np.int8))
-        margins = np.asarray(model.decision_function(flat)).reshape(n_scenes, scans, 7)
-        n_trees = [int(n) for n in model.n_trees_]
-    else:
-        margins = np.zeros((n_scenes, scans, 7))
-        n_trees = []
-        for b in range(7):
-            y = Y[:, b]
-            columns = (
-                relevant_columns(X, y, LearningConfig(), [n_relevant])[n_relevant]
-                if np.unique(y).size == 2
-                else np.arange(n_relevant)  # one outcome: a constant model reads nothing
-            )
-            trees = BoostedBehaviourClassifier(BoostingConfig(), n_threads=1)
-            trees.fit(X[:, columns], y)
-            margins[:, :, b] = trees.decision_function(flat[:, columns]).reshape(n_scenes, scans)
-            n_trees.append(int(trees.model_.n_trees))
+    config = BoostingConfig(n_relevant=n_relevant)  # afford learn --learner hgb [--tree-features]
+    model = BoostedAffordanceModel(config, n_threads=1).fit(X, Y.astype(np.int8))
+    margins = np.asarray(model.decision_function(flat)).reshape(n_scenes, scans, 7)
+    n_trees = [int(n) for n in model.n_trees_]
     share = Y.mean(axis=0).clip(1e-3, 1 - 1e-3)
     prior = np.log(share / (1 - share))
     return {

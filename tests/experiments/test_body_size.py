@@ -36,6 +36,18 @@ def runs(tmp_path_factory, experiment_cache):
     return out, body, boundary
 
 
+def quick_context(tmp_path, experiment_cache, sizes=None):
+    """An experiment context at quick scale, seed 0, on the module's shared cache."""
+    return ExperimentContext(
+        name="t",
+        scale="quick",
+        seed=0,
+        folder=tmp_path,
+        data_dir=experiment_cache,
+        sizes={} if sizes is None else sizes,
+    )
+
+
 def _points(results):
     return {row["name"]: row for row in results["critical_points"]}
 
@@ -160,9 +172,7 @@ def test_grids_agree_with_their_predictions_and_recompute(runs, tmp_path, experi
         assert np.array_equal(predicted, np.array(grid["margin"]) > 0)
     # critical_points is the function the bodies experiment calls; from the cached sweeps and
     # the cached model it gives back the same numbers.
-    ctx = ExperimentContext(
-        name="t", scale="quick", seed=0, folder=tmp_path, data_dir=experiment_cache, sizes={}
-    )
+    ctx = quick_context(tmp_path, experiment_cache)
     learned = ctx.learned(ctx.dataset("hanging", 300), n_relevant=160, C=250.0)
     again = critical_points(
         ctx, model=learned.model, robot=RobotSpec(), label=GRID_LABEL, step_m=STEP
@@ -261,14 +271,7 @@ def test_boundary_trees_on_the_relevant_features_recompute(runs, tmp_path, exper
     y = np.asarray(data.outcomes[:][done])[:, GO_FORWARD].astype(np.int64)
     columns = relevant_columns(X, y, LearningConfig(C=boundary["sizes"]["C"]), [320])
     sizes = experiment.SIZES["quick"].sizes()
-    ctx = ExperimentContext(
-        name="boundary",
-        scale="quick",
-        seed=0,
-        folder=tmp_path,
-        data_dir=experiment_cache,
-        sizes=sizes,
-    )
+    ctx = quick_context(tmp_path, experiment_cache, sizes)
     grids = grid_sweeps(ctx, label=GRID_LABEL, step_m=sizes["grid_step_m"])
     _, F, truth, _ = boundary_boxes(ctx, grids, RobotSpec())
     trees = BoostedBehaviourClassifier(BoostingConfig(), n_threads=1)
@@ -287,9 +290,7 @@ def test_boundary_160_features_is_body_size_model(runs, tmp_path, experiment_cac
     from afford.learning import LearningConfig
     from afford.learning.pipeline import BehaviourClassifier
 
-    ctx = ExperimentContext(
-        name="t", scale="quick", seed=0, folder=tmp_path, data_dir=experiment_cache, sizes={}
-    )
+    ctx = quick_context(tmp_path, experiment_cache)
     path = ctx.dataset("hanging", 300)
     data = open_dataset(path)
     X = np.asarray(data.features[:][data.done])

@@ -131,6 +131,8 @@ def active_boundary(
         ns = [int(row["n"]) for row in random_rows]
 
         def compute_trees_by_n() -> dict[str, Any]:
+            # The trees of BoostingConfig(n_relevant=n) (the same columns, the same fit), with
+            # one ReliefF per run for all n rather than one per n.
             found = {}
             for side, dataset in (("random", random_dataset), ("active", path)):
                 X, labels = go_forward(dataset)
