@@ -30,20 +30,6 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def held_out_scores(model, X: np.ndarray, Y: np.ndarray) -> dict[str, float]:
-    """Mean over the behaviours of the accuracy and balanced accuracy on (X, Y)."""
-    predicted = model.predict(X)
-    accuracy, balanced = [], []
-    for b in range(Y.shape[1]):
-        truth, guess = Y[:, b] == 1, predicted[:, b] == 1
-        accuracy.append(float(np.mean(truth == guess)))
-        recalls = [
-            float(np.mean(guess[truth == v] == v)) for v in (False, True) if (truth == v).any()
-        ]
-        balanced.append(float(np.mean(recalls)))
-    return {"accuracy": float(np.mean(accuracy)), "balanced_accuracy": float(np.mean(balanced))}
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--data", type=Path, required=True, help="an exploration dataset")
@@ -54,6 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     from afford import versions
     from afford.io.datasets import open_dataset
     from afford.learning import BoostedAffordanceModel, BoostingConfig
+    from afford.learning.evaluation import evaluate_model
 
     data = open_dataset(args.data)
     done = np.flatnonzero(np.asarray(data.done))
@@ -66,13 +53,15 @@ def main(argv: list[str] | None = None) -> int:
         model = BoostedAffordanceModel(BoostingConfig(n_relevant=n), n_threads=1)
         model.fit(X[:cut], Y[:cut])
         fit_s = time.perf_counter() - started
+        held_out = evaluate_model(model, X[cut:], Y[cut:])["mean"]  # the behaviours' mean
         rows.append(
             {
                 "n_relevant": n,
                 "fit_s": round(fit_s, 1),
                 "trees": int(model.n_trees_.sum()),
                 "features_read": int(model.union_features_.size),
-                **held_out_scores(model, X[cut:], Y[cut:]),
+                "accuracy": held_out["accuracy"],
+                "balanced_accuracy": held_out["balanced_accuracy"],
             }
         )
         print(json.dumps(rows[-1]), flush=True)
