@@ -657,6 +657,14 @@ ROWS: dict[str, Row] = {
         ("learn", DATA, "--out", "{out}/m.npz", "--learner", "hgb", "--tree-features", "0"),
         ("--tree-features", "0"),
     ),
+    "learn tree models with svm": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--tree-models", "3"),
+        ("--tree-models", "3", "--learner hgb only"),
+    ),
+    "learn hgb tree models 0": Row(
+        ("learn", DATA, "--out", "{out}/m.npz", "--learner", "hgb", "--tree-models", "0"),
+        ("--tree-models", "0"),
+    ),
     # -- end of afford learn --learner ------------------------------------------------------------
     # -- explore --strategy (issue 28, deliverable 1; tests/data/test_active_plan.py) -----------
     "explore unknown strategy": Row(

@@ -3,6 +3,7 @@ through the model file, the workflow and ``afford learn --learner hgb``."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -84,6 +85,52 @@ def test_on_the_relevant_features_the_trees_read_them_in_the_full_vector(problem
     plain = BoostedAffordanceModel(max_iter=15, n_threads=1).fit(X, Y)
     assert np.array_equal(every.decision_function(X), plain.decision_function(X))
     assert every.config_.n_relevant == 10**6 and plain.config_.n_relevant is None
+
+
+def test_averaged_models_are_the_mean_of_models_stopped_on_their_own_splits(problem, tmp_path):
+    """With ``n_models`` each behaviour's margins are the mean of that many models, each the
+    single model of seed ``random_state + i`` (its own early-stopping split), stored as one set
+    of trees that the model file keeps as it is."""
+    X, Y = problem
+    config = BoostingConfig(max_iter=30, n_iter_no_change=3, random_state=4, n_models=3)
+    model = BoostedAffordanceModel(config, n_threads=1).fit(X, Y)
+    unseen = np.random.default_rng(8).random((40, X.shape[1])).astype(np.float32)
+    stopped = set()
+    for b, behaviour in enumerate(model.behaviours_):
+        singles = [
+            BoostedBehaviourClassifier(
+                BoostingConfig(max_iter=30, n_iter_no_change=3, random_state=s)
+            )
+            .fit(X, Y[:, b])
+            .model_
+            for s in (4, 5, 6)
+        ]
+        stopped.add(tuple(m.n_trees for m in singles))
+        assert behaviour.n_trees == sum(m.n_trees for m in singles)
+        for rows in (X, unseen):
+            mean = np.mean([m.margins(rows) for m in singles], axis=0)
+            np.testing.assert_allclose(behaviour.margins(rows), mean, rtol=0, atol=1e-12)
+    # The splits differ, so the models do: averaging them is not one model three times.
+    assert any(len(set(n)) > 1 for n in stopped)
+    one = BoostedAffordanceModel(dataclasses.replace(config, n_models=1), n_threads=1).fit(X, Y)
+    assert not np.array_equal(one.decision_function(X), model.decision_function(X))
+    # With a selection the three models share it, and read the full vector.
+    picked = BoostedAffordanceModel(dataclasses.replace(config, n_relevant=6), n_threads=1)
+    picked.fit(X, Y)
+    assert all(b.selected.size <= 6 for b in picked.behaviours_)
+    saved = read_model(save_model(model, tmp_path / "avg.npz"))
+    assert np.array_equal(saved.model.decision_function(unseen), model.decision_function(unseen))
+    assert saved.provenance["learner"]["config"]["n_models"] == 3
+
+
+def test_averaging_needs_early_stopping_and_is_dropped_where_it_cannot_stop():
+    with pytest.raises(InputError, match="n_models"):
+        BoostingConfig(n_models=2, early_stopping=False)
+    X = np.random.default_rng(0).random((12, 4))
+    y = np.array([0] + [1] * 11)
+    fitted = BoostedBehaviourClassifier(BoostingConfig(max_iter=15, n_models=4)).fit(X, y)
+    assert fitted.config_.early_stopping is False and fitted.config_.n_models == 1
+    assert fitted.model_.n_trees == 15
 
 
 def test_one_outcome_any_labels_and_one_column(problem):
@@ -187,13 +234,16 @@ def test_cli_learn_hgb_then_evaluate(datasets, tmp_path, capsys):  # noqa: F811
                     "0",
                     "--tree-features",
                     "20",
+                    "--tree-models",
+                    "2",
                 ]
             )
             == 0
         )
-    capsys.readouterr()
+    assert "the mean of 2 models" in capsys.readouterr().out
     saved = read_model(selected)
     assert saved.provenance["learner"]["config"]["n_relevant"] == 20
+    assert saved.provenance["learner"]["config"]["n_models"] == 2
     assert all(c.n_relevant == 20 for c in saved.model.behaviour_configs_)
     assert max(b.selected.size for b in saved.model.behaviours_) <= 20
     with pytest.raises(InputError, match="--search"):

@@ -92,14 +92,16 @@ def config_from_flags(
     false_afforded_cost: float = 1.0,
     learner: str = "svm",
     tree_features: int | None = None,
+    tree_models: int | None = None,
 ) -> LearningConfig | BoostingConfig:
     """The config of ``afford learn``'s flags; errors name the flag.
 
     ``learner`` ``"svm"`` (the paper's): a :class:`LearningConfig`; ``"hgb"``: a
     :class:`BoostingConfig` seeded with ``seed``, on ReliefF's ``tree_features`` most relevant
-    features per behaviour (``--tree-features``; None: every feature), its other settings the
-    defaults, and the SVM's flags refused unless left at their defaults (``--tree-features``
-    is refused with ``svm``).
+    features per behaviour (``--tree-features``; None: every feature), averaging
+    ``tree_models`` models stopped early on their own splits (``--tree-models``; None: one),
+    its other settings the defaults, and the SVM's flags refused unless left at their
+    defaults (``--tree-features`` and ``--tree-models`` are refused with ``svm``).
 
     Raises
     ------
@@ -112,8 +114,10 @@ def config_from_flags(
 
     if learner not in LEARNERS:
         raise InputError("--learner", learner, f"must be one of {', '.join(LEARNERS)}")
-    if learner != "hgb" and tree_features is not None:
-        raise InputError("--tree-features", tree_features, "applies to --learner hgb only")
+    if learner != "hgb":
+        for flag, value in (("--tree-features", tree_features), ("--tree-models", tree_models)):
+            if value is not None:
+                raise InputError(flag, value, "applies to --learner hgb only")
     if learner == "hgb":
         given = {
             "--features": features,
@@ -125,8 +129,13 @@ def config_from_flags(
         for flag, value in given.items():
             if value != SVM_FLAGS[flag]:
                 raise InputError(flag, value, "applies to --learner svm only, not hgb")
-        with named_as_flags({"random_state": "--seed", "n_relevant": "--tree-features"}):
-            return BoostingConfig(random_state=seed, n_relevant=tree_features)
+        names = {"random_state": "--seed", "n_relevant": "--tree-features"}
+        with named_as_flags({**names, "n_models": "--tree-models"}):
+            return BoostingConfig(
+                random_state=seed,
+                n_relevant=tree_features,
+                n_models=1 if tree_models is None else tree_models,
+            )
     with named_as_flags(FLAGS):
         return LearningConfig(
             n_relevant=features,
@@ -421,9 +430,11 @@ def render_learn(result: dict[str, Any]) -> str:
     """``afford learn``'s result as a table for people."""
     boosted = (result.get("learner") or {}).get("kind") == "hgb"
     head = "boosted trees" if boosted else "search" if result["search"] else "fixed n and C"
-    tree_features = (result.get("learner") or {}).get("config", {}).get("n_relevant")
-    if boosted and tree_features is not None:
-        head += f" on ReliefF's {tree_features} most relevant features"
+    trees = (result.get("learner") or {}).get("config", {})
+    if boosted and trees.get("n_relevant") is not None:
+        head += f" on ReliefF's {trees['n_relevant']} most relevant features"
+    if boosted and trees.get("n_models", 1) > 1:
+        head += f", the mean of {trees['n_models']} models"
     lines = [
         f"{result['model']}: {result['n_samples']} episodes of {result['dataset_id']}, {head}, "
         f"{result['cv']}-fold cross-validated accuracy",
@@ -525,6 +536,13 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
                 "(the SVM's selection at N; default: every feature)."
             ),
         ] = None,
+        tree_models: Annotated[
+            int | None,
+            typer.Option(
+                help="hgb: average K models per behaviour, each stopped early on its own "
+                "validation split (default: one)."
+            ),
+        ] = None,
         overwrite: Annotated[bool, typer.Option(help="Replace an existing model file.")] = False,
         as_json: JsonFlag = False,
     ) -> None:
@@ -535,6 +553,7 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
             false_afforded_cost=false_afforded_cost,
             learner=learner,
             tree_features=tree_features,
+            tree_models=tree_models,
         )
         result = learn_command(
             data,

@@ -229,6 +229,39 @@ def on_columns(behaviour: BoostedBehaviour, columns: np.ndarray) -> BoostedBehav
     return dataclasses.replace(behaviour, feature=feature.astype(np.int64))
 
 
+def averaged(members: Sequence[BoostedBehaviour]) -> BoostedBehaviour:
+    """One :class:`BoostedBehaviour` whose margins are the mean of the ``members``' margins.
+
+    The members' trees are concatenated in order, their leaf values divided by the number of
+    members, and the baseline is the mean of theirs: ``baseline + sum of the values`` is then
+    the mean of each member's log-odds (to rounding), in the arrays one model has, so that
+    prediction and the model file need nothing new (:attr:`BoostingConfig.n_models`).
+    """
+    if len(members) == 1:
+        return members[0]
+    k = len(members)
+    sizes = np.concatenate([np.diff(m.tree_offsets) for m in members])
+    return BoostedBehaviour(
+        tree_offsets=np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64),
+        # children are indexed within their tree, so the trees' arrays concatenate unchanged
+        feature=np.concatenate([m.feature for m in members]),
+        threshold=np.concatenate([m.threshold for m in members]),
+        left=np.concatenate([m.left for m in members]),
+        right=np.concatenate([m.right for m in members]),
+        leaf=np.concatenate([m.leaf for m in members]),
+        value=np.concatenate([m.value for m in members]) / k,
+        baseline=float(np.mean([m.baseline for m in members])),
+    )
+
+
+def member_seeds(config: BoostingConfig) -> list[int | None]:
+    """The early-stopping seeds of the ``n_models`` averaged models: ``random_state`` and the
+    next ones (wrapping at 2**32), or None for each where it is None."""
+    if config.random_state is None:
+        return [None] * config.n_models
+    return [(config.random_state + i) % 2**32 for i in range(config.n_models)]
+
+
 def constant_behaviour(success: bool) -> BoostedBehaviour:
     """The tree-less model of a behaviour with one outcome in training: margin +1 or -1."""
     empty_i, empty_f = np.zeros(0, np.int64), np.zeros(0, np.float64)
@@ -283,18 +316,23 @@ class BoostedBehaviourClassifier(ClassifierMixin, BaseEstimator):
         if config.early_stopping and not can_stop_early(
             self.class_counts_, config.validation_fraction
         ):
-            config = dataclasses.replace(config, early_stopping=False)
+            # Without a split to stop on, every averaged model would be the same: fit one.
+            config = dataclasses.replace(config, early_stopping=False, n_models=1)
         self.config_ = config
         if np.unique(codes).size < 2:
             self.model_ = constant_behaviour(bool(codes[0] == 1))
-        elif config.n_relevant is None:
-            with threadpool_limits(limits=self.n_threads, user_api="openmp"):
-                self.model_ = tree_arrays(make_hgb(config).fit(X, codes))
-        else:
+            return self
+        columns = None
+        if config.n_relevant is not None:
             columns = relevant_features(X, codes, config.n_relevant)
-            with threadpool_limits(limits=self.n_threads, user_api="openmp"):
-                fitted = tree_arrays(make_hgb(config).fit(X[:, columns], codes))
-            self.model_ = on_columns(fitted, columns)
+            X = X[:, columns]
+        with threadpool_limits(limits=self.n_threads, user_api="openmp"):
+            members = [
+                tree_arrays(make_hgb(dataclasses.replace(config, random_state=seed)).fit(X, codes))
+                for seed in member_seeds(config)
+            ]
+        fitted = averaged(members)
+        self.model_ = fitted if columns is None else on_columns(fitted, columns)
         return self
 
     def decision_function(self, X: np.ndarray) -> np.ndarray:
@@ -324,9 +362,9 @@ class BoostedAffordanceModel(ConfigParams, BehaviourPredictor, ClassifierMixin, 
         the parameters below; one given beside it must agree with it or be left at its default
         (:mod:`afford.learning.params`).
     max_iter, learning_rate, max_leaf_nodes, min_samples_leaf, l2_regularization, max_bins, \
-early_stopping, validation_fraction, n_iter_no_change, random_state, n_relevant
+early_stopping, validation_fraction, n_iter_no_change, random_state, n_relevant, n_models
         The fields of :class:`BoostingConfig`, with its defaults (200 trees at most, learning
-        rate 0.1, early stopping, every feature), validated in ``fit``.
+        rate 0.1, early stopping, every feature, one model), validated in ``fit``.
     feature_config : dict, FeatureConfig or None
         The perception settings of the features (for :meth:`predict_image`).
     scanner : dict, ScannerSpec or None
@@ -349,7 +387,7 @@ early_stopping, validation_fraction, n_iter_no_change, random_state, n_relevant
         No search for this kind (kept for the prediction API's callers).
     class_counts_ : (k, 2) int64
     n_trees_, n_iter_ : (k,) int64
-        Trees (boosting rounds) per behaviour.
+        Trees (boosting rounds) per behaviour, those of all ``n_models`` averaged models.
     n_features_in_ : int
     n_outputs_ : int
     """
@@ -374,6 +412,7 @@ early_stopping, validation_fraction, n_iter_no_change, random_state, n_relevant
         n_iter_no_change: int = 10,
         random_state: int | None = 0,
         n_relevant: int | None = None,
+        n_models: int = 1,
     ) -> None:
         self._init_settings(
             config,
@@ -389,6 +428,7 @@ early_stopping, validation_fraction, n_iter_no_change, random_state, n_relevant
                 "n_iter_no_change": n_iter_no_change,
                 "random_state": random_state,
                 "n_relevant": n_relevant,
+                "n_models": n_models,
             },
         )
         self.feature_config = feature_config

@@ -222,6 +222,14 @@ class BoostingConfig:
         :func:`afford.learning.pipeline.relevant_columns`); None: on every feature. The trees
         still read the features by their index in the full vector, so prediction and the
         model file are the same either way.
+    n_models : int >= 1, default 1
+        Average the log-odds of this many boosted models per behaviour, each fitted on the same
+        data (and selection) but stopped early on its own validation split (seeds
+        ``random_state``, ``random_state + 1``, ...): the early-stopping split is the trees'
+        one source of randomness, and averaging over it lowers the variance of the margins
+        (bench/bench_tree_models.py). Needs ``early_stopping`` (without it the models are the
+        same). The averaged trees are stored as one model, their leaf values divided by
+        ``n_models``, so prediction and the model file are unchanged.
     """
 
     max_iter: PositiveInt = HGB_MAX_ITER
@@ -237,3 +245,13 @@ class BoostingConfig:
     n_iter_no_change: PositiveInt = 10
     random_state: Seed | None = 0
     n_relevant: PositiveInt | None = None
+    n_models: PositiveInt = 1
+
+    def __post_init__(self) -> None:
+        if self.n_models > 1 and not self.early_stopping:
+            raise InputError(
+                "n_models",
+                self.n_models,
+                "averages models stopped early on their own splits; it needs early_stopping "
+                "(without it every model is the same)",
+            )
