@@ -87,16 +87,22 @@ def score(X: np.ndarray, y: np.ndarray, F: np.ndarray, truth: np.ndarray, **sett
 
 
 def score_trees(
-    X: np.ndarray, y: np.ndarray, F: np.ndarray, truth: np.ndarray, n_relevant: int | None
+    X: np.ndarray,
+    y: np.ndarray,
+    F: np.ndarray,
+    truth: np.ndarray,
+    n_relevant: int | None,
+    n_models: int = 1,
 ) -> dict[str, dict[str, Any]]:
     """Boosted trees (``afford learn --learner hgb [--tree-features n_relevant]``, one thread)
     fitted once on (X, y), scored on the boxes read at log-odds 0 and (``"prior"``) at the
-    training prior's log-odds."""
+    training prior's log-odds; ``n_models``: the mean of that many models stopped early on
+    their own splits (``--tree-models``)."""
     from afford.learning import BoostingConfig
     from afford.learning.boosting import BoostedBehaviourClassifier
 
     started = time.perf_counter()
-    config = BoostingConfig(n_relevant=n_relevant)
+    config = BoostingConfig(n_relevant=n_relevant, n_models=n_models)
     margins = BoostedBehaviourClassifier(config, n_threads=1).fit(X, y).decision_function(F)
     fit_s = round(time.perf_counter() - started, 1)
     prior = float(np.mean(y == 1))
@@ -157,6 +163,18 @@ def main(argv: list[str] | None = None) -> int:
         "--learner", choices=("svm", "hgb"), default="svm", help="the rows' go-forward classifier"
     )
     parser.add_argument(
+        "--tree-features",
+        nargs="+",
+        default=["all", "320"],
+        help="with --learner hgb: the trees' features, 'all' or ReliefF's N (default: both)",
+    )
+    parser.add_argument(
+        "--tree-models",
+        type=int,
+        default=1,
+        help="with --learner hgb: the mean of K trees models stopped early on their own splits",
+    )
+    parser.add_argument(
         "--bands", type=Path, nargs="+", default=None, help="committed results.json files"
     )
     args = parser.parse_args(argv)
@@ -199,9 +217,14 @@ def main(argv: list[str] | None = None) -> int:
     both = np.concatenate([X, Xa]), np.concatenate([y, ya])
     if args.learner == "hgb":
         for name, data in (("random", (X, y)), ("active", (Xa, ya)), ("random + active", both)):
-            for n in (None, 320):
-                for threshold, scores in score_trees(*data, F, truth, n).items():
-                    settings = {"learner": "hgb", "n_relevant": n, "threshold": threshold}
+            for n in (None if f == "all" else int(f) for f in args.tree_features):
+                for threshold, scores in score_trees(*data, F, truth, n, args.tree_models).items():
+                    settings = {
+                        "learner": "hgb",
+                        "n_relevant": n,
+                        "n_models": args.tree_models,
+                        "threshold": threshold,
+                    }
                     add(name, data[1], settings, scores)
     else:
         for first in (1250, 2500):

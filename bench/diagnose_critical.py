@@ -565,19 +565,22 @@ def read_draws(rows, values, margins, e, threshold: np.ndarray | float = 0.0) ->
     }
 
 
-def draws_mae_trees(rows, values, F, X, Y, e, n_relevant: int | None = None) -> dict[str, Any]:
+def draws_mae_trees(
+    rows, values, F, X, Y, e, n_relevant: int | None = None, n_models: int = 1
+) -> dict[str, Any]:
     """Boosted trees (``afford learn --learner hgb``: ``BoostingConfig``'s defaults, one thread)
     fitted on (X, Y), read on every noise draw of the sweep as :func:`draws_mae` reads the
     paper's learner: afforded where the log-odds are above 0, and (``prior_threshold``) above
     the log-odds of the behaviour's success share in the training episodes, the reading that
     leaves out the prior the trees' probabilities carry. ``n_relevant``: each behaviour's trees
     on its ReliefF n most relevant features (the paper's learner's selection at n) instead of
-    all."""
+    all; ``n_models``: the mean of that many models stopped early on their own splits."""
     from afford.learning import BoostedAffordanceModel, BoostingConfig
 
     n_scenes, scans = F.shape[:2]
     flat = F.reshape(-1, F.shape[-1])
-    config = BoostingConfig(n_relevant=n_relevant)  # afford learn --learner hgb [--tree-features]
+    # afford learn --learner hgb [--tree-features N] [--tree-models K]
+    config = BoostingConfig(n_relevant=n_relevant, n_models=n_models)
     model = BoostedAffordanceModel(config, n_threads=1).fit(X, Y.astype(np.int8))
     margins = np.asarray(model.decision_function(flat)).reshape(n_scenes, scans, 7)
     n_trees = [int(n) for n in model.n_trees_]
@@ -591,6 +594,7 @@ def draws_mae_trees(rows, values, F, X, Y, e, n_relevant: int | None = None) -> 
         "mean_of_draws": read_draws(rows, values, margins.mean(axis=1, keepdims=True), e),
         "n_trees": n_trees,
         "n_relevant": n_relevant,
+        "n_models": n_models,
     }
 
 
@@ -604,6 +608,7 @@ def part_active(
     learner: str = "svm",
     trees_features: int | None = None,
     both: bool = False,
+    tree_models: int = 1,
 ) -> dict[str, Any]:
     """Active exploration as the lever: the paper's learner (``learner="svm"``) or boosted trees
     (``"hgb"``) on an active run of ``episodes`` (rounds of ``round_size``, a pool of two
@@ -645,7 +650,9 @@ def part_active(
             )
         for strategy, (X, Y) in training.items():
             if learner == "hgb":
-                read = draws_mae_trees(rows, values, F, X, Y, e, n_relevant=trees_features)
+                read = draws_mae_trees(
+                    rows, values, F, X, Y, e, n_relevant=trees_features, n_models=tree_models
+                )
             else:
                 read = draws_mae(rows, values, F, X, Y, e)
             res[strategy] = {
@@ -719,6 +726,12 @@ def main(argv: list[str] | None = None) -> int:
         help="with --learner hgb: the trees on ReliefF's N most relevant features per behaviour",
     )
     parser.add_argument(
+        "--tree-models",
+        type=int,
+        default=1,
+        help="with --learner hgb: the mean of K trees models stopped early on their own splits",
+    )
+    parser.add_argument(
         "--both", action="store_true", help="active part: also train on both runs together"
     )
     parser.add_argument("--json", type=Path, default=None)
@@ -759,6 +772,7 @@ def main(argv: list[str] | None = None) -> int:
                 args.learner,
                 args.trees_features,
                 args.both,
+                args.tree_models,
             )
     write_report(report, args.json)
     return 0

@@ -252,16 +252,17 @@ def test_boundary_active_side(runs, experiment_cache):
 
 
 def test_boundary_trees_on_the_relevant_features_recompute(runs, tmp_path, experiment_cache):
-    """A trees cell of the n most relevant features, fitted again from the active run on the
-    pipeline's own selection at n (``relevant_columns``, tests/learning/test_relieff.py), scores
-    the same on the boxes."""
+    """A trees cell of the n most relevant features, fitted again from the active run as
+    ``afford learn --learner hgb --tree-features n --tree-models 5`` fits it (one ReliefF
+    selection per n, the pipeline's own, tests/learning/test_relieff.py), scores the same on
+    the boxes."""
     from afford.experiments import boundary as experiment
     from afford.experiments.boundary import boundary_boxes
     from afford.experiments.hanging_grid import grid_sweeps
+    from afford.experiments.sweep_active import ACTIVE_TREES_MODELS
     from afford.io.datasets import open_dataset
-    from afford.learning import BoostingConfig, LearningConfig
+    from afford.learning import BoostingConfig
     from afford.learning.boosting import BoostedBehaviourClassifier
-    from afford.learning.pipeline import relevant_columns
 
     _, _, boundary = runs
     active = boundary["active"]
@@ -269,13 +270,15 @@ def test_boundary_trees_on_the_relevant_features_recompute(runs, tmp_path, exper
     done = np.asarray(data.done)
     X = np.asarray(data.features[:][done])
     y = np.asarray(data.outcomes[:][done])[:, GO_FORWARD].astype(np.int64)
-    columns = relevant_columns(X, y, LearningConfig(C=boundary["sizes"]["C"]), [320])
     sizes = experiment.SIZES["quick"].sizes()
     ctx = quick_context(tmp_path, experiment_cache, sizes)
     grids = grid_sweeps(ctx, label=GRID_LABEL, step_m=sizes["grid_step_m"])
     _, F, truth, _ = boundary_boxes(ctx, grids, RobotSpec())
-    trees = BoostedBehaviourClassifier(BoostingConfig(), n_threads=1)
-    predicted = trees.fit(X[:, columns[320]], y).predict(np.asarray(F)[:, columns[320]]) == 1
+    config = BoostingConfig(n_relevant=320, n_models=5)
+    assert ACTIVE_TREES_MODELS == 5 and active["trees"]["learner"]["config"]["n_models"] == 5
+    predicted = (
+        BoostedBehaviourClassifier(config, n_threads=1).fit(X, y).predict(np.asarray(F)) == 1
+    )
     cell = active["trees"]["by_n"]["active"][-1]
     assert cell["n"] == 320
     assert cell["false_afforded"] == int(np.sum(predicted & ~np.asarray(truth, dtype=bool)))

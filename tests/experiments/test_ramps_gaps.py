@@ -468,6 +468,9 @@ def test_active_side_reads_the_same_sweep_with_its_own_models(runs, name, experi
     # The active run is also learned by boosted trees, read on the same sweep.
     trees = active["trees"]
     assert trees["learner"]["kind"] == "hgb"
+    # On ReliefF's 320 per behaviour, the mean of five models (the active side's trees).
+    assert trees["learner"]["config"]["n_relevant"] == 320
+    assert trees["learner"]["config"]["n_models"] == 5
     # Learned from the active run itself (the context's cached model file), as the SVM side is.
     stem = Path(active["dataset"]).stem
     (path,) = (experiment_cache / "models").glob(f"{stem}-hgb-*.npz")

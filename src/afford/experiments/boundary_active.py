@@ -5,11 +5,12 @@ hanging sampler of the same size (``afford explore --strategy active``: a random
 then each round's episodes the scanned candidates the model so far is least sure of), tested
 on the same boxes near the collision boundary (the same scenes, scans and physics). Not
 cross-validated: its episodes are chosen near the boundary, so their own accuracy says nothing
-of a random scene's. Boosted trees (``afford learn --learner hgb``'s go-forward model), trained
-on the random and on the active run, are scored on the same boxes beside them, on every feature
-and, as Figure 15's axis, on ReliefF's n most relevant (the same selection as the SVM's at n):
-the learner is the other lever measured (docs/experiments.md, "What keeps the critical values
-off").
+of a random scene's. Boosted trees (the go-forward model of ``afford learn --learner hgb
+--tree-models 5``, :func:`~afford.experiments.sweep_active.active_trees`: the mean of five
+models stopped early on their own splits), trained on the random and on the active run, are
+scored on the same boxes beside them, on every feature and, as Figure 15's axis, on ReliefF's n
+most relevant (``--tree-features n``: the same selection as the SVM's at n): the learner is the
+other lever measured (docs/experiments.md, "What keeps the critical values off").
 """
 
 from __future__ import annotations
@@ -22,7 +23,12 @@ import numpy as np
 
 from afford.experiments.formatting import percent
 from afford.experiments.hanging_grid import GO_FORWARD
-from afford.experiments.sweep_active import active_settings, run_settings
+from afford.experiments.sweep_active import (
+    active_settings,
+    active_trees,
+    run_settings,
+    trees_phrase,
+)
 
 __all__ = ["active_boundary", "active_boundary_markdown"]
 
@@ -62,7 +68,7 @@ def active_boundary(
         with their ``n``.
     """
     from afford.io.datasets import open_dataset
-    from afford.learning import BoostingConfig, LearningConfig
+    from afford.learning import LearningConfig
     from afford.learning.boosting import BoostedBehaviourClassifier
     from afford.learning.evaluation import behaviour_scores
     from afford.learning.pipeline import BehaviourClassifier, relevant_columns
@@ -110,15 +116,14 @@ def active_boundary(
         **found,
     }
     if random_dataset is not None:
-        learner = learner_of(BoostingConfig())
+        every_feature = active_trees(None)
+        learner = learner_of(every_feature)
 
         def compute_trees() -> dict[str, Any]:
             # One OpenMP thread: the trees do not depend on it (docs/learning.md).
             return {
                 side: scored(
-                    BoostedBehaviourClassifier(BoostingConfig(), n_threads=1).fit(
-                        *go_forward(dataset)
-                    )
+                    BoostedBehaviourClassifier(every_feature, n_threads=1).fit(*go_forward(dataset))
                 )
                 for side, dataset in (("random", random_dataset), ("active", path))
             }
@@ -131,15 +136,15 @@ def active_boundary(
         ns = [int(row["n"]) for row in random_rows]
 
         def compute_trees_by_n() -> dict[str, Any]:
-            # The trees of BoostingConfig(n_relevant=n) (the same columns, the same fit), with
-            # one ReliefF per run for all n rather than one per n.
+            # The trees of active_trees(n) (the same columns, the same fits), with one ReliefF
+            # per run for all n rather than one per n.
             found = {}
             for side, dataset in (("random", random_dataset), ("active", path)):
                 X, labels = go_forward(dataset)
                 columns = relevant_columns(X, labels, LearningConfig(C=float(sizes["C"])), ns)
                 found[side] = []
                 for n in ns:
-                    trees = BoostedBehaviourClassifier(BoostingConfig(), n_threads=1)
+                    trees = BoostedBehaviourClassifier(every_feature, n_threads=1)
                     trees.fit(X[:, columns[n]], labels)
                     found[side].append({"n": n, **scored(trees, columns[n])})
             return found
@@ -188,8 +193,8 @@ def active_boundary_markdown(results: Mapping[str, Any]) -> list[str]:
     if trees is not None:
         lines += [
             "",
-            "Boosted trees on every feature (`afford learn --learner hgb`'s go-forward model, "
-            "`BoostingConfig`'s defaults), trained on each run, on the same boxes:",
+            f"Boosted trees (the go-forward model of {trees_phrase(trees['learner'])}), "
+            "trained on each run, on the same boxes:",
             "",
             "| trees trained on | accuracy | balanced | predicted traversable, fails | "
             "predicted blocked, passes |",
@@ -205,8 +210,8 @@ def active_boundary_markdown(results: Mapping[str, Any]) -> list[str]:
     if by_n is not None:
         lines += [
             "",
-            "The same trees on the n most relevant features (ReliefF's, the SVM's selection at "
-            "n), against the SVM trained on the active run:",
+            "The same trees on the n most relevant features (`--tree-features n`: ReliefF's, "
+            "the SVM's selection at n), against the SVM trained on the active run:",
             "",
             "| n | SVM, active | trees, random | trees, active | balanced: trees, active | "
             "predicted traversable, fails: trees, active | predicted blocked, passes: trees, "

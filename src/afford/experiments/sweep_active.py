@@ -8,9 +8,10 @@ the same sweep: the same scenes, the same scans and noise, the same physics (the
 cached by its label, so nothing is run twice); only the predictions differ. The report sets
 the two side by side (:func:`active_markdown`).
 
-The active run is also learned by boosted trees (``afford learn --learner hgb``,
-``BoostingConfig``'s defaults), read on the same sweep (``active["trees"]``): the learner is
-the other lever measured (docs/experiments.md, "What keeps the critical values off").
+The active run is also learned by boosted trees (:func:`active_trees`: ``afford learn
+--learner hgb --tree-features 320 --tree-models 5``), read on the same sweep
+(``active["trees"]``): the learner is the other lever measured (docs/experiments.md, "What
+keeps the critical values off").
 
 The active models are not cross-validated: their episodes are chosen near the boundary, so
 their accuracy says nothing about a random scene's; the sweep is the comparison.
@@ -34,19 +35,61 @@ from afford.experiments.critical import (
 from afford.experiments.formatting import percent
 
 __all__ = [
+    "ACTIVE_TREES_MODELS",
+    "ACTIVE_TREES_N_RELEVANT",
     "EXPERIMENT_POOL_FACTOR",
     "active_markdown",
     "active_settings",
     "active_side",
+    "active_trees",
     "merged_rows",
     "run_settings",
     "sweep_errors",
+    "trees_command",
+    "trees_phrase",
 ]
 
 
 #: The side-by-side active runs' pool, in rounds. Pinned here (``afford explore``'s default
 #: is now 1.5 rounds) so that the committed runs keep their cache keys and numbers.
 EXPERIMENT_POOL_FACTOR = 2
+
+
+#: The boosted trees read beside the active side's SVM: on ReliefF's 320 most relevant
+#: features per behaviour, the mean of five models stopped early on their own splits. Both
+#: were chosen on held-out random episodes, not on a sweep or the boxes (docs/benchmarks.md:
+#: on 320 the trees score as well as on every feature in a fifth of the fit,
+#: bench/bench_tree_features.py; the mean of five scores higher than one, whatever its seed,
+#: bench/bench_tree_models.py).
+ACTIVE_TREES_N_RELEVANT = 320
+ACTIVE_TREES_MODELS = 5
+
+
+def active_trees(n_relevant: int | None = ACTIVE_TREES_N_RELEVANT) -> Any:
+    """The :class:`~afford.learning.BoostingConfig` of the trees beside the active side
+    (``ACTIVE_TREES_MODELS`` averaged models on ReliefF's ``n_relevant``; None: every
+    feature)."""
+    from afford.learning import BoostingConfig
+
+    return BoostingConfig(n_relevant=n_relevant, n_models=ACTIVE_TREES_MODELS)
+
+
+def trees_command(learner: Mapping[str, Any]) -> str:
+    """The ``afford learn`` command line of a trees ``learner`` record (``learner_of``'s),
+    for the reports: its ``--tree-features`` and ``--tree-models`` where set."""
+    config = learner.get("config", {})
+    command = "afford learn --learner hgb"
+    if config.get("n_relevant") is not None:
+        command += f" --tree-features {config['n_relevant']}"
+    if config.get("n_models", 1) > 1:
+        command += f" --tree-models {config['n_models']}"
+    return command
+
+
+def trees_phrase(learner: Mapping[str, Any]) -> str:
+    """The reports' words for a trees ``learner`` record: its command, and its features."""
+    on = learner.get("config", {}).get("n_relevant")
+    return f"`{trees_command(learner)}`" + ("" if on else ", on every feature")
 
 
 def active_settings(round_size: int, *, n_relevant: int, C: float) -> dict[str, Any]:
@@ -102,14 +145,13 @@ def active_side(
         the same for boosted trees learned from the active run, and their ``learner``.
     """
     from afford.io.datasets import open_dataset
-    from afford.learning import BoostingConfig
     from afford.learning.workflow import learner_of
 
     sizes, u = ctx.sizes, spec.unit
     settings = active_settings(sizes["active_round"], n_relevant=sizes["n_relevant"], C=sizes["C"])
     path = ctx.dataset(spec.sampler, int(sizes["episodes"]), active=settings)
     learned = ctx.learned(path, n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"]), cv=0)
-    trees = ctx.learned(path, boosting=BoostingConfig(), cv=0)
+    trees = ctx.learned(path, boosting=active_trees(), cv=0)
 
     def read_checked(model: Any) -> list[dict[str, Any]]:
         rows = read(model)
@@ -127,7 +169,7 @@ def active_side(
         "success_rate": [float(s) for s in success],
         **sweep_errors(read_checked(learned.model), u),
         "trees": {
-            "learner": learner_of(BoostingConfig()),
+            "learner": learner_of(active_trees()),
             **sweep_errors(read_checked(trees.model), u),
         },
     }
@@ -174,6 +216,7 @@ def active_markdown(
     merged = merged_rows(rows, active, u)
     settings = active["settings"]
     trees = active.get("trees")
+    trees_learner = trees_phrase(trees["learner"]) if trees else ""
     lines = [
         "## Active exploration, side by side (beyond the paper)",
         "",
@@ -188,8 +231,8 @@ def active_markdown(
         "",
         *(
             [
-                "The active run is also learned by boosted trees (`afford learn --learner "
-                "hgb`, `BoostingConfig`'s defaults, on every feature; column `active, trees`).",
+                f"The active run is also learned by boosted trees ({trees_learner}; column "
+                "`active, trees`).",
                 "",
             ]
             if trees
