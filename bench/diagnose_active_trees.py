@@ -10,7 +10,10 @@ explored: the datasets are read from the experiment's data folder (``afford expe
 --scale paper --seed S --out DIR`` writes them to ``DIR/data``).
 
     nice python bench/diagnose_active_trees.py --data runs/active/seed-0/data --seed 0 \\
-        [--tree-features 320] [--json out.json]
+        [--tree-features 320] [--tree-models 1] [--json out.json]
+
+``--tree-models K``: each behaviour's trees the mean of K models stopped early on their own
+splits (``afford learn --tree-models K``).
 """
 
 from __future__ import annotations
@@ -40,6 +43,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--data", type=Path, required=True, help="the active experiment's data")
     parser.add_argument("--seed", type=int, required=True)
     parser.add_argument("--tree-features", type=int, default=320)
+    parser.add_argument("--tree-models", type=int, default=1)
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     from afford.experiments.active import SIZES, TOLERANCE
@@ -57,6 +61,7 @@ def main(argv: list[str] | None = None) -> int:
         held = open_dataset(one(folder / f"{setup}-1000-s{offset}-*.zarr"))
         Xt, Yt = np.asarray(held.features), np.asarray(held.outcomes)
         row: dict = {"setup": setup, "seed": s, "tree_features": args.tree_features}
+        row["tree_models"] = args.tree_models
         for name, path, n in (
             ("random_5000", random, 5000),
             (f"random_{THIRD}", random, THIRD),
@@ -67,7 +72,7 @@ def main(argv: list[str] | None = None) -> int:
             X = np.asarray(data.features[:n], dtype=np.float32)
             Y = np.asarray(data.outcomes[:n]).astype(np.int64)
             started = time.perf_counter()
-            config = BoostingConfig(n_relevant=args.tree_features)
+            config = BoostingConfig(n_relevant=args.tree_features, n_models=args.tree_models)
             model = BoostedAffordanceModel(config, n_threads=1).fit(X, Y)
             row[name] = evaluate_model(model, Xt, Yt)["mean"]["accuracy"]
             row[f"{name}_fit_s"] = round(time.perf_counter() - started, 1)
