@@ -1,0 +1,160 @@
+"""Is it the histograms' angular resolution that keeps the predicted critical values off?
+
+Issue 28, deliverable 3, the features. The paper's features histogram the two angles of the
+surface normals in 18 bins of 20 deg (``FeatureConfig.n_bins``); the ramps' critical slopes are
+23.5 deg head-on, and the error to explain is ~1.7 deg over three behaviours. This computes
+the features again with finer (or coarser) bins from the range images the datasets keep (the
+same scans, the same noise), re-scans the committed sweep's scenes keeping their images (draw
+0: the committed sweep's noise seeds, so at 18 bins the features are the committed ones, which
+is checked), fits the same learner on each and reads the sweep as the experiment does (the
+first refused value).
+
+    nice python bench/diagnose_bins.py --experiment ramps --seed 0 --cache DIR \\
+        [--bins 18 36] [--learner hgb|svm] [--json out.json]
+
+``DIR`` is the experiment's data folder (``afford experiment ramps --scale paper --seed S --out
+OUT`` writes it to ``OUT/data``), which holds the random and the active run; nothing is
+explored (a missing run is an error). Learners: ``hgb`` the trees beside the active side
+(``afford.experiments.sweep_active.active_trees``: ReliefF's 320, the mean of five), ``svm`` the
+paper's (ReliefF's 160, C = 250). Each row: the MAE over the seven behaviours and over turn-20,
+turn+0, turn+20, and the signed error. Nothing under ``reproduction/`` is written.
+docs/experiments.md, "What keeps the critical values off", has the numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from diagnose_critical import (  # noqa: E402
+    EXPERIMENTS,
+    _rows_mae,
+    _say,
+    _scenes,
+    context_for,
+    load_results,
+    write_report,
+)
+
+
+def sweep_images(name: str, seed: int, r: dict[str, Any], cache: Path) -> np.ndarray:
+    """(n_scenes, 360, 360) float32: the committed sweep's scenes scanned with its noise seeds
+    (draw 0), down-scaled as the experiment scans them. Cached."""
+    from afford.experiments.sweeps import scene_seed
+    from afford.geometry import ScannerSpec, downscale
+    from afford.sim.scanner import add_noise, cast_rays
+    from afford.sim.world import World
+
+    path = cache / "scans" / f"{name}-s{seed}-images.npy"
+    if path.exists():
+        return np.load(path)
+    scenes = _scenes(name, r)
+    scanner = ScannerSpec()
+    out = np.zeros((len(scenes), *scanner.image_shape), np.float32)
+    for k, scene in enumerate(scenes):
+        world = World(scene)
+        world.settle()
+        rng = np.random.default_rng(
+            np.random.SeedSequence(int(scene_seed(seed, r["sweep"]["label"], k)))
+        )
+        out[k] = downscale(add_noise(cast_rays(world, scanner), scanner, rng), scanner)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.save(path, out)
+    return out
+
+
+def featurize(images: np.ndarray, n_bins: int) -> np.ndarray:
+    """(n, F) float32 features of the images at ``n_bins`` bins per angle."""
+    from afford.perception import FeatureConfig, extract_features
+
+    config = FeatureConfig(n_bins=n_bins)
+    return np.stack([extract_features(image, feature_config=config) for image in images])
+
+
+def margins_of(learner: str, X: np.ndarray, Y: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(n_scenes, 7) margins of the learner fitted on (X, Y), on the sweep's features F."""
+    from afford.experiments.sweep_active import active_trees
+    from afford.learning import BoostedAffordanceModel, LearningConfig
+    from afford.learning.pipeline import BehaviourClassifier
+
+    if learner == "hgb":
+        model = BoostedAffordanceModel(active_trees(), n_threads=1).fit(X, Y.astype(np.int8))
+        return np.asarray(model.decision_function(F))
+    config = LearningConfig(n_relevant=160, C=250.0)
+    return np.stack(
+        [BehaviourClassifier(config).fit(X, Y[:, b]).decision_function(F) for b in range(7)], 1
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--experiment", choices=tuple(EXPERIMENTS), default="ramps")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--cache", type=Path, required=True, help="the experiment's data folder")
+    parser.add_argument("--bins", type=int, nargs="+", default=[18, 36])
+    parser.add_argument("--learner", choices=("hgb", "svm"), default="hgb")
+    parser.add_argument("--json", type=Path, default=None)
+    args = parser.parse_args(argv)
+    from afford.experiments.sweep_active import active_settings
+    from afford.io.datasets import open_dataset
+
+    name, e = args.experiment, EXPERIMENTS[args.experiment]
+    r = load_results(name, args.seed)
+    if r is None:
+        raise SystemExit(f"--seed {args.seed}: no committed {name} results")
+    sizes = r["sizes"]
+    ctx = context_for(args.seed, args.cache)
+    settings = active_settings(sizes["active_round"], n_relevant=sizes["n_relevant"], C=sizes["C"])
+    episodes = int(sizes["episodes"])
+    for kind in ("", "active-"):  # never explore here: hours at paper scale
+        pattern = f"{e['sampler']}-{kind}{episodes}-s{args.seed}-*.zarr"
+        if not list((args.cache / "datasets").glob(pattern)):
+            raise SystemExit(f"--cache {args.cache}: no {pattern} (the experiment's runs)")
+    runs = {
+        "random": ctx.dataset(e["sampler"], episodes),
+        "active": ctx.dataset(e["sampler"], episodes, active=settings),
+    }
+    started = time.perf_counter()
+    images = sweep_images(name, args.seed, r, args.cache)
+    _say(f"sweep images: {images.shape} ({time.perf_counter() - started:.0f} s)")
+    values = np.asarray(r["sweep"]["values"], dtype=float)
+    rows = r[e["rows"]]
+    report: dict[str, Any] = {"experiment": name, "seed": args.seed, "learner": args.learner}
+    report["rows"] = []
+    for n_bins in args.bins:
+        F = featurize(images, n_bins)
+        for side, path in runs.items():
+            data = open_dataset(path)
+            done = np.flatnonzero(np.asarray(data.done))
+            X = featurize(np.asarray(data.range_images[:][done]), n_bins)
+            if n_bins == 18:  # the paper's: the datasets' own features, to the bit
+                if not np.array_equal(X, np.asarray(data.features[:][done])):
+                    raise RuntimeError(f"{path.name}: its features are not its images' at 18 bins")
+            Y = (np.asarray(data.outcomes[:][done]) == 1).astype(np.int64)
+            t0 = time.perf_counter()
+            predicted = margins_of(args.learner, X, Y, F) > 0
+            read = _rows_mae(rows, values, predicted, e)
+            row = {
+                "n_bins": n_bins,
+                "features": int(X.shape[1]),
+                "training": side,
+                "mae": read["mae"],
+                "inner3": read["inner3"],
+                "signed": read["signed"],
+                "cells": read["cells"],
+                "fit_s": round(time.perf_counter() - t0, 1),
+            }
+            report["rows"].append(row)
+            _say(row)
+    write_report(report, args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
