@@ -162,7 +162,8 @@ class BoostedBehaviour:
         """(n,) float64 log-odds of success of the rows of ``X`` (n, F); positive: afforded.
 
         The trees' values are added to the baseline one tree after the other, in
-        scikit-learn's order: ``decision_function`` of the fitted classifier, to the bit.
+        scikit-learn's order: ``decision_function`` of the fitted classifier, to the bit (the mean
+        of several models' to rounding, where :func:`averaged` made one of them).
         """
         n = X.shape[0]
         if self.n_trees == 0:
