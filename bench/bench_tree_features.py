@@ -30,23 +30,35 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def dataset_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """The held-out benches' shared flags: ``--data``, ``--held-out``, ``--json``."""
     parser.add_argument("--data", type=Path, required=True, help="an exploration dataset")
-    parser.add_argument("--features", type=int, nargs="+", default=[160, 320])
     parser.add_argument("--held-out", type=float, default=0.2)
     parser.add_argument("--json", type=Path, default=None)
-    args = parser.parse_args(argv)
-    from afford import versions
-    from afford.io.datasets import open_dataset
-    from afford.learning import BoostedAffordanceModel, BoostingConfig
-    from afford.learning.evaluation import evaluate_model
+    return parser
 
-    data = open_dataset(args.data)
+
+def held_out_split(path: Path, held_out: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """The finished episodes' features (n, F) float32 and outcomes (n, 7) 0/1, and the row
+    where the last ``held_out`` share, never trained on, begins."""
+    from afford.io.datasets import open_dataset
+
+    data = open_dataset(path)
     done = np.flatnonzero(np.asarray(data.done))
     X = np.asarray(data.features[:][done], dtype=np.float32)
     Y = (np.asarray(data.outcomes[:][done]) == 1).astype(np.int8)
-    cut = int(round(len(done) * (1 - args.held_out)))
+    return X, Y, int(round(len(done) * (1 - held_out)))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = dataset_arguments(argparse.ArgumentParser(description=__doc__.split("\n")[0]))
+    parser.add_argument("--features", type=int, nargs="+", default=[160, 320])
+    args = parser.parse_args(argv)
+    from afford import versions
+    from afford.learning import BoostedAffordanceModel, BoostingConfig
+    from afford.learning.evaluation import evaluate_model
+
+    X, Y, cut = held_out_split(args.data, args.held_out)
     rows = []
     for n in (None, *args.features):
         started = time.perf_counter()
@@ -67,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(rows[-1]), flush=True)
     base = rows[0]["fit_s"]
     print(
-        f"\n{args.data.name}: {cut} training, {len(done) - cut} held-out episodes; one thread, "
+        f"\n{args.data.name}: {cut} training, {len(X) - cut} held-out episodes; one thread, "
         f"{platform.processor() or platform.machine()}, load {os.getloadavg()[0]:.1f}\n"
     )
     print(

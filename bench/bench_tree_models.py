@@ -25,33 +25,29 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import argparse  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_tree_features import dataset_arguments, held_out_split  # noqa: E402
+
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--data", type=Path, required=True, help="an exploration dataset")
+    parser = dataset_arguments(argparse.ArgumentParser(description=__doc__.split("\n")[0]))
     parser.add_argument(
         "--features", default="320", help="ReliefF's n per behaviour, or 'all' (every feature)"
     )
     parser.add_argument("--models", type=int, nargs="+", default=[3, 5])
-    parser.add_argument("--held-out", type=float, default=0.2)
-    parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     from afford import versions
-    from afford.io.datasets import open_dataset
     from afford.learning import BoostedAffordanceModel, BoostingConfig
     from afford.learning.evaluation import evaluate_model
 
     n_relevant = None if args.features == "all" else int(args.features)
-    data = open_dataset(args.data)
-    done = np.flatnonzero(np.asarray(data.done))
-    X = np.asarray(data.features[:][done], dtype=np.float32)
-    Y = (np.asarray(data.outcomes[:][done]) == 1).astype(np.int8)
-    cut = int(round(len(done) * (1 - args.held_out)))
+    X, Y, cut = held_out_split(args.data, args.held_out)
 
     def fit(config: BoostingConfig) -> dict:
         started = time.perf_counter()
@@ -76,7 +72,7 @@ def main(argv: list[str] | None = None) -> int:
     averaged = [fit(BoostingConfig(n_relevant=n_relevant, n_models=k)) for k in args.models]
     on = "every feature" if n_relevant is None else f"ReliefF's {n_relevant}"
     print(
-        f"\n{args.data.name}: {cut} training, {len(done) - cut} held-out episodes, trees on "
+        f"\n{args.data.name}: {cut} training, {len(X) - cut} held-out episodes, trees on "
         f"{on}; one thread, "
         f"{platform.processor() or platform.machine()}, load {os.getloadavg()[0]:.1f}\n"
     )
