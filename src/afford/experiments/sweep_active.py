@@ -59,7 +59,7 @@ EXPERIMENT_POOL_FACTOR = 2
 #: features per behaviour, the mean of five models stopped early on their own splits. Both
 #: were chosen on held-out random episodes, not on a sweep or the boxes (docs/benchmarks.md:
 #: on 320 the trees score as well as on every feature in a fifth of the fit,
-#: bench/bench_tree_features.py; the mean of five scores higher than one, whatever its seed,
+#: bench/bench_tree_features.py; the mean of five scores above the single models' mean,
 #: bench/bench_tree_models.py).
 ACTIVE_TREES_N_RELEVANT = 320
 ACTIVE_TREES_MODELS = 5
