@@ -275,7 +275,9 @@ def test_boundary_trees_on_the_relevant_features_recompute(runs, tmp_path, exper
     grids = grid_sweeps(ctx, label=GRID_LABEL, step_m=sizes["grid_step_m"])
     _, F, truth, _ = boundary_boxes(ctx, grids, RobotSpec())
     config = BoostingConfig(n_relevant=320, n_models=5)
-    assert ACTIVE_TREES_MODELS == 5 and active["trees"]["learner"]["config"]["n_models"] == 5
+    assert ACTIVE_TREES_MODELS == 5 and active["trees"]["by_n_learner"]["config"]["n_models"] == 5
+    # On every feature the trees are one model, afford learn --learner hgb's default.
+    assert active["trees"]["learner"]["config"]["n_models"] == 1
     predicted = (
         BoostedBehaviourClassifier(config, n_threads=1).fit(X, y).predict(np.asarray(F)) == 1
     )

@@ -5,12 +5,12 @@ hanging sampler of the same size (``afford explore --strategy active``: a random
 then each round's episodes the scanned candidates the model so far is least sure of), tested
 on the same boxes near the collision boundary (the same scenes, scans and physics). Not
 cross-validated: its episodes are chosen near the boundary, so their own accuracy says nothing
-of a random scene's. Boosted trees (the go-forward model of ``afford learn --learner hgb
---tree-models 5``, :func:`~afford.experiments.sweep_active.active_trees`: the mean of five
-models stopped early on their own splits), trained on the random and on the active run, are
-scored on the same boxes beside them, on every feature and, as Figure 15's axis, on ReliefF's n
-most relevant (``--tree-features n``: the same selection as the SVM's at n): the learner is the
-other lever measured (docs/experiments.md, "What keeps the critical values off").
+of a random scene's. Boosted trees (``afford learn --learner hgb``'s go-forward model), trained
+on the random and on the active run, are scored on the same boxes beside them: one model on
+every feature, and, as Figure 15's axis, the mean of five models stopped early on their own
+splits (``--tree-models 5``, :func:`~afford.experiments.sweep_active.active_trees`) on ReliefF's
+n most relevant (``--tree-features n``: the same selection as the SVM's at n). The learner is
+the other lever measured (docs/experiments.md, "What keeps the critical values off").
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from afford.experiments.sweep_active import (
     active_settings,
     active_trees,
     run_settings,
+    trees_command,
     trees_phrase,
 )
 
@@ -62,13 +63,13 @@ def active_boundary(
         ``dataset``, ``settings`` (round, pool, re-selection, the scorer's features),
         ``success_rate`` (go-forward in the active run's trials), ``by_n`` (per n:
         ``accuracy``, ``balanced_accuracy``, ``false_afforded``, ``false_blocked``);
-        ``trees``: ``learner`` and, for ``random`` and ``active``, the same scores of the trees
-        on every feature, and ``by_n``: per side, the trees on the n most relevant features
-        (ReliefF's, the SVM's selection at n) for each n of ``random_rows``, the same scores
-        with their ``n``.
+        ``trees``: ``learner`` and, for ``random`` and ``active``, the same scores of one
+        trees model on every feature; ``by_n_learner`` and ``by_n``: per side, the mean of five
+        trees on the n most relevant features (ReliefF's, the SVM's selection at n) for each n
+        of ``random_rows``, the same scores with their ``n``.
     """
     from afford.io.datasets import open_dataset
-    from afford.learning import LearningConfig
+    from afford.learning import BoostingConfig, LearningConfig
     from afford.learning.boosting import BoostedBehaviourClassifier
     from afford.learning.evaluation import behaviour_scores
     from afford.learning.pipeline import BehaviourClassifier, relevant_columns
@@ -116,7 +117,11 @@ def active_boundary(
         **found,
     }
     if random_dataset is not None:
-        every_feature = active_trees(None)
+        # On every feature one model (afford learn --learner hgb's default): five cost five
+        # fits on 3900 features, 20 s each at the quick scale's 300 episodes, for a row that the
+        # trees at n (the mean of five, Figure 15's axis) carry.
+        every_feature = BoostingConfig()
+        averaged = active_trees(None)
         learner = learner_of(every_feature)
 
         def compute_trees() -> dict[str, Any]:
@@ -144,15 +149,17 @@ def active_boundary(
                 columns = relevant_columns(X, labels, LearningConfig(C=float(sizes["C"])), ns)
                 found[side] = []
                 for n in ns:
-                    trees = BoostedBehaviourClassifier(every_feature, n_threads=1)
+                    trees = BoostedBehaviourClassifier(averaged, n_threads=1)
                     trees.fit(X[:, columns[n]], labels)
                     found[side].append({"n": n, **scored(trees, columns[n])})
             return found
 
-        by_n_key = {**trees_key, "n": ns}
+        by_n_learner = learner_of(averaged)
+        by_n_key = {**trees_key, "learner": by_n_learner, "n": ns}
         out["trees"] = {
             "learner": learner,
             **ctx.memo("boundary-trees", trees_key, compute_trees),
+            "by_n_learner": by_n_learner,
             "by_n": ctx.memo("boundary-trees-by-n", by_n_key, compute_trees_by_n),
         }
     return out
@@ -210,8 +217,9 @@ def active_boundary_markdown(results: Mapping[str, Any]) -> list[str]:
     if by_n is not None:
         lines += [
             "",
-            "The same trees on the n most relevant features (`--tree-features n`: ReliefF's, "
-            "the SVM's selection at n), against the SVM trained on the active run:",
+            "Boosted trees on the n most relevant features (the go-forward model of "
+            f"`{trees_command(trees.get('by_n_learner', trees['learner']))} --tree-features n`: "
+            "ReliefF's, the SVM's selection at n), against the SVM trained on the active run:",
             "",
             "| n | SVM, active | trees, random | trees, active | balanced: trees, active | "
             "predicted traversable, fails: trees, active | predicted blocked, passes: trees, "
