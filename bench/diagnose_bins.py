@@ -34,11 +34,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from diagnose_critical import (  # noqa: E402
     EXPERIMENTS,
-    _rows_mae,
-    _say,
-    _scenes,
     context_for,
     load_results,
+    say,
+    sweep_mae,
+    sweep_scenes,
     write_report,
 )
 
@@ -54,7 +54,7 @@ def sweep_images(name: str, seed: int, r: dict[str, Any], cache: Path) -> np.nda
     path = cache / "scans" / f"{name}-s{seed}-images.npy"
     if path.exists():
         return np.load(path)
-    scenes = _scenes(name, r)
+    scenes = sweep_scenes(name, r)
     scanner = ScannerSpec()
     out = np.zeros((len(scenes), *scanner.image_shape), np.float32)
     for k, scene in enumerate(scenes):
@@ -122,7 +122,7 @@ def main(argv: list[str] | None = None) -> int:
     }
     started = time.perf_counter()
     images = sweep_images(name, args.seed, r, args.cache)
-    _say(f"sweep images: {images.shape} ({time.perf_counter() - started:.0f} s)")
+    say(f"sweep images: {images.shape} ({time.perf_counter() - started:.0f} s)")
     values = np.asarray(r["sweep"]["values"], dtype=float)
     rows = r[e["rows"]]
     report: dict[str, Any] = {"experiment": name, "seed": args.seed, "learner": args.learner}
@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
             Y = (np.asarray(data.outcomes[:][done]) == 1).astype(np.int64)
             t0 = time.perf_counter()
             predicted = margins_of(args.learner, X, Y, F) > 0
-            read = _rows_mae(rows, values, predicted, e)
+            read = sweep_mae(rows, values, predicted, e)
             row = {
                 "n_bins": n_bins,
                 "features": int(X.shape[1]),
@@ -151,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
                 "fit_s": round(time.perf_counter() - t0, 1),
             }
             report["rows"].append(row)
-            _say(row)
+            say(row)
     write_report(report, args.json)
     return 0
 

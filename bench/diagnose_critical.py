@@ -74,7 +74,7 @@ EXPERIMENTS = {
 INNER = (2, 3, 4)  # turn-20, turn+0, turn+20: the paper's tables' three behaviours (arrows)
 
 
-def _say(*args: Any) -> None:
+def say(*args: Any) -> None:
     print(*args, file=sys.stderr, flush=True)
 
 
@@ -306,7 +306,7 @@ def part_training(seed: int, datasets: dict[str, Path]) -> dict[str, Any]:
 # -- the model on the sweep ---------------------------------------------------------------------
 
 
-def _scenes(name: str, r: dict[str, Any]) -> list[Any]:
+def sweep_scenes(name: str, r: dict[str, Any]) -> list[Any]:
     from afford.experiments import gaps, ramps
 
     spec = ramps.SPEC if name == "ramps" else gaps.SPEC
@@ -328,7 +328,7 @@ def sweep_scans(name: str, seed: int, r: dict[str, Any], scans: int, cache: Path
     if path.exists():
         return np.load(path)
     label = r["sweep"]["label"]
-    scenes = _scenes(name, r)
+    scenes = sweep_scenes(name, r)
     if len(scenes) != r["sweep"]["n_scenes"]:
         raise RuntimeError(f"{name}: {len(scenes)} scenes, the committed sweep had {r['sweep']}")
     scanner = ScannerSpec()
@@ -344,7 +344,7 @@ def sweep_scans(name: str, seed: int, r: dict[str, Any], scans: int, cache: Path
             image = downscale(add_noise(raw, scanner, rng), scanner)
             out[k, d] = extract_features(image)
         if k % 50 == 0:
-            _say(f"  {name} scans: {k}/{len(scenes)} ({time.perf_counter() - started:.0f} s)")
+            say(f"  {name} scans: {k}/{len(scenes)} ({time.perf_counter() - started:.0f} s)")
     path.parent.mkdir(parents=True, exist_ok=True)
     np.save(path, out)
     return out
@@ -388,7 +388,7 @@ def thresholds_from_training(margins: np.ndarray, y: np.ndarray) -> dict[str, fl
     return {"balanced": at, "prevalence": prevalence}
 
 
-def _rows_mae(
+def sweep_mae(
     rows: list[dict[str, Any]], values: np.ndarray, predicted: np.ndarray, e: dict, reader=None
 ) -> dict[str, Any]:
     """MAE of predicted critical values from ``predicted`` (n_scenes, 7) afforded (bool) or, with
@@ -487,18 +487,18 @@ def part_model(
             )
         paper = margins["paper"]
         res: dict[str, Any] = {"episodes": int(done.size), "scans": scans}
-        res["baseline"] = _rows_mae(rows, values, paper[:, 0] > 0, e)
-        res["draws"] = [_rows_mae(rows, values, paper[:, d] > 0, e) for d in range(scans)]
-        res["mean_of_scans"] = _rows_mae(rows, values, paper.mean(axis=1) > 0, e)
-        res["step_fit"] = _rows_mae(rows, values, paper[:, 0] > 0, e, reader=step_fit)
-        res["isotonic"] = _rows_mae(rows, values, paper[:, 0], e, reader=isotonic_crossing)
-        res["isotonic_mean_of_scans"] = _rows_mae(
+        res["baseline"] = sweep_mae(rows, values, paper[:, 0] > 0, e)
+        res["draws"] = [sweep_mae(rows, values, paper[:, d] > 0, e) for d in range(scans)]
+        res["mean_of_scans"] = sweep_mae(rows, values, paper.mean(axis=1) > 0, e)
+        res["step_fit"] = sweep_mae(rows, values, paper[:, 0] > 0, e, reader=step_fit)
+        res["isotonic"] = sweep_mae(rows, values, paper[:, 0], e, reader=isotonic_crossing)
+        res["isotonic_mean_of_scans"] = sweep_mae(
             rows, values, paper.mean(axis=1), e, reader=isotonic_crossing
         )
         for key, t in thresholds.items():
-            res[f"threshold_{key}"] = _rows_mae(rows, values, paper[:, 0] > t[None, :], e)
+            res[f"threshold_{key}"] = sweep_mae(rows, values, paper[:, 0] > t[None, :], e)
         for v in ("balanced_weights", "n40", "n320", "all"):
-            res[v] = _rows_mae(rows, values, margins[v][:, 0] > 0, e)
+            res[v] = sweep_mae(rows, values, margins[v][:, 0] > 0, e)
         # Resolution: the margin's scan-to-scan spread over its slope along the sweep, at the
         # cells where the actual critical value is known (the values within 3 steps of it).
         noise = paper.std(axis=1, ddof=1)  # (n_scenes, 7)
@@ -530,12 +530,12 @@ def part_model(
             pred = np.zeros((n_scenes, 7), dtype=bool)
             for b in range(7):
                 pred[:, b] = _fit(X[:m], Y[:m, b]).decision_function(F[:, 0]) > 0
-            curve[m] = _rows_mae(rows, values, pred, e)
+            curve[m] = sweep_mae(rows, values, pred, e)
         res["learning_curve"] = curve
         res["model"] = info
         res["wall_s"] = round(time.perf_counter() - started, 1)
         out[name] = res
-        _say(f"  {name} model part: {res['wall_s']} s")
+        say(f"  {name} model part: {res['wall_s']} s")
     return out
 
 
@@ -556,7 +556,7 @@ def draws_mae(rows, values, F, X, Y, e, costs=None) -> dict[str, Any]:
 def read_draws(rows, values, margins, e, threshold: np.ndarray | float = 0.0) -> dict[str, Any]:
     """The sweep read from ``margins`` (n_scenes, scans, 7), afforded above ``threshold``: each
     draw's MAE (and over the three inner behaviours) and their means over the draws."""
-    draws = [_rows_mae(rows, values, margins[:, d] > threshold, e) for d in range(margins.shape[1])]
+    draws = [sweep_mae(rows, values, margins[:, d] > threshold, e) for d in range(margins.shape[1])]
     return {
         "draws": draws,
         "mean_mae": round(float(np.mean([d["mae"] for d in draws])), 3),
@@ -671,7 +671,7 @@ def part_active(
         res["explore_s"] = round(explored, 1)
         res["wall_s"] = round(time.perf_counter() - started, 1)
         out[name] = res
-        _say(f"  {name} active part: {res['wall_s']} s")
+        say(f"  {name} active part: {res['wall_s']} s")
     return out
 
 
