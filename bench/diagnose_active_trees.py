@@ -44,6 +44,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, required=True)
     parser.add_argument("--tree-features", type=int, default=320)
     parser.add_argument("--tree-models", type=int, default=1)
+    parser.add_argument(
+        "--setups", default=",".join(SETUPS), help="comma-separated, of " + ", ".join(SETUPS)
+    )
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     from afford.experiments.active import SIZES, TOLERANCE
@@ -54,7 +57,10 @@ def main(argv: list[str] | None = None) -> int:
     offset = SIZES["paper"].held_out_offset + args.seed
     folder = args.data / "datasets"
     rows = []
-    for setup in SETUPS:
+    setups = args.setups.split(",")
+    if not set(setups) <= set(SETUPS):
+        raise SystemExit(f"--setups {args.setups}: each one of {', '.join(SETUPS)}")
+    for setup in setups:
         s = args.seed
         random = one(folder / f"{setup}-5000-s{s}-*.zarr")
         active = one(folder / f"{setup}-active-5000-s{s}-*.zarr")
