@@ -39,11 +39,13 @@ def one(path: Path) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from diagnose_critical import tree_models_argument
+
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--data", type=Path, required=True, help="the active experiment's data")
     parser.add_argument("--seed", type=int, required=True)
     parser.add_argument("--tree-features", type=int, default=320)
-    parser.add_argument("--tree-models", type=int, default=1)
+    tree_models_argument(parser)
     parser.add_argument(
         "--setups", default=",".join(SETUPS), help="comma-separated, of " + ", ".join(SETUPS)
     )

@@ -37,44 +37,36 @@ from diagnose_critical import (  # noqa: E402
     context_for,
     load_results,
     say,
+    sweep_images,
     sweep_mae,
-    sweep_scenes,
     write_report,
 )
 
 
-def sweep_images(name: str, seed: int, r: dict[str, Any], cache: Path) -> np.ndarray:
-    """(n_scenes, 360, 360) float32: the committed sweep's scenes scanned with its noise seeds
-    (draw 0), down-scaled as the experiment scans them. Cached."""
-    from afford.experiments.sweeps import scene_seed
-    from afford.geometry import ScannerSpec, downscale
-    from afford.sim.scanner import add_noise, cast_rays
-    from afford.sim.world import World
-
+def sweep_images_cached(name: str, seed: int, r: dict[str, Any], cache: Path) -> np.ndarray:
+    """(n_scenes, 360, 360) float32: draw 0 of ``diagnose_critical.sweep_images`` (the committed
+    sweep's noise seeds). Cached."""
     path = cache / "scans" / f"{name}-s{seed}-images.npy"
     if path.exists():
         return np.load(path)
-    scenes = sweep_scenes(name, r)
-    scanner = ScannerSpec()
-    out = np.zeros((len(scenes), *scanner.image_shape), np.float32)
-    for k, scene in enumerate(scenes):
-        world = World(scene)
-        world.settle()
-        rng = np.random.default_rng(
-            np.random.SeedSequence(int(scene_seed(seed, r["sweep"]["label"], k)))
-        )
-        out[k] = downscale(add_noise(cast_rays(world, scanner), scanner, rng), scanner)
+    out = np.zeros((r["sweep"]["n_scenes"], 360, 360), np.float32)
+    for k, _, image in sweep_images(name, seed, r, 1):
+        out[k] = image
     path.parent.mkdir(parents=True, exist_ok=True)
     np.save(path, out)
     return out
 
 
-def featurize(images: np.ndarray, n_bins: int) -> np.ndarray:
-    """(n, F) float32 features of the images at ``n_bins`` bins per angle."""
-    from afford.perception import FeatureConfig, extract_features
+def featurize(images: Any, done: np.ndarray, bins: list[int]) -> dict[int, np.ndarray]:
+    """Per n_bins, (n_done, F) float32 features of the images (the ``parameters`` experiment's
+    :func:`~afford.experiments.representations.compute_features`: the images read once for
+    every config)."""
+    from afford.experiments.representations import compute_features
+    from afford.geometry import ScannerSpec
+    from afford.perception import FeatureConfig
 
-    config = FeatureConfig(n_bins=n_bins)
-    return np.stack([extract_features(image, feature_config=config) for image in images])
+    configs = [FeatureConfig(n_bins=n) for n in bins]
+    return dict(zip(bins, compute_features(images, done, configs, ScannerSpec()), strict=True))
 
 
 def margins_of(learner: str, X: np.ndarray, Y: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -121,22 +113,26 @@ def main(argv: list[str] | None = None) -> int:
         "active": ctx.dataset(e["sampler"], episodes, active=settings),
     }
     started = time.perf_counter()
-    images = sweep_images(name, args.seed, r, args.cache)
+    images = sweep_images_cached(name, args.seed, r, args.cache)
     say(f"sweep images: {images.shape} ({time.perf_counter() - started:.0f} s)")
+    sweep = featurize(images, np.ones(len(images), bool), args.bins)
     values = np.asarray(r["sweep"]["values"], dtype=float)
     rows = r[e["rows"]]
+    training = {}
+    for side, path in runs.items():
+        data = open_dataset(path)
+        done = np.asarray(data.done)
+        features = featurize(data.range_images, done, args.bins)
+        if 18 in features:  # the paper's: the datasets' own features, to the bit
+            if not np.array_equal(features[18], np.asarray(data.features[:][done])):
+                raise RuntimeError(f"{path.name}: its features are not its images' at 18 bins")
+        training[side] = features, (np.asarray(data.outcomes[:][done]) == 1).astype(np.int64)
     report: dict[str, Any] = {"experiment": name, "seed": args.seed, "learner": args.learner}
     report["rows"] = []
     for n_bins in args.bins:
-        F = featurize(images, n_bins)
-        for side, path in runs.items():
-            data = open_dataset(path)
-            done = np.flatnonzero(np.asarray(data.done))
-            X = featurize(np.asarray(data.range_images[:][done]), n_bins)
-            if n_bins == 18:  # the paper's: the datasets' own features, to the bit
-                if not np.array_equal(X, np.asarray(data.features[:][done])):
-                    raise RuntimeError(f"{path.name}: its features are not its images' at 18 bins")
-            Y = (np.asarray(data.outcomes[:][done]) == 1).astype(np.int64)
+        F = sweep[n_bins]
+        for side, (features, Y) in training.items():
+            X = features[n_bins]
             t0 = time.perf_counter()
             predicted = margins_of(args.learner, X, Y, F) > 0
             read = sweep_mae(rows, values, predicted, e)

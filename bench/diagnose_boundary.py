@@ -155,6 +155,8 @@ def bands(paths: list[Path], width_m: float = 0.02) -> list[dict[str, Any]]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from diagnose_critical import tree_models_argument
+
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--data", type=Path, help="the boundary run's data dir")
     parser.add_argument("--seed", type=int, default=0)
@@ -168,12 +170,7 @@ def main(argv: list[str] | None = None) -> int:
         default=["all", "320"],
         help="with --learner hgb: the trees' features, 'all' or ReliefF's N (default: both)",
     )
-    parser.add_argument(
-        "--tree-models",
-        type=int,
-        default=1,
-        help="with --learner hgb: the mean of K trees models stopped early on their own splits",
-    )
+    tree_models_argument(parser)
     parser.add_argument(
         "--bands", type=Path, nargs="+", default=None, help="committed results.json files"
     )

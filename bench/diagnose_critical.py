@@ -314,25 +314,20 @@ def sweep_scenes(name: str, r: dict[str, Any]) -> list[Any]:
     return [spec.build(v, float(o)) for o in r["sweep"]["orientations_deg"] for v in values]
 
 
-def sweep_scans(name: str, seed: int, r: dict[str, Any], scans: int, cache: Path) -> np.ndarray:
-    """(n_scenes, scans, 3900) float32 features of the committed sweep's scenes: draw 0 with
-    the committed sweep's noise seeds, draw d >= 1 with ``label#d``'s. One ray cast per scene,
-    noise drawn ``scans`` times. Cached."""
+def sweep_images(name: str, seed: int, r: dict[str, Any], scans: int):
+    """Yield (scene index, draw, (360, 360) float32 image) for the committed sweep's scenes:
+    draw 0 with the committed sweep's noise seeds, draw d >= 1 with ``label#d``'s. One ray
+    cast per scene, noise drawn ``scans`` times, down-scaled as the experiment scans."""
     from afford.experiments.sweeps import scene_seed
     from afford.geometry import ScannerSpec, downscale
-    from afford.perception import extract_features
     from afford.sim.scanner import add_noise, cast_rays
     from afford.sim.world import World
 
-    path = cache / "scans" / f"{name}-s{seed}-x{scans}.npy"
-    if path.exists():
-        return np.load(path)
     label = r["sweep"]["label"]
     scenes = sweep_scenes(name, r)
     if len(scenes) != r["sweep"]["n_scenes"]:
         raise RuntimeError(f"{name}: {len(scenes)} scenes, the committed sweep had {r['sweep']}")
     scanner = ScannerSpec()
-    out = np.zeros((len(scenes), scans, 3900), np.float32)
     started = time.perf_counter()
     for k, scene in enumerate(scenes):
         world = World(scene)
@@ -341,13 +336,34 @@ def sweep_scans(name: str, seed: int, r: dict[str, Any], scans: int, cache: Path
         for d in range(scans):
             seed_k = scene_seed(seed, label if d == 0 else f"{label}#{d}", k)
             rng = np.random.default_rng(np.random.SeedSequence(int(seed_k)))
-            image = downscale(add_noise(raw, scanner, rng), scanner)
-            out[k, d] = extract_features(image)
+            yield k, d, downscale(add_noise(raw, scanner, rng), scanner)
         if k % 50 == 0:
             say(f"  {name} scans: {k}/{len(scenes)} ({time.perf_counter() - started:.0f} s)")
+
+
+def sweep_scans(name: str, seed: int, r: dict[str, Any], scans: int, cache: Path) -> np.ndarray:
+    """(n_scenes, scans, 3900) float32 features of :func:`sweep_images`. Cached."""
+    from afford.perception import extract_features
+
+    path = cache / "scans" / f"{name}-s{seed}-x{scans}.npy"
+    if path.exists():
+        return np.load(path)
+    out = np.zeros((r["sweep"]["n_scenes"], scans, 3900), np.float32)
+    for k, d, image in sweep_images(name, seed, r, scans):
+        out[k, d] = extract_features(image)
     path.parent.mkdir(parents=True, exist_ok=True)
     np.save(path, out)
     return out
+
+
+def tree_models_argument(parser: argparse.ArgumentParser) -> None:
+    """The diagnoses' ``--tree-models K`` (``afford learn --tree-models``)."""
+    parser.add_argument(
+        "--tree-models",
+        type=int,
+        default=1,
+        help="with --learner hgb: the mean of K trees models stopped early on their own splits",
+    )
 
 
 def _fit(X: np.ndarray, y: np.ndarray, **settings: Any) -> Any:
@@ -725,12 +741,7 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="with --learner hgb: the trees on ReliefF's N most relevant features per behaviour",
     )
-    parser.add_argument(
-        "--tree-models",
-        type=int,
-        default=1,
-        help="with --learner hgb: the mean of K trees models stopped early on their own splits",
-    )
+    tree_models_argument(parser)
     parser.add_argument(
         "--both", action="store_true", help="active part: also train on both runs together"
     )

@@ -25,7 +25,6 @@ sweep (``diagnose_critical.py``'s cached scans under ``DIR``, the experiment's d
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -105,9 +104,9 @@ def large(data: Path, seed: int) -> dict[str, Any]:
     done = np.flatnonzero(np.asarray(dataset.done))
     X = np.asarray(dataset.features[:][done], dtype=np.float32)
     Y = (np.asarray(dataset.outcomes[:][done]) == 1).astype(np.int8)
-    scenes = [str(s) for s in np.asarray(dataset.scenes)[done]]
-    width = np.array([float(re.search(r"width=([0-9.]+)", s).group(1)) for s in scenes])
-    length = np.array([float(re.search(r"length=([0-9.]+)", s).group(1)) for s in scenes])
+    ramps = [dataset.scene(int(i)).objects[0] for i in done]  # the sampler's one ramp
+    width = np.array([ramp.width for ramp in ramps])
+    length = np.array([ramp.length for ramp in ramps])
     big = (width >= 1.0) & (length >= 0.8)
     drawn = np.zeros(big.size, bool)
     drawn[np.random.default_rng(seed).choice(big.size, int(big.sum()), replace=False)] = True
