@@ -1,16 +1,18 @@
-"""Is it the histograms' angular resolution that keeps the predicted critical values off?
+"""Is it the features' resolution (the histograms' bins, the grid's cells) that keeps the
+predicted critical values off?
 
 Issue 28, deliverable 3, the features. The paper's features histogram the two angles of the
 surface normals in 18 bins of 20 deg (``FeatureConfig.n_bins``); the ramps' critical slopes are
 23.5 deg head-on, and the error to explain is ~1.7 deg over three behaviours. This computes
 the features again with finer (or coarser) bins from the range images the datasets keep (the
-same scans, the same noise), re-scans the committed sweep's scenes keeping their images (draw
+same scans, the same noise), or on a finer grid of cells (``--grid``: 10 x 10 instead of 5 x 5,
+at 18 bins), re-scans the committed sweep's scenes keeping their images (draw
 0: the committed sweep's noise seeds, so at 18 bins the features are the committed ones, which
 is checked), fits the same learner on each and reads the sweep as the experiment does (the
 first refused value).
 
     nice python bench/diagnose_bins.py --experiment ramps --seed 0 --cache DIR \\
-        [--bins 18 36] [--learner hgb|svm] [--json out.json]
+        [--bins 18 36] [--grid 10] [--learner hgb|svm] [--json out.json]
 
 ``DIR`` is the experiment's data folder (``afford experiment ramps --scale paper --seed S --out
 OUT`` writes it to ``OUT/data``), which holds the random and the active run; nothing is
@@ -57,16 +59,24 @@ def sweep_images_cached(name: str, seed: int, r: dict[str, Any], cache: Path) ->
     return out
 
 
-def featurize(images: Any, done: np.ndarray, bins: list[int]) -> dict[int, np.ndarray]:
-    """Per n_bins, (n_done, F) float32 features of the images (the ``parameters`` experiment's
-    :func:`~afford.experiments.representations.compute_features`: the images read once for
-    every config)."""
-    from afford.experiments.representations import compute_features
-    from afford.geometry import ScannerSpec
+def feature_configs(bins: list[int], grids: list[int]) -> dict[tuple[int, int], Any]:
+    """Per (grid_size, n_bins): the FeatureConfig, the paper's but for the one changed."""
     from afford.perception import FeatureConfig
 
-    configs = [FeatureConfig(n_bins=n) for n in bins]
-    return dict(zip(bins, compute_features(images, done, configs, ScannerSpec()), strict=True))
+    configs = {(5, n): FeatureConfig(n_bins=n) for n in bins}
+    configs.update({(g, 18): FeatureConfig(grid_size=g) for g in grids})
+    return configs
+
+
+def featurize(images: Any, done: np.ndarray, configs: dict) -> dict[Any, np.ndarray]:
+    """Per key of ``configs``, (n_done, F) float32 features of the images (the ``parameters``
+    experiment's :func:`~afford.experiments.representations.compute_features`: the images read
+    once for every config)."""
+    from afford.experiments.representations import compute_features
+    from afford.geometry import ScannerSpec
+
+    computed = compute_features(images, done, list(configs.values()), ScannerSpec())
+    return dict(zip(configs, computed, strict=True))
 
 
 def margins_of(learner: str, X: np.ndarray, Y: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -90,6 +100,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--cache", type=Path, required=True, help="the experiment's data folder")
     parser.add_argument("--bins", type=int, nargs="+", default=[18, 36])
+    parser.add_argument(
+        "--grid", type=int, nargs="*", default=[], help="grid sizes, at 18 bins (5: the paper's)"
+    )
     parser.add_argument("--learner", choices=("hgb", "svm"), default="hgb")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
@@ -115,28 +128,31 @@ def main(argv: list[str] | None = None) -> int:
     started = time.perf_counter()
     images = sweep_images_cached(name, args.seed, r, args.cache)
     say(f"sweep images: {images.shape} ({time.perf_counter() - started:.0f} s)")
-    sweep = featurize(images, np.ones(len(images), bool), args.bins)
+    configs = feature_configs(args.bins, args.grid)
+    sweep = featurize(images, np.ones(len(images), bool), configs)
     values = np.asarray(r["sweep"]["values"], dtype=float)
     rows = r[e["rows"]]
     training = {}
     for side, path in runs.items():
         data = open_dataset(path)
         done = np.asarray(data.done)
-        features = featurize(data.range_images, done, args.bins)
-        if 18 in features:  # the paper's: the datasets' own features, to the bit
-            if not np.array_equal(features[18], np.asarray(data.features[:][done])):
+        features = featurize(data.range_images, done, configs)
+        if (5, 18) in features:  # the paper's: the datasets' own features, to the bit
+            if not np.array_equal(features[5, 18], np.asarray(data.features[:][done])):
                 raise RuntimeError(f"{path.name}: its features are not its images' at 18 bins")
         training[side] = features, (np.asarray(data.outcomes[:][done]) == 1).astype(np.int64)
     report: dict[str, Any] = {"experiment": name, "seed": args.seed, "learner": args.learner}
     report["rows"] = []
-    for n_bins in args.bins:
-        F = sweep[n_bins]
+    for key in configs:
+        grid_size, n_bins = key
+        F = sweep[key]
         for side, (features, Y) in training.items():
-            X = features[n_bins]
+            X = features[key]
             t0 = time.perf_counter()
             predicted = margins_of(args.learner, X, Y, F) > 0
             read = sweep_mae(rows, values, predicted, e)
             row = {
+                "grid_size": grid_size,
                 "n_bins": n_bins,
                 "features": int(X.shape[1]),
                 "training": side,
