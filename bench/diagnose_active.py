@@ -26,6 +26,12 @@ Rules (``u_b = |margin_b| / median training |margin_b|`` per behaviour with two 
 * ``count``: the number of behaviours with ``u_b < 1`` (most first), ties by ``mean``;
 * ``random``: pool order (a control: the replay of a random run).
 
+``--learner hgb`` replays with the trees beside the active side of the ``ramps``, ``gaps`` and
+``boundary`` experiments (``afford.experiments.sweep_active.active_trees``: ReliefF's 320 and the
+mean of five) as both the scorer (``u_b`` from their log-odds, scaled by the median training
+|log-odds|) and the learner scored (held out, or on the sweep with ``--critical``): whether a
+robot that learns with the trees should also choose with them.
+
 Options: ``--pool`` (candidates per round, 512 by default: twice the round), ``--global``,
 ``--lag`` (score round r with the model of the rounds before r - lag: what relearning beside
 the next round, instead of between rounds, would choose),
@@ -127,11 +133,47 @@ def choose(rule: str, u: np.ndarray, round_size: int, global_pick: bool) -> np.n
     return np.concatenate(kept)
 
 
-def score(X: np.ndarray, Y: np.ndarray, test: tuple[np.ndarray, np.ndarray], n: int) -> float:
-    from afford.learning import AffordanceModel, LearningConfig
+class TreesScorer:
+    """The trees' uncertainty, as :func:`scaled_margins` reads the paper's learner: ``u_b`` =
+    |log-odds_b| / the median |log-odds_b| over the episodes they were fitted on; NaN for a
+    behaviour whose training episodes have one outcome."""
+
+    def __init__(self, X: np.ndarray, Y: np.ndarray) -> None:
+        from afford.experiments.sweep_active import active_trees
+        from afford.learning import BoostedAffordanceModel
+
+        self.model = BoostedAffordanceModel(active_trees(), n_threads=1).fit(X, Y)
+        self.two = np.array([len(np.unique(Y[:, b])) == 2 for b in range(Y.shape[1])])
+        training = np.abs(np.asarray(self.model.decision_function(X)))
+        self.scale = np.median(training, axis=0).clip(1e-9)
+
+    def uncertainty(self, features: np.ndarray) -> np.ndarray:
+        u = np.abs(np.asarray(self.model.decision_function(features))) / self.scale
+        u[:, ~self.two] = np.nan
+        return u
+
+
+def fitted_learner(learner: str, X: np.ndarray, Y: np.ndarray, n: int) -> Any:
+    """The learner scored: the paper's (``n`` features, C) or the active side's trees."""
+    from afford.learning import AffordanceModel, BoostedAffordanceModel, LearningConfig
+
+    if learner == "hgb":
+        from afford.experiments.sweep_active import active_trees
+
+        return BoostedAffordanceModel(active_trees(), n_threads=1).fit(X, Y.astype(np.int64))
+    return AffordanceModel(LearningConfig(n_relevant=n, C=C)).fit(X, Y.astype(np.int64))
+
+
+def score(
+    X: np.ndarray,
+    Y: np.ndarray,
+    test: tuple[np.ndarray, np.ndarray],
+    n: int,
+    learner: str = "svm",
+) -> float:
     from afford.learning.evaluation import evaluate_model
 
-    model = AffordanceModel(LearningConfig(n_relevant=n, C=C)).fit(X, Y.astype(np.int64))
+    model = fitted_learner(learner, X, Y, n)
     return float(evaluate_model(model, test[0], test[1])["mean"]["accuracy"])
 
 
@@ -149,11 +191,13 @@ def replay(
     checkpoints: list[int],
     global_pick: bool,
     lag: int = 0,
+    learner: str = "svm",
 ) -> dict[str, Any]:
     """One replay (module docstring): ``evaluate(X, Y)`` of the episodes kept at each
     checkpoint it reaches; the scorer models ``behaviours`` only (all by default). With ``lag``
     k, round r is scored by the model of the rounds before r - k (so that relearning could run
-    beside the k rounds in between)."""
+    beside the k rounds in between). ``learner="hgb"``: the trees score (:class:`TreesScorer`,
+    refitted every round; ``reselect_every`` is the SVM's)."""
     from threadpoolctl import threadpool_limits
 
     from afford.data.scoring import fit_round_model
@@ -165,15 +209,22 @@ def replay(
     cursor, points, models, success_share = 0, {}, [], []
     while X.shape[0] < max(checkpoints) and cursor + pool_size <= pool[0].shape[0]:
         kept = None
-        if models:
+        if models and learner != "hgb":
             kept = [None if m is None else m.selected for m in models[-1].behaviours]
         # Round r = len(models) + 1 re-selects at r = 1, 1 + k, ... as explore does.
         reselect = len(models) % reselect_every == 0
-        with threadpool_limits(limits=1, user_api="blas"):
-            model = fit_round_model(X, Y[:, scored], config=scorer, reselect=reselect, kept=kept)
+        if learner == "hgb":
+            model = TreesScorer(X, Y[:, scored].astype(np.int64))
+        else:
+            with threadpool_limits(limits=1, user_api="blas"):
+                model = fit_round_model(
+                    X, Y[:, scored], config=scorer, reselect=reselect, kept=kept
+                )
         models.append(model)
         candidates = slice(cursor, cursor + pool_size)
-        if len(models) > lag:
+        if len(models) > lag and learner == "hgb":
+            u = models[-1 - lag].uncertainty(pool[0][candidates])
+        elif len(models) > lag:
             u = scaled_margins(models[-1 - lag], pool[0][candidates])
         else:  # with a lag, the first rounds have no model old enough: pool order
             u = np.full((pool_size, Y.shape[1]), np.nan)
@@ -215,13 +266,16 @@ def prior_corrected(
 
 
 def held_out_evaluator(
-    test: tuple[np.ndarray, np.ndarray], n_relevant: int, prior_first: int | None = None
+    test: tuple[np.ndarray, np.ndarray],
+    n_relevant: int,
+    prior_first: int | None = None,
+    learner: str = "svm",
 ) -> Any:
     """The ``active`` experiment's score: mean held-out accuracy over the seven behaviours
     (and, with ``prior_first``, the same with the prior corrected, :func:`prior_corrected`)."""
 
     def evaluate(X: np.ndarray, Y: np.ndarray) -> dict[str, float]:
-        scores = {"held_out": score(X, Y, test, n_relevant)}
+        scores = {"held_out": score(X, Y, test, n_relevant, learner)}
         if prior_first is not None:
             scores["prior corrected"] = prior_corrected(X, Y, test, n_relevant, prior_first)
         return scores
@@ -254,12 +308,20 @@ def boxes_evaluator(data: Path, seed: int) -> Any:
     return evaluate
 
 
-def critical_evaluator(setup: str, seed: int, cache: Path) -> Any:
+def critical_evaluator(setup: str, seed: int, cache: Path, learner: str = "svm") -> Any:
     """The ``ramps`` or ``gaps`` experiment's score: the MAE of the predicted critical values
     (deg or cm; all seven behaviours and the paper's three, turn-20 / turn+0 / turn+20) on the
     committed run's sweep, read on draw 0 (the committed sweep's noise) and as the mean over
     ``diagnose_critical``'s four noise draws (its cached scans, ``cache/scans``)."""
-    from diagnose_critical import EXPERIMENTS, draws_mae, load_results, sweep_scans
+    from diagnose_critical import (
+        EXPERIMENTS,
+        draws_mae,
+        draws_mae_trees,
+        load_results,
+        sweep_scans,
+    )
+
+    from afford.experiments.sweep_active import active_trees
 
     name = "ramps" if setup == "ramp" else "gaps"
     spec, results = EXPERIMENTS[name], load_results(name, seed)
@@ -270,7 +332,12 @@ def critical_evaluator(setup: str, seed: int, cache: Path) -> Any:
     rows = results[spec["rows"]]
 
     def evaluate(X: np.ndarray, Y: np.ndarray) -> dict[str, float]:
-        read = draws_mae(rows, values, F, X, (Y == 1).astype(np.int64), spec)
+        y = (Y == 1).astype(np.int64)
+        if learner == "hgb":
+            trees = active_trees()
+            read = draws_mae_trees(rows, values, F, X, y, spec, trees.n_relevant, trees.n_models)
+        else:
+            read = draws_mae(rows, values, F, X, y, spec)
         return {
             "MAE, draw 0": read["draws"][0]["mae"],
             "three, draw 0": read["draws"][0]["inner3"],
@@ -321,8 +388,16 @@ def main(argv: list[str] | None = None) -> None:
         action="store_true",
         help="also score with the success share corrected to the first round's",
     )
+    parser.add_argument(
+        "--learner",
+        choices=("svm", "hgb"),
+        default="svm",
+        help="hgb: the active side's trees score the candidates and are the learner scored",
+    )
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
+    if args.learner == "hgb" and (args.boxes or args.prior):
+        sys.exit("--learner hgb: not with --boxes or --prior")
     if args.round % BLOCK or args.pool < args.round:
         sys.exit(f"--round must be a multiple of {BLOCK} and --pool at least the round")
     if args.boxes and args.setup != "boundary":
@@ -340,10 +415,11 @@ def main(argv: list[str] | None = None) -> None:
     if args.boxes:
         evaluate = boxes_evaluator(args.data, args.seed)
     elif args.critical is not None:
-        evaluate = critical_evaluator(args.setup, args.seed, args.critical)
+        evaluate = critical_evaluator(args.setup, args.seed, args.critical, args.learner)
     else:
         test = _arrays(_one(args.data / "datasets", f"{sampler}-1000-s{300 + args.seed}-*.zarr"))
-        evaluate = held_out_evaluator(test, n_relevant, args.round if args.prior else None)
+        prior = args.round if args.prior else None
+        evaluate = held_out_evaluator(test, n_relevant, prior, args.learner)
     target = evaluate(*own)
     rows = []
     for rule in args.rules:
@@ -361,6 +437,7 @@ def main(argv: list[str] | None = None) -> None:
             checkpoints=sorted(args.checkpoints),
             global_pick=args.global_pick,
             lag=args.lag,
+            learner=args.learner,
         )
         row["wall_s"] = round(time.perf_counter() - start, 1)
         rows.append(row)
@@ -373,6 +450,7 @@ def main(argv: list[str] | None = None) -> None:
         "global": args.global_pick,
         "lag": args.lag,
         "behaviours": args.behaviours,
+        "learner": args.learner,
         "random_5000": target,
         "rows": rows,
     }

@@ -16,8 +16,10 @@ behaviour fails, as the experiment reads it) is measured again with the ramp
 
 Physics only, no scans and no model. Reported: per perturbation, the MAE of its critical
 slopes against the committed sweep's (what the physics itself disagrees by), and the MAE
-of the committed trees' (or SVM's) predictions against each placement and against the median
-over the placements (what the models disagree by with physics they cannot tell apart).
+of the committed models' predictions (the paper's setup, the active run's SVM and its trees)
+against each placement's physics, and over the sweep's cells split by the physics alone: the
+gentle ones, whose critical slope stays within 1 deg over all nine placements, and the steep
+ones, where it moves by more (or fails in one placement and never in another).
 
     nice python bench/diagnose_ramp_physics.py --seeds 0 1 2 3 [--json out.json]
     nice python bench/diagnose_ramp_physics.py --model M --model-seed 0
@@ -124,6 +126,8 @@ def critical_slopes(
     return out
 
 
+#: A cell whose critical slope moves by more than this over the placements is steep, deg.
+STEEP_DEG = 1.0
 #: The placements the model is read on (each scanned: 567 scenes).
 MODEL_PLACEMENTS = ("sweep", "along -2 cm", "along +2 cm", "turned -1 deg", "turned +1 deg")
 
@@ -215,6 +219,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3])
     parser.add_argument("--slope-min-deg", type=float, default=10.0)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--steep-deg", type=float, default=STEEP_DEG)
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--model", type=Path, default=None, help="a model file to read")
     parser.add_argument("--model-seed", type=int, default=0, help="the run's seed (noise)")
@@ -249,14 +254,15 @@ def main(argv: list[str] | None = None) -> int:
         if same != sweep:
             raise SystemExit("the sweep's placement does not reproduce the committed physics")
     keys = sorted(sweep)
-    median = {}
+    # A cell is steep where some placement's critical slope is more than args.steep_deg from
+    # another's (or fails in one and never in another): a property of the physics alone.
+    spread = {}
     for k in keys:
         values = [physics[p[0]][k] for p in PLACEMENTS]
-        known = [v for v in values if v is not None]
-        # a cell where some placement never fails has no median critical slope
-        median[k] = float(np.median(known)) if len(known) == len(values) else None
+        spread[k] = None if None in values else max(values) - min(values)
+    steep = {k for k in keys if spread[k] is None or spread[k] > args.steep_deg}
 
-    out: dict[str, Any] = {"placements": {}, "cells": {}, "models": {}}
+    out: dict[str, Any] = {"placements": {}, "cells": {}, "models": {}, "steep_deg": args.steep_deg}
     say("\nphysics against the sweep's own placement, three behaviours:")
     for name, *_ in PLACEMENTS[1:]:
         value, n = mae(physics[name], sweep)
@@ -264,35 +270,46 @@ def main(argv: list[str] | None = None) -> int:
         say(f"  {name:>14}: {value:.2f} deg over {n} cells")
     others = [mae(physics[p[0]], sweep)[0] for p in PLACEMENTS[1:]]
     out["physics_mae_deg"] = float(np.mean(others))
-    value, n = mae(median, sweep)
-    out["median_against_sweep_deg"] = value
     say(f"  mean over the placements: {out['physics_mae_deg']:.2f} deg")
-    say(f"  the median of the nine against the sweep: {value:.2f} deg over {n} cells")
     for k in keys:
-        out["cells"][f"{k[0]:+g} {k[1]}"] = [physics[p[0]][k] for p in PLACEMENTS]
+        out["cells"][f"{k[0]:+g} {k[1]}"] = {
+            "critical_deg": [physics[p[0]][k] for p in PLACEMENTS],
+            "steep": k in steep,
+        }
+    failing = [k for k in keys if sweep[k] is not None]
+    say(
+        f"  steep cells (the nine placements' critical slopes over {args.steep_deg:g} deg apart): "
+        f"{len(steep & set(failing))} of the {len(failing)} that fail"
+    )
 
     say("\nthe committed models (seeds " + ", ".join(map(str, args.seeds)) + "):")
     for side in ("random", "active", "trees"):
-        against_sweep, against_median, against_each = [], [], []
+        against_sweep, against_each, flat, sharp = [], [], [], []
         for seed in args.seeds:
             results = load_results("ramps", seed)
             if results is None:
                 continue
             guess = predictions(results, side)
             against_sweep.append(mae(guess, sweep)[0])
-            against_median.append(mae(guess, median)[0])
             against_each.append(np.mean([mae(guess, physics[p[0]])[0] for p in PLACEMENTS]))
+            for k in keys:
+                if None not in (guess[k], sweep[k]):
+                    (sharp if k in steep else flat).append(abs(guess[k] - sweep[k]))
         row = {
             "against_sweep_deg": float(np.mean(against_sweep)),
-            "against_median_deg": float(np.mean(against_median)),
             "against_each_placement_deg": float(np.mean(against_each)),
+            "gentle_cells_deg": float(np.mean(flat)),
+            "steep_cells_deg": float(np.mean(sharp)),
+            "gentle_cells": len(flat) // len(against_sweep),
+            "steep_cells": len(sharp) // len(against_sweep),
             "seeds": len(against_sweep),
         }
         out["models"][side] = row
         say(
-            f"  {side:>6}: against the sweep {row['against_sweep_deg']:.2f}, against the median "
-            f"{row['against_median_deg']:.2f}, against each placement (mean) "
-            f"{row['against_each_placement_deg']:.2f} deg"
+            f"  {side:>6}: against the sweep {row['against_sweep_deg']:.2f}, against each "
+            f"placement (mean) {row['against_each_placement_deg']:.2f} deg; on the gentle "
+            f"cells {row['gentle_cells_deg']:.2f} ({row['gentle_cells']} a seed), on the steep "
+            f"{row['steep_cells_deg']:.2f} ({row['steep_cells']})"
         )
     if args.model is not None:
         full = grid(0.0, paper.slope_max_deg, paper.slope_step_deg)
