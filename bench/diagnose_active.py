@@ -30,7 +30,9 @@ Rules (``u_b = |margin_b| / median training |margin_b|`` per behaviour with two 
 ``boundary`` experiments (``afford.experiments.sweep_active.active_trees``: ReliefF's 320 and the
 mean of five) as both the scorer (``u_b`` from their log-odds, scaled by the median training
 |log-odds|) and the learner scored (held out, or on the sweep with ``--critical``): whether a
-robot that learns with the trees should also choose with them.
+robot that learns with the trees should also choose with them. ``--scorer svm`` keeps the
+paper's learner choosing while the trees are scored (the control: the committed active runs
+choose so).
 
 Options: ``--pool`` (candidates per round, 512 by default: twice the round), ``--global``,
 ``--lag`` (score round r with the model of the rounds before r - lag: what relearning beside
@@ -191,12 +193,12 @@ def replay(
     checkpoints: list[int],
     global_pick: bool,
     lag: int = 0,
-    learner: str = "svm",
+    chooser: str = "svm",
 ) -> dict[str, Any]:
     """One replay (module docstring): ``evaluate(X, Y)`` of the episodes kept at each
     checkpoint it reaches; the scorer models ``behaviours`` only (all by default). With ``lag``
     k, round r is scored by the model of the rounds before r - k (so that relearning could run
-    beside the k rounds in between). ``learner="hgb"``: the trees score (:class:`TreesScorer`,
+    beside the k rounds in between). ``chooser="hgb"``: the trees score (:class:`TreesScorer`,
     refitted every round; ``reselect_every`` is the SVM's)."""
     from threadpoolctl import threadpool_limits
 
@@ -209,11 +211,11 @@ def replay(
     cursor, points, models, success_share = 0, {}, [], []
     while X.shape[0] < max(checkpoints) and cursor + pool_size <= pool[0].shape[0]:
         kept = None
-        if models and learner != "hgb":
+        if models and chooser != "hgb":
             kept = [None if m is None else m.selected for m in models[-1].behaviours]
         # Round r = len(models) + 1 re-selects at r = 1, 1 + k, ... as explore does.
         reselect = len(models) % reselect_every == 0
-        if learner == "hgb":
+        if chooser == "hgb":
             model = TreesScorer(X, Y[:, scored].astype(np.int64))
         else:
             with threadpool_limits(limits=1, user_api="blas"):
@@ -222,7 +224,7 @@ def replay(
                 )
         models.append(model)
         candidates = slice(cursor, cursor + pool_size)
-        if len(models) > lag and learner == "hgb":
+        if len(models) > lag and chooser == "hgb":
             u = models[-1 - lag].uncertainty(pool[0][candidates])
         elif len(models) > lag:
             u = scaled_margins(models[-1 - lag], pool[0][candidates])
@@ -392,7 +394,13 @@ def main(argv: list[str] | None = None) -> None:
         "--learner",
         choices=("svm", "hgb"),
         default="svm",
-        help="hgb: the active side's trees score the candidates and are the learner scored",
+        help="hgb: the active side's trees are the learner scored (and, by default, choose)",
+    )
+    parser.add_argument(
+        "--scorer",
+        choices=("svm", "hgb"),
+        default=None,
+        help="the model that chooses the candidates (default: the --learner)",
     )
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
@@ -437,7 +445,7 @@ def main(argv: list[str] | None = None) -> None:
             checkpoints=sorted(args.checkpoints),
             global_pick=args.global_pick,
             lag=args.lag,
-            learner=args.learner,
+            chooser=args.scorer or args.learner,
         )
         row["wall_s"] = round(time.perf_counter() - start, 1)
         rows.append(row)
@@ -451,6 +459,7 @@ def main(argv: list[str] | None = None) -> None:
         "lag": args.lag,
         "behaviours": args.behaviours,
         "learner": args.learner,
+        "scorer": args.scorer or args.learner,
         "random_5000": target,
         "rows": rows,
     }
