@@ -1,10 +1,10 @@
 """How sharp is the physics' own critical slope? The sweep's ramp moved by what a scan hardly sees.
 
 Issue 28, deliverable 3, the ramps. ``diagnose_ramp_cells.py`` found that the trees' remaining
-error is an error per cell that every seed shares. A model reads a scan, and a scan cannot
-tell a ramp from the same ramp moved by a centimetre or turned by a degree; if the physics'
-critical slope moves with such a change, no reading of the scan can follow it, and the
-spread is a floor under any model's error against one placement's physics.
+error is an error per cell that every seed shares. A model reads a scan, and a scan hardly
+tells a ramp from the same ramp moved by a centimetre or turned by a degree; where the
+physics' critical slope moves with such a change, a model can follow it only as far as its
+reading of the scan resolves the change (``--model`` measures how far).
 
 For each of the sweep's orientations and the three behaviours nearest straight ahead
 (turn-20, turn+0, turn+20), the actual critical slope (the first swept slope at which the
@@ -14,7 +14,8 @@ behaviour fails, as the experiment reads it) is measured again with the ramp
 - moved across it by -5 and +5 cm (the ramp is 2 m wide: its side walls stay out of reach),
 - turned by -1 and +1 deg about the robot (placed as the experiment places it).
 
-Physics only, no scans and no model. Reported: per perturbation, the MAE of its critical
+Physics only: nothing scanned or fitted (the models' predictions are the committed
+``results.json``'s). Reported: per perturbation, the MAE of its critical
 slopes against the committed sweep's (what the physics itself disagrees by), and the MAE
 of the committed models' predictions (the paper's setup, the active run's SVM and its trees)
 against each placement's physics, and over the sweep's cells split by the physics alone: the
