@@ -94,7 +94,10 @@ def _arrays(path: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def scaled_margins(model: Any, features: np.ndarray) -> np.ndarray:
-    """``u_b`` per candidate and behaviour, shape (n, n_behaviours); NaN where unscored."""
+    """``u_b`` per candidate and behaviour, shape (n, n_behaviours); NaN where unscored. A
+    round's SVMs (``RoundModel``) or the trees (:class:`TreesScorer`)."""
+    if isinstance(model, TreesScorer):
+        return model.scaled_margins(features)
     out = np.full((features.shape[0], len(model.behaviours)), np.nan)
     for b, (fitted, scale) in enumerate(zip(model.behaviours, model.margin_scale, strict=True)):
         if fitted is not None:
@@ -141,22 +144,20 @@ class TreesScorer:
     behaviour whose training episodes have one outcome."""
 
     def __init__(self, X: np.ndarray, Y: np.ndarray) -> None:
-        from afford.experiments.sweep_active import active_trees
-        from afford.learning import BoostedAffordanceModel
-
-        self.model = BoostedAffordanceModel(active_trees(), n_threads=1).fit(X, Y)
+        self.model = fitted_learner("hgb", X, Y, 0)
         self.two = np.array([len(np.unique(Y[:, b])) == 2 for b in range(Y.shape[1])])
         training = np.abs(np.asarray(self.model.decision_function(X)))
         self.scale = np.median(training, axis=0).clip(1e-9)
 
-    def uncertainty(self, features: np.ndarray) -> np.ndarray:
+    def scaled_margins(self, features: np.ndarray) -> np.ndarray:
         u = np.abs(np.asarray(self.model.decision_function(features))) / self.scale
         u[:, ~self.two] = np.nan
         return u
 
 
 def fitted_learner(learner: str, X: np.ndarray, Y: np.ndarray, n: int) -> Any:
-    """The learner scored: the paper's (``n`` features, C) or the active side's trees."""
+    """The learner scored (and, for the trees, :class:`TreesScorer`'s model): the paper's (``n``
+    features, C) or the active side's trees (``n`` unused)."""
     from afford.learning import AffordanceModel, BoostedAffordanceModel, LearningConfig
 
     if learner == "hgb":
@@ -224,9 +225,7 @@ def replay(
                 )
         models.append(model)
         candidates = slice(cursor, cursor + pool_size)
-        if len(models) > lag and chooser == "hgb":
-            u = models[-1 - lag].uncertainty(pool[0][candidates])
-        elif len(models) > lag:
+        if len(models) > lag:
             u = scaled_margins(models[-1 - lag], pool[0][candidates])
         else:  # with a lag, the first rounds have no model old enough: pool order
             u = np.full((pool_size, Y.shape[1]), np.nan)

@@ -78,6 +78,15 @@ def say(*args: Any) -> None:
     print(*args, file=sys.stderr, flush=True)
 
 
+def side_rows(results: dict[str, Any], rows_key: str, side: str) -> list[dict[str, Any]]:
+    """A committed ``ramps`` or ``gaps`` result's sweep rows of one side: ``random`` (the
+    paper's setup; its rows also hold the actual values), ``active`` (the active run's SVM) or
+    ``trees`` (the trees beside it)."""
+    if side == "random":
+        return results[rows_key]
+    return results["active"]["rows"] if side == "active" else results["active"]["trees"]["rows"]
+
+
 def load_results(experiment: str, seed: int) -> dict[str, Any] | None:
     """The committed paper-scale results of one experiment and seed (None if absent)."""
     path = RUNS / f"seed-{seed}" / experiment / "results.json"

@@ -36,6 +36,7 @@ from diagnose_critical import (  # noqa: E402
     EXPERIMENTS,
     load_results,
     read_draws,
+    side_rows,
     sweep_scans,
     write_report,
 )
@@ -47,11 +48,7 @@ TURN_DEG = {"turn-20": -20.0, "turn+0": 0.0, "turn+20": 20.0}
 def errors(results: dict[str, Any], side: str) -> dict[tuple[float, str], float]:
     """Per (orientation, behaviour) of the three: predicted - actual critical slope, deg."""
     truth = results["critical_slopes"]
-    predicted = {
-        "random": truth,
-        "active": results["active"]["rows"],
-        "trees": results["active"]["trees"]["rows"],
-    }[side]
+    predicted = side_rows(results, "critical_slopes", side)
     out = {}
     for actual, mine in zip(truth, predicted, strict=True):
         if mine["behaviour"] in THREE and None not in (actual["actual_deg"], mine["predicted_deg"]):

@@ -43,6 +43,7 @@ that cannot does not (gain 0). About 8 minutes on two cores.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -55,18 +56,17 @@ import numpy as np
 from afford.behaviours import BEHAVIOUR_NAMES
 from afford.experiments import gaps, ramps
 from afford.experiments.critical import critical_value
-from afford.experiments.ramps import RAMP_CLEARANCE_M, RAMP_LENGTH_M, RAMP_WIDTH_M
-from afford.experiments.sweep_tables import front_reach_m, grid
+from afford.experiments.sweep_tables import grid
 from afford.experiments.sweeps import simulate_scenes
-from afford.sim.robot import RobotSpec
-from afford.sim.scene import Gap, Ramp, Scene
+from afford.sim.scene import Scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from diagnose_critical import load_results, say  # noqa: E402
+from diagnose_critical import EXPERIMENTS as UNITS  # noqa: E402
+from diagnose_critical import load_results, say, side_rows  # noqa: E402
 
 THREE = ("turn-20", "turn+0", "turn+20")
 #: (name, along the ascent or normal m, across it m, turned deg); the first is the sweep's own
-#: placement. A trench spans the floor, so the gaps have no "across".
+#: placement.
 PLACEMENTS = (
     ("sweep", 0.0, 0.0, 0.0),
     ("along -2 cm", -0.02, 0.0, 0.0),
@@ -80,75 +80,43 @@ PLACEMENTS = (
 )
 
 
-def placed_ramp(
-    slope_deg: float, orientation_deg: float, along_m: float, across_m: float, turned_deg: float
-) -> Scene:
-    """:func:`~afford.experiments.ramps.ramp_scene`'s ramp, moved ``along_m`` along its ascent
-    and ``across_m`` across it, its orientation turned by ``turned_deg`` (placed for the turned
-    orientation)."""
-    if (along_m, across_m) == (0.0, 0.0):
-        return ramps.ramp_scene(slope_deg=slope_deg, orientation_deg=orientation_deg + turned_deg)
-    if slope_deg == 0.0:
-        return Scene(objects=(), name="floor")
-    orientation = orientation_deg + turned_deg
-    robot = RobotSpec()
-    mid = front_reach_m(robot, orientation) + RAMP_CLEARANCE_M + RAMP_LENGTH_M / 2 + along_m
-    yaw = math.radians(orientation)
-    x = mid * math.cos(yaw) - across_m * math.sin(yaw)
-    y = mid * math.sin(yaw) + across_m * math.cos(yaw)
-    ramp = Ramp(
-        center=(round(x, 9), round(y, 9)),
-        width=RAMP_WIDTH_M,
-        length=RAMP_LENGTH_M,
-        slope_deg=slope_deg,
-        yaw_deg=orientation,
-    )
-    return Scene(objects=(ramp,), name=f"ramp {slope_deg:g} deg, moved")
+def moved(scene: Scene, along_m: float, across_m: float) -> Scene:
+    """``scene`` (the experiment's, one obstacle or the bare floor) with its obstacle moved
+    ``along_m`` along its yaw (a ramp's ascent, a trench's normal) and ``across_m`` across it:
+    the experiment's own placement, then the move."""
+    if not scene.objects or (along_m, across_m) == (0.0, 0.0):
+        return scene
+    (obstacle,) = scene.objects
+    yaw = math.radians(obstacle.yaw_deg)
+    x, y = obstacle.center
+    x += along_m * math.cos(yaw) - across_m * math.sin(yaw)
+    y += along_m * math.sin(yaw) + across_m * math.cos(yaw)
+    shifted = dataclasses.replace(obstacle, center=(round(x, 9), round(y, 9)))
+    return dataclasses.replace(scene, objects=(shifted,), name=f"{scene.name}, moved")
 
 
-def placed_gap(
-    width_m: float, orientation_deg: float, along_m: float, across_m: float, turned_deg: float
-) -> Scene:
-    """:func:`~afford.experiments.gaps.gap_scene`'s trench, moved ``along_m`` along its normal,
-    its orientation turned by ``turned_deg`` (``across_m`` must be 0: it spans the floor)."""
-    if across_m != 0.0:
-        raise ValueError("a trench spans the floor: it has no across")
-    if along_m == 0.0:
-        return gaps.gap_scene(width_m=width_m, orientation_deg=orientation_deg + turned_deg)
-    if width_m == 0.0:
-        return Scene(objects=(), name="floor")
-    orientation = orientation_deg + turned_deg
-    mid = front_reach_m(RobotSpec(), orientation) + gaps.GAP_CLEARANCE_M + width_m / 2 + along_m
-    yaw = math.radians(orientation)
-    gap = Gap(
-        center=(round(mid * math.cos(yaw), 9), round(mid * math.sin(yaw), 9)),
-        width=width_m,
-        depth=gaps.GAP_DEPTH_M,
-        yaw_deg=orientation,
-    )
-    return Scene(objects=(gap,), name=f"gap {width_m:g} m, moved")
+def placed(spec: Any) -> Any:
+    """``build(value, orientation_deg, along_m, across_m, turned_deg)``: the scene of ``spec``
+    (the experiment's ``SPEC``) at the turned orientation, its obstacle then :func:`moved`."""
+    return lambda v, o, along, across, turned: moved(spec.build(v, o + turned), along, across)
 
 
-#: Per experiment: its scenes, swept values (from ``SIZES["paper"]``), units and results' keys.
+#: Per experiment (beside ``diagnose_critical.EXPERIMENTS``' rows, units and scale): its
+#: scenes, swept values (from ``SIZES["paper"]``, from ``value_min`` on) and placements. A
+#: trench spans the floor, so the gaps have no "across".
 EXPERIMENTS: dict[str, dict[str, Any]] = {
     "ramps": {
-        "build": placed_ramp,
+        "build": placed(ramps.SPEC),
         "values": lambda c: grid(0.0, c.slope_max_deg, c.slope_step_deg),
+        "value_min": 10.0,  # deg: below it none of the three fails (the committed sweep)
         "sizes": ramps.SIZES,
-        "rows": "critical_slopes",
-        "unit": "deg",
-        "shown": "deg",
-        "scale": 1.0,
         "placements": PLACEMENTS,
     },
     "gaps": {
-        "build": placed_gap,
+        "build": placed(gaps.SPEC),
         "values": lambda c: grid(0.0, c.width_max_m, c.width_step_m),
+        "value_min": 0.0,
         "sizes": gaps.SIZES,
-        "rows": "critical_widths",
-        "unit": "m",
-        "shown": "cm",
-        "scale": 100.0,
         "placements": tuple(p for p in PLACEMENTS if p[2] == 0.0),
     },
 }
@@ -263,14 +231,9 @@ def predictions(
 ) -> dict[tuple[float, str], float | None]:
     """The committed run's predicted (or, ``key="actual"``, actual) critical values of the
     three behaviours for one side."""
-    rows = {
-        "random": results[e["rows"]],
-        "active": results["active"]["rows"],
-        "trees": results["active"]["trees"]["rows"],
-    }[side]
     return {
         (r["orientation_deg"], r["behaviour"]): r[f"{key}_{e['unit']}"]
-        for r in rows
+        for r in side_rows(results, e["rows"], side)
         if r["behaviour"] in THREE
     }
 
@@ -297,11 +260,11 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     name = args.experiment
-    e = {**EXPERIMENTS[name], "name": name}
-    k, shown = e["scale"], e["shown"]
+    e = {**UNITS[name], **EXPERIMENTS[name], "name": name}
+    k, shown = e["k"], e["shown"]
     paper = e["sizes"]["paper"]
     orientations = [float(o) for o in paper.orientations_deg]
-    lowest = args.value_min if args.value_min is not None else (10.0 if name == "ramps" else 0.0)
+    lowest = args.value_min if args.value_min is not None else e["value_min"]
     values = [v for v in e["values"](paper) if v >= lowest]
     behaviours = tuple(BEHAVIOUR_NAMES.index(b) for b in THREE)
     placements = e["placements"]
