@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -41,13 +42,26 @@ def unique(name: str) -> str:
     return f"/t{os.getpid()}_{unique.counter}/{name}"
 
 
-def start_node(model: str | Path, topic: str, domain: int, *args: str) -> subprocess.Popen:
+def start_node(
+    model: str | Path, topic: str, domain: int, *args: str, sigint_ignored: bool = False
+) -> subprocess.Popen:
     """``afford live MODEL --topic TOPIC --domain-id DOMAIN --prefix TOPIC's ns ARGS`` as its
-    own process (stdout and stderr piped)."""
+    own process (stdout and stderr piped); ``sigint_ignored``: started with SIGINT ignored, as
+    a non-interactive shell starts a job in the background (``afford live ... &``)."""
     prefix = topic.rsplit("/", 1)[0] + "/afford"
     argv = [sys.executable, "-m", "afford", "live", str(model), "--topic", topic]
     argv += ["--domain-id", str(domain), "--prefix", prefix, *args]
-    return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def ignore_sigint() -> None:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    return subprocess.Popen(
+        argv,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=ignore_sigint if sigint_ignored else None,
+    )
 
 
 def finish(node: subprocess.Popen, timeout_s: float = 30.0) -> tuple[int, str, str]:

@@ -232,18 +232,21 @@ def test_a_malformed_first_cloud_is_one_line_naming_the_topic():
     assert f"{topic}[0].fields['x'].datatype" in line and "INT16" in line, line
 
 
-def test_ctrl_c_stops_the_node_cleanly_with_its_summary():
+@pytest.mark.parametrize("started", ["in the foreground", "in a background job"])
+def test_ctrl_c_stops_the_node_cleanly_with_its_summary(started):
+    """Ctrl-C stops the node; also one started where SIGINT is ignored (a non-interactive
+    shell's ``afford live ... &``, or a test runner itself run with ``&``), which Python alone
+    would leave deaf to it: the node was once found asleep 30 s after the signal that way."""
     topic = unique("points")
-    node = start_node(MODEL, topic, DOMAIN, "--json")
+    node = start_node(
+        MODEL, topic, DOMAIN, "--json", sigint_ignored=started == "in a background job"
+    )
     # Until it is waiting for a publisher (it has joined the domain).
     deadline = time.monotonic() + 60
     log = ""
     while "waiting for a publisher" not in log and time.monotonic() < deadline:
         log += node.stderr.readline()
     node.send_signal(signal.SIGINT)
-    # 30 s, as every other wait here: once, in a slow-tier run on the 2-core machine, the node
-    # had not exited 10 s after the signal (nothing logged after its wait; what held it is not
-    # known), and it passed in every rerun, alone or beside two busy cores.
     code, out, err = finish(node, timeout_s=30)
     assert code == 0, log + err
     summary = json.loads(out)

@@ -51,8 +51,15 @@ def _log_stderr(text: str) -> None:
 
 
 @contextmanager
-def _sigterm_as_interrupt() -> Iterator[None]:
-    """SIGTERM (``ros2 launch``, systemd) stops the node as Ctrl-C does, in the main thread."""
+def _signals_as_interrupt() -> Iterator[None]:
+    """SIGINT (Ctrl-C, ``ros2 launch``) and SIGTERM (systemd, ``kill``) stop the node, in the
+    main thread.
+
+    SIGINT is installed here, not left to Python's default: a process started from a
+    non-interactive shell's background (``afford live ... &`` in a script, a test runner run
+    with ``&``) inherits SIGINT ignored, and Python then installs no handler for it, so the
+    node would never see its Ctrl-C.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -60,11 +67,12 @@ def _sigterm_as_interrupt() -> Iterator[None]:
     def interrupt(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGTERM, interrupt)
+    previous = {sig: signal.signal(sig, interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def _model_mount(scanner: Any, robot: dict | None) -> tuple[np.ndarray, list[float]]:
@@ -238,7 +246,7 @@ def live_command(
     started = time.perf_counter()
     stopped = "max-messages"
     try:
-        with _sigterm_as_interrupt():
+        with _signals_as_interrupt():
             state["type"] = _wait_for_type(node, node.topic, log)
             _warm_up(saved, scanner, pose, parsed_fov, state["type"])
             node.subscribe(state["type"])
