@@ -249,7 +249,7 @@ def throughput(
     return out
 
 
-def _cpu_model() -> str:
+def cpu_model() -> str:
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("model name"):
@@ -268,7 +268,7 @@ def main() -> int:
     args = parser.parse_args()
     load = os.getloadavg()
     print(
-        f"Machine: {os.cpu_count()} cores ({_cpu_model()}); load average before: "
+        f"Machine: {os.cpu_count()} cores ({cpu_model()}); load average before: "
         f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f}\n"
     )
 

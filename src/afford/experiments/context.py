@@ -374,8 +374,7 @@ class ExperimentContext:
         name, so it must be a module-level function, and ``task`` should be small (a path, not
         the arrays). Returns the values in the order of ``jobs``.
         """
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor, as_completed
+        from concurrent.futures import as_completed
 
         from afford.data.preflight import available_cores
 
@@ -394,11 +393,9 @@ class ExperimentContext:
                 values[i] = self.memo(label, key, lambda task=task: compute(task))
                 self.say(len(values), len(jobs), message)
         else:
-            spawn = multiprocessing.get_context("spawn")
-            with (
-                self.timed("memo"),
-                ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=spawn) as pool,
-            ):
+            from afford.data.warm import warm_pool
+
+            with self.timed("memo"), warm_pool(workers) as pool:
                 futures = {pool.submit(_in_worker, compute, jobs[i][2]): i for i in todo}
                 for future in as_completed(futures):
                     i, value = futures[future], future.result()

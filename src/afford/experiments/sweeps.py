@@ -14,9 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import multiprocessing
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -191,16 +189,13 @@ def simulate_scenes(
             rows.extend(_chunk(task))
             say(len(rows), n)
     else:
-        context = multiprocessing.get_context("spawn")
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
-        try:
+        from afford.data.warm import warm_pool
+
+        # Kept warm for the next sweep: an experiment's sweeps are many and short.
+        with warm_pool(workers) as pool:
             for chunk in pool.map(_worker_chunk, tasks):
                 rows.extend(chunk)
                 say(len(rows), n)
-        except BaseException:
-            pool.shutdown(wait=False, cancel_futures=True)
-            raise
-        pool.shutdown()
     success = np.zeros((n, 7), dtype=bool)
     reasons = [[""] * 7 for _ in range(n)]
     ran = np.zeros(7, dtype=bool)

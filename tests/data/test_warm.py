@@ -1,0 +1,75 @@
+"""The warm pool: kept between calls of one size, never kept after a failure."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from afford.data.warm import close_warm_pool, warm_pool
+
+
+@pytest.fixture(autouse=True)
+def no_kept_pool():
+    close_warm_pool()
+    yield
+    close_warm_pool()
+
+
+def _pids(pool, n: int = 4) -> set[int]:
+    return set(pool.map(_pid_after, range(n)))
+
+
+def _pid_after(_: int) -> int:
+    import time
+
+    time.sleep(0.05)  # both workers take tasks
+    return os.getpid()
+
+
+def test_the_same_workers_serve_the_next_call():
+    with warm_pool(2) as first:
+        pids = _pids(first)
+    with warm_pool(2) as second:
+        assert second is first
+        assert _pids(second) <= pids and os.getpid() not in pids
+
+
+def test_a_failure_stops_the_pool_and_the_next_call_starts_another():
+    with pytest.raises(ZeroDivisionError), warm_pool(2) as failed:
+        list(failed.map(_divide, [1, 0]))
+    with warm_pool(2) as fresh:
+        assert fresh is not failed
+        assert list(fresh.map(_divide, [1, 2])) == [1.0, 0.5]
+    with pytest.raises(RuntimeError, match="shutdown"):
+        failed.submit(_divide, 1)  # the failed pool was shut down: it takes no more work
+
+
+def _divide(x: int) -> float:
+    return 1 / x
+
+
+def test_a_call_of_another_size_replaces_the_kept_pool():
+    with warm_pool(2) as two:
+        pass
+    with warm_pool(3) as three:
+        assert three is not two
+    with pytest.raises(RuntimeError):
+        two.submit(_divide, 1)
+    with warm_pool(3) as again:
+        assert again is three
+
+
+def test_a_nested_call_gets_its_own_pool():
+    with warm_pool(2) as outer, warm_pool(2) as inner:
+        assert inner is not outer
+    # The first one back is kept (the inner), the other stopped.
+    with warm_pool(2) as kept:
+        assert kept is inner
+    with pytest.raises(RuntimeError, match="shutdown"):
+        outer.submit(_divide, 1)
+
+
+def test_a_pool_needs_two_workers():
+    with pytest.raises(ValueError, match="at least 2"), warm_pool(1):
+        pass
