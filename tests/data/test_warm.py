@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import signal
+import time
 
 import pytest
 
@@ -73,3 +75,25 @@ def test_a_nested_call_gets_its_own_pool():
 def test_a_pool_needs_two_workers():
     with pytest.raises(ValueError, match="at least 2"), warm_pool(1):
         pass
+
+
+def test_a_ctrl_c_to_the_process_group_leaves_the_kept_workers_alone():
+    """A terminal's Ctrl-C reaches every process of its group: the driver answers it, and the
+    kept pool's idle workers, started with SIGINT ignored, stay for the next call."""
+    with warm_pool(2) as pool:
+        pids = _pids(pool)
+    for pid in pids:
+        os.kill(pid, signal.SIGINT)
+    time.sleep(0.5)
+    with warm_pool(2) as again:
+        assert again is pool and _pids(again) <= pids
+
+
+def test_a_kept_pool_whose_worker_died_is_replaced():
+    with warm_pool(2) as pool:
+        pids = _pids(pool)
+    os.kill(next(iter(pids)), signal.SIGKILL)
+    time.sleep(0.5)
+    with warm_pool(2) as fresh:
+        assert fresh is not pool
+        assert list(fresh.map(_divide, [1, 4])) == [1.0, 0.25]

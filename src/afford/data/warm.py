@@ -13,16 +13,21 @@ this one: its workers write blocks and answer a Ctrl-C through a stop event of t
 
 One pool is kept at a time (asking for another size stops the kept one), and none survives a
 failure: on any exception, a Ctrl-C included, the pool is stopped and the next call starts a
-fresh one. At exit, :mod:`concurrent.futures` ends idle workers as for any executor.
+fresh one. Its workers start with SIGINT ignored (:class:`afford.data.backends.QuietStartContext`,
+as exploration's): a terminal's Ctrl-C reaches the whole process group, and an idle kept worker
+would otherwise die of it during some other work and leave the pool broken for the next call;
+the driver alone answers a Ctrl-C. A kept pool is checked alive before it is handed out (a
+worker killed meanwhile: a fresh pool instead). At exit, :mod:`concurrent.futures` ends idle
+workers as for any executor.
 """
 
 from __future__ import annotations
 
 import contextlib
-import multiprocessing
 import threading
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 
 __all__ = ["close_warm_pool", "warm_pool"]
 
@@ -36,6 +41,14 @@ def _limit_worker_threads() -> None:
     from afford.data.backends import limit_threads
 
     limit_threads()
+
+
+def _alive(pool: ProcessPoolExecutor) -> bool:
+    """Whether a kept pool still runs tasks (one round trip, about a millisecond)."""
+    try:
+        return pool.submit(int).result(timeout=60) == 0
+    except (BrokenProcessPool, RuntimeError, TimeoutError):
+        return False
 
 
 @contextlib.contextmanager
@@ -63,10 +76,15 @@ def warm_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
         _KEPT.clear()
     for other in others:
         other.shutdown(wait=False, cancel_futures=True)
+    if pool is not None and not _alive(pool):
+        pool.shutdown(wait=False, cancel_futures=True)
+        pool = None
     if pool is None:
+        from afford.data.backends import QuietStartContext
+
         pool = ProcessPoolExecutor(
             max_workers=workers,
-            mp_context=multiprocessing.get_context("spawn"),
+            mp_context=QuietStartContext(),
             initializer=_limit_worker_threads,
         )
     try:
