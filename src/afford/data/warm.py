@@ -2,9 +2,10 @@
 
 Each spawned worker pays ~1.5 s of imports (afford, MuJoCo, NumPy) before its first task. An
 experiment runs a dozen sweeps and memoised maps one after another, most of them seconds of
-work, and a pool started per call paid that start-up every time (a sweep of 16 scenes took 1.5
-s on a new pool of two, 0.13 s in one warm process: ``bench/bench_warm_pool.py``). The pool
-here is handed out by :func:`warm_pool` and kept, idle, for the next call of the same size.
+work, and a pool started per call paid that start-up every time (``bench/bench_warm_pool.py``:
+a sweep of 16 ramp scenes, three behaviours and a scan each, 2.55 s on a new pool of two, 0.77 s
+on a kept one). The pool here is handed out by :func:`warm_pool` and kept, idle, for the next
+call of the same size.
 
 Only tasks whose result depends on their arguments alone may run on it (a sweep's chunk of
 scenes with its noise seeds, a memoised computation): a worker that ran other tasks before
