@@ -23,8 +23,6 @@ def _pids(pool, n: int = 4) -> set[int]:
 
 
 def _pid_after(_: int) -> int:
-    import time
-
     time.sleep(0.05)  # both workers take tasks
     return os.getpid()
 
@@ -97,3 +95,17 @@ def test_a_kept_pool_whose_worker_died_is_replaced():
     with warm_pool(2) as fresh:
         assert fresh is not pool
         assert list(fresh.map(_divide, [1, 4])) == [1.0, 0.25]
+
+
+def _thread_settings(_: int) -> tuple[str | None, int]:
+    from threadpoolctl import threadpool_info
+
+    blas = [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]
+    return os.environ.get("NUMBA_NUM_THREADS"), max(blas, default=1)
+
+
+def test_every_worker_computes_on_one_thread():
+    """The pool limits each worker's threads as it starts, so that the tasks (a sweep's chunk,
+    a memoised job) need not: two workers of two threads each would share two cores."""
+    with warm_pool(2) as pool:
+        assert set(pool.map(_thread_settings, range(4))) == {("1", 1)}

@@ -58,7 +58,10 @@ def _signals_as_interrupt() -> Iterator[None]:
     SIGINT is installed here, not left to Python's default: a process started from a
     non-interactive shell's background (``afford live ... &`` in a script, a test runner run
     with ``&``) inherits SIGINT ignored, and Python then installs no handler for it, so the
-    node would never see its Ctrl-C.
+    node would never see its Ctrl-C. Exploration leaves an ignored SIGINT ignored
+    (:func:`afford.data.interrupts.stops_on_every_ctrl_c`): a job's Ctrl-C is the shell's to
+    give. A node is different: SIGINT is how it is told to stop (``ros2 launch``, ``kill
+    -INT``), wherever it was started.
     """
     if threading.current_thread() is not threading.main_thread():
         yield

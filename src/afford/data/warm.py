@@ -38,12 +38,6 @@ _KEPT: dict[int, ProcessPoolExecutor] = {}
 _LOCK = threading.Lock()
 
 
-def _limit_worker_threads() -> None:
-    from afford.data.backends import limit_threads
-
-    limit_threads()
-
-
 def _alive(pool: ProcessPoolExecutor) -> bool:
     """Whether a kept pool still runs tasks (one round trip, about a millisecond)."""
     try:
@@ -81,12 +75,14 @@ def warm_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
         pool.shutdown(wait=False, cancel_futures=True)
         pool = None
     if pool is None:
-        from afford.data.backends import QuietStartContext
+        from afford.data.backends import QuietStartContext, limit_threads
 
+        # One compute thread per worker, set once as each starts: the parallelism is the
+        # processes', so the tasks need not limit threads themselves.
         pool = ProcessPoolExecutor(
             max_workers=workers,
             mp_context=QuietStartContext(),
-            initializer=_limit_worker_threads,
+            initializer=limit_threads,
         )
     try:
         yield pool

@@ -396,22 +396,13 @@ class ExperimentContext:
             from afford.data.warm import warm_pool
 
             with self.timed("memo"), warm_pool(workers) as pool:
-                futures = {pool.submit(_in_worker, compute, jobs[i][2]): i for i in todo}
+                futures = {pool.submit(compute, jobs[i][2]): i for i in todo}
                 for future in as_completed(futures):
                     i, value = futures[future], future.result()
                     label, key, _task = jobs[i]
                     values[i] = self.memo(label, key, lambda value=value: value)
                     self.say(len(values), len(jobs), message)
         return [values[i] for i in range(len(jobs))]
-
-
-def _in_worker(compute: Callable[[Any], Any], task: Any) -> Any:
-    """``compute(task)`` in a worker process, on one compute thread (the processes are the
-    parallelism)."""
-    from afford.data.backends import limit_threads
-
-    limit_threads()
-    return compute(task)
 
 
 def _result_versions() -> dict[str, str]:

@@ -85,15 +85,6 @@ def scene_seed(seed: int, label: str, index: int) -> int:
     return int(sequence.generate_state(1, np.uint64)[0])
 
 
-def _worker_chunk(task: tuple[list[dict], list[int], dict | None, tuple[int, ...], bool]) -> Any:
-    """In a worker process: one compute thread (the parallelism is the processes'), then
-    :func:`_chunk`."""
-    from afford.data.backends import limit_threads
-
-    limit_threads()
-    return _chunk(task)
-
-
 def _chunk(task: tuple[list[dict], list[int], dict | None, tuple[int, ...], bool]) -> list[Any]:
     """Simulate a chunk of scenes (as JSON dicts, so the task pickles cheaply).
 
@@ -193,7 +184,7 @@ def simulate_scenes(
 
         # Kept warm for the next sweep: an experiment's sweeps are many and short.
         with warm_pool(workers) as pool:
-            for chunk in pool.map(_worker_chunk, tasks):
+            for chunk in pool.map(_chunk, tasks):
                 rows.extend(chunk)
                 say(len(rows), n)
     success = np.zeros((n, 7), dtype=bool)
