@@ -36,8 +36,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from diagnose_critical import (  # noqa: E402
     EXPERIMENTS,
-    context_for,
-    load_results,
+    committed_runs,
     say,
     sweep_images,
     sweep_mae,
@@ -106,25 +105,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--learner", choices=("hgb", "svm"), default="hgb")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
-    from afford.experiments.sweep_active import active_settings
     from afford.io.datasets import open_dataset
 
     name, e = args.experiment, EXPERIMENTS[args.experiment]
-    r = load_results(name, args.seed)
-    if r is None:
-        raise SystemExit(f"--seed {args.seed}: no committed {name} results")
-    sizes = r["sizes"]
-    ctx = context_for(args.seed, args.cache)
-    settings = active_settings(sizes["active_round"], n_relevant=sizes["n_relevant"], C=sizes["C"])
-    episodes = int(sizes["episodes"])
-    for kind in ("", "active-"):  # never explore here: hours at paper scale
-        pattern = f"{e['sampler']}-{kind}{episodes}-s{args.seed}-*.zarr"
-        if not list((args.cache / "datasets").glob(pattern)):
-            raise SystemExit(f"--cache {args.cache}: no {pattern} (the experiment's runs)")
-    runs = {
-        "random": ctx.dataset(e["sampler"], episodes),
-        "active": ctx.dataset(e["sampler"], episodes, active=settings),
-    }
+    r, runs = committed_runs(name, args.seed, args.cache)
     started = time.perf_counter()
     images = sweep_images_cached(name, args.seed, r, args.cache)
     say(f"sweep images: {images.shape} ({time.perf_counter() - started:.0f} s)")

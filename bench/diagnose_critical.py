@@ -709,6 +709,31 @@ def prior_costs(Y: np.ndarray, first: int) -> np.ndarray:
     return ((1 - first_share) / (1 - whole)) / (first_share / whole)
 
 
+def committed_runs(name: str, seed: int, cache: Path) -> tuple[dict[str, Any], dict[str, Path]]:
+    """A committed experiment's results and its random and active runs in the data folder
+    ``cache`` (``{"random": path, "active": path}``); SystemExit when either is missing, since
+    exploring them here would take hours at paper scale."""
+    from afford.experiments.sweep_active import active_settings
+
+    e = EXPERIMENTS[name]
+    r = load_results(name, seed)
+    if r is None:
+        raise SystemExit(f"--seed {seed}: no committed {name} results")
+    sizes = r["sizes"]
+    episodes = int(sizes["episodes"])
+    for kind in ("", "active-"):
+        pattern = f"{e['sampler']}-{kind}{episodes}-s{seed}-*.zarr"
+        if not list((cache / "datasets").glob(pattern)):
+            raise SystemExit(f"--cache {cache}: no {pattern} (the experiment's runs)")
+    ctx = context_for(seed, cache)
+    settings = active_settings(sizes["active_round"], n_relevant=sizes["n_relevant"], C=sizes["C"])
+    runs = {
+        "random": ctx.dataset(e["sampler"], episodes),
+        "active": ctx.dataset(e["sampler"], episodes, active=settings),
+    }
+    return r, runs
+
+
 def context_for(
     seed: int, cache: Path, *, name: str = "diagnose", sizes: dict[str, Any] | None = None
 ) -> Any:

@@ -44,8 +44,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from diagnose_critical import (  # noqa: E402
     EXPERIMENTS,
     INNER,
-    context_for,
-    load_results,
+    committed_runs,
     say,
     sweep_images,
     sweep_mae,
@@ -154,28 +153,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     from afford.experiments.representations import compute_features
-    from afford.experiments.sweep_active import active_settings, active_trees
+    from afford.experiments.sweep_active import active_trees
     from afford.geometry import ScannerSpec
     from afford.io.datasets import open_dataset
     from afford.learning import BoostedAffordanceModel
     from afford.perception import FeatureConfig
 
     name, e = args.experiment, EXPERIMENTS[args.experiment]
-    r = load_results(name, args.seed)
-    if r is None:
-        raise SystemExit(f"--seed {args.seed}: no committed {name} results")
-    sizes = r["sizes"]
-    episodes = int(sizes["episodes"])
-    for kind in ("", "active-"):  # never explore here: hours at paper scale
-        pattern = f"{e['sampler']}-{kind}{episodes}-s{args.seed}-*.zarr"
-        if not list((args.cache / "datasets").glob(pattern)):
-            raise SystemExit(f"--cache {args.cache}: no {pattern} (the experiment's runs)")
-    ctx = context_for(args.seed, args.cache)
-    settings = active_settings(sizes["active_round"], n_relevant=sizes["n_relevant"], C=sizes["C"])
-    runs = {
-        "random": ctx.dataset(e["sampler"], episodes),
-        "active": ctx.dataset(e["sampler"], episodes, active=settings),
-    }
+    r, runs = committed_runs(name, args.seed, args.cache)
     tag = f"dx{args.dx:g}-strips{'_'.join(f'{s:g}' for s in args.strips)}"
     images = sweep_draws(name, args.seed, r, args.draws, args.cache)
     every = np.ones(images.shape[1], bool)
