@@ -735,9 +735,15 @@ def committed_runs(name: str, seed: int, cache: Path) -> tuple[dict[str, Any], d
 
 
 def context_for(
-    seed: int, cache: Path, *, name: str = "diagnose", sizes: dict[str, Any] | None = None
+    seed: int,
+    cache: Path,
+    *,
+    name: str = "diagnose",
+    sizes: dict[str, Any] | None = None,
+    workers: int = 1,
 ) -> Any:
-    """A paper-scale experiment context on the data folder ``cache`` (one worker)."""
+    """A paper-scale experiment context on the data folder ``cache`` (one worker unless
+    told)."""
     from afford.experiments.context import ExperimentContext
 
     return ExperimentContext(
@@ -747,7 +753,7 @@ def context_for(
         folder=cache / "folder",
         data_dir=cache,
         sizes=dict(sizes or {}),
-        workers=1,
+        workers=workers,
     )
 
 

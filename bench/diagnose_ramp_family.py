@@ -1,0 +1,147 @@
+"""Would training on the sweep's own family of ramps read the critical slopes to the paper's
+1.2 deg?
+
+Issue 28, deliverable 3, the training distribution, at its limit. The ``ramp`` sampler draws a
+ramp 0.4-1.5 m wide and long anywhere ahead; the sweep that scores the critical slopes places one
+2.0 x 1.2 m ramp 10 cm beyond the body's reach, its centre on the line of its ascent through the
+robot (``afford.experiments.ramps.SPEC``). Training on the large ramps of a seed's random run was
+worth a little (``diagnose_ramp_cells.py --large``). This draws ``--episodes`` scenes of the
+sweep's family itself: the sweep's ramp at a slope uniform in 0..40 deg and an orientation
+uniform in -45..45 deg (the sweep's ranges, continuous, so no scene is a sweep scene), moved
+along its ascent by up to ``--jitter`` m either way and across it by up to 5 cm (the move of
+``diagnose_sweep_physics.moved``); runs the seven behaviours in each under physics and scans it
+(``afford.experiments.sweeps.simulate_scenes``: the labels are the physics' as always, the
+features the range image's); learns the experiments' trees on them (ReliefF's 320, the mean of
+five) and reads the committed sweep on ``--draws`` noise draws, beside the same trees on the
+seed's committed random run of the paper's sampler.
+
+A training set drawn from the scoring sweep's family is the most a distribution could give, not
+a setup to adopt: it would read only this sweep well.
+
+    nice python bench/diagnose_ramp_family.py --seed 0 --cache DIR [--episodes 5000] \\
+        [--jitter 0.03] [--draws 4] [--json out.json]
+
+``DIR`` is the ``ramps`` experiment's data folder (``afford experiment ramps --scale paper --seed
+S --out OUT`` writes it to ``OUT/data``), which holds the committed random run; the family's
+episodes (about 10 minutes on 2 cores for 5000) and the sweep's images are cached under
+``DIR/scans``. Nothing under ``reproduction/`` is written. docs/experiments.md, "What keeps the
+critical values off", has the numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from diagnose_critical import EXPERIMENTS, committed_runs, say, sweep_mae, write_report  # noqa: E402
+from diagnose_path_features import sweep_draws  # noqa: E402
+from diagnose_sweep_physics import moved  # noqa: E402
+
+SLOPES_DEG = (0.0, 40.0)
+ORIENTATIONS_DEG = (-45.0, 45.0)
+ACROSS_M = 0.05
+
+
+def family(episodes: int, seed: int, jitter_m: float, workers: int, cache: Path) -> dict:
+    """``{"success": (n, 7) bool, "features": (n, 3900) float32, "draws": (n, 4)}`` of the
+    sweep family's scenes (slope, orientation, along, across per scene). Cached."""
+    from afford.experiments import ramps
+    from afford.experiments.sweeps import simulate_scenes
+
+    path = cache / "scans" / f"ramp-family-s{seed}-n{episodes}-j{jitter_m:g}.npz"
+    if path.exists():
+        return dict(np.load(path))
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 28]))
+    draws = np.column_stack(
+        [
+            rng.uniform(*SLOPES_DEG, episodes),
+            rng.uniform(*ORIENTATIONS_DEG, episodes),
+            rng.uniform(-jitter_m, jitter_m, episodes),
+            rng.uniform(-ACROSS_M, ACROSS_M, episodes),
+        ]
+    )
+    scenes = [
+        moved(ramps.SPEC.build(float(s), float(o)), float(a), float(c)) for s, o, a, c in draws
+    ]
+    started = time.perf_counter()
+
+    def progress(done: int, total: int) -> None:
+        if done % 500 < 32:
+            say(f"  family: {done}/{total} ({time.perf_counter() - started:.0f} s)")
+
+    result = simulate_scenes(
+        scenes, seed=seed, label="ramp-family", workers=workers, progress=progress
+    )
+    out = {"success": result.success, "features": result.features, "draws": draws}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez(path, **out)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--cache", type=Path, required=True, help="the experiment's data folder")
+    parser.add_argument("--episodes", type=int, default=5000)
+    parser.add_argument("--jitter", type=float, default=0.03, help="m along the ascent, +-")
+    parser.add_argument("--draws", type=int, default=4)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--json", type=Path, default=None)
+    args = parser.parse_args(argv)
+    from afford.experiments.representations import compute_features
+    from afford.experiments.sweep_active import active_trees
+    from afford.geometry import ScannerSpec
+    from afford.io.datasets import open_dataset
+    from afford.learning import BoostedAffordanceModel
+    from afford.perception import FeatureConfig
+
+    name, e = "ramps", EXPERIMENTS["ramps"]
+    r, runs = committed_runs(name, args.seed, args.cache)
+    started = time.perf_counter()
+    fam = family(args.episodes, args.seed, args.jitter, args.workers, args.cache)
+    say(f"family: {len(fam['success'])} scenes ({time.perf_counter() - started:.0f} s)")
+    images = sweep_draws(name, args.seed, r, args.draws, args.cache)
+    every = np.ones(images.shape[1], bool)
+    sweeps = [compute_features(d, every, [FeatureConfig()], ScannerSpec())[0] for d in images]
+    data = open_dataset(runs["random"])
+    done = np.asarray(data.done)
+    training = {
+        "random": (
+            np.asarray(data.features[:][done]),
+            (np.asarray(data.outcomes[:][done]) == 1).astype(np.int8),
+        ),
+        "family": (np.asarray(fam["features"]), np.asarray(fam["success"]).astype(np.int8)),
+    }
+    values = np.asarray(r["sweep"]["values"], dtype=float)
+    rows = r[e["rows"]]
+    report: dict[str, Any] = {"experiment": name, "seed": args.seed, "draws": args.draws}
+    report |= {"episodes": args.episodes, "jitter_m": args.jitter, "rows": []}
+    for side, (X, Y) in training.items():
+        started = time.perf_counter()
+        model = BoostedAffordanceModel(active_trees(), n_threads=2).fit(X, Y)
+        margins = [np.asarray(model.decision_function(F)) for F in sweeps]
+        reads = [sweep_mae(rows, values, m > 0, e) for m in margins]
+        row = {
+            "training": side,
+            "episodes": int(len(X)),
+            "success_rate_by_behaviour": [round(float(v), 3) for v in Y.mean(axis=0)],
+            "mae_by_draw": [x["mae"] for x in reads],
+            "inner3_by_draw": [x["inner3"] for x in reads],
+            "mae": round(float(np.mean([x["mae"] for x in reads])), 3),
+            "inner3": round(float(np.mean([x["inner3"] for x in reads])), 3),
+            "fit_s": round(time.perf_counter() - started, 1),
+        }
+        report["rows"].append(row)
+        say(row)
+    write_report(report, args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
