@@ -8,18 +8,20 @@ robot (``afford.experiments.ramps.SPEC``). Training on the large ramps of a seed
 worth a little (``diagnose_ramp_cells.py --large``). This draws ``--episodes`` scenes of the
 sweep's family itself: the sweep's ramp at a slope uniform in 0..40 deg and an orientation
 uniform in -45..45 deg (the sweep's ranges, continuous, so no scene is a sweep scene), moved
-along its ascent by up to ``--jitter`` m either way and across it by up to 5 cm (the move of
-``diagnose_sweep_physics.moved``); runs the seven behaviours in each under physics and scans it
-(``afford.experiments.sweeps.simulate_scenes``: the labels are the physics' as always, the
-features the range image's); learns the experiments' trees on them (ReliefF's 320, the mean of
-five) and reads the committed sweep on ``--draws`` noise draws, beside the same trees on the
-seed's committed random run of the paper's sampler.
+along its ascent by up to ``--jitter`` m either way and across it by up to ``--across`` m (the
+move of ``diagnose_sweep_physics.moved``), and with ``--width`` and ``--length`` ranges its size
+drawn too (its low edge kept where the sweep puts it). It runs the seven behaviours in each
+under physics and scans it (``afford.experiments.sweeps.simulate_scenes``: the labels are the
+physics' as always, the features the range image's), learns the experiments' trees on them
+(ReliefF's 320, the mean of five) and reads the committed sweep on ``--draws`` noise draws,
+beside the same trees on the seed's committed random run of the paper's sampler.
 
 A training set drawn from the scoring sweep's family is the most a distribution could give, not
 a setup to adopt: it would read only this sweep well.
 
     nice python bench/diagnose_ramp_family.py --seed 0 --cache DIR [--episodes 5000] \\
-        [--jitter 0.03] [--draws 4] [--json out.json]
+        [--jitter 0.03] [--across 0.05] [--width 0.4 2.0] [--length 0.4 1.5] [--draws 4] \
+        [--json out.json]
 
 ``DIR`` is the ``ramps`` experiment's data folder (``afford experiment ramps --scale paper --seed
 S --out OUT`` writes it to ``OUT/data``), which holds the committed random run; the family's
@@ -45,30 +47,57 @@ from diagnose_sweep_physics import moved  # noqa: E402
 
 SLOPES_DEG = (0.0, 40.0)
 ORIENTATIONS_DEG = (-45.0, 45.0)
-ACROSS_M = 0.05
 
 
-def family(episodes: int, seed: int, jitter_m: float, workers: int, cache: Path) -> dict:
-    """``{"success": (n, 7) bool, "features": (n, 3900) float32, "draws": (n, 4)}`` of the
-    sweep family's scenes (slope, orientation, along, across per scene). Cached."""
+def family_scene(slope: float, orientation: float, along: float, across: float, size: Any) -> Any:
+    """The sweep's scene at ``slope`` and ``orientation``, its ramp moved and, with ``size``
+    (width, length in m), resized about its low edge."""
+    import dataclasses
+    import math
+
     from afford.experiments import ramps
+
+    scene = ramps.SPEC.build(slope, orientation)
+    if size is not None and scene.objects:
+        (ramp,) = scene.objects
+        width, length = size
+        yaw = math.radians(ramp.yaw_deg)
+        grow = (length - ramp.length) / 2  # the low edge stays: the centre moves up the ascent
+        x, y = ramp.center[0] + grow * math.cos(yaw), ramp.center[1] + grow * math.sin(yaw)
+        ramp = dataclasses.replace(ramp, center=(x, y), width=width, length=length)
+        scene = dataclasses.replace(scene, objects=(ramp,))
+    return moved(scene, along, across)
+
+
+def family(args: Any) -> dict:
+    """``{"success": (n, 7) bool, "features": (n, 3900) float32, "draws": (n, 6)}`` of the
+    sweep family's scenes (slope, orientation, along, across, width, length per scene; the last
+    two NaN for the sweep's own size). Cached."""
     from afford.experiments.sweeps import simulate_scenes
 
-    path = cache / "scans" / f"ramp-family-s{seed}-n{episodes}-j{jitter_m:g}.npz"
+    n, sized = args.episodes, args.width is not None
+    key = f"s{args.seed}-n{n}-j{args.jitter:g}-a{args.across:g}"
+    if sized:
+        key += f"-w{args.width[0]:g}_{args.width[1]:g}-l{args.length[0]:g}_{args.length[1]:g}"
+    path = args.cache / "scans" / f"ramp-family-{key}.npz"
     if path.exists():
         return dict(np.load(path))
-    rng = np.random.default_rng(np.random.SeedSequence([seed, 28]))
+    rng = np.random.default_rng(np.random.SeedSequence([args.seed, 28]))
     draws = np.column_stack(
         [
-            rng.uniform(*SLOPES_DEG, episodes),
-            rng.uniform(*ORIENTATIONS_DEG, episodes),
-            rng.uniform(-jitter_m, jitter_m, episodes),
-            rng.uniform(-ACROSS_M, ACROSS_M, episodes),
+            rng.uniform(*SLOPES_DEG, n),
+            rng.uniform(*ORIENTATIONS_DEG, n),
+            rng.uniform(-args.jitter, args.jitter, n),
+            rng.uniform(-args.across, args.across, n),
+            rng.uniform(*args.width, n) if sized else np.full(n, np.nan),
+            rng.uniform(*args.length, n) if sized else np.full(n, np.nan),
         ]
     )
     scenes = [
-        moved(ramps.SPEC.build(float(s), float(o)), float(a), float(c)) for s, o, a, c in draws
+        family_scene(*map(float, d[:4]), (float(d[4]), float(d[5])) if sized else None)
+        for d in draws
     ]
+    seed, workers = args.seed, args.workers
     started = time.perf_counter()
 
     def progress(done: int, total: int) -> None:
@@ -90,6 +119,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cache", type=Path, required=True, help="the experiment's data folder")
     parser.add_argument("--episodes", type=int, default=5000)
     parser.add_argument("--jitter", type=float, default=0.03, help="m along the ascent, +-")
+    parser.add_argument("--across", type=float, default=0.05, help="m across the ascent, +-")
+    parser.add_argument("--width", type=float, nargs=2, default=None, help="m (default 2.0)")
+    parser.add_argument("--length", type=float, nargs=2, default=None, help="m (default 1.2)")
+    parser.add_argument("--no-baseline", action="store_true", help="skip the random run's fit")
     parser.add_argument("--draws", type=int, default=4)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", type=Path, default=None)
@@ -104,7 +137,9 @@ def main(argv: list[str] | None = None) -> int:
     name, e = "ramps", EXPERIMENTS["ramps"]
     r, runs = committed_runs(name, args.seed, args.cache)
     started = time.perf_counter()
-    fam = family(args.episodes, args.seed, args.jitter, args.workers, args.cache)
+    if (args.width is None) != (args.length is None):
+        raise SystemExit("--width and --length: give both or neither")
+    fam = family(args)
     say(f"family: {len(fam['success'])} scenes ({time.perf_counter() - started:.0f} s)")
     images = sweep_draws(name, args.seed, r, args.draws, args.cache)
     every = np.ones(images.shape[1], bool)
@@ -118,10 +153,13 @@ def main(argv: list[str] | None = None) -> int:
         ),
         "family": (np.asarray(fam["features"]), np.asarray(fam["success"]).astype(np.int8)),
     }
+    if args.no_baseline:
+        del training["random"]
     values = np.asarray(r["sweep"]["values"], dtype=float)
     rows = r[e["rows"]]
     report: dict[str, Any] = {"experiment": name, "seed": args.seed, "draws": args.draws}
-    report |= {"episodes": args.episodes, "jitter_m": args.jitter, "rows": []}
+    report |= {"episodes": args.episodes, "jitter_m": args.jitter, "across_m": args.across}
+    report |= {"width_m": args.width, "length_m": args.length, "rows": []}
     for side, (X, Y) in training.items():
         started = time.perf_counter()
         model = BoostedAffordanceModel(active_trees(), n_threads=2).fit(X, Y)
