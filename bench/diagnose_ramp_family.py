@@ -14,7 +14,9 @@ drawn too (its low edge kept where the sweep puts it). It runs the seven behavio
 under physics and scans it (``afford.experiments.sweeps.simulate_scenes``: the labels are the
 physics' as always, the features the range image's), learns the experiments' trees on them
 (ReliefF's 320, the mean of five) and reads the committed sweep on ``--draws`` noise draws,
-beside the same trees on the seed's committed random run of the paper's sampler.
+beside the same trees on the seed's committed random run of the paper's sampler. With
+``--sampler-near LOW HIGH`` the trees learn instead from a run of the paper's ``ramp`` sampler
+whose ramps' near edge is drawn in LOW..HIGH m (explored into ``DIR/datasets``).
 
 A training set drawn from the scoring sweep's family is the most a distribution could give, not
 a setup to adopt: it would read only this sweep well.
@@ -41,7 +43,14 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from diagnose_critical import EXPERIMENTS, committed_runs, say, sweep_mae, write_report  # noqa: E402
+from diagnose_critical import (  # noqa: E402
+    EXPERIMENTS,
+    committed_runs,
+    context_for,
+    say,
+    sweep_mae,
+    write_report,
+)
 from diagnose_path_features import sweep_draws  # noqa: E402
 from diagnose_sweep_physics import moved  # noqa: E402
 
@@ -123,6 +132,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--width", type=float, nargs=2, default=None, help="m (default 2.0)")
     parser.add_argument("--length", type=float, nargs=2, default=None, help="m (default 1.2)")
     parser.add_argument("--no-baseline", action="store_true", help="skip the random run's fit")
+    parser.add_argument(
+        "--sampler-near",
+        type=float,
+        nargs=2,
+        default=None,
+        help="instead of the family: the ramp sampler, its near_edge_x_range_m this (m)",
+    )
     parser.add_argument("--draws", type=int, default=4)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", type=Path, default=None)
@@ -139,7 +155,15 @@ def main(argv: list[str] | None = None) -> int:
     started = time.perf_counter()
     if (args.width is None) != (args.length is None):
         raise SystemExit("--width and --length: give both or neither")
-    fam = family(args)
+    if args.sampler_near is not None:  # the paper's sampler, its ramps' near edge moved
+        ctx = context_for(args.seed, args.cache, workers=args.workers)
+        params = {"near_edge_x_range_m": tuple(args.sampler_near)}
+        run = open_dataset(ctx.dataset(e["sampler"], args.episodes, params=params))
+        kept = np.asarray(run.done)
+        success = np.asarray(run.outcomes[:][kept]) == 1
+        fam = {"features": np.asarray(run.features[:][kept]), "success": success}
+    else:
+        fam = family(args)
     say(f"family: {len(fam['success'])} scenes ({time.perf_counter() - started:.0f} s)")
     images = sweep_draws(name, args.seed, r, args.draws, args.cache)
     every = np.ones(images.shape[1], bool)
