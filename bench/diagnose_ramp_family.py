@@ -15,8 +15,9 @@ under physics and scans it (``afford.experiments.sweeps.simulate_scenes``: the l
 physics' as always, the features the range image's), learns the experiments' trees on them
 (ReliefF's 320, the mean of five) and reads the committed sweep on ``--draws`` noise draws,
 beside the same trees on the seed's committed random run of the paper's sampler. With
-``--sampler-near LOW HIGH`` the trees learn instead from a run of the paper's ``ramp`` sampler
-whose ramps' near edge is drawn in LOW..HIGH m (explored into ``DIR/datasets``).
+``--sampler-near LOW HIGH`` and/or ``--sampler-width LOW HIGH`` the trees learn instead from a
+run of the paper's ``ramp`` sampler whose ramps' near edge (their width) is drawn in LOW..HIGH m
+(explored into ``DIR/datasets``).
 
 A training set drawn from the scoring sweep's family is the most a distribution could give, not
 a setup to adopt: it would read only this sweep well.
@@ -139,6 +140,13 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="instead of the family: the ramp sampler, its near_edge_x_range_m this (m)",
     )
+    parser.add_argument(
+        "--sampler-width",
+        type=float,
+        nargs=2,
+        default=None,
+        help="instead of the family: the ramp sampler, its width_range_m this (m)",
+    )
     parser.add_argument("--draws", type=int, default=4)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", type=Path, default=None)
@@ -155,9 +163,14 @@ def main(argv: list[str] | None = None) -> int:
     started = time.perf_counter()
     if (args.width is None) != (args.length is None):
         raise SystemExit("--width and --length: give both or neither")
-    if args.sampler_near is not None:  # the paper's sampler, its ramps' near edge moved
+    if args.sampler_near is not None or args.sampler_width is not None:
+        # The paper's sampler, its ramps drawn nearer or wider.
         ctx = context_for(args.seed, args.cache, workers=args.workers)
-        params = {"near_edge_x_range_m": tuple(args.sampler_near)}
+        params = {}
+        if args.sampler_near is not None:
+            params["near_edge_x_range_m"] = tuple(args.sampler_near)
+        if args.sampler_width is not None:
+            params["width_range_m"] = tuple(args.sampler_width)
         run = open_dataset(ctx.dataset(e["sampler"], args.episodes, params=params))
         kept = np.asarray(run.done)
         success = np.asarray(run.outcomes[:][kept]) == 1
