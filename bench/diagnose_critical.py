@@ -709,6 +709,19 @@ def prior_costs(Y: np.ndarray, first: int) -> np.ndarray:
     return ((1 - first_share) / (1 - whole)) / (first_share / whole)
 
 
+def draws_summary(reads: list[dict[str, Any]]) -> dict[str, Any]:
+    """One model's :func:`sweep_mae` readings on several noise draws of a sweep: each draw's MAE
+    over seven and over three behaviours, and their means."""
+    mae = [x["mae"] for x in reads]
+    inner3 = [x["inner3"] for x in reads]
+    return {
+        "mae_by_draw": mae,
+        "inner3_by_draw": inner3,
+        "mae": round(float(np.mean(mae)), 3),
+        "inner3": round(float(np.mean(inner3)), 3),
+    }
+
+
 def committed_runs(name: str, seed: int, cache: Path) -> tuple[dict[str, Any], dict[str, Path]]:
     """A committed experiment's results and its random and active runs in the data folder
     ``cache`` (``{"random": path, "active": path}``); SystemExit when either is missing, since

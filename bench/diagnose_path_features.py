@@ -45,6 +45,7 @@ from diagnose_critical import (  # noqa: E402
     EXPERIMENTS,
     INNER,
     committed_runs,
+    draws_summary,
     say,
     sweep_images,
     sweep_mae,
@@ -198,10 +199,7 @@ def main(argv: list[str] | None = None) -> int:
                 "training": side,
                 "variant": variant,
                 "features": int(training[variant].shape[1]),
-                "mae_by_draw": [x["mae"] for x in reads],
-                "inner3_by_draw": [x["inner3"] for x in reads],
-                "mae": round(float(np.mean([x["mae"] for x in reads])), 3),
-                "inner3": round(float(np.mean([x["inner3"] for x in reads])), 3),
+                **draws_summary(reads),
                 "fit_s": round(time.perf_counter() - started, 1),
             }
             report["rows"].append(row)

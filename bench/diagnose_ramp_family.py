@@ -48,6 +48,7 @@ from diagnose_critical import (  # noqa: E402
     EXPERIMENTS,
     committed_runs,
     context_for,
+    draws_summary,
     say,
     sweep_mae,
     write_report,
@@ -196,7 +197,8 @@ def main(argv: list[str] | None = None) -> int:
     rows = r[e["rows"]]
     report: dict[str, Any] = {"experiment": name, "seed": args.seed, "draws": args.draws}
     report |= {"episodes": args.episodes, "jitter_m": args.jitter, "across_m": args.across}
-    report |= {"width_m": args.width, "length_m": args.length, "rows": []}
+    report |= {"width_m": args.width, "length_m": args.length}
+    readings = []
     for side, (X, Y) in training.items():
         started = time.perf_counter()
         model = BoostedAffordanceModel(active_trees(), n_threads=2).fit(X, Y)
@@ -205,16 +207,13 @@ def main(argv: list[str] | None = None) -> int:
         row = {
             "training": side,
             "episodes": int(len(X)),
-            "success_rate_by_behaviour": [round(float(v), 3) for v in Y.mean(axis=0)],
-            "mae_by_draw": [x["mae"] for x in reads],
-            "inner3_by_draw": [x["inner3"] for x in reads],
-            "mae": round(float(np.mean([x["mae"] for x in reads])), 3),
-            "inner3": round(float(np.mean([x["inner3"] for x in reads])), 3),
             "fit_s": round(time.perf_counter() - started, 1),
+            "success_rate_by_behaviour": [round(float(v), 3) for v in Y.mean(axis=0)],
+            **draws_summary(reads),
         }
-        report["rows"].append(row)
         say(row)
-    write_report(report, args.json)
+        readings.append(row)
+    write_report(report | {"rows": readings}, args.json)
     return 0
 
 
