@@ -38,24 +38,10 @@ from diagnose_critical import (  # noqa: E402
     EXPERIMENTS,
     committed_runs,
     say,
-    sweep_images,
+    sweep_draws,
     sweep_mae,
     write_report,
 )
-
-
-def sweep_images_cached(name: str, seed: int, r: dict[str, Any], cache: Path) -> np.ndarray:
-    """(n_scenes, 360, 360) float32: draw 0 of ``diagnose_critical.sweep_images`` (the committed
-    sweep's noise seeds). Cached."""
-    path = cache / "scans" / f"{name}-s{seed}-images.npy"
-    if path.exists():
-        return np.load(path)
-    out = np.zeros((r["sweep"]["n_scenes"], 360, 360), np.float32)
-    for k, _, image in sweep_images(name, seed, r, 1):
-        out[k] = image
-    path.parent.mkdir(parents=True, exist_ok=True)
-    np.save(path, out)
-    return out
 
 
 def feature_configs(bins: list[int], grids: list[int]) -> dict[tuple[int, int], Any]:
@@ -110,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     name, e = args.experiment, EXPERIMENTS[args.experiment]
     r, runs = committed_runs(name, args.seed, args.cache)
     started = time.perf_counter()
-    images = sweep_images_cached(name, args.seed, r, args.cache)
+    images = sweep_draws(name, args.seed, r, 1, args.cache)[0]  # draw 0: the committed noise
     say(f"sweep images: {images.shape} ({time.perf_counter() - started:.0f} s)")
     configs = feature_configs(args.bins, args.grid)
     sweep = featurize(images, np.ones(len(images), bool), configs)

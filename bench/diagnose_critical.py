@@ -350,6 +350,19 @@ def sweep_images(name: str, seed: int, r: dict[str, Any], scans: int):
             say(f"  {name} scans: {k}/{len(scenes)} ({time.perf_counter() - started:.0f} s)")
 
 
+def sweep_draws(name: str, seed: int, r: dict[str, Any], draws: int, cache: Path) -> np.ndarray:
+    """(draws, n_scenes, 360, 360) float32 images of the committed sweep's scenes. Cached."""
+    path = cache / "scans" / f"{name}-s{seed}-images-x{draws}.npy"
+    if path.exists():
+        return np.load(path)
+    out = np.zeros((draws, r["sweep"]["n_scenes"], 360, 360), np.float32)
+    for k, d, image in sweep_images(name, seed, r, draws):
+        out[d, k] = image
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.save(path, out)
+    return out
+
+
 def sweep_scans(name: str, seed: int, r: dict[str, Any], scans: int, cache: Path) -> np.ndarray:
     """(n_scenes, scans, 3900) float32 features of :func:`sweep_images`. Cached."""
     from afford.perception import extract_features

@@ -47,7 +47,7 @@ from diagnose_critical import (  # noqa: E402
     committed_runs,
     draws_summary,
     say,
-    sweep_images,
+    sweep_draws,
     sweep_mae,
     write_report,
 )
@@ -60,7 +60,7 @@ VARIANTS = ("paper", "path", "paper+path")
 
 
 @numba.njit(cache=True)
-def _height_maps(xs, ys, zs, valid, cos_t, sin_t, dx, strips, out):  # pragma: no cover - numba
+def _height_maps(xs, ys, zs, valid, cos_t, sin_t, dx, strips, out):
     n_behaviours, n_x = out.shape[0], out.shape[1]
     n_strips = strips.size - 1
     count = np.zeros((n_behaviours, n_x, n_strips))
@@ -125,19 +125,6 @@ def path_features(images: Any, done: np.ndarray, dx_m: float, strips_m: list[flo
         )
         out[j] = maps
     return out.reshape(rows.size, -1)
-
-
-def sweep_draws(name: str, seed: int, r: dict[str, Any], draws: int, cache: Path) -> np.ndarray:
-    """(draws, n_scenes, 360, 360) float32 images of the committed sweep's scenes. Cached."""
-    path = cache / "scans" / f"{name}-s{seed}-images-x{draws}.npy"
-    if path.exists():
-        return np.load(path)
-    out = np.zeros((draws, r["sweep"]["n_scenes"], 360, 360), np.float32)
-    for k, d, image in sweep_images(name, seed, r, draws):
-        out[d, k] = image
-    path.parent.mkdir(parents=True, exist_ok=True)
-    np.save(path, out)
-    return out
 
 
 def main(argv: list[str] | None = None) -> int:

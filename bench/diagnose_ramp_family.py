@@ -50,10 +50,10 @@ from diagnose_critical import (  # noqa: E402
     context_for,
     draws_summary,
     say,
+    sweep_draws,
     sweep_mae,
     write_report,
 )
-from diagnose_path_features import sweep_draws  # noqa: E402
 from diagnose_sweep_physics import moved  # noqa: E402
 
 SLOPES_DEG = (0.0, 40.0)
@@ -182,17 +182,13 @@ def main(argv: list[str] | None = None) -> int:
     images = sweep_draws(name, args.seed, r, args.draws, args.cache)
     every = np.ones(images.shape[1], bool)
     sweeps = [compute_features(d, every, [FeatureConfig()], ScannerSpec())[0] for d in images]
-    data = open_dataset(runs["random"])
-    done = np.asarray(data.done)
-    training = {
-        "random": (
-            np.asarray(data.features[:][done]),
-            (np.asarray(data.outcomes[:][done]) == 1).astype(np.int8),
-        ),
-        "family": (np.asarray(fam["features"]), np.asarray(fam["success"]).astype(np.int8)),
-    }
-    if args.no_baseline:
-        del training["random"]
+    training = {}
+    if not args.no_baseline:
+        data = open_dataset(runs["random"])
+        done = np.asarray(data.done)
+        X = np.asarray(data.features[:][done])
+        training["random"] = X, (np.asarray(data.outcomes[:][done]) == 1).astype(np.int8)
+    training["family"] = np.asarray(fam["features"]), np.asarray(fam["success"]).astype(np.int8)
     values = np.asarray(r["sweep"]["values"], dtype=float)
     rows = r[e["rows"]]
     report: dict[str, Any] = {"experiment": name, "seed": args.seed, "draws": args.draws}
