@@ -17,14 +17,18 @@ physics' as always, the features the range image's), learns the experiments' tre
 beside the same trees on the seed's committed random run of the paper's sampler. With
 ``--sampler-near LOW HIGH`` and/or ``--sampler-width LOW HIGH`` the trees learn instead from a
 run of the paper's ``ramp`` sampler whose ramps' near edge (their width) is drawn in LOW..HIGH m
-(explored into ``DIR/datasets``).
+(explored into ``DIR/datasets``). With ``--sampler-ascent LOW HIGH`` they learn from the
+sampler's ramps (its yaws, widths or ``--sampler-width``'s, lengths and slopes) placed on their
+ascent instead: the low edge LOW..HIGH m beyond the body's reach along the ascent, the centre
+within the sampler's y range of the ascent's line through the robot (how the ``ramp-ascent``
+sampler places them; simulated and cached like the family).
 
 A training set drawn from the scoring sweep's family is the most a distribution could give, not
 a setup to adopt: it would read only this sweep well.
 
     nice python bench/diagnose_ramp_family.py --seed 0 --cache DIR [--episodes 5000] \\
         [--jitter 0.03] [--across 0.05] [--width 0.4 2.0] [--length 0.4 1.5] [--draws 4] \
-        [--json out.json]
+        [--sampler-ascent 0.0 0.2 --sampler-width 0.4 2.0] [--json out.json]
 
 ``DIR`` is the ``ramps`` experiment's data folder (``afford experiment ramps --scale paper --seed
 S --out OUT`` writes it to ``OUT/data``), which holds the committed random run; the family's
@@ -80,34 +84,72 @@ def family_scene(slope: float, orientation: float, along: float, across: float, 
     return moved(scene, along, across)
 
 
+def ascent_scene(
+    slope: float, yaw: float, width: float, length: float, distance: float, across: float
+) -> Any:
+    """The ``ramp`` sampler's ramp placed on its ascent: its low edge ``distance`` m beyond the
+    body's reach along the ascent and its centre ``across`` m off the ascent's line through the
+    robot (the gap sampler's placement of its trench, with an offset across)."""
+    import math
+
+    from afford.experiments.sweep_tables import front_reach_m
+    from afford.sim.robot import RobotSpec
+    from afford.sim.scene import Ramp, Scene
+
+    mid = front_reach_m(RobotSpec(), yaw) + distance + length / 2
+    c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
+    centre = (round(mid * c - across * s, 9), round(mid * s + across * c, 9))
+    ramp = Ramp(center=centre, width=width, length=length, slope_deg=slope, yaw_deg=yaw)
+    return Scene(objects=(ramp,), name="ramp on its ascent")
+
+
 def family(args: Any) -> dict:
     """``{"success": (n, 7) bool, "features": (n, 3900) float32, "draws": (n, 6)}`` of the
     sweep family's scenes (slope, orientation, along, across, width, length per scene; the last
-    two NaN for the sweep's own size). Cached."""
+    two NaN for the sweep's own size), or with ``--sampler-ascent`` of the sampler's ramps on
+    their ascent (slope, yaw, width, length, distance, across). Cached."""
     from afford.experiments.sweeps import simulate_scenes
+    from afford.sim.samplers.params import RampParams
 
     n, sized = args.episodes, args.width is not None
-    key = f"s{args.seed}-n{n}-j{args.jitter:g}-a{args.across:g}"
-    if sized:
-        key += f"-w{args.width[0]:g}_{args.width[1]:g}-l{args.length[0]:g}_{args.length[1]:g}"
+    rng = np.random.default_rng(np.random.SeedSequence([args.seed, 28]))
+    if args.sampler_ascent is not None:
+        p = RampParams()
+        key = f"s{args.seed}-n{n}-ascent-d{args.sampler_ascent[0]:g}_{args.sampler_ascent[1]:g}"
+        if args.sampler_width is not None:
+            key += f"-w{args.sampler_width[0]:g}_{args.sampler_width[1]:g}"
+        draws = np.column_stack(
+            [
+                rng.uniform(*p.slope_range_deg, n),
+                rng.uniform(*p.yaw_range_deg, n),
+                rng.uniform(*(args.sampler_width or p.width_range_m), n),
+                rng.uniform(*p.length_range_m, n),
+                rng.uniform(*args.sampler_ascent, n),
+                rng.uniform(*p.y_range_m, n),
+            ]
+        )
+        scenes = [ascent_scene(*map(float, d)) for d in draws]
+    else:
+        key = f"s{args.seed}-n{n}-j{args.jitter:g}-a{args.across:g}"
+        if sized:
+            key += f"-w{args.width[0]:g}_{args.width[1]:g}-l{args.length[0]:g}_{args.length[1]:g}"
+        draws = np.column_stack(
+            [
+                rng.uniform(*SLOPES_DEG, n),
+                rng.uniform(*ORIENTATIONS_DEG, n),
+                rng.uniform(-args.jitter, args.jitter, n),
+                rng.uniform(-args.across, args.across, n),
+                rng.uniform(*args.width, n) if sized else np.full(n, np.nan),
+                rng.uniform(*args.length, n) if sized else np.full(n, np.nan),
+            ]
+        )
+        scenes = [
+            family_scene(*map(float, d[:4]), (float(d[4]), float(d[5])) if sized else None)
+            for d in draws
+        ]
     path = args.cache / "scans" / f"ramp-family-{key}.npz"
     if path.exists():
         return dict(np.load(path))
-    rng = np.random.default_rng(np.random.SeedSequence([args.seed, 28]))
-    draws = np.column_stack(
-        [
-            rng.uniform(*SLOPES_DEG, n),
-            rng.uniform(*ORIENTATIONS_DEG, n),
-            rng.uniform(-args.jitter, args.jitter, n),
-            rng.uniform(-args.across, args.across, n),
-            rng.uniform(*args.width, n) if sized else np.full(n, np.nan),
-            rng.uniform(*args.length, n) if sized else np.full(n, np.nan),
-        ]
-    )
-    scenes = [
-        family_scene(*map(float, d[:4]), (float(d[4]), float(d[5])) if sized else None)
-        for d in draws
-    ]
     seed, workers = args.seed, args.workers
     started = time.perf_counter()
 
@@ -148,6 +190,15 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="instead of the family: the ramp sampler, its width_range_m this (m)",
     )
+    parser.add_argument(
+        "--sampler-ascent",
+        type=float,
+        nargs=2,
+        default=None,
+        metavar=("LOW", "HIGH"),
+        help="instead of the family: the ramp sampler's ramps on their ascent, the low edge "
+        "LOW..HIGH m beyond the body's reach (m)",
+    )
     parser.add_argument("--draws", type=int, default=4)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", type=Path, default=None)
@@ -164,7 +215,9 @@ def main(argv: list[str] | None = None) -> int:
     started = time.perf_counter()
     if (args.width is None) != (args.length is None):
         raise SystemExit("--width and --length: give both or neither")
-    if args.sampler_near is not None or args.sampler_width is not None:
+    if args.sampler_ascent is None and (
+        args.sampler_near is not None or args.sampler_width is not None
+    ):
         # The paper's sampler, its ramps drawn nearer or wider.
         ctx = context_for(args.seed, args.cache, workers=args.workers)
         params = {}
