@@ -148,8 +148,8 @@ def test_bare_afford_prints_help_only(capsys):
         (["demo", "--scenes", "-1"], "error: --scenes: must be an integer in 0..100 (got -1)"),
         (
             ["scene", "--sampler", "cubes", "--out", "s.json"],
-            "error: --sampler: unknown sampler; expected one of clutter, hanging, ramp, gap, "
-            "simple, furniture, office, office-ahead (got 'cubes')",
+            "error: --sampler: unknown sampler; expected one of clutter, hanging, ramp, "
+            "ramp-ascent, gap, simple, furniture, office, office-ahead (got 'cubes')",
         ),
         (
             ["scene", "--sampler", "clutter", "--out", "s.json", "--seed", "-2"],
@@ -161,8 +161,8 @@ def test_bare_afford_prints_help_only(capsys):
         ),
         (
             ["explore", "--sampler", "cubes", "--episodes", "2", "--out", "d.zarr"],
-            "error: --sampler: must be one of clutter, hanging, ramp, gap, simple, furniture, "
-            "office, office-ahead (got 'cubes')",
+            "error: --sampler: must be one of clutter, hanging, ramp, ramp-ascent, gap, simple, "
+            "furniture, office, office-ahead (got 'cubes')",
         ),
         (
             ["learn", "d.zarr", "--out", "m.npz", "--features", "0"],

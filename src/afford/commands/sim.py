@@ -245,7 +245,8 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
         sampler: Annotated[
             str,
             typer.Option(
-                help="clutter, hanging, ramp, gap, simple, furniture, office or office-ahead."
+                help="clutter, hanging, ramp, ramp-ascent, gap, simple, furniture, office or "
+                "office-ahead."
             ),
         ],
         out: Annotated[str, typer.Option(help="Scene JSON to write.")],

@@ -2,6 +2,7 @@
 
 - :mod:`~afford.sim.samplers.params`: each sampler's frozen, validated parameters;
 - :mod:`~afford.sim.samplers.draws`: the draws (all randomness from the seed given);
+- :mod:`~afford.sim.samplers.ramp_ascent`: ``ramp-ascent``, ramp's ramps on their ascent;
 - :mod:`~afford.sim.samplers.simple`: ``simple``, clutter with fixed boxes (generalisation);
 - :mod:`~afford.sim.samplers.registry`: the names, :func:`sample_scene`, :func:`resolve_params`.
 """
@@ -17,6 +18,7 @@ from afford.sim.samplers.params import (
     OfficeParams,
     RampParams,
 )
+from afford.sim.samplers.ramp_ascent import RampAscentParams
 from afford.sim.samplers.registry import (
     SAMPLERS,
     Sampler,
@@ -30,6 +32,7 @@ __all__ = [
     "ClutterParams",
     "HangingParams",
     "RampParams",
+    "RampAscentParams",
     "GapParams",
     "FurnitureParams",
     "OfficeParams",

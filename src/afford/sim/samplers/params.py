@@ -40,6 +40,7 @@ __all__ = [
     "ROBOT_HALF_LENGTH_M",
     "ROBOT_HALF_WIDTH_M",
     "ROBOT_HEIGHT_M",
+    "check_ramp_height",
     "check_ranges",
     "SAMPLING_HALF_M",
     "MAX_TRIES",
@@ -224,15 +225,26 @@ class RampParams:
 
     def __post_init__(self) -> None:
         check_ranges(self)
-        # The steepest, longest ramp drawn must stay within the objects' height bound.
-        highest = self.length_range_m[1] * math.tan(math.radians(self.slope_range_deg[1]))
-        if not highest <= MAX_HEIGHT_M:
-            raise InputError(
-                "slope_range_deg",
-                self.slope_range_deg,
-                f"the highest ramp drawn, length_range_m[1] * tan(slope_range_deg[1]) = "
-                f"{highest:.4g} m, must be <= {MAX_HEIGHT_M} m",
-            )
+        check_ramp_height(self)
+
+
+def check_ramp_height(params: Any) -> None:
+    """Refuse ramp parameters whose steepest, longest ramp would exceed the objects' height
+    bound (``MAX_HEIGHT_M``).
+
+    Raises
+    ------
+    InputError
+        Naming ``slope_range_deg``.
+    """
+    highest = params.length_range_m[1] * math.tan(math.radians(params.slope_range_deg[1]))
+    if not highest <= MAX_HEIGHT_M:
+        raise InputError(
+            "slope_range_deg",
+            params.slope_range_deg,
+            f"the highest ramp drawn, length_range_m[1] * tan(slope_range_deg[1]) = "
+            f"{highest:.4g} m, must be <= {MAX_HEIGHT_M} m",
+        )
 
 
 @frozen

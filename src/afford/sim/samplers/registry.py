@@ -33,6 +33,7 @@ from afford.sim.samplers.params import (
     OfficeParams,
     RampParams,
 )
+from afford.sim.samplers.ramp_ascent import RampAscentParams, draw_ramp_ascent
 from afford.sim.samplers.simple import SimpleParams, draw_simple
 from afford.sim.scene import Scene, SceneObject
 from afford.validation import NonNegativeInt, from_dict, to_dict, validate
@@ -69,6 +70,12 @@ SAMPLERS: dict[str, Sampler] = {
             "0-12 boxes of 5-20 cm fixed in the 1 m^3 ahead (paper 5.2.1)",
         ),
         Sampler("ramp", RampParams, draw_ramp, "one ramp at a random pose and slope (paper 5.2.2)"),
+        Sampler(
+            "ramp-ascent",
+            RampAscentParams,
+            draw_ramp_ascent,
+            "one ramp met on its ascent, 0-20 cm beyond the body (Table 1's bearing)",
+        ),
         Sampler(
             "gap", GapParams, draw_gap, "one trench 10-100 cm ahead, 0-45 cm wide (paper 5.2.3)"
         ),
@@ -145,8 +152,8 @@ def sample_scene(name: str, *, seed: SeedLike, params: Mapping[str, object] | No
     Parameters
     ----------
     name : str
-        A key of :data:`SAMPLERS`: ``clutter``, ``hanging``, ``ramp``, ``gap``, ``simple``,
-        ``furniture`` or ``office``.
+        A key of :data:`SAMPLERS`: ``clutter``, ``hanging``, ``ramp``, ``ramp-ascent``, ``gap``,
+        ``simple``, ``furniture``, ``office`` or ``office-ahead``.
     seed : int, numpy.random.SeedSequence or numpy.random.Generator
         The only source of randomness. A Generator is used (and advanced) as given.
     params : mapping, optional
