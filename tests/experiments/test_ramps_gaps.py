@@ -481,3 +481,33 @@ def test_active_side_reads_the_same_sweep_with_its_own_models(runs, name, experi
     assert f"critical {quantity} MAE, active exploration, boosted trees" in heads
     report = (out / name / "report.md").read_text()
     assert "| MAE | random (the paper's setup) | active | active, trees |" in report
+
+
+def test_placed_side_learns_the_ascent_sampler_and_reads_the_same_sweep(runs, experiment_cache):
+    from afford.io.datasets import open_dataset
+
+    out, results = runs
+    assert "placed" not in results["gaps"]  # only ramps has a placed sampler
+    results = results["ramps"]
+    key, unit, _build = KINDS["ramps"]
+    placed = results["placed"]
+    assert placed["sampler"] == "ramp-ascent"
+    assert placed["dataset"].startswith("ramp-ascent-300-s0-")
+    # A random run of the placed sampler, of the experiment's size and seed.
+    data = open_dataset(experiment_cache / "datasets" / placed["dataset"])
+    assert data.attrs["sampler"] == "ramp-ascent" and int(np.sum(data.done)) == 300
+    assert data.exploration["strategy"] == "random"
+    success = np.asarray(data.outcomes)[np.asarray(data.done)].mean(axis=0)
+    assert placed["success_rate"] == pytest.approx(success.tolist())
+    check_sweep_reading(results, placed, key, unit)
+    check_sweep_reading(results, placed["trees"], key, unit)
+    assert placed["trees"]["learner"]["config"]["n_relevant"] == 320
+    heads = {h["name"]: h for h in results["headline"]}
+    for label, side in (("", placed), (", boosted trees", placed["trees"])):
+        head = heads[f"critical slope MAE, ramp-ascent training{label}"]
+        assert head["ours"] == (None if side["mae_deg"] is None else pytest.approx(side["mae_deg"]))
+    report = (out / "ramps" / "report.md").read_text()
+    assert "## Training scenes on the sweep's bearing, side by side" in report
+    assert "| MAE | random (the paper's setup) | `ramp-ascent`, SVM | `ramp-ascent`, trees |" in (
+        report
+    )

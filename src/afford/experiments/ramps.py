@@ -259,6 +259,7 @@ SPEC = TableExperiment(
         "sampler_width_range_m": list(RampParams().width_range_m),
     },
     choices=CHOICES,
+    placed_sampler="ramp-ascent",
 )
 
 

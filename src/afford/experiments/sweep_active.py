@@ -42,8 +42,10 @@ __all__ = [
     "active_settings",
     "active_side",
     "active_trees",
+    "checked_reader",
     "merged_rows",
     "run_settings",
+    "side_rows",
     "sweep_errors",
     "trees_command",
     "trees_phrase",
@@ -152,15 +154,7 @@ def active_side(
     path = ctx.dataset(spec.sampler, int(sizes["episodes"]), active=settings)
     learned = ctx.learned(path, n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"]), cv=0)
     trees = ctx.learned(path, boosting=active_trees(), cv=0)
-
-    def read_checked(model: Any) -> list[dict[str, Any]]:
-        rows = read(model)
-        for mine, theirs in zip(rows, random_rows, strict=True):
-            # The same sweep: the physics' side must agree cell for cell.
-            if mine[f"actual_{u}"] != theirs[f"actual_{u}"]:
-                raise RuntimeError(f"{spec.name}: the active side's sweep differs from the random")
-        return rows
-
+    read_checked = checked_reader(spec, read, random_rows)
     data = open_dataset(path)
     success = np.asarray(data.outcomes)[data.done].astype(np.float64).mean(axis=0)
     return {
@@ -173,6 +167,51 @@ def active_side(
             **sweep_errors(read_checked(trees.model), u),
         },
     }
+
+
+def checked_reader(
+    spec: Any,
+    read: Callable[[Any], list[dict[str, Any]]],
+    random_rows: Sequence[Mapping[str, Any]],
+) -> Callable[[Any], list[dict[str, Any]]]:
+    """``read``, checked to have read the random side's sweep: another model's rows must agree
+    with ``random_rows`` on the physics (``actual_<unit>``) cell for cell."""
+    u = spec.unit
+
+    def read_checked(model: Any) -> list[dict[str, Any]]:
+        rows = read(model)
+        for mine, theirs in zip(rows, random_rows, strict=True):
+            if mine[f"actual_{u}"] != theirs[f"actual_{u}"]:
+                raise RuntimeError(f"{spec.name}: another side's sweep differs from the random")
+        return rows
+
+    return read_checked
+
+
+def side_rows(
+    results: Mapping[str, Any],
+    sides: Sequence[Mapping[str, Any]],
+    u: str,
+    fmt: Callable[[float | None], str],
+) -> list[str]:
+    """The Markdown rows of a side-by-side MAE table, one column per side (each a
+    :func:`sweep_errors` dict, or the results themselves for the random side): over all seven,
+    over each of the paper's readings, per behaviour, and the relative errors."""
+
+    def row(label: str, cells: Sequence[str]) -> str:
+        return f"| {label} | " + " | ".join(cells) + " |"
+
+    lines = [row("all seven behaviours", [fmt(side[f"mae_{u}"]) for side in sides])]
+    for reading in PAPER_READINGS:
+        three = [fmt(side[f"mae_{u}_three_behaviours"][reading]["mae"]) for side in sides]
+        lines.append(row(reading, three))
+    for name in BEHAVIOUR_NAMES:
+        lines.append(row(name, [fmt(side[f"mae_{u}_by_behaviour"][name]["mae"]) for side in sides]))
+    paper = percent(results["paper_relative_error"]["error"])
+    for label in ("all seven", "turn-20, turn+0, turn+20"):
+        relative = [percent(side["relative_error"][label]["error"]) for side in sides]
+        lines.append(row(f"relative error, {label} (the paper's: {paper})", relative))
+    return lines
 
 
 def sweep_errors(rows: Sequence[Mapping[str, Any]], u: str) -> dict[str, Any]:
@@ -242,21 +281,7 @@ def active_markdown(
         "|---|---:|---:|" + ("---:|" if trees else ""),
     ]
 
-    sides = [results, active, *([trees] if trees else [])]
-
-    def row(label: str, cells: Sequence[str]) -> str:
-        return f"| {label} | " + " | ".join(cells) + " |"
-
-    lines.append(row("all seven behaviours", [fmt(side[f"mae_{u}"]) for side in sides]))
-    for reading in PAPER_READINGS:
-        three = [fmt(side[f"mae_{u}_three_behaviours"][reading]["mae"]) for side in sides]
-        lines.append(row(reading, three))
-    for name in BEHAVIOUR_NAMES:
-        lines.append(row(name, [fmt(side[f"mae_{u}_by_behaviour"][name]["mae"]) for side in sides]))
-    paper = percent(results["paper_relative_error"]["error"])
-    for label in ("all seven", "turn-20, turn+0, turn+20"):
-        relative = [percent(side["relative_error"][label]["error"]) for side in sides]
-        lines.append(row(f"relative error, {label} (the paper's: {paper})", relative))
+    lines += side_rows(results, [results, active, *([trees] if trees else [])], u, fmt)
     lines += [
         "",
         f"Predicted (active) / actual critical {spec.quantity} ({spec.shown_unit}):",

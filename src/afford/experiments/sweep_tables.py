@@ -35,6 +35,7 @@ from afford.experiments.critical import (
 )
 from afford.experiments.formatting import percent
 from afford.experiments.sweep_active import active_markdown, active_side
+from afford.experiments.sweep_sampler import sampler_markdown, sampler_side
 
 __all__ = [
     "TableExperiment",
@@ -274,6 +275,10 @@ class TableExperiment:
     build_record, choices : dict, str
         The obstacle's fixed build and placement (JSON data); Markdown: what the paper leaves
         open and how it was chosen.
+    placed_sampler : str or None
+        A sampler of the same obstacles placed as the sweep meets them (``"ramp-ascent"``),
+        explored and read beside the paper's (:mod:`afford.experiments.sweep_sampler`); None:
+        none.
     """
 
     name: str
@@ -289,6 +294,7 @@ class TableExperiment:
     values: Callable[[Mapping[str, Any]], list[float]]
     build_record: dict[str, Any]
     choices: str
+    placed_sampler: str | None = None
 
 
 def _counts(rows: Sequence[Mapping[str, Any]], unit: str) -> dict[str, int]:
@@ -332,6 +338,7 @@ def _headline(
     forward: Mapping[str, Any] | None,
     readings: Mapping[str, Mapping[str, Any]],
     active: Mapping[str, Any] | None = None,
+    placed: Mapping[str, Any] | None = None,
 ) -> list[Any]:
     """The rows ``afford reproduce`` sets beside the paper's (shown units: %, deg or cm)."""
     from afford.experiments.paper import ACCURACY
@@ -369,24 +376,28 @@ def _headline(
         )
         for reading, numbers in readings.items()
     )
+    inner = next(iter(PAPER_READINGS))
+    sides: list[tuple[str, Mapping[str, Any]]] = []
     if active is not None:
-        inner = next(iter(PAPER_READINGS))
-        sides = [("active exploration", active)]
+        sides.append(("active exploration", active))
         if "trees" in active:  # after the SVM's rows, as above
             sides.append(("active exploration, boosted trees", active["trees"]))
-        for label, side in sides:
-            for name, value in (
-                (label, side[f"mae_{spec.unit}"]),
-                (f"{label}, {inner}", side[f"mae_{spec.unit}_three_behaviours"][inner]["mae"]),
-            ):
-                heads.append(
-                    Headline(
-                        name=f"critical {spec.quantity} MAE, {name}",
-                        unit=shown,
-                        ours=_scaled(value, k),
-                        paper=paper_mae * k,
-                    )
+    if placed is not None:  # after the active rows, as above
+        sides.append((f"{placed['sampler']} training", placed))
+        sides.append((f"{placed['sampler']} training, boosted trees", placed["trees"]))
+    for label, side in sides:
+        for name, value in (
+            (label, side[f"mae_{spec.unit}"]),
+            (f"{label}, {inner}", side[f"mae_{spec.unit}_three_behaviours"][inner]["mae"]),
+        ):
+            heads.append(
+                Headline(
+                    name=f"critical {spec.quantity} MAE, {name}",
+                    unit=shown,
+                    ours=_scaled(value, k),
+                    paper=paper_mae * k,
                 )
+            )
     return heads
 
 
@@ -461,6 +472,7 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
     info["dataset_and_model_wall_s"] = round(learn_wall, 2)
     mae, _ = rows_mae(rows, u)
     active = active_side(ctx, spec, read=lambda model: sweep_with(model)[0], random_rows=rows)
+    placed = sampler_side(ctx, spec, read=lambda model: sweep_with(model)[0], random_rows=rows)
     paper_mae, paper_n = table_mae(spec.paper_table)
     counts = _counts(rows, u)
     keep = ("orientation_deg", "behaviour", f"actual_{u}", "recoveries", "actual_outcomes")
@@ -491,11 +503,10 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
         "build": spec.build_record,
         "robot": to_dict(RobotSpec()),
         "active": active,
+        **({"placed": placed} if placed is not None else {}),
     }
-    return ExperimentOutput(
-        results=results,
-        headline=_headline(spec, mean, mae, paper_mae, forward, reading_maes(rows, u), active),
-    )
+    heads = _headline(spec, mean, mae, paper_mae, forward, reading_maes(rows, u), active, placed)
+    return ExperimentOutput(results=results, headline=heads)
 
 
 #: The figures of a table experiment's report.
@@ -591,6 +602,7 @@ def render_table_experiment(results: dict[str, Any], folder: Path, spec: TableEx
         *(_nonmonotone_lines(rows, spec) or ["- none: every outcome is monotone."]),
         "",
         *active_markdown(results, spec, fmt, table),
+        *sampler_markdown(results, spec, fmt, table),
         "### Choices",
         "",
         spec.choices.strip(),

@@ -1,0 +1,127 @@
+"""Training scenes placed as the sweep meets its obstacle, beside the paper's, in ``ramps``
+(issue 28).
+
+The paper's ``ramp`` sampler (5.2.2) places a ramp ahead of the robot whatever its yaw, so a
+ramp turned 45 deg is mostly met off its ascent; Table 1's sweep meets every ramp on its ascent.
+``ramps`` therefore also explores the ``ramp-ascent`` sampler (docs/scenes.md: the same ramps,
+each placed on the line of its ascent) with the same number of random episodes, learns it with
+the experiment's SVM and with the boosted trees beside the active side
+(:func:`~afford.experiments.sweep_active.active_trees`), and reads both on the same sweep: the
+same scenes, scans and physics (the sweep is cached by its label); only the predictions differ.
+The labels are the physics', as for every sampler. docs/experiments.md, "What keeps the critical
+values off", has the measurements that led here.
+
+Like the active side, these models are not cross-validated: their scenes are not the paper's,
+so their accuracy on them would not compare; the sweep is the comparison.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from afford.experiments.sweep_active import (
+    active_trees,
+    checked_reader,
+    side_rows,
+    sweep_errors,
+    trees_phrase,
+)
+
+__all__ = ["sampler_markdown", "sampler_side"]
+
+
+def sampler_side(
+    ctx: Any,
+    spec: Any,
+    *,
+    read: Callable[[Any], list[dict[str, Any]]],
+    random_rows: Sequence[Mapping[str, Any]],
+) -> dict[str, Any] | None:
+    """Explore ``spec.placed_sampler`` at random, learn and read the models on ``spec``'s sweep.
+
+    Parameters
+    ----------
+    ctx : ExperimentContext
+    spec : TableExperiment
+        ``ramps``' (its ``placed_sampler``, unit and sweep label); None for one without.
+    read : callable
+        ``read(model) -> rows``: the random side's sweep (cached) read with another model.
+    random_rows : sequence of dict
+        The random side's rows (their ``actual_<unit>``: the physics, shared).
+
+    Returns
+    -------
+    dict or None
+        ``sampler``, ``dataset`` (name), ``success_rate`` (per behaviour), ``rows``,
+        ``mae_<unit>``, ``mae_<unit>_by_behaviour``, ``mae_<unit>_three_behaviours``,
+        ``relative_error`` (:func:`~afford.experiments.sweep_active.sweep_errors`) of the SVM;
+        ``trees``: the same for the boosted trees, and their ``learner``. None when ``spec``
+        has no ``placed_sampler``.
+    """
+    from afford.io.datasets import open_dataset
+    from afford.learning.workflow import learner_of
+
+    if spec.placed_sampler is None:
+        return None
+    sizes, u = ctx.sizes, spec.unit
+    path = ctx.dataset(spec.placed_sampler, int(sizes["episodes"]))
+    learned = ctx.learned(path, n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"]), cv=0)
+    trees = ctx.learned(path, boosting=active_trees(), cv=0)
+    read_checked = checked_reader(spec, read, random_rows)
+    data = open_dataset(path)
+    success = np.asarray(data.outcomes)[data.done].astype(np.float64).mean(axis=0)
+    return {
+        "sampler": spec.placed_sampler,
+        "dataset": path.name,
+        "success_rate": [float(s) for s in success],
+        **sweep_errors(read_checked(learned.model), u),
+        "trees": {
+            "learner": learner_of(active_trees()),
+            **sweep_errors(read_checked(trees.model), u),
+        },
+    }
+
+
+def sampler_markdown(
+    results: Mapping[str, Any],
+    spec: Any,
+    fmt: Callable[[float | None], str],
+    table: Callable[..., str],
+) -> list[str]:
+    """The report's section on the placed sampler (no lines for results without it)."""
+    placed = results.get("placed")
+    if placed is None:
+        return []
+    u, episodes = spec.unit, results["sizes"]["episodes"]
+    trees = placed["trees"]
+    lines = [
+        "## Training scenes on the sweep's bearing, side by side (beyond the paper)",
+        "",
+        f"The same {episodes} random episodes drawn from `{placed['sampler']}` instead of "
+        f"`{spec.sampler}` (docs/scenes.md: the same obstacles, each placed on the line the "
+        f"sweep meets it on; dataset `{placed['dataset']}`), learned by the experiment's SVM "
+        f"and by boosted trees ({trees_phrase(trees['learner'])}), read on the same sweep (the "
+        "same scenes, scans and physics). Its trials succeed per behaviour "
+        + ", ".join(f"{100 * s:.1f} %" for s in placed["success_rate"])
+        + ".",
+        "",
+        f"| MAE | random (the paper's setup) | `{placed['sampler']}`, SVM | "
+        f"`{placed['sampler']}`, trees |",
+        "|---|---:|---:|---:|",
+        *side_rows(results, [results, placed, trees], u, fmt),
+        "",
+        f"Predicted (`{placed['sampler']}`, trees) / actual critical {spec.quantity} "
+        f"({spec.shown_unit}):",
+        "",
+        table(
+            [
+                {**r, f"predicted_{u}": t[f"predicted_{u}"]}
+                for r, t in zip(results[spec.rows_key], trees["rows"], strict=True)
+            ]
+        ),
+        "",
+    ]
+    return lines
