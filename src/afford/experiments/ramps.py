@@ -8,6 +8,11 @@ is the smallest swept slope at which the behaviour fails in the physics, the pre
 smallest at which the model, on the scan of the same scene, says not afforded
 (:func:`critical_slopes`).
 
+Beside the paper's setup (issue 28) the same sweep is read by models learned from an active
+run of the ``ramp`` sampler (:mod:`afford.experiments.sweep_active`) and from a random run of
+the ``ramp-ascent`` sampler, which meets its ramps on their ascent near the body, as the sweep
+does (:mod:`afford.experiments.sweep_sampler`).
+
 :func:`ramp_scene` and :func:`critical_slopes` take the body as an argument, so that the
 ``bodies`` experiment reuses them for other robots, and the model separately, so that one
 body's model can be read on another body's scans.

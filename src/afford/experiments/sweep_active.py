@@ -43,6 +43,7 @@ __all__ = [
     "active_side",
     "active_trees",
     "checked_reader",
+    "dataset_side",
     "merged_rows",
     "run_settings",
     "side_rows",
@@ -146,26 +147,39 @@ def active_side(
         ``mae_<unit>_three_behaviours``, ``relative_error`` (:func:`sweep_errors`); ``trees``:
         the same for boosted trees learned from the active run, and their ``learner``.
     """
+    sizes = ctx.sizes
+    settings = active_settings(sizes["active_round"], n_relevant=sizes["n_relevant"], C=sizes["C"])
+    path = ctx.dataset(spec.sampler, int(sizes["episodes"]), active=settings)
+    side = dataset_side(ctx, spec, path, checked_reader(spec, read, random_rows))
+    return {"dataset": side.pop("dataset"), "settings": run_settings(settings), **side}
+
+
+def dataset_side(
+    ctx: Any, spec: Any, path: Any, read: Callable[[Any], list[dict[str, Any]]]
+) -> dict[str, Any]:
+    """One dataset's side of a sweep: the experiment's SVM and :func:`active_trees` learned
+    from the dataset at ``path`` (cached by the context, not cross-validated), each read on
+    the sweep with ``read`` (:func:`checked_reader`'s).
+
+    Returns
+    -------
+    dict
+        ``dataset`` (name), ``success_rate`` (per behaviour, the dataset's trials), the SVM's
+        :func:`sweep_errors`, and ``trees``: the trees' ``learner`` and :func:`sweep_errors`.
+    """
     from afford.io.datasets import open_dataset
     from afford.learning.workflow import learner_of
 
     sizes, u = ctx.sizes, spec.unit
-    settings = active_settings(sizes["active_round"], n_relevant=sizes["n_relevant"], C=sizes["C"])
-    path = ctx.dataset(spec.sampler, int(sizes["episodes"]), active=settings)
     learned = ctx.learned(path, n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"]), cv=0)
     trees = ctx.learned(path, boosting=active_trees(), cv=0)
-    read_checked = checked_reader(spec, read, random_rows)
     data = open_dataset(path)
     success = np.asarray(data.outcomes)[data.done].astype(np.float64).mean(axis=0)
     return {
         "dataset": path.name,
-        "settings": run_settings(settings),
         "success_rate": [float(s) for s in success],
-        **sweep_errors(read_checked(learned.model), u),
-        "trees": {
-            "learner": learner_of(active_trees()),
-            **sweep_errors(read_checked(trees.model), u),
-        },
+        **sweep_errors(read(learned.model), u),
+        "trees": {"learner": learner_of(active_trees()), **sweep_errors(read(trees.model), u)},
     }
 
 
@@ -233,7 +247,8 @@ def sweep_errors(rows: Sequence[Mapping[str, Any]], u: str) -> dict[str, Any]:
 def merged_rows(
     random_rows: Sequence[Mapping[str, Any]], active: Mapping[str, Any], unit: str
 ) -> list[dict[str, Any]]:
-    """The random side's rows with the active model's predictions in place of its own."""
+    """The random side's rows with another side's predictions (the active or placed run's model)
+    in place of its own."""
     return [
         {**r, f"predicted_{unit}": a[f"predicted_{unit}"]}
         for r, a in zip(random_rows, active["rows"], strict=True)

@@ -20,13 +20,11 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-import numpy as np
-
 from afford.experiments.sweep_active import (
-    active_trees,
     checked_reader,
+    dataset_side,
+    merged_rows,
     side_rows,
-    sweep_errors,
     trees_phrase,
 )
 
@@ -61,28 +59,11 @@ def sampler_side(
         ``trees``: the same for the boosted trees, and their ``learner``. None when ``spec``
         has no ``placed_sampler``.
     """
-    from afford.io.datasets import open_dataset
-    from afford.learning.workflow import learner_of
-
     if spec.placed_sampler is None:
         return None
-    sizes, u = ctx.sizes, spec.unit
-    path = ctx.dataset(spec.placed_sampler, int(sizes["episodes"]))
-    learned = ctx.learned(path, n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"]), cv=0)
-    trees = ctx.learned(path, boosting=active_trees(), cv=0)
-    read_checked = checked_reader(spec, read, random_rows)
-    data = open_dataset(path)
-    success = np.asarray(data.outcomes)[data.done].astype(np.float64).mean(axis=0)
-    return {
-        "sampler": spec.placed_sampler,
-        "dataset": path.name,
-        "success_rate": [float(s) for s in success],
-        **sweep_errors(read_checked(learned.model), u),
-        "trees": {
-            "learner": learner_of(active_trees()),
-            **sweep_errors(read_checked(trees.model), u),
-        },
-    }
+    path = ctx.dataset(spec.placed_sampler, int(ctx.sizes["episodes"]))
+    side = dataset_side(ctx, spec, path, checked_reader(spec, read, random_rows))
+    return {"sampler": spec.placed_sampler, **side}
 
 
 def sampler_markdown(
@@ -116,12 +97,7 @@ def sampler_markdown(
         f"Predicted (`{placed['sampler']}`, trees) / actual critical {spec.quantity} "
         f"({spec.shown_unit}):",
         "",
-        table(
-            [
-                {**r, f"predicted_{u}": t[f"predicted_{u}"]}
-                for r, t in zip(results[spec.rows_key], trees["rows"], strict=True)
-            ]
-        ),
+        table(merged_rows(results[spec.rows_key], trees, u)),
         "",
     ]
     return lines
