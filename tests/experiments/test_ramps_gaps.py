@@ -502,6 +502,22 @@ def test_placed_side_learns_the_ascent_sampler_and_reads_the_same_sweep(runs, ex
     check_sweep_reading(results, placed, key, unit)
     check_sweep_reading(results, placed["trees"], key, unit)
     assert placed["trees"]["learner"]["config"]["n_relevant"] == 320
+    # Both models scored on the paper's scenes, the random run's episodes, as they predict them.
+    from afford.io.models import read_model
+
+    random_run = open_dataset(experiment_cache / "datasets" / results["dataset"])
+    done = np.asarray(random_run.done)
+    truth = np.asarray(random_run.outcomes)[done] == 1
+    stem = Path(placed["dataset"]).stem
+    for side, pattern in ((placed, f"{stem}-n160-*.npz"), (placed["trees"], f"{stem}-hgb-*.npz")):
+        scores = side["paper_scenes"]
+        assert scores["dataset"] == results["dataset"] and scores["episodes"] == 300
+        (path,) = (experiment_cache / "models").glob(pattern)
+        model = read_model(path).model
+        predicted = np.asarray(model.predict(np.asarray(random_run.features)[done])) == 1
+        assert scores["accuracy"] == pytest.approx((predicted == truth).mean(axis=0).tolist())
+        assert scores["mean_accuracy"] == pytest.approx(np.mean(scores["accuracy"]))
+        assert all(0 <= b <= 1 for b in scores["balanced_accuracy"])
     heads = {h["name"]: h for h in results["headline"]}
     for label, side in (("", placed), (", boosted trees", placed["trees"])):
         head = heads[f"critical slope MAE, ramp-ascent training{label}"]

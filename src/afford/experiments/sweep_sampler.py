@@ -18,7 +18,10 @@ so their accuracy on them would not compare; the sweep is the comparison.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from afford.experiments.sweep_active import (
     checked_reader,
@@ -28,7 +31,7 @@ from afford.experiments.sweep_active import (
     trees_phrase,
 )
 
-__all__ = ["sampler_markdown", "sampler_side"]
+__all__ = ["paper_scenes_lines", "sampler_markdown", "sampler_side", "scenes_scores"]
 
 
 def sampler_side(
@@ -37,6 +40,7 @@ def sampler_side(
     *,
     read: Callable[[Any], list[dict[str, Any]]],
     random_rows: Sequence[Mapping[str, Any]],
+    paper_dataset: Path,
 ) -> dict[str, Any] | None:
     """Explore ``spec.placed_sampler`` at random, learn and read the models on ``spec``'s sweep.
 
@@ -49,6 +53,9 @@ def sampler_side(
         ``read(model) -> rows``: the random side's sweep (cached) read with another model.
     random_rows : sequence of dict
         The random side's rows (their ``actual_<unit>``: the physics, shared).
+    paper_dataset : pathlib.Path
+        The random side's dataset (``spec.sampler``'s), on which both models are also scored
+        (:func:`scenes_scores`): what the placed scenes cost on the paper's.
 
     Returns
     -------
@@ -56,14 +63,52 @@ def sampler_side(
         ``sampler``, ``dataset`` (name), ``success_rate`` (per behaviour), ``rows``,
         ``mae_<unit>``, ``mae_<unit>_by_behaviour``, ``mae_<unit>_three_behaviours``,
         ``relative_error`` (:func:`~afford.experiments.sweep_active.sweep_errors`) of the SVM;
-        ``trees``: the same for the boosted trees, and their ``learner``. None when ``spec``
-        has no ``placed_sampler``.
+        ``paper_scenes`` (:func:`scenes_scores` on ``paper_dataset``) of the SVM; ``trees``:
+        the same for the boosted trees, and their ``learner``. None when ``spec`` has no
+        ``placed_sampler``.
     """
+    from afford.experiments.sweep_active import active_trees
+
     if spec.placed_sampler is None:
         return None
-    path = ctx.dataset(spec.placed_sampler, int(ctx.sizes["episodes"]))
+    sizes = ctx.sizes
+    path = ctx.dataset(spec.placed_sampler, int(sizes["episodes"]))
     side = dataset_side(ctx, spec, path, checked_reader(spec, read, random_rows))
+    # The models again (cached by the context: read back, not refitted), scored on the paper's
+    # scenes: the random run's episodes, none of which they learned from.
+    svm = ctx.learned(path, n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"]), cv=0)
+    trees = ctx.learned(path, boosting=active_trees(), cv=0)
+    side["paper_scenes"] = scenes_scores(svm.model, paper_dataset)
+    side["trees"]["paper_scenes"] = scenes_scores(trees.model, paper_dataset)
     return {"sampler": spec.placed_sampler, **side}
+
+
+def scenes_scores(model: Any, path: Path) -> dict[str, Any]:
+    """How ``model`` predicts the episodes of the dataset at ``path`` (held out from it).
+
+    Returns
+    -------
+    dict
+        ``dataset`` (name), ``episodes``; ``accuracy`` and ``balanced_accuracy``: per behaviour
+        (lists of 7, fractions) and their ``mean_accuracy``, ``mean_balanced_accuracy``.
+    """
+    from afford.io.datasets import open_dataset
+    from afford.learning.search import balanced_accuracy
+
+    data = open_dataset(path)
+    done = np.asarray(data.done)
+    truth = np.asarray(data.outcomes)[done] == 1
+    predicted = np.asarray(model.predict(np.asarray(data.features[:][done]))) == 1
+    accuracy = [float(np.mean(p == t)) for p, t in zip(predicted.T, truth.T, strict=True)]
+    balanced = [balanced_accuracy(t, p) for p, t in zip(predicted.T, truth.T, strict=True)]
+    return {
+        "dataset": Path(path).name,
+        "episodes": int(done.sum()),
+        "accuracy": accuracy,
+        "balanced_accuracy": balanced,
+        "mean_accuracy": float(np.mean(accuracy)),
+        "mean_balanced_accuracy": float(np.mean(balanced)),
+    }
 
 
 def sampler_markdown(
@@ -94,6 +139,7 @@ def sampler_markdown(
         "|---|---:|---:|---:|",
         *side_rows(results, [results, placed, trees], u, fmt),
         "",
+        *paper_scenes_lines(results, placed, spec.sampler),
         f"Predicted (`{placed['sampler']}`, trees) / actual critical {spec.quantity} "
         f"({spec.shown_unit}):",
         "",
@@ -101,3 +147,25 @@ def sampler_markdown(
         "",
     ]
     return lines
+
+
+def paper_scenes_lines(
+    results: Mapping[str, Any], placed: Mapping[str, Any], sampler: str
+) -> list[str]:
+    """What the placed models cost on the paper's scenes (no lines for results without it)."""
+    svm, trees = placed.get("paper_scenes"), placed["trees"].get("paper_scenes")
+    if svm is None or trees is None:
+        return []
+    mean = results["mean"]
+
+    def pct(value: float) -> str:
+        return f"{100 * value:.1f} %"
+
+    return [
+        f"On the paper's scenes (the random run's {svm['episodes']} `{sampler}` episodes, none "
+        f"of which they learned from) the SVM is right in {pct(svm['mean_accuracy'])} (balanced "
+        f"{pct(svm['mean_balanced_accuracy'])}) and the trees in {pct(trees['mean_accuracy'])} "
+        f"(balanced {pct(trees['mean_balanced_accuracy'])}), against the paper's setup's "
+        f"cross-validated {pct(mean['accuracy'])} (balanced {pct(mean['balanced_accuracy'])}).",
+        "",
+    ]

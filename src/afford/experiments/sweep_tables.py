@@ -472,7 +472,9 @@ def run_table_experiment(ctx: Any, spec: TableExperiment) -> Any:
     info["dataset_and_model_wall_s"] = round(learn_wall, 2)
     mae, _ = rows_mae(rows, u)
     active = active_side(ctx, spec, read=lambda model: sweep_with(model)[0], random_rows=rows)
-    placed = sampler_side(ctx, spec, read=lambda model: sweep_with(model)[0], random_rows=rows)
+    placed = sampler_side(
+        ctx, spec, read=lambda model: sweep_with(model)[0], random_rows=rows, paper_dataset=dataset
+    )
     paper_mae, paper_n = table_mae(spec.paper_table)
     counts = _counts(rows, u)
     keep = ("orientation_deg", "behaviour", f"actual_{u}", "recoveries", "actual_outcomes")
