@@ -127,8 +127,8 @@ def sampler_markdown(
         "## Training scenes on the sweep's bearing, side by side (beyond the paper)",
         "",
         f"The same {episodes} random episodes drawn from `{placed['sampler']}` instead of "
-        f"`{spec.sampler}` (docs/scenes.md: the same obstacles, each placed on the line the "
-        f"sweep meets it on; dataset `{placed['dataset']}`), learned by the experiment's SVM "
+        f"`{spec.sampler}` (docs/scenes.md: each obstacle placed as the sweep meets its own; "
+        f"dataset `{placed['dataset']}`), learned by the experiment's SVM "
         f"and by boosted trees ({trees_phrase(trees['learner'])}), read on the same sweep (the "
         "same scenes, scans and physics). Its trials succeed per behaviour "
         + ", ".join(f"{100 * s:.1f} %" for s in placed["success_rate"])
