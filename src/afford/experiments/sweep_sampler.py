@@ -3,16 +3,18 @@
 
 The paper's ``ramp`` sampler (5.2.2) places a ramp ahead of the robot whatever its yaw, so a
 ramp turned 45 deg is mostly met off its ascent; Table 1's sweep meets every ramp on its ascent.
-``ramps`` therefore also explores the ``ramp-ascent`` sampler (docs/scenes.md: the same ramps,
-each placed on the line of its ascent) with the same number of random episodes, learns it with
+``ramps`` therefore also explores the ``ramp-ascent`` sampler (docs/scenes.md: ramps met on
+their ascent near the body, as wide as the sweep's) with the same number of random episodes,
+learns it with
 the experiment's SVM and with the boosted trees beside the active side
 (:func:`~afford.experiments.sweep_active.active_trees`), and reads both on the same sweep: the
 same scenes, scans and physics (the sweep is cached by its label); only the predictions differ.
 The labels are the physics', as for every sampler. docs/experiments.md, "What keeps the critical
 values off", has the measurements that led here.
 
-Like the active side, these models are not cross-validated: their scenes are not the paper's,
-so their accuracy on them would not compare; the sweep is the comparison.
+These models are not cross-validated on their own scenes, which are not the paper's; they are
+scored instead on the paper's scenes, the random run's episodes, none of which they learned from
+(:func:`scenes_scores`): what reading the sweep better costs where the paper's robot explores.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from afford.experiments.sweep_active import (
+    active_trees,
     checked_reader,
     dataset_side,
     merged_rows,
@@ -67,8 +70,6 @@ def sampler_side(
         the same for the boosted trees, and their ``learner``. None when ``spec`` has no
         ``placed_sampler``.
     """
-    from afford.experiments.sweep_active import active_trees
-
     if spec.placed_sampler is None:
         return None
     sizes = ctx.sizes
