@@ -155,7 +155,11 @@ def active_side(
 
 
 def dataset_side(
-    ctx: Any, spec: Any, path: Any, read: Callable[[Any], list[dict[str, Any]]]
+    ctx: Any,
+    spec: Any,
+    path: Any,
+    read: Callable[[Any], list[dict[str, Any]]],
+    extra: Callable[[Any], Mapping[str, Any]] | None = None,
 ) -> dict[str, Any]:
     """One dataset's side of a sweep: the experiment's SVM and :func:`active_trees` learned
     from the dataset at ``path`` (cached by the context, not cross-validated), each read on
@@ -165,7 +169,9 @@ def dataset_side(
     -------
     dict
         ``dataset`` (name), ``success_rate`` (per behaviour, the dataset's trials), the SVM's
-        :func:`sweep_errors`, and ``trees``: the trees' ``learner`` and :func:`sweep_errors`.
+        :func:`sweep_errors`, and ``trees``: the trees' ``learner`` and :func:`sweep_errors`;
+        with ``extra``, each model's ``extra(model)`` after its own (the SVM's after
+        ``trees``).
     """
     from afford.io.datasets import open_dataset
     from afford.learning.workflow import learner_of
@@ -175,12 +181,16 @@ def dataset_side(
     trees = ctx.learned(path, boosting=active_trees(), cv=0)
     data = open_dataset(path)
     success = np.asarray(data.outcomes)[data.done].astype(np.float64).mean(axis=0)
-    return {
+    side = {
         "dataset": path.name,
         "success_rate": [float(s) for s in success],
         **sweep_errors(read(learned.model), u),
         "trees": {"learner": learner_of(active_trees()), **sweep_errors(read(trees.model), u)},
     }
+    if extra is not None:
+        side |= extra(learned.model)
+        side["trees"] |= extra(trees.model)
+    return side
 
 
 def checked_reader(

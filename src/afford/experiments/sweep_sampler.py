@@ -26,7 +26,6 @@ from typing import Any
 import numpy as np
 
 from afford.experiments.sweep_active import (
-    active_trees,
     checked_reader,
     dataset_side,
     merged_rows,
@@ -72,15 +71,15 @@ def sampler_side(
     """
     if spec.placed_sampler is None:
         return None
-    sizes = ctx.sizes
-    path = ctx.dataset(spec.placed_sampler, int(sizes["episodes"]))
-    side = dataset_side(ctx, spec, path, checked_reader(spec, read, random_rows))
-    # The models again (cached by the context: read back, not refitted), scored on the paper's
-    # scenes: the random run's episodes, none of which they learned from.
-    svm = ctx.learned(path, n_relevant=int(sizes["n_relevant"]), C=float(sizes["C"]), cv=0)
-    trees = ctx.learned(path, boosting=active_trees(), cv=0)
-    side["paper_scenes"] = scenes_scores(svm.model, paper_dataset)
-    side["trees"]["paper_scenes"] = scenes_scores(trees.model, paper_dataset)
+    path = ctx.dataset(spec.placed_sampler, int(ctx.sizes["episodes"]))
+    side = dataset_side(
+        ctx,
+        spec,
+        path,
+        checked_reader(spec, read, random_rows),
+        # Each model also on the paper's scenes: the random run's episodes, none learned from.
+        extra=lambda model: {"paper_scenes": scenes_scores(model, paper_dataset)},
+    )
     return {"sampler": spec.placed_sampler, **side}
 
 
