@@ -14,9 +14,10 @@ mean over the seven behaviours). Labels are the physics', features the scan's, a
         [--json out.json]
 
 ``DIR`` is the ``ramps`` experiment's data folder at paper scale (``afford experiment ramps
---scale paper --seed S --out OUT`` writes it to ``OUT/data``), which holds both runs; about 10
-minutes on 2 cores. Nothing under ``reproduction/`` is written. docs/experiments.md, "Ramps met
-on their ascent", has the numbers.
+--scale paper --seed S --out OUT`` writes it to ``OUT/data``), which holds both runs; about 2
+minutes on 2 cores (the sweep's noise draws cached under ``DIR/scans`` by the other diagnoses;
+a few minutes more without). Nothing under ``reproduction/`` is written. docs/experiments.md,
+"Ramps met on their ascent", has the numbers.
 """
 
 from __future__ import annotations
