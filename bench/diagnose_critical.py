@@ -735,6 +735,26 @@ def draws_summary(reads: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
+def trees_read(
+    X: np.ndarray,
+    Y: np.ndarray,
+    sweeps: list[np.ndarray],
+    rows: list[dict[str, Any]],
+    values: np.ndarray,
+    e: dict[str, Any],
+) -> tuple[Any, dict[str, Any]]:
+    """The experiments' trees (``active_trees``) fitted on ``(X, Y)`` and read on each of
+    ``sweeps`` (one feature array per noise draw of the committed sweep): the model, and its
+    ``fit_s`` (fit and reads, seconds) beside :func:`draws_summary`'s readings."""
+    from afford.experiments.sweep_active import active_trees
+    from afford.learning import BoostedAffordanceModel
+
+    started = time.perf_counter()
+    model = BoostedAffordanceModel(active_trees(), n_threads=2).fit(X, Y)
+    reads = [sweep_mae(rows, values, np.asarray(model.decision_function(F)) > 0, e) for F in sweeps]
+    return model, {"fit_s": round(time.perf_counter() - started, 1), **draws_summary(reads)}
+
+
 def committed_runs(name: str, seed: int, cache: Path) -> tuple[dict[str, Any], dict[str, Path]]:
     """A committed experiment's results and its random and active runs in the data folder
     ``cache`` (``{"random": path, "active": path}``); SystemExit when either is missing, since

@@ -52,10 +52,9 @@ from diagnose_critical import (  # noqa: E402
     EXPERIMENTS,
     committed_runs,
     context_for,
-    draws_summary,
     say,
     sweep_draws,
-    sweep_mae,
+    trees_read,
     write_report,
 )
 from diagnose_sweep_physics import moved  # noqa: E402
@@ -204,10 +203,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     from afford.experiments.representations import compute_features
-    from afford.experiments.sweep_active import active_trees
     from afford.geometry import ScannerSpec
     from afford.io.datasets import open_dataset
-    from afford.learning import BoostedAffordanceModel
     from afford.perception import FeatureConfig
 
     name, e = "ramps", EXPERIMENTS["ramps"]
@@ -249,16 +246,13 @@ def main(argv: list[str] | None = None) -> int:
     report |= {"width_m": args.width, "length_m": args.length}
     readings = []
     for side, (X, Y) in training.items():
-        started = time.perf_counter()
-        model = BoostedAffordanceModel(active_trees(), n_threads=2).fit(X, Y)
-        margins = [np.asarray(model.decision_function(F)) for F in sweeps]
-        reads = [sweep_mae(rows, values, m > 0, e) for m in margins]
+        _model, read = trees_read(X, Y, sweeps, rows, values, e)
         row = {
             "training": side,
             "episodes": int(len(X)),
-            "fit_s": round(time.perf_counter() - started, 1),
+            "fit_s": read.pop("fit_s"),
             "success_rate_by_behaviour": [round(float(v), 3) for v in Y.mean(axis=0)],
-            **draws_summary(reads),
+            **read,
         }
         say(row)
         readings.append(row)

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -34,10 +33,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from diagnose_critical import (  # noqa: E402
     EXPERIMENTS,
     committed_runs,
-    draws_summary,
     say,
     sweep_draws,
-    sweep_mae,
+    trees_read,
     write_report,
 )
 
@@ -74,9 +72,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     from afford.experiments.representations import compute_features
-    from afford.experiments.sweep_active import active_trees
     from afford.geometry import ScannerSpec
-    from afford.learning import BoostedAffordanceModel
     from afford.perception import FeatureConfig
 
     name, e = "ramps", EXPERIMENTS["ramps"]
@@ -105,17 +101,8 @@ def main(argv: list[str] | None = None) -> int:
     report: dict[str, Any] = {"experiment": name, "seed": args.seed, "draws": args.draws}
     report |= {"half": n, "heldout": f"ramp episodes {n}..{len(Xr) - 1}", "rows": []}
     for side, (X, Y) in training.items():
-        started = time.perf_counter()
-        model = BoostedAffordanceModel(active_trees(), n_threads=2).fit(X, Y)
-        margins = [np.asarray(model.decision_function(F)) for F in sweeps]
-        reads = [sweep_mae(rows, values, m > 0, e) for m in margins]
-        row = {
-            "training": side,
-            "episodes": int(len(X)),
-            "fit_s": round(time.perf_counter() - started, 1),
-            **scores(model, held_X, held_Y),
-            **draws_summary(reads),
-        }
+        model, read = trees_read(X, Y, sweeps, rows, values, e)
+        row = {"training": side, "episodes": int(len(X)), **scores(model, held_X, held_Y), **read}
         say(row)
         report["rows"].append(row)
     write_report(report, args.json)
