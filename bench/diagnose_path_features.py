@@ -45,10 +45,9 @@ from diagnose_critical import (  # noqa: E402
     EXPERIMENTS,
     INNER,
     committed_runs,
-    draws_summary,
     say,
     sweep_draws,
-    sweep_mae,
+    trees_read,
     write_report,
 )
 
@@ -141,10 +140,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     from afford.experiments.representations import compute_features
-    from afford.experiments.sweep_active import active_trees
     from afford.geometry import ScannerSpec
     from afford.io.datasets import open_dataset
-    from afford.learning import BoostedAffordanceModel
     from afford.perception import FeatureConfig
 
     name, e = args.experiment, EXPERIMENTS[args.experiment]
@@ -176,18 +173,15 @@ def main(argv: list[str] | None = None) -> int:
         paper = np.asarray(data.features[:][done])
         training = {"paper": paper, "path": maps, "paper+path": np.hstack([paper, maps])}
         for variant in args.variants:
-            started = time.perf_counter()
-            model = BoostedAffordanceModel(active_trees(), n_threads=2).fit(training[variant], Y)
-            reads = [
-                sweep_mae(rows, values, np.asarray(model.decision_function(s[variant])) > 0, e)
-                for s in sweeps
-            ]
+            X = training[variant]
+            _model, read = trees_read(X, Y, [s[variant] for s in sweeps], rows, values, e)
+            fit_s = read.pop("fit_s")
             row = {
                 "training": side,
                 "variant": variant,
-                "features": int(training[variant].shape[1]),
-                **draws_summary(reads),
-                "fit_s": round(time.perf_counter() - started, 1),
+                "features": int(X.shape[1]),
+                **read,
+                "fit_s": fit_s,
             }
             report["rows"].append(row)
             say(row)

@@ -86,20 +86,29 @@ def family_scene(slope: float, orientation: float, along: float, across: float, 
 def ascent_scene(
     slope: float, yaw: float, width: float, length: float, distance: float, across: float
 ) -> Any:
-    """The ``ramp`` sampler's ramp placed on its ascent: its low edge ``distance`` m beyond the
-    body's reach along the ascent and its centre ``across`` m off the ascent's line through the
-    robot (the gap sampler's placement of its trench, with an offset across)."""
-    import math
+    """The ``ramp`` sampler's ramp placed on its ascent, as ``ramp-ascent`` places it
+    (``afford.sim.samplers.ramp_ascent.ramp_on_ascent``), but beyond the reach of the robot's
+    footprint (``RobotSpec().footprint_m``, as the sweep measures it) rather than the samplers'
+    keep-clear half sizes; its centre rounded to 1e-9 m."""
+    import dataclasses
 
-    from afford.experiments.sweep_tables import front_reach_m
     from afford.sim.robot import RobotSpec
-    from afford.sim.scene import Ramp, Scene
+    from afford.sim.samplers.ramp_ascent import ramp_on_ascent
+    from afford.sim.scene import Scene
 
-    mid = front_reach_m(RobotSpec(), yaw) + distance + length / 2
-    c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
-    centre = (round(mid * c - across * s, 9), round(mid * s + across * c, 9))
-    ramp = Ramp(center=centre, width=width, length=length, slope_deg=slope, yaw_deg=yaw)
-    return Scene(objects=(ramp,), name="ramp on its ascent")
+    length_m, width_m = RobotSpec().footprint_m
+    ramp = ramp_on_ascent(
+        yaw_deg=yaw,
+        width_m=width,
+        length_m=length,
+        slope_deg=slope,
+        distance_m=distance,
+        across_m=across,
+        half_length_m=length_m / 2,
+        half_width_m=width_m / 2,
+    )
+    centre = tuple(round(v, 9) for v in ramp.center)
+    return Scene(objects=(dataclasses.replace(ramp, center=centre),), name="ramp on its ascent")
 
 
 def family(args: Any) -> dict:

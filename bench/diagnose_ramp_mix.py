@@ -51,15 +51,14 @@ def episodes(path: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def scores(model: Any, X: np.ndarray, Y: np.ndarray) -> dict[str, float]:
-    """Mean accuracy and balanced accuracy over the behaviours of ``model`` on ``(X, Y)``."""
-    from afford.learning.search import balanced_accuracy
+    """Mean accuracy and balanced accuracy over the behaviours of ``model`` on ``(X, Y)``
+    (``afford.experiments.sweep_sampler.behaviour_scores``, the experiment's own scoring)."""
+    from afford.experiments.sweep_sampler import behaviour_scores
 
-    predicted = np.asarray(model.predict(X))
-    accuracy = [float(np.mean(p == y)) for p, y in zip(predicted.T, Y.T, strict=True)]
-    balanced = [balanced_accuracy(y, p) for p, y in zip(predicted.T, Y.T, strict=True)]
+    got = behaviour_scores(model, X, Y)
     return {
-        "heldout_accuracy": round(float(np.mean(accuracy)), 4),
-        "heldout_balanced_accuracy": round(float(np.mean(balanced)), 4),
+        "heldout_accuracy": round(got["mean_accuracy"], 4),
+        "heldout_balanced_accuracy": round(got["mean_balanced_accuracy"], 4),
     }
 
 

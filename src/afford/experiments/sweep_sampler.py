@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from afford.experiments.formatting import percent
 from afford.experiments.sweep_active import (
     checked_reader,
     dataset_side,
@@ -33,7 +34,13 @@ from afford.experiments.sweep_active import (
     trees_phrase,
 )
 
-__all__ = ["paper_scenes_lines", "sampler_markdown", "sampler_side", "scenes_scores"]
+__all__ = [
+    "behaviour_scores",
+    "paper_scenes_lines",
+    "sampler_markdown",
+    "sampler_side",
+    "scenes_scores",
+]
 
 
 def sampler_side(
@@ -89,21 +96,28 @@ def scenes_scores(model: Any, path: Path) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``dataset`` (name), ``episodes``; ``accuracy`` and ``balanced_accuracy``: per behaviour
-        (lists of 7, fractions) and their ``mean_accuracy``, ``mean_balanced_accuracy``.
+        ``dataset`` (name), ``episodes``, and :func:`behaviour_scores`.
     """
     from afford.io.datasets import open_dataset
-    from afford.learning.search import balanced_accuracy
 
     data = open_dataset(path)
     done = np.asarray(data.done)
     truth = np.asarray(data.outcomes)[done] == 1
-    predicted = np.asarray(model.predict(np.asarray(data.features[:][done]))) == 1
+    scores = behaviour_scores(model, np.asarray(data.features[:][done]), truth)
+    return {"dataset": Path(path).name, "episodes": int(done.sum()), **scores}
+
+
+def behaviour_scores(model: Any, X: np.ndarray, truth: np.ndarray) -> dict[str, Any]:
+    """``model``'s predictions of ``X`` (n, n_features) against ``truth`` (n, 7; afforded):
+    ``accuracy`` and ``balanced_accuracy`` per behaviour (lists of 7, fractions) and their
+    ``mean_accuracy``, ``mean_balanced_accuracy``."""
+    from afford.learning.search import balanced_accuracy
+
+    predicted = np.asarray(model.predict(X)) == 1
+    truth = np.asarray(truth) == 1
     accuracy = [float(np.mean(p == t)) for p, t in zip(predicted.T, truth.T, strict=True)]
     balanced = [balanced_accuracy(t, p) for p, t in zip(predicted.T, truth.T, strict=True)]
     return {
-        "dataset": Path(path).name,
-        "episodes": int(done.sum()),
         "accuracy": accuracy,
         "balanced_accuracy": balanced,
         "mean_accuracy": float(np.mean(accuracy)),
@@ -131,7 +145,7 @@ def sampler_markdown(
         f"dataset `{placed['dataset']}`), learned by the experiment's SVM "
         f"and by boosted trees ({trees_phrase(trees['learner'])}), read on the same sweep (the "
         "same scenes, scans and physics). Its trials succeed per behaviour "
-        + ", ".join(f"{100 * s:.1f} %" for s in placed["success_rate"])
+        + ", ".join(percent(s) for s in placed["success_rate"])
         + ".",
         "",
         f"| MAE | random (the paper's setup) | `{placed['sampler']}`, SVM | "
@@ -156,11 +170,7 @@ def paper_scenes_lines(
     svm, trees = placed.get("paper_scenes"), placed["trees"].get("paper_scenes")
     if svm is None or trees is None:
         return []
-    mean = results["mean"]
-
-    def pct(value: float) -> str:
-        return f"{100 * value:.1f} %"
-
+    mean, pct = results["mean"], percent
     return [
         f"On the paper's scenes (the random run's {svm['episodes']} `{sampler}` episodes, none "
         f"of which they learned from) the SVM is right in {pct(svm['mean_accuracy'])} (balanced "

@@ -36,6 +36,7 @@ from afford.experiments.critical import (
 from afford.experiments.formatting import percent
 from afford.experiments.sweep_active import active_markdown, active_side
 from afford.experiments.sweep_sampler import sampler_markdown, sampler_side
+from afford.sim.samplers.draws import reach_along_m
 
 __all__ = [
     "TableExperiment",
@@ -65,7 +66,7 @@ def front_reach_m(robot: Any, yaw_deg: float) -> float:
     and this far away just touches the body."""
     length, width = robot.footprint_m
     yaw = math.radians(yaw_deg)
-    return length / 2 * abs(math.cos(yaw)) + width / 2 * abs(math.sin(yaw))
+    return reach_along_m(length / 2, width / 2, math.cos(yaw), math.sin(yaw))
 
 
 def critical_sweep(

@@ -48,6 +48,7 @@ __all__ = [
     "clutter_maker",
     "min_x",
     "lateral_offset",
+    "reach_along_m",
     "draw_clutter",
     "draw_hanging",
     "draw_ramp",
@@ -184,6 +185,13 @@ def draw_ramp(rng: np.random.Generator, p: RampParams) -> list[SceneObject]:
     ]
 
 
+def reach_along_m(half_length_m: float, half_width_m: float, nx: float, ny: float) -> float:
+    """How far (metres) the farthest corner of a body (x in +-``half_length_m``, y in
+    +-``half_width_m``) reaches from its centre along the unit direction ``(nx, ny)``: an edge
+    perpendicular to it this far away just touches the body."""
+    return half_length_m * abs(nx) + half_width_m * abs(ny)
+
+
 def draw_gap(rng: np.random.Generator, p: GapParams) -> list[SceneObject]:
     """The one trench of a ``gap`` scene (:class:`GapParams`)."""
     yaw = draw_uniform(rng, p.yaw_range_deg)
@@ -192,7 +200,7 @@ def draw_gap(rng: np.random.Generator, p: GapParams) -> list[SceneObject]:
     distance = draw_uniform(rng, p.distance_range_m)
     nx, ny = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
     # The body's farthest corner along the trench's normal.
-    body = p.robot_half_length_m * abs(nx) + p.robot_half_width_m * abs(ny)
+    body = reach_along_m(p.robot_half_length_m, p.robot_half_width_m, nx, ny)
     mid = body + distance + width / 2
     return [Gap(center=(mid * nx, mid * ny), width=width, depth=depth, yaw_deg=yaw)]
 

@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from afford.sim.samplers.draws import draw_uniform
+from afford.sim.samplers.draws import draw_uniform, reach_along_m
 from afford.sim.samplers.params import (
     ROBOT_HALF_LENGTH_M,
     ROBOT_HALF_WIDTH_M,
@@ -42,7 +42,7 @@ from afford.sim.samplers.params import (
 from afford.sim.scene import Ramp, SceneObject
 from afford.validation import frozen
 
-__all__ = ["RampAscentParams", "draw_ramp_ascent"]
+__all__ = ["RampAscentParams", "draw_ramp_ascent", "ramp_on_ascent"]
 
 
 @frozen
@@ -79,9 +79,36 @@ def draw_ramp_ascent(rng: np.random.Generator, p: RampAscentParams) -> list[Scen
     slope = draw_uniform(rng, p.slope_range_deg)
     distance = draw_uniform(rng, p.distance_range_m)
     across = draw_uniform(rng, p.across_range_m)
-    nx, ny = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
+    ramp = ramp_on_ascent(
+        yaw_deg=yaw,
+        width_m=width,
+        length_m=length,
+        slope_deg=slope,
+        distance_m=distance,
+        across_m=across,
+        half_length_m=p.robot_half_length_m,
+        half_width_m=p.robot_half_width_m,
+    )
+    return [ramp]
+
+
+def ramp_on_ascent(
+    *,
+    yaw_deg: float,
+    width_m: float,
+    length_m: float,
+    slope_deg: float,
+    distance_m: float,
+    across_m: float,
+    half_length_m: float,
+    half_width_m: float,
+) -> Ramp:
+    """A ramp rising along ``yaw_deg`` whose low edge lies ``distance_m`` beyond the farthest
+    corner, along the ascent, of a body of half sizes ``half_length_m`` x ``half_width_m`` at the
+    origin, and whose centre is ``across_m`` off the ascent's line through the origin (positive:
+    to its left); metres and degrees."""
+    nx, ny = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
     # The body's farthest corner along the ascent, as gap's trench is placed.
-    body = p.robot_half_length_m * abs(nx) + p.robot_half_width_m * abs(ny)
-    mid = body + distance + length / 2
-    centre = (mid * nx - across * ny, mid * ny + across * nx)
-    return [Ramp(center=centre, width=width, length=length, slope_deg=slope, yaw_deg=yaw)]
+    mid = reach_along_m(half_length_m, half_width_m, nx, ny) + distance_m + length_m / 2
+    centre = (mid * nx - across_m * ny, mid * ny + across_m * nx)
+    return Ramp(center=centre, width=width_m, length=length_m, slope_deg=slope_deg, yaw_deg=yaw_deg)
