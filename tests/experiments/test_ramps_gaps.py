@@ -524,6 +524,51 @@ def test_placed_side_learns_the_ascent_sampler_and_reads_the_same_sweep(runs, ex
         assert head["ours"] == (None if side["mae_deg"] is None else pytest.approx(side["mae_deg"]))
     report = (out / "ramps" / "report.md").read_text()
     assert "## Training scenes on the sweep's bearing, side by side" in report
-    assert "| MAE | random (the paper's setup) | `ramp-ascent`, SVM | `ramp-ascent`, trees |" in (
-        report
+    assert (
+        "| MAE | random (the paper's setup) | `ramp-ascent`, SVM | `ramp-ascent`, trees | "
+        "`ramp-ascent` active, SVM | `ramp-ascent` active, trees |"
+    ) in report
+
+
+def test_placed_side_explores_the_ascent_sampler_actively_too(runs, experiment_cache):
+    from afford.io.datasets import open_dataset
+    from afford.io.models import read_model
+
+    out, results = runs
+    results = results["ramps"]
+    key, unit, _build = KINDS["ramps"]
+    placed, active = results["placed"], results["placed"]["active"]
+    # An active run of the placed sampler with the active side's settings, not a random one.
+    assert active["settings"] == results["active"]["settings"]
+    assert active["dataset"].startswith("ramp-ascent-active-300-s0-")
+    data = open_dataset(experiment_cache / "datasets" / active["dataset"])
+    assert data.attrs["sampler"] == "ramp-ascent" and int(np.sum(data.done)) == 300
+    assert data.exploration["strategy"] == "active"
+    # Its first round is random: the random run's first episodes, scene for scene.
+    random_run = open_dataset(experiment_cache / "datasets" / placed["dataset"])
+    first = active["settings"]["round_size"]
+    assert np.array_equal(
+        np.asarray(data.episode_seed)[:first], np.asarray(random_run.episode_seed)[:first]
     )
+    success = np.asarray(data.outcomes)[np.asarray(data.done)].mean(axis=0)
+    assert active["success_rate"] == pytest.approx(success.tolist())
+    check_sweep_reading(results, active, key, unit)
+    check_sweep_reading(results, active["trees"], key, unit)
+    # Both its models are the context's own, learned from the active run.
+    stem = Path(active["dataset"]).stem
+    for side, pattern in ((active, f"{stem}-n160-*.npz"), (active["trees"], f"{stem}-hgb-*.npz")):
+        (path,) = (experiment_cache / "models").glob(pattern)
+        assert read_model(path).provenance["training"]["n_samples"] == 300
+        assert side["paper_scenes"]["dataset"] == results["dataset"]
+    heads = {h["name"]: h for h in results["headline"]}
+    names = [h["name"] for h in results["headline"]]
+    for label, side in (("", active), (", boosted trees", active["trees"])):
+        head = heads[f"critical slope MAE, ramp-ascent active training{label}"]
+        assert head["ours"] == (None if side["mae_deg"] is None else pytest.approx(side["mae_deg"]))
+    # After every earlier row, so that an index over old and new runs lines them up.
+    assert names.index("critical slope MAE, ramp-ascent active training") > names.index(
+        "critical slope MAE, ramp-ascent training, boosted trees, turn-20, turn+0, turn+20"
+    )
+    report = (out / "ramps" / "report.md").read_text()
+    assert "Predicted (`ramp-ascent` active, trees) / actual critical slope" in report
+    assert "of the active run is right in" in report

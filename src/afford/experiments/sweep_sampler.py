@@ -9,6 +9,8 @@ learns it with
 the experiment's SVM and with the boosted trees beside the active side
 (:func:`~afford.experiments.sweep_active.active_trees`), and reads both on the same sweep: the
 same scenes, scans and physics (the sweep is cached by its label); only the predictions differ.
+It explores the placed sampler actively too, with the active side's settings: both levers of
+docs/experiments.md together.
 The labels are the physics', as for every sampler. docs/experiments.md, "What keeps the critical
 values off", has the measurements that led here.
 
@@ -27,9 +29,11 @@ import numpy as np
 
 from afford.experiments.formatting import percent
 from afford.experiments.sweep_active import (
+    active_settings,
     checked_reader,
     dataset_side,
     merged_rows,
+    run_settings,
     side_rows,
     trees_phrase,
 )
@@ -51,7 +55,8 @@ def sampler_side(
     random_rows: Sequence[Mapping[str, Any]],
     paper_dataset: Path,
 ) -> dict[str, Any] | None:
-    """Explore ``spec.placed_sampler`` at random, learn and read the models on ``spec``'s sweep.
+    """Explore ``spec.placed_sampler`` at random and actively, learn and read the models on
+    ``spec``'s sweep.
 
     Parameters
     ----------
@@ -73,21 +78,28 @@ def sampler_side(
         ``mae_<unit>``, ``mae_<unit>_by_behaviour``, ``mae_<unit>_three_behaviours``,
         ``relative_error`` (:func:`~afford.experiments.sweep_active.sweep_errors`) of the SVM;
         ``paper_scenes`` (:func:`scenes_scores` on ``paper_dataset``) of the SVM; ``trees``:
-        the same for the boosted trees, and their ``learner``. None when ``spec`` has no
-        ``placed_sampler``.
+        the same for the boosted trees, and their ``learner``; ``active``: all of these (but
+        ``sampler``) for an active run of the placed sampler, with the settings of the
+        experiment's active side (:func:`~afford.experiments.sweep_active.active_settings`),
+        and its ``settings``. None when ``spec`` has no ``placed_sampler``.
     """
     if spec.placed_sampler is None:
         return None
-    path = ctx.dataset(spec.placed_sampler, int(ctx.sizes["episodes"]))
-    side = dataset_side(
-        ctx,
-        spec,
-        path,
-        checked_reader(spec, read, random_rows),
+    sizes, checked = ctx.sizes, checked_reader(spec, read, random_rows)
+
+    def paper_scenes(model: Any) -> dict[str, Any]:
         # Each model also on the paper's scenes: the random run's episodes, none learned from.
-        extra=lambda model: {"paper_scenes": scenes_scores(model, paper_dataset)},
-    )
-    return {"sampler": spec.placed_sampler, **side}
+        return {"paper_scenes": scenes_scores(model, paper_dataset)}
+
+    path = ctx.dataset(spec.placed_sampler, int(sizes["episodes"]))
+    side = dataset_side(ctx, spec, path, checked, extra=paper_scenes)
+    # The two levers together: the placed scenes, chosen where the model is unsure (the
+    # active side's rounds, pool and scorer; its first round random, as every active run's).
+    settings = active_settings(sizes["active_round"], n_relevant=sizes["n_relevant"], C=sizes["C"])
+    active_path = ctx.dataset(spec.placed_sampler, int(sizes["episodes"]), active=settings)
+    active = dataset_side(ctx, spec, active_path, checked, extra=paper_scenes)
+    active = {"dataset": active.pop("dataset"), "settings": run_settings(settings), **active}
+    return {"sampler": spec.placed_sampler, **side, "active": active}
 
 
 def scenes_scores(model: Any, path: Path) -> dict[str, Any]:
@@ -136,7 +148,24 @@ def sampler_markdown(
     if placed is None:
         return []
     u, episodes = spec.unit, results["sizes"]["episodes"]
-    trees = placed["trees"]
+    trees, active = placed["trees"], placed.get("active")
+    name = placed["sampler"]
+    sides = [results, placed, trees]
+    header = f"| MAE | random (the paper's setup) | `{name}`, SVM | `{name}`, trees |"
+    active_scenes: list[str] = []
+    active_table: list[str] = []
+    # Results from before the placed sampler's active run have two placed columns, not four.
+    if active:
+        sides += [active, active["trees"]]
+        header += f" `{name}` active, SVM | `{name}` active, trees |"
+        active_scenes = paper_scenes_lines(results, active, spec.sampler, " of the active run")
+        active_table = [
+            f"Predicted (`{name}` active, trees) / actual critical {spec.quantity} "
+            f"({spec.shown_unit}):",
+            "",
+            table(merged_rows(results[spec.rows_key], active["trees"], u)),
+            "",
+        ]
     lines = [
         "## Training scenes on the sweep's bearing, side by side (beyond the paper)",
         "",
@@ -148,33 +177,57 @@ def sampler_markdown(
         + ", ".join(percent(s) for s in placed["success_rate"])
         + ".",
         "",
-        f"| MAE | random (the paper's setup) | `{placed['sampler']}`, SVM | "
-        f"`{placed['sampler']}`, trees |",
-        "|---|---:|---:|---:|",
-        *side_rows(results, [results, placed, trees], u, fmt),
+        *active_lines(active, name),
+        header,
+        "|---|" + "---:|" * (len(sides)),
+        *side_rows(results, sides, u, fmt),
         "",
         *paper_scenes_lines(results, placed, spec.sampler),
+        *active_scenes,
         f"Predicted (`{placed['sampler']}`, trees) / actual critical {spec.quantity} "
         f"({spec.shown_unit}):",
         "",
         table(merged_rows(results[spec.rows_key], trees, u)),
         "",
+        *active_table,
     ]
     return lines
 
 
+def active_lines(active: Mapping[str, Any] | None, sampler: str) -> list[str]:
+    """The paragraph on the placed sampler's active run (no lines for results without it)."""
+    if active is None:
+        return []
+    settings = active["settings"]
+    return [
+        f"The last two columns learn an active run of `{sampler}` instead (`afford explore "
+        f"--sampler {sampler} --strategy active --round {settings['round_size']} --pool "
+        f"{settings['pool']} --reselect-every {settings['reselect_every']}`, the active side's "
+        f"settings; dataset `{active['dataset']}`), whose trials succeed per behaviour "
+        + ", ".join(percent(s) for s in active["success_rate"])
+        + ".",
+        "",
+    ]
+
+
 def paper_scenes_lines(
-    results: Mapping[str, Any], placed: Mapping[str, Any], sampler: str
+    results: Mapping[str, Any],
+    placed: Mapping[str, Any],
+    sampler: str,
+    run: str = "",
 ) -> list[str]:
-    """What the placed models cost on the paper's scenes (no lines for results without it)."""
+    """What the placed models cost on the paper's scenes (no lines for results without it);
+    ``run`` follows "the SVM" and "the trees" where they learned another run than the random
+    one (" of the active run")."""
     svm, trees = placed.get("paper_scenes"), placed["trees"].get("paper_scenes")
     if svm is None or trees is None:
         return []
     mean, pct = results["mean"], percent
     return [
         f"On the paper's scenes (the random run's {svm['episodes']} `{sampler}` episodes, none "
-        f"of which they learned from) the SVM is right in {pct(svm['mean_accuracy'])} (balanced "
-        f"{pct(svm['mean_balanced_accuracy'])}) and the trees in {pct(trees['mean_accuracy'])} "
+        f"of which they learned from) the SVM{run} is right in {pct(svm['mean_accuracy'])} "
+        f"(balanced {pct(svm['mean_balanced_accuracy'])}) and the trees{run} in "
+        f"{pct(trees['mean_accuracy'])} "
         f"(balanced {pct(trees['mean_balanced_accuracy'])}), against the paper's setup's "
         f"cross-validated {pct(mean['accuracy'])} (balanced {pct(mean['balanced_accuracy'])}).",
         "",

@@ -386,6 +386,12 @@ def _headline(
     if placed is not None:  # after the active rows, as above
         sides.append((f"{placed['sampler']} training", placed))
         sides.append((f"{placed['sampler']} training, boosted trees", placed["trees"]))
+        if "active" in placed:  # after the placed rows, as above
+            active_placed = placed["active"]
+            sides.append((f"{placed['sampler']} active training", active_placed))
+            sides.append(
+                (f"{placed['sampler']} active training, boosted trees", active_placed["trees"])
+            )
     for label, side in sides:
         for name, value in (
             (label, side[f"mae_{spec.unit}"]),
