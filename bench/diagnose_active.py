@@ -252,8 +252,8 @@ def prior_corrected(
     the training set's success share reads as the random first round's (its first ``first``
     episodes): cost ``((1 - p0) / (1 - p)) / (p0 / p)``, ``p0`` the first round's share, ``p``
     the whole set's (importance weighting for the shift active choosing makes;
-    ``diagnose_critical.prior_costs``)."""
-    from diagnose_critical import prior_costs
+    ``critical_common.prior_costs``)."""
+    from critical_common import prior_costs
 
     from afford.learning import LearningConfig
     from afford.learning.pipeline import BehaviourClassifier
@@ -288,9 +288,9 @@ def boxes_evaluator(data: Path, seed: int) -> Any:
     """The ``boundary`` experiment's score (Figure 15, 320 features): go-forward accuracy on
     the committed run's boxes near the collision boundary, with the false-afforded cost 1 (the
     paper's) and 2 (``diagnose_boundary``'s)."""
+    from critical_common import context_for
     from diagnose_boundary import GO_FORWARD, boxes
     from diagnose_boundary import score as box_score
-    from diagnose_critical import context_for
 
     from afford.experiments import boundary
 
@@ -314,7 +314,7 @@ def critical_evaluator(setup: str, seed: int, cache: Path, learner: str = "svm")
     (deg or cm; all seven behaviours and the paper's three, turn-20 / turn+0 / turn+20) on the
     committed run's sweep, read on draw 0 (the committed sweep's noise) and as the mean over
     ``diagnose_critical``'s four noise draws (its cached scans, ``cache/scans``)."""
-    from diagnose_critical import (
+    from critical_common import (
         EXPERIMENTS,
         draws_mae,
         draws_mae_trees,

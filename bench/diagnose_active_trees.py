@@ -39,7 +39,7 @@ def one(path: Path) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from diagnose_critical import tree_models_argument
+    from critical_common import tree_models_argument
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--data", type=Path, required=True, help="the active experiment's data")

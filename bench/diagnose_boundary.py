@@ -155,7 +155,7 @@ def bands(paths: list[Path], width_m: float = 0.02) -> list[dict[str, Any]]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from diagnose_critical import tree_models_argument
+    from critical_common import tree_models_argument
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--data", type=Path, help="the boundary run's data dir")
@@ -176,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     if args.bands is not None:
-        from diagnose_critical import write_report
+        from critical_common import write_report
 
         write_report({"runs": [str(p) for p in args.bands], "bands": bands(args.bands)}, args.json)
         return 0
@@ -193,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{args.seed} ({found})"
         )
     random_path, active_path = found[""][0], found["active-"][0]
-    from diagnose_critical import context_for, write_report
+    from critical_common import context_for, write_report
 
     from afford.experiments import boundary
 

@@ -41,7 +41,7 @@ import numba
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from diagnose_critical import (  # noqa: E402
+from critical_common import (  # noqa: E402
     EXPERIMENTS,
     INNER,
     committed_runs,

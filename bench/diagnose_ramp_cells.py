@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from diagnose_critical import (  # noqa: E402
+from critical_common import (  # noqa: E402
     EXPERIMENTS,
     load_results,
     read_draws,

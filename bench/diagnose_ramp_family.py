@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from diagnose_critical import (  # noqa: E402
+from critical_common import (  # noqa: E402
     EXPERIMENTS,
     committed_runs,
     context_for,

@@ -61,8 +61,8 @@ from afford.experiments.sweeps import simulate_scenes
 from afford.sim.scene import Scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from diagnose_critical import EXPERIMENTS as UNITS  # noqa: E402
-from diagnose_critical import load_results, say, side_rows  # noqa: E402
+from critical_common import EXPERIMENTS as UNITS  # noqa: E402
+from critical_common import load_results, say, side_rows  # noqa: E402
 
 THREE = ("turn-20", "turn+0", "turn+20")
 #: (name, along the ascent or normal m, across it m, turned deg); the first is the sweep's own
@@ -101,7 +101,7 @@ def placed(spec: Any) -> Any:
     return lambda v, o, along, across, turned: moved(spec.build(v, o + turned), along, across)
 
 
-#: Per experiment (beside ``diagnose_critical.EXPERIMENTS``' rows, units and scale): its
+#: Per experiment (beside ``critical_common.EXPERIMENTS``' rows, units and scale): its
 #: scenes, swept values (from ``SIZES["paper"]``, from ``value_min`` on) and placements. A
 #: trench spans the floor, so the gaps have no "across".
 EXPERIMENTS: dict[str, dict[str, Any]] = {
