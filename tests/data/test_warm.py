@@ -18,8 +18,16 @@ def no_kept_pool():
     close_warm_pool()
 
 
-def _pids(pool, n: int = 4) -> set[int]:
-    return set(pool.map(_pid_after, range(n)))
+def _pids(pool, workers: int = 2) -> set[int]:
+    """The pids of the pool's ``workers`` workers. A worker boots in a fresh interpreter; on a
+    loaded machine the first one may take every task of a call before the second is up, so
+    calls repeat (a bounded number of times) until each worker has answered."""
+    seen: set[int] = set()
+    for _ in range(200):
+        seen |= set(pool.map(_pid_after, range(2 * workers)))
+        if len(seen) >= workers:
+            break
+    return seen
 
 
 def _pid_after(_: int) -> int:
