@@ -41,13 +41,12 @@ from critical_common import (  # noqa: E402
 
 
 def episodes(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """``(features (n, 3900), afforded (n, 7) int8)`` of a dataset's finished episodes."""
-    from afford.io.datasets import open_dataset
+    """``(features (n, 3900), afforded (n, 7) int8)`` of a dataset's finished episodes, as
+    ``afford learn`` reads them."""
+    from afford.commands.learning import load_training_data
 
-    data = open_dataset(path)
-    done = np.asarray(data.done)
-    outcomes = np.asarray(data.outcomes[:][done]) == 1
-    return np.asarray(data.features[:][done]), outcomes.astype(np.int8)
+    data = load_training_data(path)
+    return data["X"], data["Y"]
 
 
 def scores(model: Any, X: np.ndarray, Y: np.ndarray) -> dict[str, float]:

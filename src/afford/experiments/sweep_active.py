@@ -123,6 +123,8 @@ def active_side(
     *,
     read: Callable[[Any], list[dict[str, Any]]],
     random_rows: Sequence[Mapping[str, Any]],
+    sampler: str | None = None,
+    extra: Callable[[Any], Mapping[str, Any]] | None = None,
 ) -> dict[str, Any]:
     """Explore actively, learn and read the model on ``spec``'s sweep.
 
@@ -136,6 +138,10 @@ def active_side(
         cached) read with another model (``sweep_tables.critical_sweep``'s rows).
     random_rows : sequence of dict
         The random side's rows (their ``actual_<unit>``: the physics, shared).
+    sampler : str, optional
+        The sampler explored (default ``spec.sampler``; the placed side's ``placed_sampler``).
+    extra : callable, optional
+        :func:`dataset_side`'s: more scores of each model.
 
     Returns
     -------
@@ -149,8 +155,8 @@ def active_side(
     """
     sizes = ctx.sizes
     settings = active_settings(sizes["active_round"], n_relevant=sizes["n_relevant"], C=sizes["C"])
-    path = ctx.dataset(spec.sampler, int(sizes["episodes"]), active=settings)
-    side = dataset_side(ctx, spec, path, checked_reader(spec, read, random_rows))
+    path = ctx.dataset(sampler or spec.sampler, int(sizes["episodes"]), active=settings)
+    side = dataset_side(ctx, spec, path, checked_reader(spec, read, random_rows), extra)
     return {"dataset": side.pop("dataset"), "settings": run_settings(settings), **side}
 
 

@@ -29,11 +29,10 @@ import numpy as np
 
 from afford.experiments.formatting import percent
 from afford.experiments.sweep_active import (
-    active_settings,
+    active_side,
     checked_reader,
     dataset_side,
     merged_rows,
-    run_settings,
     side_rows,
     trees_phrase,
 )
@@ -85,20 +84,23 @@ def sampler_side(
     """
     if spec.placed_sampler is None:
         return None
-    sizes, checked = ctx.sizes, checked_reader(spec, read, random_rows)
 
     def paper_scenes(model: Any) -> dict[str, Any]:
         # Each model also on the paper's scenes: the random run's episodes, none learned from.
         return {"paper_scenes": scenes_scores(model, paper_dataset)}
 
-    path = ctx.dataset(spec.placed_sampler, int(sizes["episodes"]))
-    side = dataset_side(ctx, spec, path, checked, extra=paper_scenes)
+    path = ctx.dataset(spec.placed_sampler, int(ctx.sizes["episodes"]))
+    side = dataset_side(ctx, spec, path, checked_reader(spec, read, random_rows), paper_scenes)
     # The two levers together: the placed scenes, chosen where the model is unsure (the
-    # active side's rounds, pool and scorer; its first round random, as every active run's).
-    settings = active_settings(sizes["active_round"], n_relevant=sizes["n_relevant"], C=sizes["C"])
-    active_path = ctx.dataset(spec.placed_sampler, int(sizes["episodes"]), active=settings)
-    active = dataset_side(ctx, spec, active_path, checked, extra=paper_scenes)
-    active = {"dataset": active.pop("dataset"), "settings": run_settings(settings), **active}
+    # active side's own run, of the placed sampler).
+    active = active_side(
+        ctx,
+        spec,
+        read=read,
+        random_rows=random_rows,
+        sampler=spec.placed_sampler,
+        extra=paper_scenes,
+    )
     return {"sampler": spec.placed_sampler, **side, "active": active}
 
 
@@ -148,8 +150,7 @@ def sampler_markdown(
     if placed is None:
         return []
     u, episodes = spec.unit, results["sizes"]["episodes"]
-    trees, active = placed["trees"], placed.get("active")
-    name = placed["sampler"]
+    trees, active, name = placed["trees"], placed.get("active"), placed["sampler"]
     sides = [results, placed, trees]
     header = f"| MAE | random (the paper's setup) | `{name}`, SVM | `{name}`, trees |"
     active_scenes: list[str] = []
@@ -159,13 +160,7 @@ def sampler_markdown(
         sides += [active, active["trees"]]
         header += f" `{name}` active, SVM | `{name}` active, trees |"
         active_scenes = paper_scenes_lines(results, active, spec.sampler, " of the active run")
-        active_table = [
-            f"Predicted (`{name}` active, trees) / actual critical {spec.quantity} "
-            f"({spec.shown_unit}):",
-            "",
-            table(merged_rows(results[spec.rows_key], active["trees"], u)),
-            "",
-        ]
+        active_table = predicted_table(results, spec, f"`{name}` active, trees", active, table)
     lines = [
         "## Training scenes on the sweep's bearing, side by side (beyond the paper)",
         "",
@@ -184,14 +179,26 @@ def sampler_markdown(
         "",
         *paper_scenes_lines(results, placed, spec.sampler),
         *active_scenes,
-        f"Predicted (`{placed['sampler']}`, trees) / actual critical {spec.quantity} "
-        f"({spec.shown_unit}):",
-        "",
-        table(merged_rows(results[spec.rows_key], trees, u)),
-        "",
+        *predicted_table(results, spec, f"`{name}`, trees", placed, table),
         *active_table,
     ]
     return lines
+
+
+def predicted_table(
+    results: Mapping[str, Any],
+    spec: Any,
+    label: str,
+    side: Mapping[str, Any],
+    table: Callable[..., str],
+) -> list[str]:
+    """The predicted / actual table of ``side``'s trees (``label`` names them)."""
+    return [
+        f"Predicted ({label}) / actual critical {spec.quantity} ({spec.shown_unit}):",
+        "",
+        table(merged_rows(results[spec.rows_key], side["trees"], spec.unit)),
+        "",
+    ]
 
 
 def active_lines(active: Mapping[str, Any] | None, sampler: str) -> list[str]:
