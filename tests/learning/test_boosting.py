@@ -261,3 +261,74 @@ def test_the_svm_kind_records_its_kind_too(problem, tmp_path):
     saved = read_model(save_model(result.model, tmp_path / "svm.npz"))
     assert saved.metadata["kind"] == "svm" and saved.metadata["schema_version"] == 2
     assert saved.provenance["learner"]["kind"] == "svm"
+
+
+# -- on several processes -----------------------------------------------------------------------
+
+#: Averaged members on a selection: every stage of a fit that may run on another process.
+SPREAD = BoostingConfig(max_iter=15, n_models=3, n_relevant=12)
+
+
+def _same_trees(a: BoostedAffordanceModel, b: BoostedAffordanceModel) -> bool:
+    fields = [f.name for f in dataclasses.fields(a.behaviours_[0])]
+    return all(
+        np.array_equal(getattr(x, name), getattr(y, name))
+        for x, y in zip(a.behaviours_, b.behaviours_, strict=True)
+        for name in fields
+    )
+
+
+def test_two_processes_fit_the_same_trees_and_cross_validate_the_same_folds(problem):
+    X, Y = problem
+    here = BoostedAffordanceModel(SPREAD, n_threads=1).fit(X, Y)
+    spread = BoostedAffordanceModel(SPREAD, n_threads=1, n_jobs=2).fit(X, Y)
+    assert _same_trees(here, spread) and spread.behaviour_configs_ == here.behaviour_configs_
+    assert np.array_equal(spread.class_counts_, here.class_counts_)
+    assert np.array_equal(spread.decision_function(X), here.decision_function(X))
+    # Each behaviour is the one its classifier fits alone, members and selection included.
+    alone = BoostedBehaviourClassifier(SPREAD, n_threads=1).fit(X, Y[:, 2])
+    assert np.array_equal(alone.model_.value, spread.behaviours_[2].value)
+    one = learn(X, Y[:, :3], config=SPREAD, cv=3, n_threads=1)
+    two = learn(X, Y[:, :3], config=SPREAD, cv=3, n_threads=1, n_jobs=2)
+    assert two.behaviours == one.behaviours and two.provenance == one.provenance
+    assert [row["n_trees"] for row in two.provenance["cv"]] == [
+        row["n_trees"] for row in one.provenance["cv"]
+    ]
+
+
+def test_a_behaviour_of_one_outcome_beside_others_on_two_processes(problem):
+    X, Y = problem
+    Y = Y[:, :3].copy()
+    Y[:, 1] = 1  # no trees to fit: the other behaviours' members keep their places
+    here = BoostedAffordanceModel(SPREAD, n_threads=1).fit(X, Y)
+    spread = BoostedAffordanceModel(SPREAD, n_threads=1, n_jobs=2).fit(X, Y)
+    assert spread.behaviours_[1].n_trees == 0 and _same_trees(here, spread)
+
+
+@pytest.mark.parametrize("n_jobs", [0, -2, 1.5, True, "2"])
+def test_a_bad_n_jobs_is_refused_naming_it(problem, n_jobs):
+    X, Y = problem
+    with pytest.raises(InputError, match="n_jobs"):
+        BoostedAffordanceModel(FEW, n_threads=1, n_jobs=n_jobs).fit(X, Y)
+
+
+def test_cli_workers_applies_to_the_trees_only(datasets, tmp_path, capsys):  # noqa: F811
+    train, _ = datasets
+    out = tmp_path / "m.npz"
+    for extra, why in (
+        (["--learner", "hgb", "--workers", "0"], "--workers: must be a positive integer"),
+        (["--workers", "2"], "applies to --learner hgb only"),
+    ):
+        assert main(["learn", str(train), "--out", str(out), *extra]) == 2
+        err = capsys.readouterr().err
+        assert why in err and len(err.strip().splitlines()) == 1
+        assert not out.exists()
+    argv = ["learn", str(train), "--out", str(out), "--learner", "hgb", "--cv", "2"]
+    assert main([*argv, "--workers", "2", "--json"]) == 0
+    two = json.loads(capsys.readouterr().out)
+    assert main([*argv, "--workers", "1", "--json", "--out", str(tmp_path / "one.npz")]) == 0
+    one = json.loads(capsys.readouterr().out)
+    assert two["behaviours"] == one["behaviours"]
+    assert np.array_equal(
+        read_model(out).model.n_trees_, read_model(tmp_path / "one.npz").model.n_trees_
+    )

@@ -246,6 +246,7 @@ def learn_command(
     cv: int = 5,
     overwrite: bool = False,
     progress: Callable[[str], None] | None = None,
+    workers: int | None = None,
 ) -> dict[str, Any]:
     """Learn every behaviour's model from a dataset and write the model file.
 
@@ -262,6 +263,9 @@ def learn_command(
         See :func:`afford.learning.learn`.
     overwrite : bool
         Replace an existing model file.
+    workers : int, optional
+        ``hgb`` only: processes of the trees' fits (``--workers``; default: the cores this
+        process may run on). The model does not depend on it.
 
     Returns
     -------
@@ -273,9 +277,13 @@ def learn_command(
     from afford.io.models import save_model
     from afford.learning import BoostingConfig, LearningConfig, learn
     from afford.learning.config import check_iterations
+    from afford.learning.jobs import check_n_jobs
 
     started = time.perf_counter()
     boosted = isinstance(config, BoostingConfig)
+    if workers is not None and not boosted:
+        raise InputError("--workers", workers, "applies to --learner hgb only")
+    n_jobs = -1 if workers is None else check_n_jobs(workers, "--workers")
     if search and boosted:
         raise InputError(
             "--search", "--learner hgb", "searches the SVM's n and C: only with --learner svm"
@@ -313,6 +321,7 @@ def learn_command(
         robot=attrs.get("robot"),
         dataset_id=attrs.get("dataset_id"),
         progress=progress,
+        n_jobs=n_jobs if boosted else None,
     )
     save_model(result.model, out_path, provenance=result.provenance, overwrite=overwrite)
     return {
@@ -543,6 +552,13 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
                 "validation split (default: one)."
             ),
         ] = None,
+        workers: Annotated[
+            int | None,
+            typer.Option(
+                help="hgb: processes of the trees' fits (default: cores); the model does not "
+                "depend on it."
+            ),
+        ] = None,
         overwrite: Annotated[bool, typer.Option(help="Replace an existing model file.")] = False,
         as_json: JsonFlag = False,
     ) -> None:
@@ -563,6 +579,7 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
             cv=cv,
             overwrite=overwrite,
             progress=lambda message: console.print(literal(message), soft_wrap=True),
+            workers=workers,
         )
         emit(result, as_json, lambda r: print(render_learn(r)))
 

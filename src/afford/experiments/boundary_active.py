@@ -70,7 +70,7 @@ def active_boundary(
     """
     from afford.io.datasets import open_dataset
     from afford.learning import BoostingConfig, LearningConfig
-    from afford.learning.boosting import BoostedBehaviourClassifier
+    from afford.learning.boosting import BoostedBehaviourClassifier, fit_classifiers
     from afford.learning.evaluation import behaviour_scores
     from afford.learning.pipeline import BehaviourClassifier, relevant_columns
     from afford.learning.workflow import learner_of
@@ -124,14 +124,17 @@ def active_boundary(
         averaged = active_trees(None)
         learner = learner_of(every_feature)
 
+        sides = {"random": random_dataset, "active": path}
+        n_jobs = -1 if ctx.workers is None else ctx.workers
+
         def compute_trees() -> dict[str, Any]:
-            # One OpenMP thread: the trees do not depend on it (docs/learning.md).
-            return {
-                side: scored(
-                    BoostedBehaviourClassifier(every_feature, n_threads=1).fit(*go_forward(dataset))
-                )
-                for side, dataset in (("random", random_dataset), ("active", path))
-            }
+            # One OpenMP thread each, the two fits on the run's workers: the trees depend on
+            # neither (docs/learning.md).
+            jobs = [
+                (BoostedBehaviourClassifier(every_feature, n_threads=1), *go_forward(dataset))
+                for dataset in sides.values()
+            ]
+            return dict(zip(sides, map(scored, fit_classifiers(jobs, n_jobs)), strict=True))
 
         trees_key = {
             "datasets": [random_dataset.name, path.name],
@@ -143,16 +146,21 @@ def active_boundary(
         def compute_trees_by_n() -> dict[str, Any]:
             # The trees of active_trees(n) (the same columns, the same fits), with one ReliefF
             # per run for all n rather than one per n.
-            found = {}
-            for side, dataset in (("random", random_dataset), ("active", path)):
+            jobs, picked = [], []
+            for dataset in sides.values():
                 X, labels = go_forward(dataset)
                 columns = relevant_columns(X, labels, LearningConfig(C=float(sizes["C"])), ns)
-                found[side] = []
                 for n in ns:
-                    trees = BoostedBehaviourClassifier(averaged, n_threads=1)
-                    trees.fit(X[:, columns[n]], labels)
-                    found[side].append({"n": n, **scored(trees, columns[n])})
-            return found
+                    jobs.append(
+                        (
+                            BoostedBehaviourClassifier(averaged, n_threads=1),
+                            X[:, columns[n]],
+                            labels,
+                        )
+                    )
+                    picked.append(columns[n])
+            fitted = iter(zip(fit_classifiers(jobs, n_jobs), picked, strict=True))
+            return {side: [{"n": n, **scored(*next(fitted))} for n in ns] for side in sides}
 
         by_n_learner = learner_of(averaged)
         by_n_key = {**trees_key, "learner": by_n_learner, "n": ns}

@@ -275,6 +275,8 @@ class ExperimentContext:
                     # One OpenMP thread: the trees do not depend on it, and on a shared
                     # machine the threads' spin-waits slow a fit many times over.
                     n_threads=1 if boosting is not None else None,
+                    # The trees' fits on the run's workers: the model does not depend on it.
+                    n_jobs=-1 if self.workers is None else self.workers,
                 )
                 model, provenance = result.model, result.provenance
                 save_model(model, model_path, provenance=provenance, overwrite=True)

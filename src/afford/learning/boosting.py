@@ -29,12 +29,12 @@ from typing import Any
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.ensemble import HistGradientBoostingClassifier
-from sklearn.multioutput import MultiOutputClassifier
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 from threadpoolctl import threadpool_limits
 
 from afford.learning.config import HGB_LEARNING_RATE, HGB_MAX_ITER, BoostingConfig
+from afford.learning.jobs import run_jobs
 from afford.learning.params import ConfigParams
 from afford.learning.pipeline import binary_labels, predict_labels
 from afford.learning.predictor import BehaviourPredictor, data_error, shared_classes
@@ -44,6 +44,9 @@ __all__ = [
     "BoostedBehaviourClassifier",
     "BoostedAffordanceModel",
     "boosted_from_arrays",
+    "fit_classifiers",
+    "fit_member",
+    "MemberPlan",
     "can_stop_early",
     "make_hgb",
     "tree_arrays",
@@ -278,6 +281,53 @@ def constant_behaviour(success: bool) -> BoostedBehaviour:
     )
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class MemberPlan:
+    """What is left of one behaviour's fit once its data are checked and its features chosen
+    (:meth:`BoostedBehaviourClassifier.plan_fit`): the averaged members to fit.
+
+    Attributes
+    ----------
+    config : BoostingConfig
+        The settings the members use (``n_models`` of them).
+    X : (N, n) float or None
+        The features the trees see (ReliefF's columns, with ``n_relevant``); None for a
+        behaviour of one outcome, which has no trees.
+    codes : (N,) int64
+        The outcomes as 0/1.
+    columns : (n,) int64 or None
+        ``X``'s columns in the full feature vector; None: all of them.
+    """
+
+    config: BoostingConfig
+    X: np.ndarray | None
+    codes: np.ndarray
+    columns: np.ndarray | None
+
+    def calls(self, n_threads: int | None) -> list[tuple]:
+        """The arguments of :func:`fit_member` for each member (none without trees)."""
+        if self.X is None:
+            return []
+        return [
+            (self.config, seed, self.X, self.codes, n_threads) for seed in member_seeds(self.config)
+        ]
+
+
+def fit_member(
+    config: BoostingConfig,
+    seed: int | None,
+    X: np.ndarray,
+    codes: np.ndarray,
+    n_threads: int | None,
+) -> BoostedBehaviour:
+    """One averaged member: :func:`make_hgb` of ``config`` with early-stopping seed ``seed``,
+    fitted on ``X`` (N, n) and ``codes`` (N,) with ``n_threads`` OpenMP threads (the trees do
+    not depend on the threads), as arrays."""
+    with threadpool_limits(limits=n_threads, user_api="openmp"):
+        hgb = make_hgb(dataclasses.replace(config, random_state=seed)).fit(X, codes)
+    return tree_arrays(hgb)
+
+
 class BoostedBehaviourClassifier(ClassifierMixin, BaseEstimator):
     """One behaviour's boosted trees (:func:`make_hgb`) as arrays; any two labels, or one.
 
@@ -309,6 +359,14 @@ class BoostedBehaviourClassifier(ClassifierMixin, BaseEstimator):
 
     def fit(self, X: np.ndarray, y: np.ndarray) -> BoostedBehaviourClassifier:
         """Fit on features ``X`` (N, F) and one behaviour's outcomes ``y`` (N,)."""
+        plan = self.plan_fit(X, y)
+        members = [fit_member(*call) for call in plan.calls(self.n_threads)]
+        return self.finish_fit(plan, members)
+
+    def plan_fit(self, X: np.ndarray, y: np.ndarray) -> MemberPlan:
+        """Validate ``X`` and ``y``, set ``classes_``, ``class_counts_`` and ``config_``, and
+        choose the features (ReliefF's, with ``n_relevant``): what is left to fit, the
+        members (:func:`fit_member`, which may run elsewhere), then :meth:`finish_fit`."""
         config = self.config or BoostingConfig()
         X, y = validate_data(self, X, y, dtype=[np.float64, np.float32], ensure_min_samples=2)
         check_classification_targets(y)
@@ -321,19 +379,22 @@ class BoostedBehaviourClassifier(ClassifierMixin, BaseEstimator):
             config = dataclasses.replace(config, early_stopping=False, n_models=1)
         self.config_ = config
         if np.unique(codes).size < 2:
-            self.model_ = constant_behaviour(bool(codes[0] == 1))
-            return self
+            return MemberPlan(config=config, X=None, codes=codes, columns=None)
         columns = None
         if config.n_relevant is not None:
             columns = relevant_features(X, codes, config.n_relevant)
             X = X[:, columns]
-        with threadpool_limits(limits=self.n_threads, user_api="openmp"):
-            members = [
-                tree_arrays(make_hgb(dataclasses.replace(config, random_state=seed)).fit(X, codes))
-                for seed in member_seeds(config)
-            ]
+        return MemberPlan(config=config, X=X, codes=codes, columns=columns)
+
+    def finish_fit(
+        self, plan: MemberPlan, members: Sequence[BoostedBehaviour]
+    ) -> BoostedBehaviourClassifier:
+        """Set ``model_`` from the members fitted for ``plan`` (:meth:`plan_fit`'s)."""
+        if plan.X is None:
+            self.model_ = constant_behaviour(bool(plan.codes[0] == 1))
+            return self
         fitted = averaged(members)
-        self.model_ = fitted if columns is None else on_columns(fitted, columns)
+        self.model_ = fitted if plan.columns is None else on_columns(fitted, plan.columns)
         return self
 
     def decision_function(self, X: np.ndarray) -> np.ndarray:
@@ -346,6 +407,32 @@ class BoostedBehaviourClassifier(ClassifierMixin, BaseEstimator):
         """(n,) labels from ``classes_``."""
         margins = self.decision_function(X)
         return predict_labels(self.classes_, margins)
+
+
+def fit_classifiers(
+    jobs: Sequence[tuple[BoostedBehaviourClassifier, np.ndarray, np.ndarray]], n_jobs: Any = None
+) -> list[BoostedBehaviourClassifier]:
+    """Fit each ``(classifier, X, y)`` of ``jobs``, their averaged members all at once on up to
+    ``n_jobs`` processes (:func:`afford.learning.jobs.run_jobs`).
+
+    One list of independent fits balances better than one job per classifier (7 behaviours x
+    5 members on 2 cores: 18 rounds of one member against 4 of five). Each classifier is the
+    same as fitted alone (``classifier.fit(X, y)``), whatever ``n_jobs``.
+
+    Returns
+    -------
+    list of BoostedBehaviourClassifier
+        The classifiers of ``jobs``, fitted, in order.
+    """
+    plans = [classifier.plan_fit(X, y) for classifier, X, y in jobs]
+    calls = [
+        plan.calls(classifier.n_threads)
+        for plan, (classifier, _, _) in zip(plans, jobs, strict=True)
+    ]
+    members = iter(run_jobs(fit_member, [call for cs in calls for call in cs], n_jobs))
+    for plan, cs, (classifier, _, _) in zip(plans, calls, jobs, strict=True):
+        classifier.finish_fit(plan, [next(members) for _ in cs])
+    return [classifier for classifier, _, _ in jobs]
 
 
 class BoostedAffordanceModel(ConfigParams, BehaviourPredictor, ClassifierMixin, BaseEstimator):
@@ -373,6 +460,10 @@ early_stopping, validation_fraction, n_iter_no_change, random_state, n_relevant,
     n_threads : int or None, default None
         OpenMP threads of the fits (None: OpenMP's default, every core). The trees do not
         depend on it; on a loaded machine one thread is often the faster.
+    n_jobs : int or None, default None
+        Processes the fits run on (:func:`afford.learning.jobs.run_jobs`: every behaviour's
+        averaged members as one list; None: this one, -1: every core), each with one thread
+        unless ``n_threads`` says otherwise. The trees do not depend on it.
 
     Attributes
     ----------
@@ -401,6 +492,7 @@ early_stopping, validation_fraction, n_iter_no_change, random_state, n_relevant,
         feature_config: Any = None,
         scanner: Any = None,
         n_threads: int | None = None,
+        n_jobs: int | None = None,
         *,
         max_iter: int = HGB_MAX_ITER,
         learning_rate: float = HGB_LEARNING_RATE,
@@ -435,6 +527,7 @@ early_stopping, validation_fraction, n_iter_no_change, random_state, n_relevant,
         self.feature_config = feature_config
         self.scanner = scanner
         self.n_threads = n_threads
+        self.n_jobs = n_jobs
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -471,8 +564,10 @@ early_stopping, validation_fraction, n_iter_no_change, random_state, n_relevant,
         check_classification_targets(Y)
         single = Y.ndim == 1
         columns = Y.reshape(-1, 1) if single else Y
-        estimator = BoostedBehaviourClassifier(config, n_threads=self.n_threads)
-        fitted = MultiOutputClassifier(estimator).fit(X, columns).estimators_
+        fitted = fit_classifiers(
+            [(BoostedBehaviourClassifier(config, self.n_threads), X, y) for y in columns.T],
+            self.n_jobs,
+        )
         self.config_ = config
         self.behaviours_ = [e.model_ for e in fitted]
         self.classes_ = shared_classes([e.classes_ for e in fitted], single_output=single)

@@ -22,6 +22,7 @@ from afford.learning.search import balanced_accuracy, cv_grid, cv_summary
 
 __all__ = [
     "behaviour_scores",
+    "boosted_fold",
     "evaluate_predictions",
     "evaluate_model",
     "cross_validate",
@@ -229,6 +230,7 @@ def cross_validate_boosted(
     cv: int = 5,
     names: Sequence[str] | None = None,
     n_threads: int | None = None,
+    n_jobs: int | None = None,
 ) -> dict[str, Any]:
     """:func:`cross_validate` for the ``hgb`` kind: boosted trees refitted on each fold.
 
@@ -245,6 +247,9 @@ def cross_validate_boosted(
         Folds (fewer for a behaviour whose rarer outcome has fewer examples).
     n_threads : int or None
         OpenMP threads of each fit (:class:`~afford.learning.BoostedAffordanceModel`).
+    n_jobs : int or None
+        Processes the folds' fits run on (:func:`afford.learning.jobs.run_jobs`; None: this
+        one). The scores do not depend on it.
 
     Returns
     -------
@@ -252,33 +257,34 @@ def cross_validate_boosted(
         As :func:`cross_validate`'s, with ``n_trees`` (per fold) in place of ``n_features``
         and ``C``; ``n_selected``: the features the trees split on, per fold.
     """
-    from afford.learning.boosting import BoostedBehaviourClassifier
+    from afford.learning.jobs import run_jobs
     from afford.learning.search import stratified_folds
 
     config = config or BoostingConfig()
     Y = outcome_matrix(Y, np.shape(X)[0])
     names = list(names) if names is not None else default_behaviour_names(Y.shape[1])
-    rows = []
+    rows, calls, owners = [], [], []
     for b in range(Y.shape[1]):
         y = Y[:, b]
         row: dict[str, Any] = {"behaviour": b, "name": names[b]}
+        rows.append(row)
         counts = np.bincount(y, minlength=2)
         if counts.min() < 2:
             row.update(constant=bool(counts.min() == 0), accuracy=None, balanced_accuracy=None,
                        baseline=None)  # fmt: skip
-            rows.append(row)
             continue
         folds = list(stratified_folds(y, cv, config.random_state).split(np.zeros((y.size, 1)), y))
-        accuracy, balanced, baseline, n_selected, n_trees = [], [], [], [], []
-        for train, test in folds:
-            fitted = BoostedBehaviourClassifier(config, n_threads=n_threads).fit(X[train], y[train])
-            predicted = fitted.predict(X[test])
-            majority = int(np.bincount(y[train], minlength=2).argmax())
-            accuracy.append(float(np.mean(predicted == y[test])))
-            balanced.append(balanced_accuracy(y[test], predicted))
-            baseline.append(float(np.mean(y[test] == majority)))
-            n_selected.append(int(fitted.model_.selected.size))
-            n_trees.append(fitted.model_.n_trees)
+        # Every fold of every behaviour is one independent fit: one list, on n_jobs processes.
+        calls += [(X, y, train, test, config, n_threads) for train, test in folds]
+        owners += [b] * len(folds)
+    scored = run_jobs(boosted_fold, calls, n_jobs)
+    for b, row in enumerate(rows):
+        folds = [score for owner, score in zip(owners, scored, strict=True) if owner == b]
+        if not folds:
+            continue
+        accuracy, balanced, baseline, n_selected, n_trees = (
+            list(v) for v in zip(*folds, strict=True)
+        )
         row.update(
             {
                 "constant": False,
@@ -294,5 +300,35 @@ def cross_validate_boosted(
                 "n_trees": n_trees,
             }
         )
-        rows.append(row)
     return {"behaviours": rows, "mean": summarise(rows)}
+
+
+def boosted_fold(
+    X: np.ndarray,
+    y: np.ndarray,
+    train: np.ndarray,
+    test: np.ndarray,
+    config: BoostingConfig,
+    n_threads: int | None,
+) -> tuple[float, float, float, int, int]:
+    """One fold of :func:`cross_validate_boosted`: the trees fitted on ``train`` (indices into
+    ``X`` (N, F) and ``y`` (N,) 0/1) and scored on ``test``.
+
+    Returns
+    -------
+    tuple
+        Accuracy, balanced accuracy, the baseline's accuracy (the training part's majority
+        outcome), the features the trees split on, their trees.
+    """
+    from afford.learning.boosting import BoostedBehaviourClassifier
+
+    fitted = BoostedBehaviourClassifier(config, n_threads=n_threads).fit(X[train], y[train])
+    predicted = fitted.predict(X[test])
+    majority = int(np.bincount(y[train], minlength=2).argmax())
+    return (
+        float(np.mean(predicted == y[test])),
+        balanced_accuracy(y[test], predicted),
+        float(np.mean(y[test] == majority)),
+        int(fitted.model_.selected.size),
+        fitted.model_.n_trees,
+    )

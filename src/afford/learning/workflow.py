@@ -96,6 +96,7 @@ def learn(
     dataset_id: str | None = None,
     progress: Callable[[str], None] | None = None,
     n_threads: int | None = None,
+    n_jobs: int | None = None,
 ) -> LearnResult:
     """Learn every behaviour's model, with cross-validated scores.
 
@@ -126,6 +127,10 @@ def learn(
         Called with a short message at each stage.
     n_threads : int or None
         OpenMP threads of the ``hgb`` kind's fits (None: OpenMP's default).
+    n_jobs : int or None
+        Processes of the ``hgb`` kind's fits, cross-validation's folds included
+        (:func:`afford.learning.jobs.run_jobs`; None: this one). The model does not depend on
+        it.
 
     Returns
     -------
@@ -150,7 +155,11 @@ def learn(
         raise InputError("behaviour_names", names, f"must name {k} behaviours")
     if boosted:
         model: AffordanceModel | BoostedAffordanceModel = BoostedAffordanceModel(
-            config=config, feature_config=feature_config, scanner=scanner, n_threads=n_threads
+            config=config,
+            feature_config=feature_config,
+            scanner=scanner,
+            n_threads=n_threads,
+            n_jobs=n_jobs,
         )
     else:
         model = AffordanceModel(
@@ -169,7 +178,7 @@ def learn(
             say(f"{cv}-fold cross-validation")
             if boosted:
                 scores = cross_validate_boosted(
-                    X, Y, config=config, cv=cv, names=names, n_threads=n_threads
+                    X, Y, config=config, cv=cv, names=names, n_threads=n_threads, n_jobs=n_jobs
                 )
             else:
                 scores = cross_validate(X, Y, config=config, cv=cv, names=names)
