@@ -12,7 +12,7 @@ side by side in one run, and checks that every way gives the same trees:
   take half of each fit;
 
 then the same for a 5-fold cross-validation (``learn(..., cv=5)``). The first call of each
-two-process way starts its workers; the times are of a second call.
+two-process way starts fresh workers; the times are of the calls after it.
 
     python bench/bench_learning_jobs.py --data runs/ramp.zarr [--repeat 2] [--json out.json]
 
@@ -37,6 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", default=None, help="also write the rows here")
     args = parser.parse_args(argv)
     from joblib import Parallel, delayed, parallel_config
+    from joblib.externals.loky import get_reusable_executor
 
     from afford import versions
     from afford.commands.learning import load_training_data
@@ -63,6 +64,8 @@ def main(argv: list[str] | None = None) -> int:
     reference = None
     rows = []
     for name, way in ways.items():
+        # Fresh workers for each way: a worker that ran afford's keeps its malloc settings.
+        get_reusable_executor().shutdown(wait=True)
         if name != "one process":
             way()  # start the workers
         times = []
