@@ -111,6 +111,68 @@ def test_its_first_round_is_a_random_runs_start(reference, tmp_path):
         assert (mine[name][:4] == theirs[name]).all(), name
 
 
+#: The random run of OPTIONS' episodes, in blocks of 3 (the active run's are of 2).
+RANDOM = {k: v for k, v in OPTIONS.items() if k not in ("strategy", "round_size", "pool")}
+
+
+@pytest.fixture(scope="module")
+def donor(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("donor") / "random.zarr"
+    explore(out=out, workers=1, **{**RANDOM, "episodes": 5, "block_size": 3})
+    return out
+
+
+def test_the_first_round_copied_from_a_random_run_is_the_same_dataset(reference, donor, tmp_path):
+    out, _ = reference
+    copied = tmp_path / "copied.zarr"
+    argv = ["explore", *SMALL, *ACTIVE, "--out", str(copied), "--workers", "2", "--json"]
+    assert main([*argv, "--first-round-from", str(donor)]) == 0
+    assert_same_dataset(out, copied)
+    # The episodes are the donor's, read rather than run: one of its features altered shows.
+    altered = tmp_path / "altered.zarr"
+    shutil.copytree(donor, altered)
+    features = zarr.open_group(str(altered), mode="r+")["features"]
+    features[1, 0] = -1.0
+    summary = explore(
+        out=tmp_path / "from-altered.zarr", workers=1, first_round_from=altered, **OPTIONS
+    )
+    assert summary["first_round_from"] == str(altered)
+    assert open_dataset(tmp_path / "from-altered.zarr").features[1, 0] == -1.0
+
+
+@pytest.mark.parametrize(
+    "change, why",
+    [
+        ({"seed": 1}, "was explored with another seed (--seed)"),
+        ({"params": {"max_objects": 2}}, "another sampler parameters (--param)"),
+        ({"episodes": 3}, "does not hold the first round's 4 episodes"),
+    ],
+)
+def test_a_donor_of_other_episodes_is_refused_and_nothing_written(tmp_path, capsys, change, why):
+    other = tmp_path / "other.zarr"
+    explore(out=other, workers=1, **{**RANDOM, "episodes": 4, **change})
+    out = tmp_path / "active.zarr"
+    argv = ["explore", *SMALL, *ACTIVE, "--out", str(out), "--first-round-from", str(other)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: --first-round-from:") and why in err, err
+    assert len(err.splitlines()) == 1 and not out.exists()
+
+
+def test_a_donor_must_be_random_and_the_run_active(reference, donor, tmp_path, capsys):
+    out, _ = reference
+    target = tmp_path / "x.zarr"
+    for argv, why in (
+        ([*SMALL, "--first-round-from", str(donor)], "needs --strategy active"),
+        ([*SMALL, *ACTIVE, "--first-round-from", str(out)], "is an active run"),
+        ([*SMALL, *ACTIVE, "--first-round-from", str(tmp_path)], "is not an afford dataset"),
+    ):
+        assert main(["explore", *argv, "--out", str(target)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert "--first-round-from" in err and why in err and len(err.splitlines()) == 1, err
+        assert not target.exists()
+
+
 def test_its_episodes_are_ordinary_episodes_of_their_candidate_seeds(reference):
     from afford.perception import extract_features
     from afford.sim.episode import run_episode

@@ -111,13 +111,15 @@ def explore_command(
     round_size: int | None = None,
     pool: int | None = None,
     reselect_every: int | None = None,
+    first_round_from: str | None = None,
 ) -> dict[str, Any]:
     """``afford explore``: parse ``--param`` and ``--sensor`` and run :func:`afford.data.explore`.
 
     ``sensor``: a preset's name or a sensor JSON file (:func:`afford.sensors.read_sensor`);
     the features are then laid over its own image (``FeatureConfig.image_shape``).
     ``strategy``, ``round_size``, ``pool``, ``reselect_every``: ``--strategy``, ``--round``,
-    ``--pool``, ``--reselect-every`` (:mod:`afford.data.active`).
+    ``--pool``, ``--reselect-every`` (:mod:`afford.data.active`); ``first_round_from``:
+    ``--first-round-from`` (:mod:`afford.data.donor`).
 
     Returns
     -------
@@ -155,6 +157,7 @@ def explore_command(
             round_size=round_size,
             pool=pool,
             reselect_every=reselect_every,
+            first_round_from=first_round_from,
         )
 
 
@@ -239,6 +242,8 @@ def render_explore(summary: dict[str, Any]) -> str:
             f"  active exploration: {summary['rounds']} rounds of {settings['round']} episodes, "
             f"pool {settings['pool']}, ReliefF every {settings['reselect_every']} rounds"
         )
+        if summary.get("first_round_from"):
+            lines.append(f"  its first round copied from {summary['first_round_from']}")
     return "\n".join([*lines, *_balance_lines(summary["success_rate"]), *notes])
 
 
@@ -355,6 +360,13 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
                 help="Active: rounds between ReliefF's feature re-selections (default: 4)."
             ),
         ] = None,
+        first_round_from: Annotated[
+            str | None,
+            typer.Option(
+                help="Active: copy the first round from this random run of the same sampler, "
+                "seed and configs instead of exploring it again (the same dataset)."
+            ),
+        ] = None,
         as_json: JsonFlag = False,
     ) -> None:
         """Explore (Algorithm 1): run episodes, store the interaction repository (docs/dataset.md).
@@ -384,6 +396,7 @@ def register(app: typer.Typer, *, emit: Callable, progress_bar: Callable, consol
                     round_size=round_size,
                     pool=pool,
                     reselect_every=reselect_every,
+                    first_round_from=first_round_from,
                 )
         except ExplorationInterrupted as stop:
             console.print(literal(str(stop)), soft_wrap=True)

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from afford.data import active, preflight, selection, store
+from afford.data import active, donor, preflight, selection, store
 from afford.data.backends import (
     EpisodeFailed,
     EpisodeFn,
@@ -84,6 +84,7 @@ def explore(
     pool: int | None = None,
     reselect_every: int | None = None,
     scorer: Any = None,
+    first_round_from: str | os.PathLike | None = None,
 ) -> dict[str, Any]:
     """Run the exploration phase and store the interaction repository at ``out``.
 
@@ -137,6 +138,11 @@ def explore(
         re-selections (default 4).
     scorer : LearningConfig, optional
         Active only: the settings of each round's model (the paper's by default).
+    first_round_from : path, optional
+        Active only: a random run of the same sampler, parameters, seed and configs whose
+        first ``round_size`` episodes are copied as the first round (they are that round's
+        episodes, to the bit) instead of being explored again (:mod:`afford.data.donor`).
+        The dataset is the same with or without it.
 
     Returns
     -------
@@ -144,7 +150,8 @@ def explore(
         Summary, plain JSON data: path, dataset_id, sampler, params, seed, episodes, done,
         episodes_run, resumed, backend, workers, success_rate per behaviour (over the done
         episodes), wall_time_s, episodes_per_s, strategy (and for an active run exploration,
-        its settings, and rounds), leftovers (hidden folders beside ``out`` that
+        its settings, and rounds; ``first_round_from``, the donor's path or None),
+        leftovers (hidden folders beside ``out`` that
         interrupted runs left and afford will not delete: ``{"path", "why"}`` each, to remove
         by hand; see :func:`afford.data.preflight.leftovers`).
 
@@ -187,6 +194,8 @@ def explore(
         reselect_every=reselect_every,
         scorer=scorer,
     )
+    if first_round_from is not None and settings is None:
+        raise InputError(donor.FLAG, str(first_round_from), "needs --strategy active")
     if settings is not None:
         block_size = settings.block_size
     run = make_run_config(
@@ -211,6 +220,10 @@ def explore(
     preflight.check_run_limits(
         episodes=run.n_episodes, seed=run.seed, block_size=run.block_size, scanner=run.scanner
     )
+    first_round = None
+    if first_round_from is not None and settings is not None:
+        first = min(settings.round_size, run.n_episodes)
+        first_round = donor.CopiedEpisodes(donor.check_donor(first_round_from, run, first))
     if not resuming:
         _check_new_path(path, existing, overwrite)
     preflight.check_out_writable(path, existing=existing, resume=resume)
@@ -230,7 +243,7 @@ def explore(
         resumed = False
         # Run episode 0 before touching anything on disk: it gives the arrays' shapes and
         # surfaces a bad sampler parameter as an error while the old dataset is still there.
-        record = _probe(episode_fn, run)
+        record = _probe(episode_fn if first_round is None else first_round, run)
         probe[0] = record
         behaviours, effects = _names(episode_fn)
         layout = store.Layout.from_record(record, behaviour_names=behaviours, effect_names=effects)
@@ -248,7 +261,16 @@ def explore(
     options = {"backend": backend, "ray_address": ray_address, "workers": workers}
     try:
         summary = _run(
-            path, run, episode_fn, probe, resumed, progress, started, settings=settings, **options
+            path,
+            run,
+            episode_fn,
+            probe,
+            resumed,
+            progress,
+            started,
+            settings=settings,
+            first_round=first_round,
+            **options,
         )
     except InputError:
         if not resumed:
@@ -256,6 +278,7 @@ def explore(
             # empty dataset behind to refuse the same command again.
             _discard_if_empty(path)
         raise
+    summary["first_round_from"] = None if first_round is None else first_round.donor
     summary["leftovers"] = leftovers
     return summary
 
@@ -273,6 +296,7 @@ def _run(
     ray_address: str | None,
     workers: int,
     settings: active.ActiveSettings | None = None,
+    first_round: donor.CopiedEpisodes | None = None,
 ) -> dict[str, Any]:
     """Run the unfinished blocks of the dataset at ``path`` and return the summary.
 
@@ -310,7 +334,7 @@ def _run(
         stages: Iterable[active.Stage] = (
             [(todo, episode_fn, PROGRESS_MESSAGE)]
             if settings is None
-            else selection.stages(path, run, settings, note)
+            else selection.stages(path, run, settings, note, first_round)
         )
         try:
             with _session(settings, backend, ray_address, workers_used) as pool:
@@ -318,7 +342,10 @@ def _run(
                     message = f"{PROGRESS_MESSAGE} ({label})" if settings else label
                     if not blocks:
                         continue
-                    if backend == "ray":
+                    if isinstance(stage_fn, donor.CopiedEpisodes):
+                        # Copies read from disk, here: no physics to spread over workers.
+                        run_serial(path, run, blocks, stage_fn, on_episodes, on_block, first=probe)
+                    elif backend == "ray":
                         run_ray(
                             path,
                             run,

@@ -129,11 +129,16 @@ class RoundEpisodes:
 
 
 def stages(
-    path: Path, run: RunConfig, settings: ActiveSettings, note: Callable[[str], None]
+    path: Path,
+    run: RunConfig,
+    settings: ActiveSettings,
+    note: Callable[[str], None],
+    first_round: Any = None,
 ) -> Iterator[Stage]:
     """The rounds of an active run, in order, each once the rounds before it are done.
 
-    Round 0 runs :func:`afford.data.records.explore_episode`; a later round first reads its
+    Round 0 runs :func:`afford.data.records.explore_episode` (or ``first_round``, the same
+    episodes copied: :class:`afford.data.donor.CopiedEpisodes`); a later round first reads its
     model from the dataset or, if it is not there, learns it (:func:`relearn`) and stores it,
     then runs :class:`RoundEpisodes`. A round whose blocks are all done is
     skipped, so a resumed run picks up at the first unfinished block of its round.
@@ -146,6 +151,8 @@ def stages(
     settings : ActiveSettings
     note : callable
         ``note(message)``: progress while relearning.
+    first_round : callable, optional
+        Round 0's episode function in place of ``explore_episode``.
     """
     from afford.data import store
     from afford.data.records import explore_episode
@@ -159,7 +166,7 @@ def stages(
             continue
         message = f"round {r + 1}/{total}"
         if r == 0:
-            yield todo, explore_episode, message
+            yield todo, explore_episode if first_round is None else first_round, message
             continue
         model = read_round_model(group, r, str(path))
         if model is None:

@@ -184,13 +184,16 @@ class ExperimentContext:
             "seed": int(seed),
             "versions": _result_versions(),
         }
+        folder = self.data_dir / "datasets"
+        # The random run of the same episodes, as this cache names it: an active run's first
+        # round is its first episodes, copied rather than explored again where it is there.
+        random_path = folder / f"{sampler}-{episodes}-s{seed}-{cache_key(key)}.zarr"
         strategy: dict[str, Any] = {}
         if active is not None:
             strategy = {"strategy": "active", **active}
             key["exploration"] = {
                 k: to_dict(v) if dataclasses.is_dataclass(v) else v for k, v in strategy.items()
             }
-        folder = self.data_dir / "datasets"
         folder.mkdir(parents=True, exist_ok=True)
         kind = f"{sampler}-active" if active is not None else sampler
         path = folder / f"{kind}-{episodes}-s{seed}-{cache_key(key)}.zarr"
@@ -211,6 +214,7 @@ class ExperimentContext:
                 workers=self.workers,
                 progress=bar,
                 **strategy,
+                **({"first_round_from": random_path} if donor_ready(random_path, active) else {}),
             )
         return path
 
@@ -422,3 +426,16 @@ def check_scale(scale: Any) -> str:
     if scale not in SCALES:
         raise InputError("--scale", scale, f"must be one of {', '.join(SCALES)}")
     return str(scale)
+
+
+def donor_ready(path: Path, active: Mapping[str, Any] | None) -> bool:
+    """Whether the random run at ``path`` holds an active run's (``active``'s settings) first
+    round, to copy (:mod:`afford.data.donor`); False for a random run."""
+    if active is None or not path.exists():
+        return False
+    from afford.data.active import DEFAULT_ROUND
+    from afford.io.datasets import open_dataset
+
+    first = int(active.get("round_size") or DEFAULT_ROUND)
+    done = np.asarray(open_dataset(path).done)
+    return done.size >= first and bool(done[:first].all())
