@@ -34,7 +34,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 from threadpoolctl import threadpool_limits
 
 from afford.learning.config import HGB_LEARNING_RATE, HGB_MAX_ITER, BoostingConfig
-from afford.learning.jobs import run_jobs
+from afford.learning.jobs import check_n_jobs, run_jobs
 from afford.learning.params import ConfigParams
 from afford.learning.pipeline import binary_labels, predict_labels
 from afford.learning.predictor import BehaviourPredictor, data_error, shared_classes
@@ -415,9 +415,10 @@ def fit_classifiers(
     """Fit each ``(classifier, X, y)`` of ``jobs``, their averaged members all at once on up to
     ``n_jobs`` processes (:func:`afford.learning.jobs.run_jobs`).
 
-    One list of independent fits balances better than one job per classifier (7 behaviours x
-    5 members on 2 cores: 18 rounds of one member against 4 of five). Each classifier is the
-    same as fitted alone (``classifier.fit(X, y)``), whatever ``n_jobs``.
+    One list of independent fits balances better than one job per classifier: 7 behaviours x 5
+    members on 2 workers take 18 rounds of one member's fit, 7 jobs of five members 4 rounds of
+    five (20). Each classifier is the same as fitted alone (``classifier.fit(X, y)``),
+    whatever ``n_jobs``.
 
     Returns
     -------
@@ -555,6 +556,7 @@ early_stopping, validation_fraction, n_iter_no_change, random_state, n_relevant,
             A bad setting (naming the parameter), or bad data.
         """
         config = self.make_config()
+        check_n_jobs(self.n_jobs)  # before ReliefF's selections, not after them
         try:
             X, Y = validate_data(
                 self, X, Y, multi_output=True, dtype=[np.float64, np.float32], ensure_min_samples=2

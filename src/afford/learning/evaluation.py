@@ -257,9 +257,10 @@ def cross_validate_boosted(
         As :func:`cross_validate`'s, with ``n_trees`` (per fold) in place of ``n_features``
         and ``C``; ``n_selected``: the features the trees split on, per fold.
     """
-    from afford.learning.jobs import run_jobs
+    from afford.learning.jobs import check_n_jobs, run_jobs
     from afford.learning.search import stratified_folds
 
+    check_n_jobs(n_jobs)  # before any fold's fit
     config = config or BoostingConfig()
     Y = outcome_matrix(Y, np.shape(X)[0])
     names = list(names) if names is not None else default_behaviour_names(Y.shape[1])
