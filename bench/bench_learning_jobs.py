@@ -14,7 +14,8 @@ side by side in one run, and checks that every way gives the same trees:
 then the same for a 5-fold cross-validation (``learn(..., cv=5)``). The first call of each
 two-process way starts fresh workers; the times are of the calls after it.
 
-    python bench/bench_learning_jobs.py --data runs/ramp.zarr [--repeat 2] [--json out.json]
+    python bench/bench_learning_jobs.py --data runs/ramp.zarr [--repeat 2] [--json out.json] \
+        [--no-plain] [--no-cv]
 
 Prints a Markdown table for docs/benchmarks.md ("The trees' fits on two processes").
 """
@@ -35,6 +36,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--data", required=True, help="an exploration dataset (.zarr)")
     parser.add_argument("--repeat", type=int, default=2, help="timed calls of each way (best)")
     parser.add_argument("--json", default=None, help="also write the rows here")
+    parser.add_argument(
+        "--no-plain", action="store_true", help="skip plain joblib (at paper scale: minutes)"
+    )
+    parser.add_argument("--no-cv", action="store_true", help="skip the cross-validation rows")
     args = parser.parse_args(argv)
     from joblib import Parallel, delayed, parallel_config
     from joblib.externals.loky import get_reusable_executor
@@ -61,6 +66,8 @@ def main(argv: list[str] | None = None) -> int:
         "two processes (afford's run_jobs)": lambda: run_jobs(fit_member, calls, 2),
         "two processes, plain joblib": plain_joblib,
     }
+    if args.no_plain:
+        del ways["two processes, plain joblib"]
     reference = None
     rows = []
     for name, way in ways.items():
@@ -81,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
         )
         wall, sys_s = min(times)
         rows.append({"what": f"{len(calls)} member fits, {name}", "wall_s": wall, "same": same})
-    for jobs in (1, 2):
+    for jobs in () if args.no_cv else (1, 2):
         learn(X[:60], Y[:60], config=config, cv=2, n_threads=1, n_jobs=jobs)  # workers up
         started = time.perf_counter()
         result = learn(X, Y, config=config, cv=5, n_threads=1, n_jobs=jobs)
@@ -100,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{os.cpu_count()} cores; afford {versions()['afford']}\n")  # fmt: skip
     print("| fits | wall, s | against one process | the same trees |")
     print("|---|---:|---:|---|")
-    first_cv = next(r["wall_s"] for r in rows if "n_jobs=1" in r["what"])
+    first_cv = next((r["wall_s"] for r in rows if "n_jobs=1" in r["what"]), None)
     for r in rows:
         one = first_cv if r["what"].startswith("learn") else next(iter(base.values()))
         print(f"| {r['what']} | {r['wall_s']:.1f} | {one / r['wall_s']:.2f} x | {r['same']} |")
