@@ -18,25 +18,15 @@ from typing import Any
 import numpy as np
 
 from afford.data.records import EpisodeRecord, RunConfig, episode_seed
-from afford.data.store import run_config_from_attrs
+from afford.data.runs import identity_difference, version_difference
+from afford.data.store import WRITE_ORDER, run_config_from_attrs
 from afford.errors import InputError
 from afford.io.datasets import open_group, read_array
 
-__all__ = ["FLAG", "CopiedEpisodes", "check_donor"]
+__all__ = ["FLAG", "CopiedEpisodes", "check_donor", "first_missing"]
 
 #: The option that names a donor (``afford explore``), and the keyword of ``explore``.
 FLAG = "--first-round-from"
-
-#: The names of the identity's parts, for a refusal (``RunConfig.identity``'s keys).
-PARTS = {
-    "sampler": "sampler (--sampler)",
-    "params": "sampler parameters (--param)",
-    "seed": "seed (--seed)",
-    "robot": "robot",
-    "scanner": "scanner (--sensor)",
-    "sim": "simulation settings",
-    "feature_config": "feature settings",
-}
 
 
 def check_donor(donor: str | os.PathLike, run: RunConfig, first_round: int) -> Path:
@@ -63,8 +53,6 @@ def check_donor(donor: str | os.PathLike, run: RunConfig, first_round: int) -> P
         feature settings) or another afford or MuJoCo version, or with an episode of the
         first round not done.
     """
-    from afford import versions
-
     path = Path(donor)
     try:
         group = open_group(path, mode="r")
@@ -76,28 +64,34 @@ def check_donor(donor: str | os.PathLike, run: RunConfig, first_round: int) -> P
         raise InputError(
             FLAG, str(path), "is an active run; the first round is a random run's episodes"
         )
-    mine, theirs = run.identity(), stored.identity()
-    for key, name in PARTS.items():
-        if mine.get(key) != theirs.get(key):
-            raise InputError(FLAG, str(path), f"was explored with another {name}")
-    here, there = versions(), attrs.get("versions", {})
-    for package in ("afford", "mujoco"):
-        if there.get(package) != here.get(package):
-            raise InputError(
-                FLAG,
-                str(path),
-                f"was explored with {package} {there.get(package)}, this is "
-                f"{here.get(package)}; its episodes would not match",
-            )
-    done = read_array(group, "done", str(path)).astype(bool)
-    if done.size < first_round or not done[:first_round].all():
-        held = int(np.argmin(done[:first_round])) if done.size >= first_round else done.size
+    # Its length, block size and strategy may differ; every other part of the identity not.
+    differs = identity_difference(run, stored, skip=("n_episodes", "exploration"))
+    if differs is not None:
+        raise InputError(FLAG, str(path), f"was explored with another {differs}")
+    version = version_difference(attrs)
+    if version is not None:
+        raise InputError(
+            FLAG, str(path), f"was explored with {version}; its episodes would not match"
+        )
+    missing = first_missing(read_array(group, "done", str(path)), first_round)
+    if missing is not None:
         raise InputError(
             FLAG,
             str(path),
-            f"does not hold the first round's {first_round} episodes (episode {held} is not done)",
+            f"does not hold the first round's {first_round} episodes (episode {missing} is not "
+            "done)",
         )
     return path
+
+
+def first_missing(done: np.ndarray, first_round: int) -> int | None:
+    """The first of episodes ``0..first_round - 1`` that a dataset's ``done`` (N,) does not
+    hold (past its end, or not done); None when it holds them all."""
+    held = np.asarray(done[:first_round], dtype=bool)
+    gaps = np.flatnonzero(~held)
+    if gaps.size:
+        return int(gaps[0])
+    return None if held.size == first_round else int(held.size)
 
 
 class CopiedEpisodes:
@@ -146,9 +140,9 @@ class CopiedEpisodes:
         size = int(group.attrs["block_size"])
         start = index // size * size
         if self._block is None or self._block[0] != start:
-            names = ("range_images", "features", "outcomes", "effects", "episode_seed", "scenes")
             stop = start + size
-            arrays = {name: np.asarray(group[name][start:stop]) for name in names}
+            # What a block writes (store.WRITE_ORDER), read back.
+            arrays = {name: np.asarray(group[name][start:stop]) for name in WRITE_ORDER}
             arrays["done"] = np.asarray(group["done"][start:stop]).astype(bool)
             self._block = (start, arrays)
         return self._block[1], start

@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from afford._files import folder_refuses_writes
+from afford._system import available_cores
 from afford.errors import InputError
 
 __all__ = [
@@ -73,14 +74,6 @@ WORKERS_PER_CORE = 4
 
 #: The bytes of one range-image pixel (float32, ``afford.io.datasets.RANGE_IMAGE_DTYPE``).
 _PIXEL_BYTES = 4
-
-
-def available_cores() -> int:
-    """The cores this process may run on (its affinity mask, where the OS has one)."""
-    try:
-        return len(os.sched_getaffinity(0)) or 1
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
 
 
 def _integer(field: str, value: Any, low: int, high: int, why: str = "") -> int:

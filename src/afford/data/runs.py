@@ -17,7 +17,13 @@ from afford.data.records import RunConfig
 from afford.data.store import run_config_from_attrs
 from afford.errors import InputError
 
-__all__ = ["check_resumable", "config_dict", "make_run_config"]
+__all__ = [
+    "check_resumable",
+    "config_dict",
+    "identity_difference",
+    "make_run_config",
+    "version_difference",
+]
 
 
 def _robot_cls() -> type:
@@ -180,6 +186,35 @@ def _difference(mine: Any, theirs: Any) -> str:
     return f" ({theirs!r} there, {mine!r} here)"
 
 
+def identity_difference(
+    mine: RunConfig, theirs: RunConfig, *, skip: tuple[str, ...] = ()
+) -> str | None:
+    """The first part of the run's identity (``RunConfig.identity``) where ``mine`` and
+    ``theirs`` (a stored run) differ, named for a message with what differs
+    (``"seed (--seed) (1 there, 0 here)"``); None when they agree on every part but ``skip``.
+
+    A random run's identity has no ``exploration``: None on either side reads as random.
+    """
+    here, there = mine.identity(), theirs.identity()
+    for key in [*here, *(k for k in there if k not in here)]:
+        if key not in skip and here.get(key) != there.get(key):
+            return f"{_IDENTITY_NAMES.get(key, key)}{_difference(here.get(key), there.get(key))}"
+    return None
+
+
+def version_difference(attrs: dict[str, Any]) -> str | None:
+    """``"afford X, this is Y"`` (or MuJoCo's) where the dataset of attributes ``attrs`` was
+    written with another afford or MuJoCo version than this one, whose episodes would differ;
+    None when both are this one's."""
+    from afford import versions
+
+    here, there = versions(), attrs.get("versions", {})
+    for package in ("afford", "mujoco"):
+        if there.get(package) != here.get(package):
+            return f"{package} {there.get(package)}, this is {here.get(package)}"
+    return None
+
+
 def check_resumable(path: Path, run: RunConfig, attrs: dict[str, Any]) -> None:
     """Refuse to continue the dataset at ``path`` (attributes ``attrs``) with a different run.
 
@@ -190,31 +225,21 @@ def check_resumable(path: Path, run: RunConfig, attrs: dict[str, Any]) -> None:
         afford or MuJoCo version differs from the dataset's; the message names what differs.
     """
     stored = run_config_from_attrs(attrs)
-    mine, theirs = run.identity(), stored.identity()
-    # A random run's identity has no "exploration": None on either side reads as random.
-    for key in [*mine, *(k for k in theirs if k not in mine)]:
-        if mine.get(key) != theirs.get(key):
-            raise InputError(
-                "--resume",
-                str(path),
-                f"refused: the dataset was written with a different "
-                f"{_IDENTITY_NAMES.get(key, key)}{_difference(mine.get(key), theirs.get(key))}",
-            )
+    differs = identity_difference(run, stored)
+    if differs is not None:
+        raise InputError(
+            "--resume", str(path), f"refused: the dataset was written with a different {differs}"
+        )
     if run.block_size != stored.block_size:
         raise InputError(
             "--block-size",
             run.block_size,
             f"refused: the dataset at {path} is written in blocks of {stored.block_size}",
         )
-    from afford import versions
-
-    here, there = versions(), attrs.get("versions", {})
-    for package in ("afford", "mujoco"):
-        if there.get(package) != here.get(package):
-            raise InputError(
-                "--resume",
-                str(path),
-                f"refused: the dataset was written with "
-                f"{package} {there.get(package)}, this is {here.get(package)}; "
-                "its episodes would not match",
-            )
+    version = version_difference(attrs)
+    if version is not None:
+        raise InputError(
+            "--resume",
+            str(path),
+            f"refused: the dataset was written with {version}; its episodes would not match",
+        )

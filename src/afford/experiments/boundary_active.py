@@ -125,7 +125,6 @@ def active_boundary(
         learner = learner_of(every_feature)
 
         sides = {"random": random_dataset, "active": path}
-        n_jobs = -1 if ctx.workers is None else ctx.workers
 
         def compute_trees() -> dict[str, Any]:
             # One OpenMP thread each, the two fits on the run's workers: the trees depend on
@@ -134,7 +133,7 @@ def active_boundary(
                 (BoostedBehaviourClassifier(every_feature, n_threads=1), *go_forward(dataset))
                 for dataset in sides.values()
             ]
-            return dict(zip(sides, map(scored, fit_classifiers(jobs, n_jobs)), strict=True))
+            return dict(zip(sides, map(scored, fit_classifiers(jobs, ctx.cores)), strict=True))
 
         trees_key = {
             "datasets": [random_dataset.name, path.name],
@@ -159,7 +158,7 @@ def active_boundary(
                         )
                     )
                     picked.append(columns[n])
-            fitted = iter(zip(fit_classifiers(jobs, n_jobs), picked, strict=True))
+            fitted = iter(zip(fit_classifiers(jobs, ctx.cores), picked, strict=True))
             return {side: [{"n": n, **scored(*next(fitted))} for n in ns] for side in sides}
 
         by_n_learner = learner_of(averaged)

@@ -128,6 +128,14 @@ class ExperimentContext:
                 self.wall_parts_s[outer] = self.wall_parts_s.get(outer, 0.0) - spent
 
     # -- progress -------------------------------------------------------------------------------
+    @property
+    def cores(self) -> int:
+        """The processes the run spreads its work over: ``workers``, or the cores this
+        process may run on."""
+        from afford._system import available_cores
+
+        return available_cores() if self.workers is None else int(self.workers)
+
     def say(self, done: int, total: int, message: str) -> None:
         """Report progress (no-op without a progress callback)."""
         if self.progress is not None:
@@ -280,7 +288,7 @@ class ExperimentContext:
                     # machine the threads' spin-waits slow a fit many times over.
                     n_threads=1 if boosting is not None else None,
                     # The trees' fits on the run's workers: the model does not depend on it.
-                    n_jobs=-1 if self.workers is None else self.workers,
+                    n_jobs=self.cores,
                 )
                 model, provenance = result.model, result.provenance
                 save_model(model, model_path, provenance=provenance, overwrite=True)
@@ -382,8 +390,6 @@ class ExperimentContext:
         """
         from concurrent.futures import as_completed
 
-        from afford.data.preflight import available_cores
-
         values: dict[int, Any] = {}
         todo = []
         for i, (label, key, _task) in enumerate(jobs):
@@ -392,7 +398,7 @@ class ExperimentContext:
             else:
                 todo.append(i)
         self.say(len(values), len(jobs), message)
-        workers = available_cores() if self.workers is None else self.workers
+        workers = self.cores
         if workers <= 1 or len(todo) <= 1:
             for i in todo:
                 label, key, task = jobs[i]
@@ -434,8 +440,8 @@ def donor_ready(path: Path, active: Mapping[str, Any] | None) -> bool:
     if active is None or not path.exists():
         return False
     from afford.data.active import DEFAULT_ROUND
+    from afford.data.donor import first_missing
     from afford.io.datasets import open_dataset
 
     first = int(active.get("round_size") or DEFAULT_ROUND)
-    done = np.asarray(open_dataset(path).done)
-    return done.size >= first and bool(done[:first].all())
+    return first_missing(open_dataset(path).done, first) is None

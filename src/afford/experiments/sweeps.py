@@ -168,7 +168,7 @@ def simulate_scenes(
         for i in range(0, n, CHUNK)
     ]
     if workers is None:
-        from afford.data.preflight import available_cores
+        from afford._system import available_cores
 
         workers = available_cores()
     workers = max(1, min(int(workers), len(tasks) or 1))

@@ -20,11 +20,11 @@ import ctypes
 import ctypes.util
 import functools
 import numbers
-import os
 import platform
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from afford._system import available_cores
 from afford.errors import InputError
 
 __all__ = ["check_n_jobs", "keep_freed_memory", "run_jobs"]
@@ -49,7 +49,7 @@ def check_n_jobs(n_jobs: Any, name: str = "n_jobs") -> int:
     if isinstance(n_jobs, bool) or not isinstance(n_jobs, numbers.Integral):
         raise InputError(name, n_jobs, "must be a positive integer or -1 (every core)")
     if n_jobs == -1:
-        return max(1, len(os.sched_getaffinity(0)))
+        return available_cores()
     if n_jobs < 1:
         raise InputError(name, n_jobs, "must be a positive integer or -1 (every core)")
     return int(n_jobs)
